@@ -1,0 +1,49 @@
+"""isoscale: task-specific robot design with scaling matrices.
+
+Implements Stocco, Salcudean and Sassani, "On the Use of Scaling Matrices for
+Task-Specific Robot Design" (IEEE Trans. Robotics and Automation, 1999):
+normalise a design matrix with task-space and joint-space scaling matrices,
+rate a design by its Global Isotropy Index over a workspace, and search a
+gridded design space for the best one.
+
+Only NumPy is imported here; the compiled kernels (Numba) load on first use.
+"""
+
+from .evaluation import DesignEvaluation, design_isotropy, evaluate_design
+from .grids import Axis, Grid
+from .models import Coordinate, Model, get_model, model_names, register_model
+from .numerics.isotropy import GlobalIsotropy, global_isotropy_index, local_isotropy
+from .numerics.scaling import (
+    Relation,
+    joint_scaling,
+    normalized_matrix,
+    planar_rotation,
+    task_rotation,
+    task_scaling,
+)
+from .numerics.singular_values import extreme_singular_values
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Axis",
+    "Coordinate",
+    "DesignEvaluation",
+    "GlobalIsotropy",
+    "Grid",
+    "Model",
+    "Relation",
+    "design_isotropy",
+    "evaluate_design",
+    "extreme_singular_values",
+    "get_model",
+    "global_isotropy_index",
+    "joint_scaling",
+    "local_isotropy",
+    "model_names",
+    "normalized_matrix",
+    "planar_rotation",
+    "register_model",
+    "task_rotation",
+    "task_scaling",
+]

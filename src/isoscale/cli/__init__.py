@@ -1,0 +1,1 @@
+"""The ``isoscale`` command line: a thin layer of small command classes over the library."""

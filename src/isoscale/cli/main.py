@@ -1,0 +1,55 @@
+"""Entry point of the ``isoscale`` command."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from .base import Command
+from .paper_design import PaperDesignCommand
+
+__all__ = ["main"]
+
+COMMANDS: tuple[type[Command], ...] = (PaperDesignCommand,)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="isoscale",
+        description="Task-specific robot design with scaling matrices and the Global Isotropy Index.",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for cls in COMMANDS:
+        command = cls()
+        sub = subparsers.add_parser(command.name, help=command.help, description=command.help)
+        command.add_arguments(sub)
+        sub.set_defaults(handler=command)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code (0 ok, 2 bad input, 1 other errors)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.handler.run(args)
+    except ValueError as error:
+        if args.debug:
+            raise
+        print(f"isoscale {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("isoscale: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # noqa: BLE001 - the command line's last resort
+        if args.debug:
+            raise
+        print(f"isoscale {args.command}: unexpected error: {error!r} (rerun with --debug)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,234 @@
+"""Named grid axes and their Cartesian products.
+
+Design spaces and workspaces are both grids: a product of named axes. A design
+space can hold 10^7 to 10^9 points, so a :class:`Grid` is never materialised
+unless asked: any point is addressed by its flat index (C order, the last axis
+varying fastest) and converted to coordinates on demand.
+
+Angles are given in degrees, as everywhere at the user-facing surface.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .numerics.validation import check_finite
+
+__all__ = ["Axis", "Grid"]
+
+# A min/max/step axis includes max when max lies within this fraction of a step
+# of the last grid point, so that 0.25-cm steps up to 10 cm give 40 points.
+_ON_GRID = 1e-9
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One named grid axis with strictly increasing values.
+
+    Build axes with :meth:`from_step`, :meth:`from_num` or :meth:`from_values`.
+
+    Attributes
+    ----------
+    name : str
+    values : ndarray, shape (k,)
+    spacing : {"linear", "log", "explicit"}
+    """
+
+    name: str
+    values: NDArray[np.float64] = field(repr=False)
+    spacing: str = "explicit"
+
+    @classmethod
+    def from_step(cls, name: str, min: float, max: float, step: float) -> Axis:
+        """Values ``min, min + step, ...`` up to ``max``, inclusive when on the grid.
+
+        ``max`` is included when it lies within 1e-9 of a step of a grid point;
+        values are computed as ``min + i * step``, not by accumulation.
+        """
+        low, high = _bounds(name, min, max)
+        try:
+            step = float(step)
+        except (TypeError, ValueError):
+            raise ValueError(f"axis {name!r}: step must be a number, got {step!r}") from None
+        if not math.isfinite(step) or step <= 0:
+            raise ValueError(f"axis {name!r}: step must be positive and finite, got {step!r}")
+        _check_order(name, low, high)
+        count = math.floor((high - low) / step + _ON_GRID) + 1
+        values = low + step * np.arange(count, dtype=np.float64)
+        if abs(values[-1] - high) <= _ON_GRID * step:
+            values[-1] = high
+        return cls(name, values, "linear")
+
+    @classmethod
+    def from_num(
+        cls, name: str, min: float, max: float, num: int, spacing: str = "linear"
+    ) -> Axis:
+        """``num`` values from ``min`` to ``max`` inclusive.
+
+        ``spacing="linear"`` is :func:`numpy.linspace`, ``"log"`` is
+        :func:`numpy.geomspace` (``min`` must then be positive).
+        """
+        low, high = _bounds(name, min, max)
+        if isinstance(num, bool) or not float(num).is_integer() or num < 1:
+            raise ValueError(f"axis {name!r}: num must be a positive integer, got {num!r}")
+        num = int(num)
+        _check_order(name, low, high)
+        if num > 1 and low == high:
+            raise ValueError(f"axis {name!r}: num = {num} points need min < max, got min = max = {low!r}")
+        if spacing == "linear":
+            values = np.linspace(low, high, num)
+        elif spacing == "log":
+            if low <= 0:
+                raise ValueError(f"axis {name!r}: log spacing needs min > 0, got min = {low!r}")
+            values = np.geomspace(low, high, num)
+        else:
+            raise ValueError(f"axis {name!r}: spacing must be 'linear' or 'log', got {spacing!r}")
+        return cls(name, values, spacing)
+
+    @classmethod
+    def from_values(cls, name: str, values: ArrayLike) -> Axis:
+        """An axis with explicit values, which must be strictly increasing."""
+        array = check_finite(values, f"axis {name!r} values").ravel()
+        if array.size == 0:
+            raise ValueError(f"axis {name!r}: values must not be empty")
+        if np.any(np.diff(array) <= 0):
+            raise ValueError(
+                f"axis {name!r}: values must be strictly increasing, got {array.tolist()}"
+            )
+        return cls(name, array, "explicit")
+
+    @classmethod
+    def single(cls, name: str, value: float) -> Axis:
+        """A one-point axis: a parameter held at ``value``."""
+        return cls.from_values(name, [value])
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"axis name must be a non-empty string, got {self.name!r}")
+        self.values.setflags(write=False)
+
+    def __len__(self) -> int:
+        return self.values.size
+
+    @property
+    def step(self) -> float | None:
+        """The spacing of a linear axis with more than one point, else None."""
+        if self.spacing != "linear" or len(self) < 2:
+            return None
+        return float(self.values[1] - self.values[0])
+
+
+def _bounds(name: str, low: float, high: float) -> tuple[float, float]:
+    try:
+        low, high = float(low), float(high)
+    except (TypeError, ValueError):
+        raise ValueError(f"axis {name!r}: min and max must be numbers, got {low!r}, {high!r}") from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise ValueError(f"axis {name!r}: min and max must be finite, got {low!r}, {high!r}")
+    return low, high
+
+
+def _check_order(name: str, low: float, high: float) -> None:
+    if high < low:
+        raise ValueError(f"axis {name!r}: reversed, min = {low!r} > max = {high!r}")
+
+
+class Grid:
+    """The Cartesian product of named axes, addressed by flat index.
+
+    Parameters
+    ----------
+    axes : sequence of Axis
+        Distinct names. Flat indices run in C order: the last axis fastest.
+
+    Examples
+    --------
+    >>> grid = Grid([Axis.from_step("l1", 1, 3, 1), Axis.from_values("l2", [5, 7])])
+    >>> grid.shape, grid.size
+    ((3, 2), 6)
+    >>> grid.points([0, 5])
+    array([[1., 5.],
+           [3., 7.]])
+    """
+
+    def __init__(self, axes: Sequence[Axis]) -> None:
+        axes = tuple(axes)
+        names = [axis.name for axis in axes]
+        for axis in axes:
+            if not isinstance(axis, Axis):
+                raise ValueError(f"axes must be Axis objects, got {axis!r}")
+        duplicates = sorted({name for name in names if names.count(name) > 1})
+        if duplicates:
+            raise ValueError(f"axes must have distinct names, got {duplicates} more than once")
+        self.axes = axes
+
+    @classmethod
+    def from_mapping(cls, axes: Mapping[str, ArrayLike | Axis]) -> Grid:
+        """A grid from ``{name: Axis or values}``; a scalar is a one-point axis."""
+        return cls(
+            value if isinstance(value, Axis) else Axis.from_values(name, np.atleast_1d(value))
+            for name, value in axes.items()
+        )
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(axis.name for axis in self.axes)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(axis) for axis in self.axes)
+
+    @property
+    def size(self) -> int:
+        """Number of points (a Python int: may exceed 2**31)."""
+        return math.prod(self.shape)
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __iter__(self) -> Iterator[Axis]:
+        return iter(self.axes)
+
+    def __getitem__(self, name: str) -> Axis:
+        for axis in self.axes:
+            if axis.name == name:
+                return axis
+        raise KeyError(name)
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{axis.name}[{len(axis)}]" for axis in self.axes)
+        return f"Grid({inner}; {self.size} points)"
+
+    def unravel(self, indices: ArrayLike) -> NDArray[np.intp]:
+        """Per-axis indices of flat ``indices``, shape (..., n_axes)."""
+        flat = np.asarray(indices)
+        if not np.issubdtype(flat.dtype, np.integer):
+            raise ValueError(f"indices must be integers, got dtype {flat.dtype}")
+        if flat.size and (flat.min() < 0 or flat.max() >= self.size):
+            raise ValueError(f"indices must lie in [0, {self.size}), got {flat.min()}..{flat.max()}")
+        return np.stack(np.unravel_index(flat, self.shape), axis=-1)
+
+    def points(self, indices: ArrayLike | None = None) -> NDArray[np.float64]:
+        """Coordinates of the points at flat ``indices`` (all points if None).
+
+        Returns
+        -------
+        ndarray, shape (..., n_axes)
+            Columns in the order of :attr:`names`.
+        """
+        if indices is None:
+            mesh = np.meshgrid(*(axis.values for axis in self.axes), indexing="ij")
+            return np.stack([m.ravel() for m in mesh], axis=-1)
+        per_axis = self.unravel(indices)
+        return np.stack(
+            [axis.values[per_axis[..., k]] for k, axis in enumerate(self.axes)], axis=-1
+        )
+
+    def point(self, index: int) -> dict[str, float]:
+        """The point at flat ``index`` as ``{name: value}``."""
+        return dict(zip(self.names, self.points(np.asarray(index)).tolist()))

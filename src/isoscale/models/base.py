@@ -1,0 +1,241 @@
+"""The model protocol: what every mechanism, built in or a user's own, provides.
+
+A model is a mechanism family with named design parameters. Given designs and
+poses it returns its design matrix (Jacobian, mass matrix, impedance) batch-first,
+together with a mask of the poses where that matrix exists. It also declares its
+task-space and actuator coordinates with their physical kinds, so that scaling
+matrices can be checked for units, and the :class:`~isoscale.numerics.scaling.Relation`
+that says how the matrix is normalised.
+
+To add a mechanism, subclass :class:`Model`, set the class attributes and
+implement :meth:`Model._design_matrix`.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..numerics.scaling import Relation
+from ..numerics.validation import check_choice, check_finite, check_name
+
+__all__ = ["Coordinate", "Model", "KINDS"]
+
+#: Physical kinds a coordinate may have, with the SI unit each is measured in.
+#: Angles are in degrees at the user-facing surface.
+KINDS = {
+    "length": "m",
+    "angle": "deg",
+    "mass": "kg",
+    "linear_density": "kg/m",
+    "force": "N",
+    "torque": "N*m",
+    "acceleration": "m/s**2",
+    "angular_acceleration": "rad/s**2",
+    "dimensionless": "",
+}
+
+
+@dataclass(frozen=True)
+class Coordinate:
+    """A named coordinate: a design parameter, pose, task or actuator coordinate.
+
+    Attributes
+    ----------
+    name : str
+    kind : str
+        A key of :data:`KINDS` (``"length"``, ``"angle"``, ``"force"``, ...).
+    description : str
+    default : float or None
+        For design parameters with a sensible default (e.g. a link mass).
+    """
+
+    name: str
+    kind: str
+    description: str = ""
+    default: float | None = None
+
+    def __post_init__(self) -> None:
+        check_name(self.kind, KINDS, "coordinate kind")
+
+
+class Model(abc.ABC):
+    """Base class of mechanism models.
+
+    Class attributes to set
+    -----------------------
+    name : str
+        Registry name, e.g. ``"planar-3rpr"``.
+    summary : str
+        One line for listings.
+    relation : Relation
+        How the design matrix is normalised.
+    design_parameters, pose_coordinates : tuple of Coordinate
+        Named inputs, in the order of the last axis of ``design`` and ``poses``.
+    task_coordinates, actuator_coordinates : tuple of Coordinate
+        The order of ``S_T`` and ``S_J``.
+    options : dict of str to tuple of str
+        Option names with their allowed values; the first is the default.
+
+    Notes
+    -----
+    Subclasses implement :meth:`_design_matrix`, which receives float64 arrays
+    already validated and broadcast to one batch shape, and returns the matrix (see :class:`Relation` for its
+    orientation) and a boolean mask, False where the pose is unreachable or the
+    matrix is undefined (zeros may stand in the matrix there).
+    """
+
+    name: ClassVar[str]
+    summary: ClassVar[str] = ""
+    relation: ClassVar[Relation]
+    design_parameters: ClassVar[tuple[Coordinate, ...]]
+    pose_coordinates: ClassVar[tuple[Coordinate, ...]]
+    task_coordinates: ClassVar[tuple[Coordinate, ...]]
+    actuator_coordinates: ClassVar[tuple[Coordinate, ...]]
+    options: ClassVar[dict[str, tuple[str, ...]]] = {}
+
+    def __init__(self, **options: str) -> None:
+        for key in options:
+            check_name(key, self.options, f"option of model {self.name!r}")
+        self.option_values = {
+            key: check_choice(options.get(key, choices[0]), choices, f"option {key!r}")
+            for key, choices in self.options.items()
+        }
+
+    def __repr__(self) -> str:
+        inner = ", ".join(f"{k}={v!r}" for k, v in self.option_values.items())
+        return f"{type(self).__name__}({inner})"
+
+    # -- names -----------------------------------------------------------------
+    @property
+    def design_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.design_parameters)
+
+    @property
+    def pose_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.pose_coordinates)
+
+    @property
+    def matrix_shape(self) -> tuple[int, int]:
+        """Shape of the design matrix this model returns."""
+        n, m = len(self.task_coordinates), len(self.actuator_coordinates)
+        return (m, n) if self.relation is Relation.PARALLEL else (n, m)
+
+    def design_vector(self, params: Mapping[str, ArrayLike]) -> NDArray[np.float64]:
+        """Stack named design parameters into an array, filling defaults.
+
+        Parameters
+        ----------
+        params : mapping of str to array_like
+            Values broadcast against each other.
+
+        Returns
+        -------
+        ndarray, shape (..., n_design)
+        """
+        return self._stack(params, self.design_parameters, "design parameter")
+
+    def pose_vector(self, poses: Mapping[str, ArrayLike]) -> NDArray[np.float64]:
+        """Stack named pose coordinates into an array, shape (..., n_pose)."""
+        return self._stack(poses, self.pose_coordinates, "pose coordinate")
+
+    def _stack(
+        self, values: Mapping[str, ArrayLike], coordinates: tuple[Coordinate, ...], what: str
+    ) -> NDArray[np.float64]:
+        names = [c.name for c in coordinates]
+        for key in values:
+            check_name(key, names, f"{what} of model {self.name!r}")
+        columns = []
+        for coordinate in coordinates:
+            if coordinate.name in values:
+                columns.append(check_finite(values[coordinate.name], coordinate.name))
+            elif coordinate.default is not None:
+                columns.append(np.float64(coordinate.default))
+            else:
+                raise ValueError(f"model {self.name!r} needs {what} {coordinate.name!r}")
+        return np.stack(np.broadcast_arrays(*columns), axis=-1)
+
+    # -- the matrix --------------------------------------------------------------
+    def design_matrix(
+        self, design: ArrayLike, poses: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """The design matrix at every (design, pose) pair.
+
+        Parameters
+        ----------
+        design : array_like, shape (..., n_design)
+            Design parameters in the order of :attr:`design_parameters`.
+        poses : array_like, shape (..., n_pose)
+            Poses in the order of :attr:`pose_coordinates`. The batch shapes of
+            ``design`` and ``poses`` broadcast against each other.
+
+        Returns
+        -------
+        matrix : ndarray, shape (..., rows, cols)
+            ``rows, cols`` is :attr:`matrix_shape`.
+        valid : ndarray of bool, shape (...)
+            False where the pose is unreachable or the matrix undefined.
+        """
+        return self._design_matrix(*self.prepare(design, poses))
+
+    def prepare(
+        self, design: ArrayLike, poses: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Validate ``design`` and ``poses`` and broadcast them to one batch shape.
+
+        Returns
+        -------
+        design : ndarray, shape (..., n_design)
+        poses : ndarray, shape (..., n_pose)
+            Read-only broadcast views with the same batch shape ``...``.
+        """
+        design = check_finite(design, "design", ndim=1)
+        poses = check_finite(poses, "poses", ndim=1)
+        for array, coordinates, label in (
+            (design, self.design_parameters, "design"),
+            (poses, self.pose_coordinates, "poses"),
+        ):
+            if array.shape[-1] != len(coordinates):
+                names = ", ".join(c.name for c in coordinates)
+                raise ValueError(
+                    f"{label} must have {len(coordinates)} columns ({names}) for model "
+                    f"{self.name!r}, got shape {array.shape}"
+                )
+        try:
+            batch = np.broadcast_shapes(design.shape[:-1], poses.shape[:-1])
+        except ValueError:
+            raise ValueError(
+                f"design batch shape {design.shape[:-1]} does not broadcast with poses batch "
+                f"shape {poses.shape[:-1]}"
+            ) from None
+        return (
+            np.broadcast_to(design, batch + design.shape[-1:]),
+            np.broadcast_to(poses, batch + poses.shape[-1:]),
+        )
+
+    @abc.abstractmethod
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Compute the matrix from validated float64 arrays of one batch shape.
+
+        Parameters
+        ----------
+        design : ndarray, shape (..., n_design)
+        poses : ndarray, shape (..., n_pose)
+
+        Returns
+        -------
+        matrix : ndarray, shape (..., rows, cols)
+        valid : ndarray of bool, shape (...)
+        """
+
+
+def columns(array: NDArray[np.float64]) -> list[NDArray[np.float64]]:
+    """Split the last axis of ``array`` into a list of arrays, one per column."""
+    return list(np.moveaxis(array, -1, 0))

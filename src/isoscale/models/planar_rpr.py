@@ -1,0 +1,95 @@
+"""The planar RPR serial arm with a prismatic middle joint (paper, Fig. 9, Appendix D)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..numerics.scaling import Relation
+from .base import Coordinate, Model, columns
+from .planar_rrr import _PLANAR_POSE, _PLANAR_TASK
+
+__all__ = ["PlanarRPR"]
+
+
+class PlanarRPR(Model):
+    """Planar serial arm: revolute q1, prismatic q2 along link 1, revolute q3, link l.
+
+    The end point is ``q2 (cos q1, sin q1) + l (cos(q1 + q3), sin(q1 + q3))``
+    with orientation ``q1 + q3``. The Jacobian columns (eq. 72-76, garbled in
+    print; read as below) are
+    ``dp/dq1 = (-q2 sin q1 - l sin(q1+q3), q2 cos q1 + l cos(q1+q3), 1)``,
+    ``dp/dq2 = (cos q1, sin q1, 0)`` and
+    ``dp/dq3 = (-l sin(q1+q3), l cos(q1+q3), 1)``.
+    Inverse kinematics takes the extension ``q2 = |w| >= 0`` toward the wrist
+    ``w = (x - l cos theta, y - l sin theta)``. ``q2`` carries a force, the
+    other joints torques: ``S_J = Diag[tau1, f2, tau3]`` removes the mixed
+    units (eq. 46).
+    """
+
+    name = "planar-rpr"
+    summary = "planar RPR serial arm, prismatic middle joint (Appendix D)"
+    relation = Relation.SERIAL
+    design_parameters = (Coordinate("l", "length", "last link (the text's l1)"),)
+    pose_coordinates = _PLANAR_POSE
+    task_coordinates = _PLANAR_TASK
+    actuator_coordinates = (
+        Coordinate("tau1", "torque", "joint 1 (revolute)"),
+        Coordinate("f2", "force", "joint 2 (prismatic)"),
+        Coordinate("tau3", "torque", "joint 3 (revolute)"),
+    )
+
+    def inverse_kinematics(
+        self, design: ArrayLike, poses: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Joints ``(q1 [rad], q2 [length], q3 [rad])``, shape (..., 3), and the mask.
+
+        Parameters
+        ----------
+        design : array_like, shape (..., n_design)
+        poses : array_like, shape (..., 3)
+            ``(x, y, theta [deg])``; batch shapes broadcast.
+        """
+        return self._inverse(*self.prepare(design, poses))
+
+    def _inverse(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        (l,) = columns(design)
+        x, y, theta = columns(poses)
+        phi = np.deg2rad(theta)
+        wx, wy = x - l * np.cos(phi), y - l * np.sin(phi)
+        q1 = np.arctan2(wy, wx)
+        q2 = np.hypot(wx, wy)
+        # With zero extension the direction of q1 is undefined.
+        reachable = q2 > 0
+        return np.stack([q1, q2, phi - q1], axis=-1), reachable
+
+    def forward_kinematics(
+        self, design: NDArray[np.float64], joints: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """End-point pose ``(x, y, theta [deg])``, shape (..., 3), of ``(q1, q2, q3)``."""
+        l = np.asarray(design, float)[..., 0]
+        q1, q2, q3 = columns(np.asarray(joints, float))
+        x = q2 * np.cos(q1) + l * np.cos(q1 + q3)
+        y = q2 * np.sin(q1) + l * np.sin(q1 + q3)
+        return np.stack([x, y, np.rad2deg(q1 + q3)], axis=-1)
+
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        joints, reachable = self._inverse(design, poses)
+        (l,) = columns(design)
+        q1, q2, q3 = columns(joints)
+        c1, s1 = np.cos(q1), np.sin(q1)
+        c13, s13 = np.cos(q1 + q3), np.sin(q1 + q3)
+        ones, zeros = np.ones_like(q1), np.zeros_like(q1)
+        matrix = np.stack(
+            [
+                np.stack([-q2 * s1 - l * s13, c1, -l * s13], -1),
+                np.stack([q2 * c1 + l * c13, s1, l * c13], -1),
+                np.stack([ones, zeros, ones], -1),
+            ],
+            axis=-2,
+        )
+        return np.where(reachable[..., None, None], matrix, 0.0), reachable

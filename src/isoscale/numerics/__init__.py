@@ -1,0 +1,1 @@
+"""Numerical kernels: scaling matrices, extreme singular values, isotropy."""
