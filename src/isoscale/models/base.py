@@ -14,7 +14,7 @@ implement :meth:`Model._design_matrix`.
 from __future__ import annotations
 
 import abc
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import ClassVar
 
@@ -217,6 +217,21 @@ class Model(abc.ABC):
             np.broadcast_to(design, batch + design.shape[-1:]),
             np.broadcast_to(poses, batch + poses.shape[-1:]),
         )
+
+    def compiled(self) -> tuple[Callable, NDArray[np.float64]] | None:
+        """A compiled per-pair matrix function and its encoded options, or None.
+
+        Returns
+        -------
+        (function, options) or None
+            ``function(design, pose, options, out) -> valid`` is a Numba
+            ``@njit`` function computing the same matrix as
+            :meth:`design_matrix` for one design and one pose, writing it into
+            ``out`` of shape :attr:`matrix_shape`. Optimisers use it to fuse the
+            matrix with its singular values; a model without one (None, the
+            default) is evaluated through :meth:`design_matrix` in NumPy.
+        """
+        return None
 
     @abc.abstractmethod
     def _design_matrix(

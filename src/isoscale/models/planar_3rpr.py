@@ -57,6 +57,11 @@ class Planar3RPR(Model):
         Coordinate("f3", "force", "leg 3 (prismatic)"),
     )
 
+    def compiled(self):
+        from . import _kernels
+
+        return _kernels.planar_3rpr, np.zeros(1)
+
     def _legs(self, design: NDArray[np.float64], poses: NDArray[np.float64]):
         """Leg vectors ``d_i`` and rotated platform points ``C r_i``, each (3, 2, ...)."""
         l1, l2, l3, l4, theta0 = columns(design)

@@ -75,6 +75,11 @@ class PlanarRPR(Model):
         y = q2 * np.sin(q1) + l * np.sin(q1 + q3)
         return np.stack([x, y, np.rad2deg(q1 + q3)], axis=-1)
 
+    def compiled(self):
+        from . import _kernels
+
+        return _kernels.planar_rpr, np.zeros(1)
+
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:

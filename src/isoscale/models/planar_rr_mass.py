@@ -8,7 +8,7 @@ from numpy.typing import NDArray
 from ..numerics.scaling import Relation
 from .base import Coordinate, Model, columns
 from .planar_rrr import planar_jacobian
-from .planar_serial import BRANCHES, two_link_inverse
+from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
 
 __all__ = ["PlanarRRMass"]
 
@@ -60,6 +60,11 @@ class PlanarRRMass(Model):
         d12 = l2**2 * m2 + coupling
         d22 = np.broadcast_to(l2**2 * m2, d12.shape)
         return np.stack([np.stack([d11, d12], -1), np.stack([d12, d22], -1)], -2)
+
+    def compiled(self):
+        from . import _kernels
+
+        return _kernels.planar_rr_mass, np.array([elbow_sign(self.option_values["branch"])])
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
 from .base import Coordinate, Model, columns
-from .planar_serial import BRANCHES, two_link_inverse
+from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
 
 __all__ = ["PlanarRRR"]
 
@@ -109,6 +109,11 @@ class PlanarRRR(Model):
         x = np.sum(lengths * np.cos(absolute), axis=-1)
         y = np.sum(lengths * np.sin(absolute), axis=-1)
         return np.stack([x, y, np.rad2deg(absolute[..., -1])], axis=-1)
+
+    def compiled(self):
+        from . import _kernels
+
+        return _kernels.planar_rrr, np.array([elbow_sign(self.option_values["branch"])])
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
