@@ -1,0 +1,139 @@
+"""Inequality constraints on design parameters, parsed from text, never evaluated as code.
+
+``Constraint("l1 + l2 <= 15")`` parses the expression with :mod:`ast` and
+accepts only numbers, parameter names, ``+ - * / **``, unary minus, the
+functions ``abs``, ``min``, ``max`` and ``sqrt``, and comparisons
+(``< <= > >=``, chained as in ``1 <= l1 / l2 <= 2``). It evaluates on arrays
+of parameter values, so a whole chunk of a design space is checked at once.
+"""
+
+from __future__ import annotations
+
+import ast
+import operator
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .numerics.validation import check_name
+
+__all__ = ["Constraint"]
+
+_BINARY = {
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.Pow: operator.pow,
+}
+_UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
+_COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}
+_FUNCTIONS = {"abs": np.abs, "sqrt": np.sqrt, "min": np.minimum, "max": np.maximum}
+
+
+class Constraint:
+    """A parsed inequality on named design parameters.
+
+    Parameters
+    ----------
+    text : str
+        For example ``"l1 + l2 <= 15"``.
+    names : iterable of str, optional
+        The parameter names the expression may use; an unknown name raises
+        a ValueError that suggests the closest one.
+
+    Attributes
+    ----------
+    text : str
+    names : frozenset of str
+        The parameter names the expression uses.
+    """
+
+    def __init__(self, text: str, names: Iterable[str] | None = None) -> None:
+        if not isinstance(text, str) or not text.strip():
+            raise ValueError(f"constraint must be a non-empty string, got {text!r}")
+        self.text = text
+        try:
+            tree = ast.parse(text.strip(), mode="eval").body
+        except SyntaxError as error:
+            raise ValueError(f"constraint {text!r} is not a valid expression: {error.msg}") from None
+        if not isinstance(tree, ast.Compare) or not all(type(op) in _COMPARE for op in tree.ops):
+            raise ValueError(
+                f"constraint {text!r} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
+            )
+        self._tree = tree
+        used: set[str] = set()
+        self._check(tree, used)
+        self.names = frozenset(used)
+        if names is not None:
+            known = list(names)
+            for name in sorted(self.names):
+                check_name(name, known, f"parameter in constraint {text!r}:")
+
+    def __repr__(self) -> str:
+        return f"Constraint({self.text!r})"
+
+    def _check(self, node: ast.AST, used: set[str]) -> None:
+        if isinstance(node, ast.Compare):
+            for child in [node.left, *node.comparators]:
+                self._check(child, used)
+        elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+            self._check(node.left, used)
+            self._check(node.right, used)
+        elif isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
+            self._check(node.operand, used)
+        elif isinstance(node, ast.Name):
+            used.add(node.id)
+        elif isinstance(node, ast.Constant) and type(node.value) in (int, float):
+            pass
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in _FUNCTIONS
+            and not node.keywords
+            and len(node.args) == (1 if node.func.id in ("abs", "sqrt") else 2)
+        ):
+            for argument in node.args:
+                self._check(argument, used)
+        else:
+            piece = ast.unparse(node) if isinstance(node, ast.expr) else type(node).__name__
+            raise ValueError(
+                f"constraint {self.text!r}: {piece!r} is not allowed (use numbers, parameter "
+                f"names, + - * / **, abs, min, max, sqrt and comparisons)"
+            )
+
+    def __call__(self, values: Mapping[str, ArrayLike]) -> NDArray[np.bool_]:
+        """True where the constraint holds.
+
+        Parameters
+        ----------
+        values : mapping of str to array_like
+            At least the parameters in :attr:`names`; arrays broadcast.
+        """
+        missing = self.names - set(values)
+        if missing:
+            raise ValueError(f"constraint {self.text!r} needs values for {sorted(missing)}")
+        with np.errstate(all="ignore"):
+            return np.asarray(self._evaluate(self._tree, values), dtype=bool)
+
+    def _evaluate(self, node: ast.AST, values: Mapping[str, ArrayLike]):
+        if isinstance(node, ast.Compare):
+            left = self._evaluate(node.left, values)
+            result = True
+            for op, comparator in zip(node.ops, node.comparators):
+                right = self._evaluate(comparator, values)
+                result = np.logical_and(result, _COMPARE[type(op)](left, right))
+                left = right
+            return result
+        if isinstance(node, ast.BinOp):
+            return _BINARY[type(node.op)](
+                self._evaluate(node.left, values), self._evaluate(node.right, values)
+            )
+        if isinstance(node, ast.UnaryOp):
+            return _UNARY[type(node.op)](self._evaluate(node.operand, values))
+        if isinstance(node, ast.Name):
+            return np.asarray(values[node.id], dtype=np.float64)
+        if isinstance(node, ast.Call):
+            return _FUNCTIONS[node.func.id](*(self._evaluate(a, values) for a in node.args))
+        return float(node.value)

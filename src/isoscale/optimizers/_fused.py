@@ -1,0 +1,120 @@
+"""Compiled pass from flat design indices to normalised design matrices.
+
+For each (design, pose) pair the design vector is decoded from its flat index
+in the design grid (the grid is never materialised), the model's compiled
+matrix function fills a small scratch matrix, and it is normalised with
+``S_T`` and ``S_J`` (eq. 10, 29, 27) into a flat buffer, which the batch
+singular-value kernels then read in one vectorised pass. The caller bounds
+the buffer by evaluating designs in blocks.
+
+This module imports Numba; it is loaded only when an optimiser runs.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+PARALLEL, SERIAL, MASS = 0, 1, 2
+RELATION_CODES = {"parallel": PARALLEL, "serial": SERIAL, "mass": MASS}
+
+
+@njit(cache=True, inline="always")
+def _decode(index, values, offsets, sizes, parameter_axis, parameter_value,
+            actuator_axis, actuator_value, point, design, actuators):
+    """Fill ``design`` and ``actuators`` for the design at flat ``index`` (C order)."""
+    remainder = index
+    for a in range(sizes.size - 1, -1, -1):
+        position = remainder % sizes[a]
+        remainder //= sizes[a]
+        point[a] = values[offsets[a] + position]
+    for k in range(design.size):
+        axis = parameter_axis[k]
+        design[k] = point[axis] if axis >= 0 else parameter_value[k]
+    for k in range(actuators.size):
+        axis = actuator_axis[k]
+        actuators[k] = point[axis] if axis >= 0 else actuator_value[k]
+
+
+@njit(cache=True, inline="always")
+def _normalize(k, matrix_fn, options, design, pose, actuators, relation, task, task_inverse,
+               raw, out, offset):
+    """Write the normalised k x k matrix of one pair to ``out[offset:offset + k * k]``.
+
+    ``k`` is passed as a literal 2 or 3 so that, once inlined, every loop has a
+    constant trip count and is unrolled. Returns False (and writes zeros) where
+    the model says the pair is invalid.
+    """
+    if not matrix_fn(design, pose, options, raw):
+        for e in range(k * k):
+            out[offset + e] = 0.0
+        return False
+    # One loop nest per relation, so that no branch sits in the inner loops.
+    if relation == PARALLEL:  # S_T^-1 J^T S_J
+        for a in range(k):
+            for b in range(k):
+                total = 0.0
+                for c in range(k):
+                    total += task_inverse[a, c] * raw[b, c]
+                out[offset + a * k + b] = total * actuators[b]
+    elif relation == SERIAL:  # S_J^-1 J^T S_T
+        for a in range(k):
+            for b in range(k):
+                total = 0.0
+                for c in range(k):
+                    total += raw[c, a] * task[c, b]
+                out[offset + a * k + b] = total / actuators[a]
+    else:  # MASS: S_J^-1 D S_T
+        for a in range(k):
+            for b in range(k):
+                total = 0.0
+                for c in range(k):
+                    total += raw[a, c] * task[c, b]
+                out[offset + a * k + b] = total / actuators[a]
+    return True
+
+
+@njit(cache=True, parallel=True)
+def normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
+                     values, offsets, sizes, parameter_axis, parameter_value,
+                     actuator_axis, actuator_value, relation, task, task_inverse,
+                     raw_shape, out, valid):
+    """Normalised matrices of every design of ``design_indices`` at every pose.
+
+    Parameters
+    ----------
+    out : ndarray, shape (designs * poses * k * k,)
+        Row-major k x k matrices (k = 2 or 3: square problems only), design-major
+        then pose: the flat layout the batch singular-value kernels vectorise over.
+    valid : ndarray of bool, shape (designs * poses,)
+        False where the model says a pair is invalid (its matrix is zero).
+    """
+    n_designs, n_poses = design_indices.size, pose_indices.size
+    k = task.shape[0]  # the caller ensures k x k with k = 2 or 3
+    n_chunks = min(n_designs, 256)
+    for chunk in prange(n_chunks):
+        point = np.empty(sizes.size)
+        design = np.empty(parameter_axis.size)
+        actuators = np.empty(k)
+        raw = np.empty((raw_shape[0], raw_shape[1]))
+        for i in range(chunk * n_designs // n_chunks, (chunk + 1) * n_designs // n_chunks):
+            _decode(design_indices[i], values, offsets, sizes, parameter_axis,
+                    parameter_value, actuator_axis, actuator_value, point, design, actuators)
+            for j in range(n_poses):
+                pair = i * n_poses + j
+                pose = poses[pose_indices[j]]
+                if k == 3:
+                    valid[pair] = _normalize(3, matrix_fn, options, design, pose, actuators,
+                                             relation, task, task_inverse, raw, out, 9 * pair)
+                else:
+                    valid[pair] = _normalize(2, matrix_fn, options, design, pose, actuators,
+                                             relation, task, task_inverse, raw, out, 4 * pair)
+
+
+def grid_arrays(grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Concatenated axis values, their offsets and sizes, for :func:`_decode`."""
+    sizes = np.array([len(axis) for axis in grid.axes], dtype=np.int64)
+    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    values = np.concatenate([axis.values for axis in grid.axes]).astype(np.float64)
+    return values, offsets, sizes

@@ -1,0 +1,266 @@
+"""The Culling algorithm: the exact optimum of a gridded design space (paper, section II).
+
+Every design ``p`` carries an upper bound on its smallest singular value over
+the workspace (the least sigma_min seen at the poses evaluated so far, eq. 6)
+and a lower bound on its largest (the greatest sigma_max seen, eq. 7). Their
+ratio bounds the design's GII from above, so a design whose ratio falls below
+the best GII found cannot be the optimum and is culled (eq. 8). The most
+promising design is evaluated over the whole workspace; the poses where its
+extremes occur tighten every survivor's bounds; this repeats until no design
+is left. The answer is exactly that of exhaustive search, with far fewer
+matrix evaluations.
+
+Improvements over the paper, each keeping the result exact (measured in
+``benchmarks/bench_culling.py``):
+
+- a first candidate from a coarse pre-pass: Culling on a sub-grid (every few
+  values of each axis), whose optimum is a design of the full grid with a GII
+  close to the best, so that the first pass already culls most designs;
+- probe poses learnt from the pre-pass: the poses that bounded the sub-grid
+  best are the first poses every design is evaluated at;
+- pose by pose: a design stops at the first pose after which its bound
+  ratio is culled, so a design culled by its first pose costs one
+  evaluation, not two;
+- several candidates per round while many designs survive, the extreme poses
+  of the best of them tightening the survivors.
+
+Ties in GII go to the design of lowest flat index, as in exhaustive search:
+a design whose bound equals the best GII survives only if its index is lower.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..grids import Axis, Grid
+from ..problem import DesignProblem
+from .evaluator import PairEvaluator
+from .progress import Progress
+from .result import OptimizeResult, best_design_result
+
+__all__ = ["Culling", "cull"]
+
+# Below this many designs no pre-pass is made: the plain algorithm is cheap.
+_PREPASS_MIN_DESIGNS = 20_000
+# The pre-pass grid has about this fraction of the designs (at least _PREPASS_MIN_DESIGNS / 10).
+_PREPASS_FRACTION = 1 / 256
+# At most this many probe poses are taken from the pre-pass.
+_MAX_PROBE_POSES = 8
+# At most this many new poses tighten the survivors per round.
+_MAX_NEW_POSES = 4
+
+
+class Culling:
+    """The Culling optimiser.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    prepass : bool
+        Start from the optimum of a coarse sub-grid (default True).
+    max_candidates : int
+        Most designs evaluated over the whole workspace per round.
+    chunk_size : int
+        Designs per block in the first pass over the design space (bounds memory).
+    progress : bool
+        Show a progress line on stderr (survivors, best GII, evaluations).
+    compiled : bool, optional
+        Force or forbid the fused compiled pass (default: when available).
+    paper : bool
+        Run the algorithm exactly as the paper writes it: the first design as
+        the first candidate, one candidate per round, every survivor bounded
+        at that candidate's two extreme poses each round. For comparison.
+    """
+
+    def __init__(
+        self,
+        problem: DesignProblem,
+        *,
+        prepass: bool = True,
+        max_candidates: int = 16,
+        chunk_size: int = 1 << 20,
+        progress: bool = False,
+        compiled: bool | None = None,
+        paper: bool = False,
+    ) -> None:
+        if not isinstance(problem, DesignProblem):
+            raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
+        if int(max_candidates) < 1:
+            raise ValueError(f"max_candidates must be at least 1, got {max_candidates!r}")
+        if int(chunk_size) < 1:
+            raise ValueError(f"chunk_size must be at least 1, got {chunk_size!r}")
+        self.problem = problem
+        self.prepass = prepass and not paper
+        self.max_candidates = 1 if paper else int(max_candidates)
+        self.chunk_size = int(chunk_size)
+        self.progress = progress
+        self.compiled = compiled
+        self.paper = paper
+
+    def solve(self) -> OptimizeResult:
+        """Run to the end and return the optimum."""
+        start = time.perf_counter()
+        evaluator = PairEvaluator(self.problem, compiled=self.compiled)
+        display = Progress(self.progress)
+        try:
+            best, applied, stats = self._run(evaluator, display)
+        finally:
+            display.close()
+        evaluations = evaluator.evaluations + stats["prepass_evaluations"]
+        return best_design_result(
+            self.problem, evaluator.global_isotropy(np.array([best[1]])), best[1],
+            nfev=evaluations, nit=stats["iterations"],
+            candidates=stats["candidates"], survivors=stats["survivors"],
+            seconds=time.perf_counter() - start, method="culling (paper)" if self.paper else "culling",
+        )
+
+    # -- the algorithm ---------------------------------------------------------------
+    def _run(self, evaluator: PairEvaluator, display: Progress):
+        problem = self.problem
+        stats = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+        first, probes = self._first_candidate(stats)
+        isotropy = evaluator.global_isotropy(np.array([first]))
+        stats["candidates"] += 1
+        best = (float(isotropy.gii[0]), int(first))
+        probes = _unique([int(isotropy.pose_of_sigma_min[0]), int(isotropy.pose_of_sigma_max[0]), *probes])
+        probes = probes[: 2 if self.paper else _MAX_PROBE_POSES]
+
+        # First pass: every design at the probe poses, block by block.
+        kept = []
+        for block in range(0, problem.size, self.chunk_size):
+            designs = np.arange(block, min(block + self.chunk_size, problem.size), dtype=np.int64)
+            designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
+            upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
+            evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
+            kept.append(_survivors(designs, upper, lower, best))
+            display.update(self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator))
+        designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept))
+        stats["survivors"].append(int(designs.size))
+        applied = set(probes)
+
+        while designs.size:
+            stats["iterations"] += 1
+            count = min(designs.size, self._round_size(designs.size))
+            ratio = upper / lower
+            chosen = np.argpartition(-ratio, count - 1)[:count] if count < designs.size else np.arange(designs.size)
+            chosen = np.sort(chosen)
+            candidates = designs[chosen]
+            isotropy = evaluator.global_isotropy(candidates)
+            stats["candidates"] += count
+            for k, index in enumerate(candidates.tolist()):
+                gii = float(isotropy.gii[k])
+                if gii > best[0] or (gii == best[0] and index < best[1]):
+                    best = (gii, index)
+            keep = np.ones(designs.size, dtype=bool)
+            keep[chosen] = False
+            designs, upper, lower = designs[keep], upper[keep], lower[keep]
+            # The extreme poses of the best candidates first: they bound the designs
+            # that come closest to the optimum.
+            order = np.argsort(-isotropy.gii, kind="stable")
+            order = order[isotropy.feasible[order]]
+            extremes = np.column_stack([isotropy.pose_of_sigma_min[order], isotropy.pose_of_sigma_max[order]])
+            new = [p for p in _unique(extremes.ravel()) if p not in applied][:_MAX_NEW_POSES]
+            evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower,
+                              self._early_exit(best))
+            applied.update(new)
+            designs, upper, lower = _survivors(designs, upper, lower, best)
+            stats["survivors"].append(int(designs.size))
+            display.update(self._status(problem.size, designs.size, best, evaluator))
+        return best, applied, stats
+
+    def _early_exit(self, best: tuple[float, int]) -> tuple[float, int]:
+        """What a design must beat to be evaluated at further poses of a pass.
+
+        The paper evaluates every survivor at both poses of a round; the
+        improved algorithm stops at the first pose that culls it.
+        """
+        return (-np.inf, 0) if self.paper else best
+
+    def _round_size(self, survivors: int) -> int:
+        """Candidates per round: more while evaluating them is cheap next to a survivors' pass."""
+        return int(np.clip(survivors // (8 * self.problem.workspace.size), 1, self.max_candidates))
+
+    def _first_candidate(self, stats) -> tuple[int, list[int]]:
+        """The first candidate and probe poses: from a coarse pre-pass, or the first design."""
+        problem = self.problem
+        if self.prepass and problem.size >= _PREPASS_MIN_DESIGNS:
+            coarse, strides = _coarse_problem(problem)
+            if coarse is not None:
+                solver = copy.copy(self)
+                solver.problem, solver.progress = coarse, False
+                evaluator = PairEvaluator(coarse, compiled=self.compiled)
+                best, applied, inner = solver._run(evaluator, Progress(False))
+                stats["prepass_evaluations"] += evaluator.evaluations + inner["prepass_evaluations"]
+                stats["candidates"] += inner["candidates"]
+                fine = np.ravel_multi_index(
+                    tuple(np.array(np.unravel_index(best[1], coarse.design_space.shape)) * strides),
+                    problem.design_space.shape,
+                )
+                return int(fine), sorted(applied)
+        for block in range(0, problem.size, self.chunk_size):
+            designs = np.arange(block, min(block + self.chunk_size, problem.size), dtype=np.int64)
+            allowed = designs[problem.satisfies_constraints(designs)]
+            if allowed.size:
+                return int(allowed[0]), []
+        raise ValueError("no design satisfies the constraints")
+
+    def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
+        fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations
+        return (f"culling: {min(scanned, self.problem.size):,}/{self.problem.size:,} scanned, "
+                f"{survivors:,} survivors, best GII {best[0]:.4f}, {fraction:.3f} % of brute force")
+
+
+def cull(problem: DesignProblem, **options) -> OptimizeResult:
+    """Maximise the GII over a gridded design space with the Culling algorithm.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    **options
+        Passed to :class:`Culling` (``prepass``, ``max_candidates``,
+        ``chunk_size``, ``progress``, ``compiled``, ``paper``).
+
+    Returns
+    -------
+    OptimizeResult
+        The same design and GII as :func:`~isoscale.optimizers.exhaustive_search`.
+    """
+    return Culling(problem, **options).solve()
+
+
+def _survivors(designs: NDArray[np.int64], upper, lower, best):
+    """Keep designs whose bound ratio may still beat the best (eq. 8, ties to lower index)."""
+    gii, index = best
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(lower > 0, upper / lower, np.where(upper > 0, np.inf, 0.0))
+    keep = (ratio > gii) | ((ratio == gii) & (designs < index))
+    return designs[keep], upper[keep], lower[keep]
+
+
+def _unique(values) -> list[int]:
+    """Distinct values in order of first appearance."""
+    return list(dict.fromkeys(int(v) for v in values))
+
+
+def _coarse_problem(problem: DesignProblem):
+    """A sub-grid of about ``_PREPASS_FRACTION`` of the designs, and its per-axis strides."""
+    shape = np.array(problem.design_space.shape)
+    strides = np.ones(len(shape), dtype=np.int64)
+    target = max(problem.size * _PREPASS_FRACTION, _PREPASS_MIN_DESIGNS / 10)
+    while np.prod(-(-shape // strides)) > target:
+        counts = -(-shape // strides)
+        axis = int(np.argmax(counts))
+        if counts[axis] < 4:
+            break
+        strides[axis] *= 2
+    if np.all(strides == 1):
+        return None, strides
+    axes = [Axis.from_values(axis.name, axis.values[::stride])
+            for axis, stride in zip(problem.design_space.axes, strides)]
+    coarse = copy.copy(problem)
+    coarse.design_space = Grid(axes)
+    return coarse, strides

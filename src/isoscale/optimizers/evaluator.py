@@ -1,0 +1,159 @@
+"""Matrix evaluations for the optimisers: compiled when the model allows, counted always."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes
+from ..numerics.scaling import normalized_matrix
+from ..numerics.singular_values import extreme_singular_values
+from ..problem import DesignProblem
+
+__all__ = ["PairEvaluator"]
+
+# Pairs per NumPy chunk: bounds the temporary (pairs, n, m) arrays of the fallback.
+_NUMPY_CHUNK = 1 << 16
+# Pairs per compiled block: their matrices (72 bytes each) stay in cache.
+_COMPILED_BLOCK = 1 << 15
+
+
+class PairEvaluator:
+    """Extreme singular values of a problem's normalised matrix at (design, pose) pairs.
+
+    Uses the fused compiled pass of :mod:`._fused` when the model provides a
+    compiled matrix function and the normalised matrix is 2 x 2 or 3 x 3;
+    otherwise the model's NumPy ``design_matrix`` in chunks. Both give the same
+    values to rounding; one run uses one of them throughout, so exhaustive
+    search and Culling compare exactly.
+
+    Attributes
+    ----------
+    evaluations : int
+        Matrix evaluations made so far (one per design-pose pair).
+    compiled : bool
+        Whether the fused compiled pass is used.
+    """
+
+    def __init__(self, problem: DesignProblem, *, compiled: bool | None = None) -> None:
+        self.problem = problem
+        self.evaluations = 0
+        model = problem.model
+        n, m = len(model.task_coordinates), len(model.actuator_coordinates)
+        kernel = model.compiled() if compiled is not False else None
+        self.compiled = kernel is not None and n == m and n in (2, 3)
+        if compiled and not self.compiled:
+            raise ValueError(f"model {model.name!r} has no compiled kernel for a {n} x {m} matrix")
+        if self.compiled:
+            from . import _fused
+
+            values, offsets, sizes = _fused.grid_arrays(problem.design_space)
+            task = np.ascontiguousarray(problem.task_scaling)
+            self._fused = _fused
+            self._arguments = (
+                kernel[0], np.asarray(kernel[1], dtype=np.float64),
+            )
+            n, m = len(model.task_coordinates), len(model.actuator_coordinates)
+            self._normalized_shape = (n, m) if model.relation.value == "parallel" else (m, n)
+            self._grid = (
+                values, offsets, sizes,
+                problem.parameter_axis, problem.parameter_value,
+                problem.actuator_axis, problem.actuator_value,
+                _fused.RELATION_CODES[model.relation.value], task,
+                np.ascontiguousarray(np.linalg.inv(task)),
+                np.array(model.matrix_shape, dtype=np.int64),
+            )
+        self._poses = np.ascontiguousarray(problem.poses)
+
+    def at_poses(
+        self, designs: NDArray[np.int64], poses: NDArray[np.int64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Every design at every pose.
+
+        Parameters
+        ----------
+        designs : ndarray of int64, shape (k,)
+            Flat design indices.
+        poses : ndarray of int64, shape (p,)
+            Workspace pose indices.
+
+        Returns
+        -------
+        sigma_min, sigma_max : ndarray, shape (k, p)
+        valid : ndarray of bool, shape (k, p)
+        """
+        designs = np.ascontiguousarray(designs, dtype=np.int64)
+        poses = np.ascontiguousarray(poses, dtype=np.int64)
+        shape = (designs.size, poses.size)
+        self.evaluations += designs.size * poses.size
+        if not self.compiled:
+            return self._numpy_at_poses(designs, poses)
+        rows, cols = self._normalized_shape
+        smin, smax = np.empty(shape), np.empty(shape)
+        valid = np.empty(shape, dtype=bool)
+        # Blocks of designs whose matrices fit in cache between the two passes.
+        step = max(1, _COMPILED_BLOCK // max(poses.size, 1))
+        buffer = np.empty(min(step, designs.size) * poses.size * rows * cols)
+        for start in range(0, designs.size, step):
+            block = designs[start : start + step]
+            pairs = block.size * poses.size
+            out = buffer[: pairs * rows * cols]
+            self._fused.normalized_pairs(*self._arguments, block, poses, self._poses,
+                                         *self._grid, out, valid[start : start + step].reshape(-1))
+            low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
+            smin[start : start + step] = low.reshape(-1, poses.size)
+            smax[start : start + step] = high.reshape(-1, poses.size)
+        return smin, smax, valid
+
+    def global_isotropy(self, designs: NDArray[np.int64]) -> GlobalIsotropy:
+        """The GII of each design over the whole workspace, batch shape (k,)."""
+        smin, smax, valid = self.at_poses(designs, np.arange(len(self._poses)))
+        return isotropy_from_extremes(smin, smax, valid)
+
+    def _numpy_at_poses(self, designs, poses):
+        problem = self.problem
+        if designs.size == 0 or poses.size == 0:
+            shape = (designs.size, poses.size)
+            return np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
+        step = max(1, _NUMPY_CHUNK // poses.size)
+        parts = []
+        for start in range(0, designs.size, step):
+            design, actuators = problem.designs(designs[start : start + step])
+            matrix, valid = problem.model.design_matrix(design[:, None, :], self._poses[poses])
+            joint = (actuators[:, :, None] * np.eye(actuators.shape[-1]))[:, None]
+            normalized = normalized_matrix(matrix, problem.task_scaling, joint, problem.model.relation)
+            smin, smax = extreme_singular_values(normalized)
+            parts.append((smin, smax, valid))
+        return tuple(np.concatenate(arrays) for arrays in zip(*parts))
+
+    def tighten(
+        self,
+        designs: NDArray[np.int64],
+        poses: NDArray[np.int64],
+        upper_min: NDArray[np.float64],
+        lower_max: NDArray[np.float64],
+        best: tuple[float, int] = (-np.inf, 0),
+    ) -> None:
+        """Tighten bounds in place with the designs' singular values at ``poses``.
+
+        ``upper_min`` (shape (k,)) is lowered to the smallest sigma_min seen and
+        ``lower_max`` raised to the largest sigma_max, pose after pose; a design
+        found infeasible (invalid or singular at a pose) gets ``upper_min = 0``.
+        A design stops early once its bound ratio cannot beat ``best`` = (GII,
+        index) (eq. 8, ties to the lower index). Designs whose ``upper_min`` is
+        already 0 are skipped.
+        """
+        gii, index = best
+        live = np.flatnonzero(upper_min != 0.0)
+        for pose in np.asarray(poses, dtype=np.int64).ravel():
+            if live.size == 0:
+                break
+            smin, smax, valid = (a[:, 0] for a in self.at_poses(designs[live], np.array([pose])))
+            infeasible = ~valid | (smin <= SINGULAR_RTOL * smax)
+            upper = np.where(infeasible, 0.0, np.minimum(upper_min[live], smin))
+            lower = np.maximum(lower_max[live], smax)
+            upper_min[live], lower_max[live] = upper, lower
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = upper / lower
+            beaten = (ratio < gii) | ((ratio == gii) & (designs[live] >= index))
+            live = live[~(infeasible | beaten)]

@@ -1,0 +1,42 @@
+"""A one-line progress display for long optimisations, written to stderr."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import TextIO
+
+__all__ = ["Progress"]
+
+
+class Progress:
+    """Rewrites one status line at most every ``interval`` seconds.
+
+    Parameters
+    ----------
+    enabled : bool
+        A disabled display does nothing (the library default).
+    stream : text stream, optional
+        Default ``sys.stderr``.
+    """
+
+    def __init__(self, enabled: bool, stream: TextIO | None = None, interval: float = 0.5) -> None:
+        self.enabled = enabled
+        self.stream = stream if stream is not None else sys.stderr
+        self.interval = interval
+        self._last = 0.0
+        self._shown = False
+
+    def update(self, text: str, force: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if force or now - self._last >= self.interval:
+            self.stream.write("\r" + text.ljust(79)[:200])
+            self.stream.flush()
+            self._last, self._shown = now, True
+
+    def close(self) -> None:
+        if self.enabled and self._shown:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,169 @@
+"""Culling agrees with exhaustive search: same design, same GII, far fewer evaluations."""
+
+from unittest import mock
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from isoscale import get_model
+from isoscale.grids import Axis, Grid
+from isoscale.optimizers import Culling, cull, culling, exhaustive_search
+from isoscale.problem import DesignProblem
+
+WORKSPACES = {
+    "planar-3rpr": {"x": (-5, 5), "y": (-5, 5), "theta": (-30, 30)},
+    "planar-rrr": {"x": (-5, 5), "y": (5, 15), "theta": (-180, 180)},
+    "planar-rpr": {"x": (-5, 5), "y": (5, 15), "theta": (-180, 180)},
+    "planar-rr": {"x": (-5, 5), "y": (5, 15)},
+}
+LENGTH_RANGES = {"l1": (0.0, 12.0), "l2": (0.0, 12.0), "l3": (0.0, 12.0), "l": (0.0, 10.0),
+                 "theta0": (-180.0, 180.0), "l4": (15.0, 25.0),
+                 "link_mass": (1.0, 30.0), "actuator_mass": (10.0, 100.0)}
+
+
+def axis_values(draw, low, high, most):
+    values = draw(st.lists(st.floats(low, high, allow_nan=False).map(lambda v: round(v, 2)),
+                           min_size=1, max_size=most, unique=True))
+    return sorted(values)
+
+
+@st.composite
+def problems(draw):
+    name = draw(st.sampled_from(sorted(WORKSPACES)))
+    options = {"branch": draw(st.sampled_from(["up", "down"]))} if name in ("planar-rrr", "planar-rr") else {}
+    model = get_model(name, **options)
+    axes, fixed = [], {}
+    for parameter in model.design_names:
+        low, high = LENGTH_RANGES[parameter]
+        if parameter in ("l4", "link_mass", "actuator_mass") and draw(st.booleans()):
+            fixed[parameter] = draw(st.floats(low, high))
+        else:
+            axes.append(Axis.from_values(parameter, axis_values(draw, low, high, 5)))
+    actuator_max = []
+    for k, _ in enumerate(model.actuator_coordinates):
+        if draw(st.booleans()):
+            free = f"s{k}"
+            axes.append(Axis.from_values(free, axis_values(draw, 0.1, 5.0, 3)))
+            actuator_max.append(free)
+        else:
+            actuator_max.append(draw(st.floats(0.1, 5.0)))
+    workspace = {
+        coordinate: Axis.from_num(coordinate, low, high, draw(st.integers(1, 3)))
+        for coordinate, (low, high) in WORKSPACES[name].items()
+    }
+    n = len(model.task_coordinates)
+    task_max = draw(st.lists(st.floats(0.1, 10.0), min_size=n, max_size=n))
+    rotation = draw(st.one_of(st.none(), st.floats(-90, 90)))
+    constraints = []
+    names = [axis.name for axis in axes]
+    if "l1" in names and "l2" in names and draw(st.booleans()):
+        constraints.append(f"l1 + l2 <= {draw(st.floats(4, 20)):.1f}")
+    return DesignProblem(model, Grid(axes), workspace, task_max, rotation, actuator_max, fixed, constraints)
+
+
+def assert_same_optimum(reference, result):
+    assert result.index == reference.index
+    assert result.x == reference.x
+    assert result.fun == pytest.approx(reference.fun, rel=1e-12, abs=0)
+    assert result.success == reference.success
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems(), st.booleans())
+def test_culling_matches_exhaustive_search(problem, paper):
+    try:
+        reference = exhaustive_search(problem)
+    except ValueError as error:  # every design violates the constraints
+        assert "constraints" in str(error)
+        with pytest.raises(ValueError, match="constraints"):
+            cull(problem)
+        return
+    result = cull(problem, paper=paper)
+    assert_same_optimum(reference, result)
+    assert result.nfev <= reference.nfev + result.candidates * problem.workspace.size
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems())
+def test_culling_with_prepass_matches_exhaustive_search(problem):
+    try:
+        reference = exhaustive_search(problem)
+    except ValueError:
+        return
+    # Make even these small problems take the coarse pre-pass.
+    with mock.patch.object(culling, "_PREPASS_MIN_DESIGNS", 4):
+        assert_same_optimum(reference, cull(problem))
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(problems())
+def test_numpy_and_compiled_paths_agree(problem):
+    try:
+        compiled = exhaustive_search(problem, compiled=True)
+    except ValueError:
+        return
+    numpy_path = exhaustive_search(problem, compiled=False)
+    assert numpy_path.fun == pytest.approx(compiled.fun, rel=1e-9, abs=1e-12)
+    assert_same_optimum(numpy_path, cull(problem, compiled=False))
+
+
+def fig5a_problem(step=1.0, theta_step=5.0):
+    return DesignProblem(
+        get_model("planar-3rpr"),
+        {"l1": Axis.from_step("l1", 1, 10, step), "l2": Axis.from_step("l2", 1, 10, step),
+         "l3": Axis.from_step("l3", 1, 10, step), "theta0": Axis.from_step("theta0", 0, 179, theta_step)},
+        {"x": Axis.from_num("x", -5, 5, 5), "y": Axis.from_num("y", -5, 5, 5),
+         "theta": Axis.from_num("theta", -30, 30, 5)},
+        task_max=[1, 5, 10], rotation=30, fixed={"l4": 20},
+    )
+
+
+def test_fig5a_on_a_coarse_grid_is_exact_and_cheap():
+    problem = fig5a_problem()
+    reference = exhaustive_search(problem)
+    result = cull(problem)
+    assert_same_optimum(reference, result)
+    # the published optimum is l1 4.75, l2 1.75, l3 7.75, theta0 77 with GII 0.158
+    assert result.x["theta0"] == pytest.approx(77, abs=5)
+    assert result.fun == pytest.approx(0.158, abs=0.005)
+    assert result.nfev < 0.05 * result.brute_force_evaluations
+    assert result.survivors[-1] == 0 and len(result.survivors) == result.nit + 1
+    assert result.worst_poses["sigma_min"].keys() == {"x", "y", "theta"}
+
+
+def test_constraints_are_never_evaluated():
+    problem = fig5a_problem()
+    constrained = DesignProblem(problem.model, problem.design_space, problem.workspace, [1, 5, 10], 30,
+                                fixed={"l4": 20}, constraints=["l1 + l2 + l3 <= 12"])
+    result = exhaustive_search(constrained)
+    allowed = constrained.satisfies_constraints(np.arange(constrained.size)).sum()
+    assert result.nfev == allowed * constrained.workspace.size
+    assert result.x["l1"] + result.x["l2"] + result.x["l3"] <= 12
+    assert_same_optimum(result, cull(constrained))
+
+
+def test_infeasible_everywhere_reports_failure():
+    # Links far too short for the workspace: every design is infeasible.
+    problem = DesignProblem(get_model("planar-rrr"), {"l1": [1.0, 2.0], "l2": [1.0, 2.0], "l3": [0.5]},
+                            {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0]}, [1, 1, 1])
+    result = cull(problem)
+    assert not result.success and result.fun == 0.0 and "no feasible design" in result.message
+    assert result.index == exhaustive_search(problem).index == 0
+
+
+def test_progress_display(capsys):
+    cull(fig5a_problem(step=3), progress=True)
+    err = capsys.readouterr().err
+    assert "survivors" in err and "best GII" in err
+    cull(fig5a_problem(step=3))
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"max_candidates": 0}, "max_candidates"), ({"chunk_size": 0}, "chunk_size"),
+])
+def test_bad_options(options, message):
+    with pytest.raises(ValueError, match=message):
+        Culling(fig5a_problem(step=3), **options)
