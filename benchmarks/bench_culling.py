@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import time
+import timeit
 
 import numpy as np
 
@@ -47,7 +47,7 @@ def fig5a(quick: bool) -> tuple[DesignProblem, dict]:
 
 def fig5d(quick: bool) -> tuple[DesignProblem, dict]:
     step, theta_step, ratio_step = (1.5, 6.0, 0.2) if quick else (0.5, 2.0, 0.1)
-    space = {name: Axis.from_step(name, step, 15, step) for name in ("l1", "l2", "l3")}
+    space = {name: Axis.from_step(name, 1.0, 15, step) for name in ("l1", "l2", "l3")}
     space["theta0"] = Axis.from_step("theta0", 0, 179, theta_step)
     space["f2"] = Axis.from_step("f2", 0.1, 1.5, ratio_step)
     space["f3"] = Axis.from_step("f3", 0.1, 1.5, ratio_step)
@@ -55,6 +55,8 @@ def fig5d(quick: bool) -> tuple[DesignProblem, dict]:
                             actuator_max=[1, "f2", "f3"], fixed={"l4": 20})
     return problem, {"l1": 4.5, "l2": 1.0, "l3": 14.5, "theta0": 64, "f2": 0.9, "f3": 0.5, "gii": 0.22}
 
+
+_MAX_ABLATION_DESIGNS = 50_000_000
 
 VARIANTS = [
     ("as in the paper: first design first, 1 candidate and 2 poses per round", {"paper": True}),
@@ -78,7 +80,10 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     print(f"\n## {name}: {problem.size:,} designs x {problem.workspace.size} poses "
           f"= {problem.brute_force_evaluations:,} pairs\n")
     rows, best = [], None
-    for label, options in VARIANTS:
+    # The variants without a good first candidate keep most designs after the
+    # first pass: on the largest problems they would need tens of GB.
+    variants = VARIANTS if problem.size <= _MAX_ABLATION_DESIGNS else VARIANTS[-1:]
+    for label, options in variants:
         result = cull(problem, **options)
         rows.append((label, result))
         best = result if not options else best
@@ -88,7 +93,8 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
         print(f"| {label} | {result.nfev:,} | {100 * result.evaluation_fraction:.3f} % | "
               f"{result.candidates:,} | {result.nit} | {result.seconds:.2f} |")
     answers = {(r.index, r.fun) for _, r in rows}
-    print(f"\nAll variants agree: {len(answers) == 1}")
+    if len(rows) > 1:
+        print(f"\nAll variants agree: {len(answers) == 1}")
 
     design = " ".join(f"{k}={v:g}" for k, v in best.x.items() if k != "l4")
     target = " ".join(f"{k}={v:g}" for k, v in published.items() if k != "gii")
@@ -105,13 +111,11 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     designs = np.sort(rng.choice(problem.size, size=1000, replace=False))
     evaluator = PairEvaluator(problem)
     poses = np.arange(problem.workspace.size)
-    evaluator.at_poses(designs[:10], poses)  # warm
-    start = time.perf_counter()
     fused_min, fused_max, _ = evaluator.at_poses(designs, poses)
-    fused = time.perf_counter() - start
-    start = time.perf_counter()
     numpy_min, numpy_max = numpy_pass(problem, designs)
-    plain = time.perf_counter() - start
+    # best of three runs each, on the same pairs
+    fused = min(timeit.repeat(lambda: evaluator.at_poses(designs, poses), number=1, repeat=3))
+    plain = min(timeit.repeat(lambda: numpy_pass(problem, designs), number=1, repeat=3))
     pairs = designs.size * poses.size
     agree = np.allclose(fused_max, numpy_max, rtol=1e-10) and np.allclose(
         fused_min, numpy_min, rtol=1e-6, atol=1e-9 * numpy_max.max())
@@ -119,7 +123,7 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     print(f"| plain NumPy (Jacobians + numpy.linalg.svd) | {pairs / plain / 1e6:.2f} M | 1 |")
     print(f"| fused compiled (matrix + singular values) | {pairs / fused / 1e6:.1f} M | "
           f"{plain / fused:.0f} x |")
-    print(f"(same {pairs:,} pairs; results agree: {agree})")
+    print(f"(same {pairs:,} pairs, best of 3 runs each; results agree: {agree})")
 
 
 def main() -> None:

@@ -22,19 +22,26 @@ from .numerics.scaling import (
     task_scaling,
 )
 from .numerics.singular_values import extreme_singular_values
+from .optimizers import Culling, OptimizeResult, cull, exhaustive_search
+from .problem import DesignProblem
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Axis",
     "Coordinate",
+    "Culling",
     "DesignEvaluation",
+    "DesignProblem",
     "GlobalIsotropy",
     "Grid",
     "Model",
+    "OptimizeResult",
     "Relation",
+    "cull",
     "design_isotropy",
     "evaluate_design",
+    "exhaustive_search",
     "extreme_singular_values",
     "get_model",
     "global_isotropy_index",
