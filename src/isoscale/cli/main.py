@@ -7,11 +7,15 @@ import sys
 from collections.abc import Sequence
 
 from .base import Command
+from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
+from .study_commands import EvaluateCommand, OptimizeCommand, SweepCommand, ValidateCommand
 
 __all__ = ["main"]
 
-COMMANDS: tuple[type[Command], ...] = (PaperDesignCommand,)
+COMMANDS: tuple[type[Command], ...] = (
+    OptimizeCommand, EvaluateCommand, SweepCommand, ValidateCommand, ModelsCommand, PaperDesignCommand,
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

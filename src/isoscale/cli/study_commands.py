@@ -1,0 +1,165 @@
+"""The study commands: optimize, evaluate, sweep, validate."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .base import Command
+from .output import evaluation_json, format_params, result_json, write_json
+
+__all__ = ["EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
+
+
+def _study_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("study", type=Path, help="the study file (TOML)")
+
+
+def _output_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", type=Path, metavar="OUT.json", help="write the result as JSON")
+    parser.add_argument("--plot", type=Path, metavar="DIR", help="write pictures (PNG) to DIR")
+
+
+def _plot_folder(folder: Path | None) -> Path | None:
+    if folder is None:
+        return None
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def _parse_sets(items: list[str]) -> dict[str, float]:
+    values = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            values[name.strip()] = float(text)
+        except ValueError:
+            raise ValueError(f"--set {item!r}: expected NAME=NUMBER, e.g. --set l1=4.75") from None
+    return values
+
+
+class OptimizeCommand(Command):
+    name = "optimize"
+    help = "find the design of greatest GII in a study's design space"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+        _output_arguments(parser)
+        parser.add_argument("--quiet", action="store_true", help="no progress display")
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..studies import load_study, optimize_study
+
+        study = load_study(args.study)
+        folder = _plot_folder(args.plot)
+        result = optimize_study(study, progress=not args.quiet)
+        print(f"{study.title}  ({study.source})")
+        print(f"  model        {study.model.name}")
+        print(f"  optimum      {format_params(result.x)}")
+        print(f"  GII          {result.fun:.4f}" + ("" if result.success else f"  ({result.message})"))
+        print(f"  sigma_min    {result.sigma_min:.5g} at {format_params(result.worst_poses['sigma_min'])}")
+        print(f"  sigma_max    {result.sigma_max:.5g} at {format_params(result.worst_poses['sigma_max'])}")
+        print(f"  search       {result.method}: {result.designs:,} designs x {result.poses:,} poses; "
+              f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
+              f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s")
+        if args.json:
+            write_json(args.json, result_json(result, study))
+            print(f"  wrote        {args.json}")
+        if folder is not None:
+            from .pictures import optimum_pictures
+
+            for path in optimum_pictures(study, result, folder):
+                print(f"  wrote        {path}")
+        return 0
+
+
+class EvaluateCommand(Command):
+    name = "evaluate"
+    help = "the GII of one design of a study, and where its extremes occur"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+        parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                            help="a design parameter's value (study units); repeat for each")
+        _output_arguments(parser)
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..studies import evaluate_study, load_study
+
+        study = load_study(args.study)
+        folder = _plot_folder(args.plot)
+        evaluation = evaluate_study(study, _parse_sets(args.set))
+        print(f"{study.title}  ({study.source})")
+        print(f"  design       {format_params(evaluation.params)}")
+        print(f"  GII          {evaluation.gii:.4f}" + ("" if evaluation.feasible else f"  ({evaluation.status})"))
+        print(f"  sigma_min    {evaluation.sigma_min:.5g} at {format_params(evaluation.pose_of_sigma_min)}")
+        print(f"  sigma_max    {evaluation.sigma_max:.5g} at {format_params(evaluation.pose_of_sigma_max)}")
+        if args.json:
+            write_json(args.json, evaluation_json(evaluation, study))
+            print(f"  wrote        {args.json}")
+        if folder is not None:
+            from .pictures import evaluation_pictures
+
+            for path in evaluation_pictures(study, evaluation, folder):
+                print(f"  wrote        {path}")
+        return 0
+
+
+class SweepCommand(Command):
+    name = "sweep"
+    help = "re-optimise along a study value (as the paper's Fig. 4, 7 and 8)"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+        parser.add_argument("--vary", action="append", required=True, metavar="PATH=START:STOP:NUM[:log]",
+                            help='e.g. "task.max[2]=0.1:10:50:log"; several are swept together')
+        _output_arguments(parser)
+        parser.add_argument("--quiet", action="store_true", help="no progress display")
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..studies import load_study, parse_variation, sweep_study
+
+        study = load_study(args.study)
+        variations = [parse_variation(text) for text in args.vary]
+        folder = _plot_folder(args.plot)
+        sweep = sweep_study(study, variations, progress=not args.quiet)
+        names = [v.path for v in variations]
+        print(f"{study.title}  ({study.source}): sweep of {', '.join(names)}")
+        for k, result in enumerate(sweep.results):
+            value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
+            print(f"  {value}  GII {result.fun:.4f}  {format_params(result.x)}")
+        if args.json:
+            document = {
+                "variations": [{"path": v.path, "values": v.values, "log": v.log} for v in variations],
+                "results": [result_json(r, study)["best"] | {"stats": result_json(r, study)["stats"]}
+                            for r in sweep.results],
+                "study": study.as_dict(),
+            }
+            write_json(args.json, document)
+            print(f"  wrote        {args.json}")
+        if folder is not None:
+            from .pictures import sweep_pictures
+
+            for path in sweep_pictures(study, sweep, folder):
+                print(f"  wrote        {path}")
+        return 0
+
+
+class ValidateCommand(Command):
+    name = "validate"
+    help = "check a study file without running it"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..studies import load_study
+
+        study = load_study(args.study)
+        problem = study.problem()
+        print(f"{study.source}: valid. {study.model.name}, {problem.size:,} designs "
+              f"({', '.join(f'{a.name}[{len(a)}]' for a in problem.design_space.axes)}) x "
+              f"{problem.workspace.size:,} poses, method {study.method}")
+        return 0

@@ -1,0 +1,382 @@
+"""Study files: one TOML file describes one design problem.
+
+See ``examples/`` and the README for the format. :func:`load_study` reads a
+file with the standard library's :mod:`tomllib` and checks every key; any
+mistake raises a :class:`StudyError` that names the file, the key and the
+value. Nothing in a study file runs code except the import path of a user's
+own model (``model = "package.module:factory"``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import importlib
+import math
+import tomllib
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..constraints import Constraint
+from ..grids import Axis
+from ..models import Model, get_model
+from ..numerics.validation import check_name
+from ..problem import DesignProblem
+from .units import StudyUnits
+
+__all__ = ["Study", "StudyError", "load_study", "parse_study"]
+
+SECTIONS = ("title", "description", "units", "mechanism", "design", "workspace", "task",
+            "actuators", "constraints", "optimizer")
+METHODS = ("culling", "exhaustive")
+
+
+class StudyError(ValueError):
+    """A study file that cannot be used, with the file, the key and the value."""
+
+
+@contextlib.contextmanager
+def _at(key: str) -> Iterator[None]:
+    """Re-raise a ValueError from parsing ``key`` as a StudyError naming it."""
+    try:
+        yield
+    except StudyError:
+        raise
+    except ValueError as error:
+        raise StudyError(f"{key}: {error}") from None
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study.
+
+    Attributes
+    ----------
+    source : str
+        The file (or a label) it came from.
+    title : str
+    model : Model
+    model_spec : str
+        The ``mechanism.model`` entry.
+    options : dict
+        Model options from ``[mechanism]``.
+    units : StudyUnits
+    fixed : dict of str to float
+        ``mechanism.fixed``, in the study's units.
+    design : dict of str to Axis
+        The free parameters, in file order.
+    workspace : dict of str to Axis
+    task_max : tuple of float
+    rotation : float, list or None
+    actuator_max : list of float or str
+    constraints : tuple of str
+    method : str
+        ``"culling"`` or ``"exhaustive"``.
+    data : dict
+        The file's contents as read (for sweeps, which edit and re-parse them).
+    """
+
+    source: str
+    title: str
+    model: Model
+    model_spec: str
+    options: dict[str, Any]
+    units: StudyUnits
+    fixed: dict[str, float]
+    design: dict[str, Axis]
+    workspace: dict[str, Axis]
+    task_max: tuple[float, ...]
+    rotation: Any
+    actuator_max: list[float | str]
+    constraints: tuple[str, ...]
+    method: str
+    data: dict[str, Any] = field(repr=False)
+
+    def problem(self, values: Mapping[str, float] | None = None) -> DesignProblem:
+        """The :class:`~isoscale.problem.DesignProblem` of this study.
+
+        Parameters
+        ----------
+        values : mapping of str to float, optional
+            Design parameters held at one value instead of their axis (for
+            evaluating one design), in the study's units.
+        """
+        design = dict(self.design)
+        for name, value in (values or {}).items():
+            check_name(name, self.design, "design parameter (a [design] key)")
+            design[name] = Axis.single(name, value)
+        try:
+            return DesignProblem(
+                self.model, design, self.workspace, self.task_max, self.rotation,
+                self.actuator_max, self.fixed, self.constraints,
+            )
+        except ValueError as error:
+            raise StudyError(f"{self.source}: {error}") from None
+
+    def as_dict(self) -> dict[str, Any]:
+        """The study as parsed: every number in the study's units, axes as value lists."""
+        return {
+            "source": self.source,
+            "title": self.title,
+            "units": {**self.units.units, "angle": "deg"},
+            "mechanism": {"model": self.model_spec, **self.options, "fixed": self.fixed},
+            "design": {name: axis.values.tolist() for name, axis in self.design.items()},
+            "workspace": {name: axis.values.tolist() for name, axis in self.workspace.items()},
+            "task": {"max": list(self.task_max), "rotation": self.rotation},
+            "actuators": {"max": list(self.actuator_max)},
+            "constraints": {"where": list(self.constraints)},
+            "optimizer": {"method": self.method},
+        }
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and check a study file.
+
+    Raises
+    ------
+    StudyError
+        A message naming the file, the key and the offending value.
+    """
+    path = Path(path)
+    try:
+        with path.open("rb") as handle:
+            data = tomllib.load(handle)
+    except FileNotFoundError:
+        raise StudyError(f"{path}: no such study file") from None
+    except tomllib.TOMLDecodeError as error:
+        raise StudyError(f"{path}: not valid TOML: {error}") from None
+    except OSError as error:
+        raise StudyError(f"{path}: cannot read the study file: {error}") from None
+    return parse_study(data, str(path))
+
+
+def parse_study(data: Mapping[str, Any], source: str = "<study>") -> Study:
+    """Check the contents of a study file (a TOML document as a dict)."""
+    try:
+        return _parse(dict(data), source)
+    except StudyError as error:
+        raise StudyError(f"{source}: {error}") from None
+
+
+def _table(data: Mapping[str, Any], key: str, *, required: bool = True) -> dict[str, Any]:
+    if key not in data:
+        if required:
+            raise StudyError(f"[{key}]: the section is missing")
+        return {}
+    value = data[key]
+    if not isinstance(value, dict):
+        raise StudyError(f"{key} must be a table, got {value!r}")
+    return value
+
+
+def _check_keys(table: Mapping[str, Any], allowed, where: str) -> None:
+    for key in table:
+        with _at(f"{where}.{key}" if where else key):
+            check_name(key, list(allowed), f"key in {where or 'the study'}:")
+
+
+def _parse(data: dict[str, Any], source: str) -> Study:
+    _check_keys(data, SECTIONS, "")
+    title = data.get("title", Path(source).stem)
+    if not isinstance(title, str):
+        raise StudyError(f"title must be a string, got {title!r}")
+    units_table = _table(data, "units", required=False)
+    with _at("units"):
+        units = StudyUnits(units_table)
+
+    mechanism = _table(data, "mechanism")
+    if "model" not in mechanism:
+        raise StudyError("mechanism.model: missing (a built-in model name or 'package.module:factory')")
+    spec = mechanism["model"]
+    if not isinstance(spec, str):
+        raise StudyError(f"mechanism.model must be a string, got {spec!r}")
+    options = {k: v for k, v in mechanism.items() if k not in ("model", "fixed")}
+    model = _resolve_model(spec, options)
+    fixed_table = mechanism.get("fixed", {})
+    if not isinstance(fixed_table, dict):
+        raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
+    kinds = {c.name: c.kind for c in model.design_parameters}
+    fixed = {}
+    for name, value in fixed_table.items():
+        with _at(f"mechanism.fixed.{name}"):
+            check_name(name, kinds, f"parameter of model {model.name!r}:")
+            fixed[name] = units.convert(value, kinds[name])
+
+    design_table = _table(data, "design")
+    if not design_table:
+        raise StudyError("[design]: needs at least one parameter axis")
+    # Defaults with a unit (the paper's 10 g/cm links) keep their physical value.
+    for coordinate in model.design_parameters:
+        if coordinate.default_unit and coordinate.name not in fixed and coordinate.name not in design_table:
+            fixed[coordinate.name] = units.convert(
+                f"{coordinate.default} {coordinate.default_unit}", coordinate.kind)
+    actuators = _table(data, "actuators", required=False)
+    _check_keys(actuators, ("max",), "actuators")
+    actuator_max = _actuator_max(actuators, model, units, design_table)
+    free_kinds = {
+        entry: model.actuator_coordinates[k].kind
+        for k, entry in enumerate(actuator_max) if isinstance(entry, str)
+    }
+    design = {}
+    for name, spec_value in design_table.items():
+        with _at(f"design.{name}"):
+            check_name(name, list(kinds) + list(free_kinds), f"design parameter of model {model.name!r}:")
+            if name in fixed:
+                raise ValueError(f"{name!r} is also in mechanism.fixed")
+            design[name] = _axis(name, spec_value, kinds.get(name) or free_kinds[name], units, f"design.{name}")
+
+    workspace_table = _table(data, "workspace")
+    pose_kinds = {c.name: c.kind for c in model.pose_coordinates}
+    workspace = {}
+    for name, spec_value in workspace_table.items():
+        with _at(f"workspace.{name}"):
+            check_name(name, pose_kinds, f"pose coordinate of model {model.name!r}:")
+            workspace[name] = _axis(name, spec_value, pose_kinds[name], units, f"workspace.{name}")
+    missing = [name for name in pose_kinds if name not in workspace]
+    if missing:
+        raise StudyError(f"[workspace]: missing axes {missing} (model {model.name!r} has poses {list(pose_kinds)})")
+
+    task = _table(data, "task")
+    _check_keys(task, ("max", "rotation"), "task")
+    task_max = _vector(task, "max", model.task_coordinates, units, "task")
+    rotation = task.get("rotation")
+    if rotation is not None and (isinstance(rotation, bool) or not isinstance(rotation, (int, float, list))):
+        raise StudyError(f"task.rotation must be an angle in degrees or a matrix, got {rotation!r}")
+
+    constraints_table = _table(data, "constraints", required=False)
+    _check_keys(constraints_table, ("where",), "constraints")
+    where = constraints_table.get("where", [])
+    if isinstance(where, str):
+        where = [where]
+    if not isinstance(where, list) or not all(isinstance(w, str) for w in where):
+        raise StudyError(f"constraints.where must be a list of strings, got {where!r}")
+    for k, text in enumerate(where):
+        with _at(f"constraints.where[{k}]"):
+            Constraint(text, list(design) + list(fixed))
+
+    optimizer = _table(data, "optimizer", required=False)
+    _check_keys(optimizer, ("method",), "optimizer")
+    method = optimizer.get("method", "culling")
+    if method not in METHODS:
+        raise StudyError(f"optimizer.method must be one of {list(METHODS)}, got {method!r}")
+
+    study = Study(
+        source=source, title=title, model=model, model_spec=spec, options=options, units=units,
+        fixed=fixed, design=design, workspace=workspace, task_max=tuple(task_max),
+        rotation=rotation, actuator_max=actuator_max, constraints=tuple(where), method=method,
+        data=copy.deepcopy(data),
+    )
+    try:  # every cross-check of the problem (rotation, free actuator sizes) runs now
+        DesignProblem(model, design, workspace, task_max, rotation, actuator_max, fixed)
+    except ValueError as error:
+        raise StudyError(str(error)) from None
+    return study
+
+
+def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
+    if ":" not in spec:
+        with _at("mechanism.model"):
+            model = get_model(spec)
+        for key in options:
+            with _at(f"mechanism.{key}"):
+                check_name(key, list(model.options) + ["model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+        with _at("mechanism"):
+            return get_model(spec, **options)
+    module_name, _, attribute = spec.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as error:  # ImportError, or the module itself failing
+        raise StudyError(f"mechanism.model: cannot import {module_name!r} from {spec!r}: {error}") from None
+    factory = getattr(module, attribute, None)
+    if factory is None or not callable(factory):
+        raise StudyError(f"mechanism.model: {module_name!r} has no callable {attribute!r}")
+    try:
+        model = factory(**options)
+    except Exception as error:
+        raise StudyError(f"mechanism.model: the factory {spec!r} raised {type(error).__name__}: {error}") from None
+    if not isinstance(model, Model):
+        raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
+    return model
+
+
+def _convert(units: StudyUnits, value: Any, kind: str, key: str) -> float:
+    with _at(key):
+        return units.convert(value, kind)
+
+
+def _axis(name: str, spec: Any, kind: str, units: StudyUnits, key: str) -> Axis:
+    """An axis from a number, quantity, list, or {min, max, step | num [, spacing]} table."""
+    if isinstance(spec, (int, float, str)) and not isinstance(spec, bool):
+        return Axis.single(name, _convert(units, spec, kind, key))
+    if isinstance(spec, list):
+        return Axis.from_values(name, [_convert(units, v, kind, f"{key}[{k}]") for k, v in enumerate(spec)])
+    if not isinstance(spec, dict):
+        raise ValueError(f"must be a number, a list or a table with min and max, got {spec!r}")
+    _check_keys(spec, ("min", "max", "step", "num", "spacing"), key)
+    for bound in ("min", "max"):
+        if bound not in spec:
+            raise StudyError(f"{key}.{bound}: missing")
+    low = _convert(units, spec["min"], kind, f"{key}.min")
+    high = _convert(units, spec["max"], kind, f"{key}.max")
+    if "step" in spec and "num" in spec:
+        raise StudyError(f"{key}: give step or num, not both")
+    if "step" in spec:
+        if "spacing" in spec:
+            raise StudyError(f"{key}.spacing: only with num (a step axis is linear)")
+        return Axis.from_step(name, low, high, _convert(units, spec["step"], kind, f"{key}.step"))
+    if "num" in spec:
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int):
+            raise StudyError(f"{key}.num must be a whole number, got {num!r}")
+        return Axis.from_num(name, low, high, num, spec.get("spacing", "linear"))
+    if low == high:
+        return Axis.single(name, low)
+    raise StudyError(f"{key}: needs step or num between min = {spec['min']!r} and max = {spec['max']!r}")
+
+
+def _vector(table: Mapping[str, Any], key: str, coordinates, units: StudyUnits, where: str) -> list[float]:
+    if key not in table:
+        raise StudyError(f"{where}.{key}: missing")
+    values = table[key]
+    names = [c.name for c in coordinates]
+    if not isinstance(values, list) or len(values) != len(coordinates):
+        raise StudyError(
+            f"{where}.{key} must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
+        )
+    result = []
+    for k, (value, coordinate) in enumerate(zip(values, coordinates)):
+        entry = f"{where}.{key}[{k}] ({coordinate.name})"
+        with _at(entry):
+            number = units.convert(value, coordinate.kind)
+            if not (math.isfinite(number) and number > 0):
+                raise ValueError(f"must be positive and finite, got {value!r}")
+        result.append(number)
+    return result
+
+
+def _actuator_max(actuators, model: Model, units: StudyUnits, design_table) -> list[float | str]:
+    coordinates = model.actuator_coordinates
+    if "max" not in actuators:
+        return [1.0] * len(coordinates)
+    values = actuators["max"]
+    names = [c.name for c in coordinates]
+    if not isinstance(values, list) or len(values) != len(coordinates):
+        raise StudyError(
+            f"actuators.max must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
+        )
+    result: list[float | str] = []
+    for k, (value, coordinate) in enumerate(zip(values, coordinates)):
+        entry = f"actuators.max[{k}] ({coordinate.name})"
+        if isinstance(value, str) and value in design_table:
+            result.append(value)
+            continue
+        with _at(entry):
+            if isinstance(value, str) and value.isidentifier():
+                raise ValueError(f"{value!r} is neither a [design] parameter nor a quantity")
+            number = units.convert(value, coordinate.kind)
+            if not (math.isfinite(number) and number > 0):
+                raise ValueError(f"must be positive and finite, got {value!r}")
+        result.append(number)
+    return result

@@ -1,0 +1,180 @@
+"""Study files and the command line, end to end."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from isoscale.cli import output
+from isoscale.cli.main import main
+from isoscale.studies import StudyError, load_study, parse_study, parse_variation
+
+HERE = Path(__file__).parent
+EXAMPLES = HERE.parent / "examples"
+SMALL = HERE / "studies" / "small.toml"
+BAD = sorted((HERE / "studies" / "bad").glob("*.toml"))
+
+
+def test_the_catalogue_has_at_least_30_bad_studies():
+    assert len(BAD) >= 30
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_bad_study_exits_2_naming_the_key(path, capsys):
+    expected = path.read_text().splitlines()[0].removeprefix("# expect: ")
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert str(path) in err and expected in err, err
+    assert "Traceback" not in err and err.count("\n") == 1  # one paragraph
+
+
+def test_bad_study_in_optimize_also_exits_2(capsys):
+    assert main(["optimize", str(BAD[0]), "--quiet"]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_missing_file(capsys):
+    assert main(["validate", "no/such/study.toml"]) == 2
+    assert "no such study file" in capsys.readouterr().err
+
+
+def run_example(name, tmp_path, capsys):
+    out = tmp_path / f"{name}.json"
+    assert main(["optimize", str(EXAMPLES / f"{name}.toml"), "--json", str(out), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    return json.loads(out.read_text()), printed
+
+
+def check_contract(document):
+    for key in ("params", "gii", "sigma_min", "sigma_max", "worst_poses"):
+        assert key in document["best"]
+    for key in ("designs", "poses", "evaluations", "brute_force_evaluations", "seconds"):
+        assert key in document["stats"]
+    assert document["study"]["mechanism"]["model"]
+
+
+def test_fig5a_example_end_to_end(tmp_path, capsys):
+    document, printed = run_example("fig5a", tmp_path, capsys)
+    check_contract(document)
+    assert document["best"]["gii"] == pytest.approx(0.158, abs=0.002)
+    assert document["best"]["params"] == {"l1": 4.75, "l2": 1.75, "l3": 7.75, "theta0": 77.0, "l4": 20.0}
+    assert document["stats"]["designs"] == 11_520_000 and document["stats"]["poses"] == 847
+    assert document["stats"]["evaluations"] < 0.0025 * document["stats"]["brute_force_evaluations"]
+    assert "GII          0.1585" in printed
+    # quantities were converted into the study's units: "50 N*cm" -> 50
+    assert document["study"]["task"]["max"] == [5.0, 25.0, 50.0]
+
+
+def test_rpr_example_end_to_end(tmp_path, capsys):
+    document, _ = run_example("rpr", tmp_path, capsys)
+    check_contract(document)
+    best = document["best"]
+    assert best["gii"] == pytest.approx(0.203, abs=0.002)
+    assert best["params"]["l"] == 0.0
+    assert best["params"]["t1"] == pytest.approx(3.6, rel=0.10)
+    assert best["params"]["f2"] == pytest.approx(0.9, rel=0.10)
+
+
+def test_quantities_in_any_unit_give_the_same_entry():
+    text = SMALL.read_text()
+    a = parse_study_text(text.replace("max = [1, 5, 10]", 'max = ["1 N", "5 N", "0.1 N*m"]'))
+    b = parse_study_text(text.replace("max = [1, 5, 10]", 'max = ["1 N", "5 N", "10 N*cm"]'))
+    assert a.task_max == pytest.approx(b.task_max) and a.task_max[2] == pytest.approx(10.0)
+    c = parse_study_text(text.replace("fixed = { l4 = 20 }", 'fixed = { l4 = "0.2 m" }'))
+    assert c.fixed["l4"] == pytest.approx(20.0)
+
+
+def test_mass_defaults_keep_their_physical_value():
+    text = """
+[mechanism]
+model = "planar-rr"
+[design]
+l1 = 0.079
+l2 = 0.087
+[workspace]
+x = [-0.05, 0.05]
+y = [0.05, 0.15]
+[task]
+max = [1, 1]
+"""
+    study = parse_study_text(text)  # SI: 10 g/cm = 1 kg/m, 50 g = 0.05 kg
+    assert study.fixed["link_mass"] == pytest.approx(1.0) and study.fixed["actuator_mass"] == pytest.approx(0.05)
+
+
+def parse_study_text(text):
+    import tomllib
+
+    return parse_study(tomllib.loads(text), "inline")
+
+
+def test_evaluate_one_design(tmp_path, capsys):
+    out = tmp_path / "one.json"
+    args = ["evaluate", str(EXAMPLES / "fig5a.toml"), "--json", str(out)]
+    for item in ("l1=4.75", "l2=1.75", "l3=7.75", "theta0=77"):
+        args += ["--set", item]
+    assert main(args) == 0
+    document = json.loads(out.read_text())
+    assert document["design"]["gii"] == pytest.approx(0.1585, abs=5e-5)
+    assert document["design"]["worst_poses"]["sigma_min"].keys() == {"x", "y", "theta"}
+
+
+@pytest.mark.parametrize("sets, message", [
+    (["l1=4.75"], "have several in [design]"),
+    (["l9=1"], "l9"),
+    (["l1"], "expected NAME=NUMBER"),
+])
+def test_evaluate_errors(sets, message, capsys):
+    args = ["evaluate", str(EXAMPLES / "fig5a.toml")]
+    for item in sets:
+        args += ["--set", item]
+    assert main(args) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_sweep_along_a_task_value(tmp_path, capsys):
+    out = tmp_path / "sweep.json"
+    assert main(["sweep", str(SMALL), "--vary", "task.max[2]=1:10:3:log", "--json", str(out), "--quiet"]) == 0
+    document = json.loads(out.read_text())
+    assert [round(v, 6) for v in document["variations"][0]["values"]] == [1.0, 3.162278, 10.0]
+    assert len(document["results"]) == 3 and all(0 < r["gii"] <= 1 for r in document["results"])
+
+
+@pytest.mark.parametrize("text, message", [
+    ("task.max[2]", "expected PATH=START"), ("task.max[9]=1:2:3", "not in the study file"),
+    ("task.mux=1,2", "not in the study file"), ("task.max[2]=1:2", "START:STOP:NUM"),
+    ("task.max[2]=0:2:3:log", "log spacing"), ("task..max=1,2", "cannot read"),
+])
+def test_sweep_errors(text, message, capsys):
+    assert main(["sweep", str(SMALL), "--vary", text, "--quiet"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_validate_and_models(capsys):
+    assert main(["validate", str(SMALL)]) == 0
+    assert "valid" in capsys.readouterr().out
+    assert main(["models"]) == 0
+    out = capsys.readouterr().out
+    for name in ("planar-3rpr", "planar-rrr", "planar-rpr", "planar-rr"):
+        assert name in out
+    assert "tau_k (torque, N*m)" in out
+
+
+def test_json_is_written_atomically(tmp_path, monkeypatch):
+    target = tmp_path / "result.json"
+    target.write_text('{"old": true}')
+
+    def interrupted(source, destination):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(output.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        output.write_json(target, {"new": 1})
+    assert json.loads(target.read_text()) == {"old": True}
+    assert list(tmp_path.iterdir()) == [target]  # no temporary file left
+
+
+def test_study_error_is_a_value_error():
+    with pytest.raises(StudyError, match="no such study file"):
+        load_study("missing.toml")
+    assert issubclass(StudyError, ValueError)
+    assert parse_variation("design.l1.max=5,6").values.tolist() == [5.0, 6.0]
