@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import abc
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..numerics.scaling import Relation
 from ..numerics.validation import check_choice, check_finite, check_name
 
-__all__ = ["Coordinate", "Model", "KINDS"]
+__all__ = ["Coordinate", "MechanismGeometry", "Model", "KINDS"]
 
 #: Physical kinds a coordinate may have, with the SI unit each is measured in.
 #: Angles are in degrees at the user-facing surface.
@@ -53,15 +53,93 @@ class Coordinate:
     description : str
     default : float or None
         For design parameters with a sensible default (e.g. a link mass).
+    default_unit : str or None
+        The unit ``default`` is in (a Pint expression), so that a study in any
+        units gets the same physical default; None: plain number in any units.
     """
 
     name: str
     kind: str
     description: str = ""
     default: float | None = None
+    default_unit: str | None = None
 
     def __post_init__(self) -> None:
         check_name(self.kind, KINDS, "coordinate kind")
+
+
+def _points(value: ArrayLike, name: str, rows: int | None = None) -> NDArray[np.float64]:
+    """``value`` as a float64 array of plane points, shape (k, 2) (k = ``rows`` if given)."""
+    array = check_finite(value, name)
+    if array.size == 0 and rows is None:
+        return np.zeros((0, 2))
+    if array.ndim != 2 or array.shape[-1] != 2 or (rows is not None and array.shape[0] != rows):
+        want = f"({rows}, 2)" if rows is not None else "(k, 2)"
+        raise ValueError(f"{name} must have shape {want}, got shape {array.shape}")
+    return array
+
+
+@dataclass(frozen=True)
+class MechanismGeometry:
+    """What a mechanism looks like at one pose: named polylines in the base plane.
+
+    Returned by :meth:`Model.geometry`; computed without any plotting library
+    (``isoscale.plots`` draws it). Coordinates are in the model's length unit,
+    in the base frame of the design matrix (i to the right, j up).
+
+    Attributes
+    ----------
+    links : list of ndarray, each shape (k, 2)
+        Rigid bodies as polylines: the 3-RPR base and platform triangles (closed,
+        first point repeated last) and its platform spokes; the links of a serial arm.
+    actuators : list of ndarray, each shape (2, 2)
+        Prismatic actuators as segments from their fixed to their moving end:
+        the 3-RPR legs ``b_i -> p + C r_i``, the RPR's extension ``q2``.
+    joints : ndarray, shape (j, 2)
+        Revolute joints.
+    end_point : ndarray, shape (2,)
+        The point the pose places: the platform centre or the arm's end point.
+        For an unreachable pose, the end point of the drawn (closest) configuration.
+    reachable : bool
+        False when the pose cannot be reached or the design matrix does not exist
+        there; the polylines are then a partial or closest configuration.
+    ground : ndarray, shape (g, 2)
+        Points fixed to the ground (the 3-RPR base points, a serial arm's base joint).
+    labels : dict of str to list of str
+        Optional names of the entries of ``links``, ``actuators`` and ``joints``
+        (keys ``"links"``, ``"actuators"``, ``"joints"``), e.g. ``"leg 1"``.
+    """
+
+    links: list[NDArray[np.float64]]
+    actuators: list[NDArray[np.float64]]
+    joints: NDArray[np.float64]
+    end_point: NDArray[np.float64]
+    reachable: bool
+    ground: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    labels: dict[str, list[str]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "links", [_points(p, f"links[{k}]") for k, p in enumerate(self.links)])
+        object.__setattr__(
+            self, "actuators", [_points(p, f"actuators[{k}]", 2) for k, p in enumerate(self.actuators)]
+        )
+        object.__setattr__(self, "joints", _points(self.joints, "joints"))
+        object.__setattr__(self, "ground", _points(self.ground, "ground"))
+        end = check_finite(self.end_point, "end_point")
+        if end.shape != (2,):
+            raise ValueError(f"end_point must have shape (2,), got shape {end.shape}")
+        object.__setattr__(self, "end_point", end)
+        object.__setattr__(self, "reachable", bool(self.reachable))
+        for key, names in self.labels.items():
+            check_name(key, ("links", "actuators", "joints"), "geometry label group")
+            count = len(getattr(self, key))
+            if len(names) != count:
+                raise ValueError(f"labels[{key!r}] must name {count} entries, got {len(names)}")
+
+    def points(self) -> NDArray[np.float64]:
+        """Every point of the geometry stacked, shape (k, 2): for axis limits."""
+        parts = [*self.links, *self.actuators, self.joints, self.ground, self.end_point[None]]
+        return np.concatenate([p for p in parts if p.size], axis=0)
 
 
 class Model(abc.ABC):
@@ -232,6 +310,53 @@ class Model(abc.ABC):
             default) is evaluated through :meth:`design_matrix` in NumPy.
         """
         return None
+
+    # -- the picture --------------------------------------------------------------
+    def geometry(self, design: ArrayLike, pose: ArrayLike) -> MechanismGeometry:
+        """The mechanism's geometry at one pose, for drawing.
+
+        Parameters
+        ----------
+        design : array_like, shape (n_design,)
+            One design, in the order of :attr:`design_parameters` (see
+            :meth:`design_vector` to build it from names).
+        pose : array_like, shape (n_pose,)
+            One pose, in the order of :attr:`pose_coordinates` (angles in degrees).
+
+        Returns
+        -------
+        MechanismGeometry
+
+        Raises
+        ------
+        NotImplementedError
+            The base class does not know what a mechanism looks like: a model
+            that wants to be drawn (``isoscale.plots.plot_mechanism``) overrides
+            this method. The built-in models do.
+        """
+        raise NotImplementedError(
+            f"model {self.name!r} ({type(self).__name__}) does not describe its geometry: "
+            f"override geometry(design, pose) -> MechanismGeometry to draw it"
+        )
+
+    def _geometry_inputs(
+        self, design: ArrayLike, pose: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Validate one design, shape (n_design,), and one pose, shape (n_pose,)."""
+        out = []
+        for value, coordinates, label in (
+            (design, self.design_parameters, "design"),
+            (pose, self.pose_coordinates, "pose"),
+        ):
+            array = check_finite(value, label)
+            if array.shape != (len(coordinates),):
+                names = ", ".join(c.name for c in coordinates)
+                raise ValueError(
+                    f"{label} must have shape ({len(coordinates)},) ({names}) for model "
+                    f"{self.name!r}, got shape {array.shape}"
+                )
+            out.append(array)
+        return out[0], out[1]
 
     @abc.abstractmethod
     def _design_matrix(

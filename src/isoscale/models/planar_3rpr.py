@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, columns
+from .base import Coordinate, MechanismGeometry, Model, columns
 
 __all__ = ["Planar3RPR"]
 
@@ -82,6 +82,50 @@ class Planar3RPR(Model):
         """Leg lengths ``q_i = |d_i|`` (eq. 57-59), shape (..., 3)."""
         legs, _ = self._legs(*self.prepare(design, poses))
         return np.moveaxis(np.hypot(legs[:, 0], legs[:, 1]), 0, -1)
+
+    def geometry(self, design: ArrayLike, pose: ArrayLike) -> MechanismGeometry:
+        """The base, the platform and the legs at one pose.
+
+        Parameters
+        ----------
+        design : array_like, shape (5,)
+            ``(l1, l2, l3, l4, theta0 [deg])``.
+        pose : array_like, shape (3,)
+            ``(x, y, theta [deg])``.
+
+        Returns
+        -------
+        MechanismGeometry
+            ``links``: the base triangle ``b1 b2 b3`` and the platform triangle
+            ``p + C r_i`` (both closed, shape (4, 2)), then the platform spokes
+            ``p + C r_1 -> p -> p + C r_2``, ``p -> p + C r_3`` (shape (5, 2));
+            ``C`` turns by ``theta0 + theta``. ``actuators``: leg ``i`` from
+            ``b_i`` to ``p + C r_i`` (its length is :meth:`inverse_kinematics`).
+            ``joints``: the base joints ``b_i`` then the platform joints.
+            ``end_point``: the platform centre ``p``. ``reachable`` is False
+            when a leg has zero length (the Jacobian does not exist).
+        """
+        design, pose = self._geometry_inputs(design, pose)
+        legs, rotated = self._legs(design, pose)
+        centre = pose[:2]
+        platform = centre + rotated
+        base = platform - legs
+        _, valid = self._design_matrix(design, pose)
+        closed = [0, 1, 2, 0]
+        spokes = np.stack([platform[0], centre, platform[1], centre, platform[2]])
+        return MechanismGeometry(
+            links=[base[closed], platform[closed], spokes],
+            actuators=[np.stack([base[i], platform[i]]) for i in range(3)],
+            joints=np.concatenate([base, platform]),
+            end_point=centre.copy(),
+            reachable=bool(valid),
+            ground=base,
+            labels={
+                "links": ["base", "platform", "platform spokes"],
+                "actuators": ["leg 1", "leg 2", "leg 3"],
+                "joints": ["b1", "b2", "b3", "p1", "p2", "p3"],
+            },
+        )
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, columns
+from .base import Coordinate, MechanismGeometry, Model, columns
 from .planar_rrr import _PLANAR_POSE, _PLANAR_TASK
 
 __all__ = ["PlanarRPR"]
@@ -74,6 +74,41 @@ class PlanarRPR(Model):
         x = q2 * np.cos(q1) + l * np.cos(q1 + q3)
         y = q2 * np.sin(q1) + l * np.sin(q1 + q3)
         return np.stack([x, y, np.rad2deg(q1 + q3)], axis=-1)
+
+    def geometry(self, design: ArrayLike, pose: ArrayLike) -> MechanismGeometry:
+        """The arm at one pose: the extension ``q2`` along ``q1``, then the link ``l``.
+
+        Parameters
+        ----------
+        design : array_like, shape (1,)
+            ``(l,)``.
+        pose : array_like, shape (3,)
+            ``(x, y, theta [deg])`` of the end point.
+
+        Returns
+        -------
+        MechanismGeometry
+            ``actuators``: the prismatic joint from the base joint to the wrist
+            ``q2 (cos q1, sin q1)``; ``links``: the wrist -> end point segment of
+            length ``l`` (zero length for ``l = 0``); ``joints``: the base joint
+            ``q1`` and the wrist joint ``q3``. ``reachable`` is False where the
+            extension ``q2`` is zero (``q1`` undefined).
+        """
+        design, pose = self._geometry_inputs(design, pose)
+        joints, reachable = self._inverse(design, pose)
+        q1, q2, q3 = joints
+        base = np.zeros(2)
+        wrist = q2 * np.array([np.cos(q1), np.sin(q1)])
+        end = wrist + design[0] * np.array([np.cos(q1 + q3), np.sin(q1 + q3)])
+        return MechanismGeometry(
+            links=[np.stack([wrist, end])],
+            actuators=[np.stack([base, wrist])],
+            joints=np.stack([base, wrist]),
+            end_point=end,
+            reachable=bool(reachable),
+            ground=base[None],
+            labels={"links": ["link l"], "actuators": ["q2 (prismatic)"], "joints": ["q1", "q3"]},
+        )
 
     def compiled(self):
         from . import _kernels

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, columns
-from .planar_rrr import planar_jacobian
+from .base import Coordinate, MechanismGeometry, Model, columns
+from .planar_rrr import _serial_geometry, planar_jacobian
 from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
 
 __all__ = ["PlanarRRMass"]
@@ -31,8 +31,8 @@ class PlanarRRMass(Model):
     design_parameters = (
         Coordinate("l1", "length", "link 1"),
         Coordinate("l2", "length", "link 2"),
-        Coordinate("link_mass", "linear_density", "mass per unit link length", 10.0),
-        Coordinate("actuator_mass", "mass", "mass of the elbow actuator", 50.0),
+        Coordinate("link_mass", "linear_density", "mass per unit link length", 10.0, "g/cm"),
+        Coordinate("actuator_mass", "mass", "mass of the elbow actuator", 50.0, "g"),
     )
     pose_coordinates = (
         Coordinate("x", "length", "end point, base frame"),
@@ -60,6 +60,34 @@ class PlanarRRMass(Model):
         d12 = l2**2 * m2 + coupling
         d22 = np.broadcast_to(l2**2 * m2, d12.shape)
         return np.stack([np.stack([d11, d12], -1), np.stack([d12, d22], -1)], -2)
+
+    def geometry(self, design: ArrayLike, pose: ArrayLike) -> MechanismGeometry:
+        """The two links at one pose, by two-link inverse kinematics on the model's branch.
+
+        Parameters
+        ----------
+        design : array_like, shape (4,)
+            ``(l1, l2, link_mass, actuator_mass)``; the masses are not drawn.
+        pose : array_like, shape (2,)
+            ``(x, y)`` of the end point.
+
+        Returns
+        -------
+        MechanismGeometry
+            ``links``: base -> elbow -> end point (two segments, shape (2, 2));
+            ``joints``: base and elbow (where ``m1`` sits; ``m2`` is at the end
+            point). ``reachable`` is False outside the annulus
+            ``|l1 - l2| <= r <= l1 + l2`` (the arm is then drawn stretched or
+            folded toward the point) and at a kinematic singularity, where the
+            mass matrix does not exist.
+        """
+        design, pose = self._geometry_inputs(design, pose)
+        l1, l2 = design[:2]
+        q1, q2, reachable = two_link_inverse(pose[0], pose[1], l1, l2, self.option_values["branch"])
+        _, valid = self._design_matrix(design, pose)
+        return _serial_geometry(
+            design[:2], np.array([q1, q2], dtype=float), bool(reachable and valid), ["q1", "q2"]
+        )
 
     def compiled(self):
         from . import _kernels

@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, columns
+from .base import Coordinate, MechanismGeometry, Model, columns
 from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
 
 __all__ = ["PlanarRRR"]
@@ -49,6 +49,24 @@ def planar_jacobian(
     tail_y = np.cumsum(link_y[::-1], axis=0)[::-1]
     ones = np.ones_like(tail_x)
     return np.moveaxis(np.stack([-tail_y, tail_x, ones]), (0, 1), (-2, -1))
+
+
+def _serial_geometry(
+    lengths: NDArray[np.float64], angles: NDArray[np.float64], reachable: bool, names: list[str]
+) -> MechanismGeometry:
+    """Geometry of a planar chain of revolute joints: links of ``lengths`` at relative ``angles`` [rad]."""
+    absolute = np.cumsum(angles)
+    steps = lengths[:, None] * np.stack([np.cos(absolute), np.sin(absolute)], axis=-1)
+    points = np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
+    return MechanismGeometry(
+        links=[points[k : k + 2] for k in range(len(lengths))],
+        actuators=[],
+        joints=points[:-1],
+        end_point=points[-1],
+        reachable=reachable,
+        ground=points[:1],
+        labels={"links": [f"link {k + 1}" for k in range(len(lengths))], "joints": names},
+    )
 
 
 class PlanarRRR(Model):
@@ -109,6 +127,29 @@ class PlanarRRR(Model):
         x = np.sum(lengths * np.cos(absolute), axis=-1)
         y = np.sum(lengths * np.sin(absolute), axis=-1)
         return np.stack([x, y, np.rad2deg(absolute[..., -1])], axis=-1)
+
+    def geometry(self, design: ArrayLike, pose: ArrayLike) -> MechanismGeometry:
+        """The three links at one pose, from :meth:`inverse_kinematics` on the model's branch.
+
+        Parameters
+        ----------
+        design : array_like, shape (3,)
+            ``(l1, l2, l3)``.
+        pose : array_like, shape (3,)
+            ``(x, y, theta [deg])`` of the end point.
+
+        Returns
+        -------
+        MechanismGeometry
+            ``links``: three segments, base -> elbow -> wrist -> end point (shape
+            (2, 2) each; a zero-length link is kept). ``joints``: base, elbow,
+            wrist. ``actuators``: none (all joints revolute). For an unreachable
+            pose (``reachable`` False) the arm is drawn in its closest
+            configuration: the first two links stretched or folded toward the wrist.
+        """
+        design, pose = self._geometry_inputs(design, pose)
+        joints, reachable = self._inverse(design, pose)
+        return _serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
     def compiled(self):
         from . import _kernels

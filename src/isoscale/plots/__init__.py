@@ -1,0 +1,24 @@
+"""Pictures of designs, drawn with matplotlib (imported only in this package).
+
+In the manner of ``optuna.visualization.matplotlib``: every function takes the
+library's objects, computes what it draws with the plotting-free helpers of
+:mod:`isoscale.visuals` and :meth:`isoscale.Model.geometry`, draws on the given
+``ax`` (a new figure when None) and returns the Axes.
+
+- :func:`plot_mechanism`: the mechanism at a pose (the paper's Fig. 5, 6, 9);
+- :func:`plot_isotropy_map`: the local isotropy over the workspace, with the
+  poses of the extreme singular values;
+- :func:`plot_sweep`: the optimum's GII and parameters against a swept value
+  (Fig. 4, 7, 8);
+- :func:`plot_force_ellipses`: percentage force ellipses at poses with their
+  inner and outer circles (Fig. 1d, 2).
+
+``import isoscale`` does not import matplotlib; ``import isoscale.plots`` does.
+"""
+
+from ._ellipses import plot_force_ellipses
+from ._isotropy import plot_isotropy_map
+from ._mechanism import plot_mechanism
+from ._sweep import plot_sweep
+
+__all__ = ["plot_force_ellipses", "plot_isotropy_map", "plot_mechanism", "plot_sweep"]

@@ -1,0 +1,62 @@
+"""Shared helpers of the plotting functions."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+from matplotlib.axes import Axes
+
+from ..models import Model, get_model
+from ..models.base import Coordinate
+
+#: Display names of coordinates: Greek letters for the paper's angle names.
+_GREEK = {"theta": "θ", "theta0": "θ0", "alpha": "α", "phi": "φ"}
+
+
+def as_model(model: Model | str) -> Model:
+    """``model`` itself, or the registered model of that name."""
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, str):
+        return get_model(model)
+    raise ValueError(f"model must be a Model or a registered model name, got {model!r}")
+
+
+def new_axes(ax: Axes | None, figsize: tuple[float, float] = (6.4, 4.8)) -> Axes:
+    """``ax``, or the Axes of a new figure."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+        return ax
+    if not isinstance(ax, Axes):
+        raise ValueError(f"ax must be a matplotlib Axes or None, got {ax!r}")
+    return ax
+
+
+def display_name(name: str) -> str:
+    return _GREEK.get(name, name)
+
+
+def is_angle_name(name: str) -> bool:
+    """Heuristic for names without a model: the library's angles are theta*, alpha, phi."""
+    return name.startswith(("theta", "alpha", "phi"))
+
+
+def coordinate_label(coordinate: Coordinate | str) -> str:
+    """An axis label: the coordinate's name, with "[deg]" for angles.
+
+    Lengths carry no unit assumption (the models work in any length unit), so
+    a length is labelled by its name alone.
+    """
+    if isinstance(coordinate, Coordinate):
+        name, angle = coordinate.name, coordinate.kind == "angle"
+    else:
+        name, angle = coordinate, is_angle_name(coordinate)
+    return f"{display_name(name)} [deg]" if angle else display_name(name)
+
+
+def format_pose(names, values) -> str:
+    """``"x=0, y=10, θ=-30°"``."""
+    parts = []
+    for name, value in zip(names, values):
+        suffix = "°" if is_angle_name(name) else ""
+        parts.append(f"{display_name(name)}={value:g}{suffix}")
+    return ", ".join(parts)

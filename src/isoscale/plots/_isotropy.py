@@ -1,0 +1,147 @@
+"""Local isotropy over the workspace, with the poses of the extremes."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+
+from ..evaluation import DesignEvaluation
+from ..grids import Grid
+from ..visuals import isotropy_slices
+from ._common import coordinate_label, display_name, is_angle_name
+
+__all__ = ["plot_isotropy_map"]
+
+COLORBAR_LABEL = "local isotropy σmin/σmax"
+_MAX_COLUMNS = 5
+
+
+def _choose_slices(data, slices) -> list[int]:
+    if slices is None:
+        return data.default_slices()
+    if isinstance(slices, str) and slices == "all":
+        return list(range(data.n_slices))
+    array = np.atleast_1d(np.asarray(slices))
+    if array.ndim != 1 or array.dtype.kind not in "iu":
+        raise ValueError(
+            f"slices must be integer indices into the third axis, 'all' or None, got {slices!r}"
+        )
+    chosen = [int(k) for k in array]
+    if not chosen:
+        raise ValueError("slices must not be empty")
+    bad = [k for k in chosen if not 0 <= k < data.n_slices]
+    if bad:
+        raise ValueError(
+            f"slices must be indices in [0, {data.n_slices}) of the {data.slice_name!r} axis, got {bad}"
+        )
+    return chosen
+
+
+def plot_isotropy_map(
+    evaluation: DesignEvaluation,
+    workspace: Grid,
+    *,
+    axes: Axes | Sequence[Axes] | None = None,
+    slices: Sequence[int] | str | None = None,
+) -> Axes | np.ndarray:
+    """Draw the local isotropy of an evaluated design over the x-y workspace.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` over ``workspace``.
+    workspace : Grid
+        The grid of the evaluation: x, y and optionally an orientation (theta).
+    axes : Axes or sequence of Axes, optional
+        One Axes per drawn map; a new figure (a row of up to 5 maps per row)
+        when None.
+    slices : sequence of int, "all" or None
+        For a 3-coordinate workspace, the indices of the third axis to draw.
+        Default: at most 5 evenly spread, always including the slices that hold
+        the poses of sigma_min and sigma_max. Ignored for a 2-D workspace.
+
+    Returns
+    -------
+    Axes or ndarray of Axes
+        One Axes for a 2-D workspace; for 3 coordinates a 1-D array, one Axes
+        per drawn slice (titled ``θ = value deg``).
+
+    Notes
+    -----
+    Every map shares the colour scale [0, max local isotropy] (viridis), with one
+    colourbar labelled "local isotropy σmin/σmax". A red "v" marks the pose of
+    the workspace's smallest sigma_min, a blue "^" that of its largest sigma_max
+    (GII = their ratio), each on its slice, with a legend. When the figure is
+    created here, its title gives the GII.
+    """
+    data = isotropy_slices(evaluation, workspace)
+    three = data.slice_name is not None
+    chosen = _choose_slices(data, slices) if three else [0]
+
+    created = axes is None
+    if created:
+        columns = min(len(chosen), _MAX_COLUMNS)
+        rows = math.ceil(len(chosen) / columns)
+        fig, grid = plt.subplots(
+            rows, columns, figsize=(2.8 * columns + 1.2, 2.9 * rows + 1.0),
+            layout="constrained", squeeze=False, sharex=True, sharey=True,
+        )
+        flat = list(grid.ravel())
+        for extra in flat[len(chosen):]:
+            extra.remove()
+        axes_list = flat[: len(chosen)]
+    else:
+        axes_list = [axes] if isinstance(axes, Axes) else list(np.ravel(np.asarray(axes, dtype=object)))
+        if not all(isinstance(a, Axes) for a in axes_list):
+            raise ValueError(f"axes must be matplotlib Axes, got {axes!r}")
+        if len(axes_list) != len(chosen):
+            raise ValueError(f"axes must hold {len(chosen)} Axes (one per slice), got {len(axes_list)}")
+        fig = axes_list[0].figure
+
+    vmax = data.maximum if data.maximum > 0 else 1.0
+    extremes = [
+        (data.sigma_min_index, data.sigma_min_slice, "v", "#d62728",
+         f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, data.sigma_max_slice, "^", "#1f77b4",
+         f"largest σmax = {data.sigma_max:.3g}"),
+    ]
+    mesh = None
+    handles = {}
+    for ax, k in zip(axes_list, chosen):
+        mesh = ax.pcolormesh(data.x, data.y, data.values[k], shading="nearest",
+                             vmin=0.0, vmax=vmax, cmap="viridis")
+        for index, where, marker, color, label in extremes:
+            if where == k:
+                (line,) = ax.plot(data.x[index[0]], data.y[index[1]], linestyle="none",
+                                  marker=marker, ms=11, color=color, mec="white", mew=1.5,
+                                  label=label, zorder=5, clip_on=False)
+                handles[label] = line
+        ax.set_aspect("equal")
+        ax.set_xlabel(coordinate_label(data.x_name))
+        ax.set_ylabel(coordinate_label(data.y_name))
+        if three:
+            unit = " deg" if is_angle_name(data.slice_name) else ""
+            ax.set_title(f"{display_name(data.slice_name)} = {data.slice_values[k]:g}{unit}",
+                         fontsize="medium")
+    if created:
+        for ax in axes_list:
+            if ax.get_subplotspec().colspan.start != 0:
+                ax.set_ylabel("")
+            if not ax.get_subplotspec().is_last_row() and len(axes_list) > _MAX_COLUMNS:
+                ax.set_xlabel("")
+    fig.colorbar(mesh, ax=axes_list, label=COLORBAR_LABEL, shrink=0.9)
+    handles = {label: handles[label] for _, _, _, _, label in extremes if label in handles}
+    if handles:
+        if created:
+            fig.legend(handles=list(handles.values()), loc="outside lower center", ncols=2,
+                       fontsize="small", frameon=False)
+        else:
+            axes_list[0].legend(handles=list(handles.values()), fontsize="x-small", loc="best")
+    if created:
+        status = "" if evaluation.feasible else f" ({evaluation.status})"
+        fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}", fontsize="medium")
+    return axes_list[0] if not three else np.array(axes_list, dtype=object)
