@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from isoscale.cli import output
+from isoscale import files
 from isoscale.cli.main import main
 from isoscale.studies import StudyError, load_study, parse_study, parse_variation
 
@@ -166,9 +166,9 @@ def test_json_is_written_atomically(tmp_path, monkeypatch):
     def interrupted(source, destination):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(output.os, "replace", interrupted)
+    monkeypatch.setattr(files.os, "replace", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        output.write_json(target, {"new": 1})
+        files.write_json(target, {"new": 1})
     assert json.loads(target.read_text()) == {"old": True}
     assert list(tmp_path.iterdir()) == [target]  # no temporary file left
 
@@ -178,3 +178,24 @@ def test_study_error_is_a_value_error():
         load_study("missing.toml")
     assert issubclass(StudyError, ValueError)
     assert parse_variation("design.l1.max=5,6").values.tolist() == [5.0, 6.0]
+
+
+def test_optimize_and_evaluate_write_pictures(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    folder = tmp_path / "pictures"
+    assert main(["optimize", str(EXAMPLES / "rpr.toml"), "--quiet", "--plot", str(folder)]) == 0
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == ["ellipses.png", "isotropy.png", "mechanism.png"]
+    assert all((folder / n).stat().st_size > 10_000 for n in names)
+    assert oct((folder / names[0]).stat().st_mode & 0o644) == oct(0o644)
+    sweep = tmp_path / "sweep"
+    assert main(["sweep", str(SMALL), "--vary", "task.max[2]=1,10", "--quiet", "--plot", str(sweep)]) == 0
+    assert (sweep / "sweep.png").exists()
+
+
+def test_plot_folder_that_is_a_file(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    target = tmp_path / "file"
+    target.write_text("")
+    assert main(["optimize", str(SMALL), "--quiet", "--plot", str(target)]) == 2
+    assert "is not a folder" in capsys.readouterr().err

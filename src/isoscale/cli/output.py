@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import json
-import os
-import tempfile
-from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..evaluation import DesignEvaluation
+from ..files import write_json
 from ..optimizers import OptimizeResult
 from ..studies import Study
 
@@ -65,37 +60,3 @@ def evaluation_json(evaluation: DesignEvaluation, study: Study) -> dict[str, Any
         },
         "study": study.as_dict(),
     }
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"cannot write {type(value).__name__} to JSON")
-
-
-def write_json(path: str | Path, document: dict[str, Any]) -> None:
-    """Write ``document`` to ``path`` atomically.
-
-    The JSON goes to a temporary file in the same folder, which replaces
-    ``path`` only once complete: an interruption (also Ctrl-C) leaves the old
-    file or none, never half a file.
-    """
-    path = Path(path)
-    text = json.dumps(document, indent=2, default=_plain, allow_nan=False)
-    directory = path.parent if str(path.parent) else Path(".")
-    if not directory.is_dir():
-        raise ValueError(f"--json: folder {str(directory)!r} does not exist")
-    handle = tempfile.NamedTemporaryFile(
-        "w", dir=directory, prefix=f".{path.name}.", suffix=".tmp", delete=False, encoding="utf-8"
-    )
-    try:
-        with handle:
-            handle.write(text + "\n")
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(handle.name, path)
-    except BaseException:
-        Path(handle.name).unlink(missing_ok=True)
-        raise

@@ -21,10 +21,24 @@ def _output_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _plot_folder(folder: Path | None) -> Path | None:
+    """Check, before any work, that pictures can be made and where they go."""
     if folder is None:
         return None
+    _plots()
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--plot: {str(folder)!r} exists and is not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     return folder
+
+
+def _plots():
+    try:
+        from ..plots import files
+    except ImportError as error:
+        raise ValueError(
+            f"--plot needs matplotlib ({error}); install it with: pip install 'isoscale[plot]'"
+        ) from None
+    return files
 
 
 def _parse_sets(items: list[str]) -> dict[str, float]:
@@ -68,7 +82,7 @@ class OptimizeCommand(Command):
             write_json(args.json, result_json(result, study))
             print(f"  wrote        {args.json}")
         if folder is not None:
-            from .pictures import optimum_pictures
+            optimum_pictures = _plots().optimum_pictures
 
             for path in optimum_pictures(study, result, folder):
                 print(f"  wrote        {path}")
@@ -90,7 +104,8 @@ class EvaluateCommand(Command):
 
         study = load_study(args.study)
         folder = _plot_folder(args.plot)
-        evaluation = evaluate_study(study, _parse_sets(args.set))
+        values = _parse_sets(args.set)
+        evaluation = evaluate_study(study, values)
         print(f"{study.title}  ({study.source})")
         print(f"  design       {format_params(evaluation.params)}")
         print(f"  GII          {evaluation.gii:.4f}" + ("" if evaluation.feasible else f"  ({evaluation.status})"))
@@ -100,9 +115,10 @@ class EvaluateCommand(Command):
             write_json(args.json, evaluation_json(evaluation, study))
             print(f"  wrote        {args.json}")
         if folder is not None:
-            from .pictures import evaluation_pictures
+            evaluation_pictures = _plots().evaluation_pictures
 
-            for path in evaluation_pictures(study, evaluation, folder):
+            design = {name: values.get(name, float(axis.values[0])) for name, axis in study.design.items()}
+            for path in evaluation_pictures(study, evaluation, design, folder):
                 print(f"  wrote        {path}")
         return 0
 
@@ -140,7 +156,7 @@ class SweepCommand(Command):
             write_json(args.json, document)
             print(f"  wrote        {args.json}")
         if folder is not None:
-            from .pictures import sweep_pictures
+            sweep_pictures = _plots().sweep_pictures
 
             for path in sweep_pictures(study, sweep, folder):
                 print(f"  wrote        {path}")
