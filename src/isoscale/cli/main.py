@@ -9,12 +9,13 @@ from collections.abc import Sequence
 from .base import Command
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
+from .reproduce_command import ReproduceCommand
 from .study_commands import EvaluateCommand, OptimizeCommand, SweepCommand, ValidateCommand
 
 __all__ = ["main"]
 
 COMMANDS: tuple[type[Command], ...] = (
-    OptimizeCommand, EvaluateCommand, SweepCommand, ValidateCommand, ModelsCommand, PaperDesignCommand,
+    ReproduceCommand, OptimizeCommand, EvaluateCommand, SweepCommand, ValidateCommand, ModelsCommand, PaperDesignCommand,
 )
 
 

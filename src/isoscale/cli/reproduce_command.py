@@ -1,0 +1,60 @@
+"""``isoscale reproduce``: run the paper's design examples and write a report."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from .base import Command
+
+__all__ = ["ReproduceCommand"]
+
+
+class ReproduceCommand(Command):
+    name = "reproduce"
+    help = "reproduce the paper's design examples and write a report with figures"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        from ..studies.reproduce import EXAMPLES
+
+        parser.add_argument("names", nargs="*", default=["all"], metavar="NAME",
+                            help=f"examples to run: {', '.join(EXAMPLES)} or all (default)")
+        parser.add_argument("--out", type=Path, default=Path("isoscale-reproduction"), metavar="DIR",
+                            help="folder for results.json, REPORT.md, report.html and the figures "
+                                 "(default: ./isoscale-reproduction)")
+        parser.add_argument("--quick", action="store_true", help="coarser grids: a check in about a minute")
+        parser.add_argument("--no-figures", action="store_true", help="skip the figures (no matplotlib needed)")
+        parser.add_argument("--progress", action="store_true", help="show each optimisation's progress")
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..numerics.validation import check_name
+        from ..studies.reproduce import EXAMPLES, reproduce
+
+        names = ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
+        if not args.no_figures:
+            from .study_commands import _plots
+
+            _plots()
+        if args.out.exists() and not args.out.is_dir():
+            raise ValueError(f"--out: {str(args.out)!r} exists and is not a folder")
+        from ..studies.report import ReportWriter
+
+        writer = ReportWriter(args.out, quick=args.quick, figures=not args.no_figures)
+        start = time.perf_counter()
+
+        def done(result):
+            writer.add(result)
+            ok = sum(c.passed for c in result.checks)
+            mark = "ok" if result.passed else "DIFFERS"
+            print(f"  {result.name:<7} {ok:>2}/{len(result.checks):<2} checks within tolerance  "
+                  f"{result.seconds:6.1f} s  {mark}", flush=True)
+
+        print(f"reproducing {'all examples' if names == ['all'] else ', '.join(names)}"
+              f"{' (quick grids)' if args.quick else ''} into {args.out}/", flush=True)
+        reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
+        passed = sum(c.passed for r in writer.results for c in r.checks)
+        total = sum(len(r.checks) for r in writer.results)
+        print(f"{passed} of {total} checks within tolerance in {time.perf_counter() - start:.0f} s")
+        print(f"report: {args.out / 'REPORT.md'} and {args.out / 'report.html'} (results.json, figures)")
+        return 0

@@ -1,0 +1,276 @@
+"""The reproduction report: results.json, REPORT.md, report.html and the figures.
+
+Each file is written atomically and rewritten after every example, so an
+interrupted run keeps what it finished.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime
+import html
+import os
+import platform
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from ..files import write_atomic, write_json
+from .reproduce import EXAMPLES, ExampleResult, study_data
+from .study import parse_study
+
+__all__ = ["ReportWriter"]
+
+# Why a value may differ from the paper, by kind of check.
+REASONS = {
+    "GII": "the paper does not state its design or workspace grids; a coarser grid (as with --quick) "
+           "or another sampling of the workspace moves the optimum's GII by a few thousandths",
+    "param": "the GII is flat near the optimum: designs one or two grid steps apart differ by well "
+             "under 0.001 in GII, so the grid and the workspace sampling decide which one wins",
+    "curve": "the curve is sampled at the sweep values on the stated grids; the paper's own sampling "
+             "is not stated",
+}
+
+
+def _reason(check) -> str:
+    what = check.what.split(": ")[-1]
+    if what == "GII":
+        return REASONS["GII"]
+    if ":" in check.what and what not in ("peak GII",):
+        return REASONS["param"]
+    return REASONS["curve"]
+
+
+class ReportWriter:
+    """Writes the reproduction's files into ``folder`` as results come in.
+
+    Parameters
+    ----------
+    folder : Path
+    quick : bool
+        Whether the run used the quick grids (said in the report).
+    figures : bool
+        Draw the figures (needs matplotlib).
+    """
+
+    def __init__(self, folder: Path, quick: bool, figures: bool = True) -> None:
+        self.folder = Path(folder)
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.quick = quick
+        self.figures = figures
+        self.results: list[ExampleResult] = []
+        self.started = datetime.datetime.now().astimezone()
+
+    def add(self, result: ExampleResult) -> None:
+        """Record one example: draw its figure and rewrite every file."""
+        if self.figures:
+            result.figures = self._draw(result)
+        self.results.append(result)
+        self.write()
+
+    # -- files -----------------------------------------------------------------------
+    def write(self) -> None:
+        document = {
+            "paper": "Stocco, Salcudean and Sassani, On the Use of Scaling Matrices for Task-Specific "
+                     "Robot Design, IEEE Trans. Robotics and Automation, 1999",
+            "mode": "quick" if self.quick else "full",
+            "started": self.started.isoformat(timespec="seconds"),
+            "machine": self._machine(),
+            "examples": [result.to_dict() for result in self.results],
+        }
+        write_json(self.folder / "results.json", document)
+        markdown = self.markdown()
+        write_atomic(self.folder / "REPORT.md", markdown.encode())
+        write_atomic(self.folder / "report.html", self.html().encode())
+
+    def _machine(self) -> str:
+        import numba
+
+        return (f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+                f"NumPy {np.__version__}, Numba {numba.__version__}")
+
+    # -- content ---------------------------------------------------------------------
+    def _rows(self, result: ExampleResult) -> list[tuple[str, str, str, str, bool, str]]:
+        rows = []
+        for check in result.checks:
+            difference = ""
+            try:
+                difference = f"{float(check.reproduced) - float(check.published):+.4g}"
+            except ValueError:
+                pass
+            rows.append((check.what, check.published, check.reproduced, difference, check.passed,
+                         check.note if check.passed else f"{check.note}. Likely reason: {_reason(check)}"))
+        return rows
+
+    def _summary(self) -> tuple[int, int, float]:
+        checks = [c for r in self.results for c in r.checks]
+        return sum(c.passed for c in checks), len(checks), sum(r.seconds for r in self.results)
+
+    @staticmethod
+    def _counts(result: ExampleResult) -> tuple[int, int]:
+        points = result.rows + (result.sweep["points"] if result.sweep else [])
+        return (sum(p["evaluations"] for p in points), sum(p["brute_force_evaluations"] for p in points))
+
+    def markdown(self) -> str:
+        passed, total, seconds = self._summary()
+        lines = [
+            "# Reproduction of Stocco, Salcudean and Sassani (1999)",
+            "",
+            f"Run: `isoscale reproduce{' --quick' if self.quick else ''}` on {self._machine()}, "
+            f"started {self.started:%Y-%m-%d %H:%M %Z}. Every value comes from optimisation over the "
+            f"stated grid with the Culling algorithm; none is the published design evaluated.",
+            "",
+            f"**{passed} of {total} checks within tolerance**, {seconds:.0f} s in all.",
+            "",
+            "| example | source | checks | seconds | matrix evaluations | brute force |",
+            "|---|---|---:|---:|---:|---:|",
+        ]
+        for result in self.results:
+            ok = sum(c.passed for c in result.checks)
+            used, brute = self._counts(result)
+            lines.append(f"| [{result.name}](#{result.name}) | {result.source} | {ok} / {len(result.checks)}"
+                         f"{'' if result.passed else ' ❌'} | {result.seconds:.1f} | {used:,} | {brute:,} |")
+        for result in self.results:
+            lines += ["", f"## {result.name}", "", f"{result.title} ({result.source}).", ""]
+            lines += ["| quantity | published | reproduced | difference | status |", "|---|---|---|---|---|"]
+            for what, published, reproduced, difference, ok, note in self._rows(result):
+                status = f"✅ {note}" if ok else f'<span style="color:red">❌ differs: {note}</span>'
+                lines.append(f"| {what} | {published} | {reproduced} | {difference} | {status} |")
+            lines += [""] + self._grids_markdown(result)
+            for figure in result.figures:
+                lines += ["", f"![{result.name}]({figure})"]
+        return "\n".join(lines) + "\n"
+
+    def _grids_markdown(self, result: ExampleResult) -> list[str]:
+        def describe(grid):
+            parts = []
+            for name, axis in grid.items():
+                step = f" step {axis['step']:g}" if "step" in axis else (" log" if axis.get("spacing") else "")
+                parts.append(f"{name} {axis['min']:g}..{axis['max']:g}{step} ({axis['num']})")
+            return ", ".join(parts)
+
+        lines = []
+        for row in result.rows:
+            lines.append(f"- {row['label']}: design {describe(row['grid']['design'])}; workspace "
+                         f"{describe(row['grid']['workspace'])}; {row['evaluations']:,} matrix evaluations "
+                         f"of {row['brute_force_evaluations']:,} ({100 * row['evaluations'] / row['brute_force_evaluations']:.3f} %), "
+                         f"{row['seconds']:.1f} s; found {_format(row['reproduced']['design'])}")
+        if result.sweep:
+            first = result.sweep["points"][0]["grid"]
+            values = ", ".join(f"{p['value']:g}" for p in result.sweep["points"])
+            lines.append(f"- sweep of tau_k/f at {values} cm; design grid at tau_k/f = "
+                         f"{result.sweep['points'][0]['value']:g}: {describe(first['design'])}; workspace "
+                         f"{describe(first['workspace'])}")
+            lines += ["", "| tau_k/f [cm] | GII | optimum | evaluations | seconds |", "|---:|---:|---|---:|---:|"]
+            for point in result.sweep["points"]:
+                lines.append(f"| {point['value']:g} | {point['gii']:.4f} | {_format(point['params'])} | "
+                             f"{point['evaluations']:,} | {point['seconds']:.1f} |")
+        return lines
+
+    def html(self) -> str:
+        passed, total, seconds = self._summary()
+        parts = [
+            "<!DOCTYPE html><html><head><meta charset='utf-8'>",
+            "<title>isoscale: reproduction of Stocco, Salcudean and Sassani (1999)</title>",
+            "<style>body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em}"
+            "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.3em .6em;"
+            "text-align:left}.bad{color:#c00;font-weight:bold}.ok{color:#070}img{max-width:100%}</style>",
+            "</head><body>",
+            "<h1>Reproduction of Stocco, Salcudean and Sassani (1999)</h1>",
+            f"<p>Run: <code>isoscale reproduce{' --quick' if self.quick else ''}</code> on "
+            f"{html.escape(self._machine())}. Every value comes from optimisation over the stated grid.</p>",
+            f"<p><b>{passed} of {total} checks within tolerance</b>, {seconds:.0f} s in all.</p>",
+        ]
+        for result in self.results:
+            parts.append(f"<h2 id='{result.name}'>{result.name}: {html.escape(result.title)} "
+                         f"({html.escape(result.source)})</h2>")
+            parts.append("<table><tr><th>quantity</th><th>published</th><th>reproduced</th>"
+                         "<th>difference</th><th>status</th></tr>")
+            for what, published, reproduced, difference, ok, note in self._rows(result):
+                status = (f"<span class='ok'>within tolerance: {html.escape(note)}</span>" if ok else
+                          f"<span class='bad'>differs: {html.escape(note)}</span>")
+                parts.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(published)}</td>"
+                             f"<td>{html.escape(reproduced)}</td><td>{difference}</td><td>{status}</td></tr>")
+            parts.append("</table><ul>")
+            for line in self._grids_markdown(result):
+                if line.startswith("- "):
+                    parts.append(f"<li>{html.escape(line[2:])}</li>")
+            parts.append("</ul>")
+            for figure in result.figures:
+                data = base64.b64encode((self.folder / figure).read_bytes()).decode()
+                parts.append(f"<p><img alt='{result.name}' src='data:image/png;base64,{data}'></p>")
+        parts.append("</body></html>")
+        return "\n".join(parts) + "\n"
+
+    # -- figures -----------------------------------------------------------------------
+    def _draw(self, result: ExampleResult) -> list[str]:
+        from ..plots import files
+
+        example = EXAMPLES[result.name]
+        name = f"{result.name}.png"
+        if result.sweep is not None:
+            return [self._draw_sweep(result, files)]
+        if len(result.rows) == 1:
+            row = result.rows[0]
+            study = parse_study(study_data(example.targets[0].study), row["study"])
+            from ..plots import plot_mechanism
+
+            grid = _workspace(study)
+            ax = plot_mechanism(study.model, _model_params(study, row), workspace=grid,
+                                title=f"{result.name}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
+            files.save_figure(ax.figure, self.folder / name)
+            return [name]
+        import matplotlib.pyplot as plt
+
+        from ..plots import plot_mechanism
+
+        figure, axes = plt.subplots(1, len(result.rows), figsize=(5 * len(result.rows), 4.8), layout="constrained")
+        for ax, row, target in zip(np.ravel(axes), result.rows, example.targets):
+            study = parse_study(study_data(target.study), row["study"])
+            plot_mechanism(study.model, _model_params(study, row), workspace=_workspace(study), ax=ax,
+                           title=f"{row['label']}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
+        files.save_figure(figure, self.folder / name)
+        return [name]
+
+    def _draw_sweep(self, result: ExampleResult, files) -> str:
+        from ..plots import plot_sweep
+
+        name = f"{result.name}.png"
+        results = [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in result.sweep["points"]]
+        values = [p["value"] for p in result.sweep["points"]]
+        if result.name == "fig4":
+            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True,
+                              params=["l1", "l2", "l3", "theta0"], label="Fig. 4 optimum")
+        elif result.name == "fig8" and any(r.name == "fig7" for r in self.results):
+            fig7 = next(r for r in self.results if r.name == "fig7")
+            homogeneous = [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in fig7.sweep["points"]]
+            axes = plot_sweep([p["value"] for p in fig7.sweep["points"]], homogeneous, name="tau_k / f [cm]",
+                              log=True, params=["l1", "l2", "l3"], label="homogeneous actuators (Fig. 7)")
+            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True, params=["l1", "l2", "l3"],
+                              ax=axes, label="free actuators (Fig. 8)")
+            name = "fig7-fig8.png"
+        else:
+            label = "free actuators (Fig. 8)" if result.name == "fig8" else "homogeneous actuators (Fig. 7)"
+            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True, params=["l1", "l2", "l3"],
+                              label=label)
+        first = axes[0] if isinstance(axes, tuple) else axes
+        files.save_figure(first.figure, self.folder / name)
+        return name
+
+
+def _model_params(study, row) -> dict[str, float]:
+    """The model's parameters of a reproduced design (without free actuator sizes)."""
+    design = row["reproduced"]["design"]
+    return {name: design[name] for name in study.model.design_names}
+
+
+def _workspace(study):
+    from ..grids import Grid
+
+    return Grid([study.workspace[name] for name in study.model.pose_names])
+
+
+def _format(values: dict[str, Any]) -> str:
+    return " ".join(f"{k}={v:.4g}" for k, v in values.items() if k not in ("l4", "link_mass", "actuator_mass"))

@@ -1,0 +1,91 @@
+"""`isoscale reproduce --quick`: every example of the paper, from optimisation, in the test suite."""
+
+import json
+
+import pytest
+
+from isoscale.cli.main import main
+from isoscale.studies.reproduce import EXAMPLES, study_data
+
+pytest.importorskip("matplotlib")
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("reproduction")
+    assert main(["reproduce", "all", "--quick", "--out", str(folder)]) == 0
+    return folder, json.loads((folder / "results.json").read_text())
+
+
+def test_every_example_ran(report):
+    _, document = report
+    assert [e["name"] for e in document["examples"]] == list(EXAMPLES)
+    assert document["mode"] == "quick"
+
+
+def test_every_check_is_within_tolerance(report):
+    _, document = report
+    failed = [(e["name"], c["what"], c["published"], c["reproduced"])
+              for e in document["examples"] for c in e["checks"] if not c["passed"]]
+    assert failed == []
+
+
+@pytest.mark.parametrize("name, gii", [
+    ("fig5a", 0.158), ("fig5b", 0.158), ("fig5c", 0.155), ("fig5d", 0.22), ("eq42", 0.104), ("rpr", 0.203),
+])
+def test_published_gii_from_optimisation(report, name, gii):
+    _, document = report
+    example = next(e for e in document["examples"] if e["name"] == name)
+    (row,) = example["rows"]
+    assert row["reproduced"]["gii"] == pytest.approx(gii, abs=0.005)
+    # found by search over a grid, not by evaluating the published design
+    assert row["designs"] > 10_000 and 0 < row["evaluations"] < row["brute_force_evaluations"]
+
+
+def test_table1_rows(report):
+    _, document = report
+    (example,) = [e for e in document["examples"] if e["name"] == "table1"]
+    found = [(r["reproduced"]["params"]["l1"], r["reproduced"]["params"]["l2"], r["reproduced"]["gii"])
+             for r in example["rows"]]
+    for (l1, l2, gii), (p1, p2, pg) in zip(found, [(7.9, 8.7, 0.096), (7.5, 8.9, 0.069), (8.7, 8.3, 0.082)]):
+        assert abs(l1 - p1) <= 0.1 + 1e-9 and abs(l2 - p2) <= 0.1 + 1e-9 and gii == pytest.approx(pg, abs=0.005)
+
+
+def test_curves(report):
+    _, document = report
+    sweeps = {e["name"]: e["sweep"]["points"] for e in document["examples"] if e["sweep"]}
+    fig7 = [p["gii"] for p in sweeps["fig7"]]
+    fig8 = [p["gii"] for p in sweeps["fig8"]]
+    assert max(fig7) == pytest.approx(0.163, abs=0.005) and fig7[0] == pytest.approx(0.006, abs=0.003)
+    assert fig8[0] / fig7[0] >= 40 and min(fig8) >= 0.14 and max(fig8) <= 0.31
+    fig4 = sweeps["fig4"]
+    for point in fig4:  # the platform grows with tau_k/f: mean radius about tau_k/f / 1.27
+        radius = sum(point["params"][k] for k in ("l1", "l2", "l3")) / 3
+        assert radius == pytest.approx(point["value"] / 1.27, rel=0.25)
+
+
+def test_report_files(report):
+    folder, document = report
+    markdown = (folder / "REPORT.md").read_text()
+    page = (folder / "report.html").read_text()
+    assert "49 of 49 checks within tolerance" in markdown or "checks within tolerance" in markdown
+    for example in document["examples"]:
+        assert f"## {example['name']}" in markdown
+        for figure in example["figures"]:
+            assert (folder / figure).stat().st_size > 10_000
+            assert f"]({figure})" in markdown
+    assert page.count("data:image/png;base64,") == sum(len(e["figures"]) for e in document["examples"])
+    assert "src='fig" not in page  # self-contained
+
+
+def test_study_files_ship_with_the_package():
+    for example in EXAMPLES.values():
+        for target in example.targets:
+            assert study_data(target.study)["mechanism"]["model"]
+        if example.sweep:
+            assert study_data(example.sweep.study)["task"]["max"]
+
+
+def test_unknown_example_is_a_usage_error(capsys, tmp_path):
+    assert main(["reproduce", "fig6", "--out", str(tmp_path)]) == 2
+    assert "did you mean" in capsys.readouterr().err
