@@ -167,3 +167,28 @@ def test_progress_display(capsys):
 def test_bad_options(options, message):
     with pytest.raises(ValueError, match=message):
         Culling(fig5a_problem(step=3), **options)
+
+
+def test_a_users_compiled_model_takes_the_uncached_kernel():
+    from numba import njit
+
+    from isoscale.models import PlanarRRR, _kernels
+    from isoscale.optimizers import _fused
+    from isoscale.optimizers.evaluator import PairEvaluator
+
+    @njit
+    def mirrored_rrr(design, pose, options, out):  # a user's own compiled matrix function
+        return _kernels.planar_rrr(design, pose, options, out)
+
+    class MyArm(PlanarRRR):
+        name = "my-arm"
+
+        def compiled(self):
+            return mirrored_rrr, np.array([-1.0])
+
+    problem = DesignProblem(MyArm(), {"l1": [6.0, 8.0, 10.0], "l2": [6.0, 8.0], "l3": [0.0, 1.0]},
+                            {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0, 90.0]}, [1, 3, 5],
+                            actuator_max=[4, 2, 1])
+    evaluator = PairEvaluator(problem)
+    assert evaluator.compiled and evaluator._kernel is _fused.normalized_pairs_uncached
+    assert_same_optimum(exhaustive_search(problem, compiled=False), cull(problem))

@@ -13,7 +13,10 @@ This module imports Numba; it is loaded only when an optimiser runs.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit, prange, types
+from numba.extending import overload
+
+from ..models import _kernels
 
 
 PARALLEL, SERIAL, MASS = 0, 1, 2
@@ -46,7 +49,7 @@ def _normalize(k, matrix_fn, options, design, pose, actuators, relation, task, t
     constant trip count and is unrolled. Returns False (and writes zeros) where
     the model says the pair is invalid.
     """
-    if not matrix_fn(design, pose, options, raw):
+    if not _call_matrix(matrix_fn, design, pose, options, raw):
         for e in range(k * k):
             out[offset + e] = 0.0
         return False
@@ -75,8 +78,40 @@ def _normalize(k, matrix_fn, options, design, pose, actuators, relation, task, t
     return True
 
 
-@njit(cache=True, parallel=True)
-def normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
+def _call_matrix(matrix_fn, design, pose, options, raw):
+    """Compute a model's matrix: ``matrix_fn`` is a built-in model's code or a compiled function."""
+    raise NotImplementedError  # compiled only, through the overload below
+
+
+@overload(_call_matrix, inline="always")
+def _call_matrix_overload(matrix_fn, design, pose, options, raw):
+    if isinstance(matrix_fn, types.Integer):
+        # Built-in models by code: no function-typed argument, so the kernel caches
+        # to disk safely (Numba cannot re-save cache entries keyed by a function type).
+        def builtin(matrix_fn, design, pose, options, raw):
+            if matrix_fn == 0:
+                return _kernels.planar_3rpr(design, pose, options, raw)
+            if matrix_fn == 1:
+                return _kernels.planar_rrr(design, pose, options, raw)
+            if matrix_fn == 2:
+                return _kernels.planar_rpr(design, pose, options, raw)
+            return _kernels.planar_rr_mass(design, pose, options, raw)
+
+        return builtin
+
+    def call(matrix_fn, design, pose, options, raw):
+        return matrix_fn(design, pose, options, raw)
+
+    return call
+
+
+#: Built-in compiled model functions by code (see _call_matrix).
+BUILTIN_CODES = {
+    _kernels.planar_3rpr: 0, _kernels.planar_rrr: 1, _kernels.planar_rpr: 2, _kernels.planar_rr_mass: 3,
+}
+
+
+def _normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
                      values, offsets, sizes, parameter_axis, parameter_value,
                      actuator_axis, actuator_value, relation, task, task_inverse,
                      raw_shape, out, valid):
@@ -110,6 +145,12 @@ def normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
                 else:
                     valid[pair] = _normalize(2, matrix_fn, options, design, pose, actuators,
                                              relation, task, task_inverse, raw, out, 4 * pair)
+
+
+# One body, two dispatchers: built-in models (an integer code) from the disk cache, a
+# user's own compiled function (a function-typed argument) compiled in each process.
+normalized_pairs = njit(cache=True, parallel=True)(_normalized_pairs)
+normalized_pairs_uncached = njit(parallel=True)(_normalized_pairs)
 
 
 def grid_arrays(grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

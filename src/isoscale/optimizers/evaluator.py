@@ -50,8 +50,10 @@ class PairEvaluator:
             values, offsets, sizes = _fused.grid_arrays(problem.design_space)
             task = np.ascontiguousarray(problem.task_scaling)
             self._fused = _fused
+            code = _fused.BUILTIN_CODES.get(kernel[0])
+            self._kernel = _fused.normalized_pairs if code is not None else _fused.normalized_pairs_uncached
             self._arguments = (
-                kernel[0], np.asarray(kernel[1], dtype=np.float64),
+                code if code is not None else kernel[0], np.asarray(kernel[1], dtype=np.float64),
             )
             n, m = len(model.task_coordinates), len(model.actuator_coordinates)
             self._normalized_shape = (n, m) if model.relation.value == "parallel" else (m, n)
@@ -98,7 +100,7 @@ class PairEvaluator:
             block = designs[start : start + step]
             pairs = block.size * poses.size
             out = buffer[: pairs * rows * cols]
-            self._fused.normalized_pairs(*self._arguments, block, poses, self._poses,
+            self._kernel(*self._arguments, block, poses, self._poses,
                                          *self._grid, out, valid[start : start + step].reshape(-1))
             low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
             smin[start : start + step] = low.reshape(-1, poses.size)
