@@ -192,3 +192,11 @@ def test_a_users_compiled_model_takes_the_uncached_kernel():
     evaluator = PairEvaluator(problem)
     assert evaluator.compiled and evaluator._kernel is _fused.normalized_pairs_uncached
     assert_same_optimum(exhaustive_search(problem, compiled=False), cull(problem))
+
+
+def test_prepass_whose_sub_grid_misses_every_allowed_design():
+    # 20,000 designs take the pre-pass; its sub-grid (every other l) lacks the one allowed design.
+    problem = DesignProblem(get_model("planar-rpr"), {"l": Axis.from_step("l", 0, 19999, 1)},
+                            {"x": [0.0], "y": [10.0], "theta": [0.0, 90.0]}, [1, 3, 5],
+                            constraints=["l >= 19999"])
+    assert cull(problem).index == exhaustive_search(problem).index == 19999

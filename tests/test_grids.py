@@ -64,3 +64,13 @@ def test_points_order_is_c_order():
 def test_bad_axes(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: Axis.from_num("x", 0, 1, "5"), "num must be a positive integer"),
+    (lambda: Axis.from_num("x", 0, 1, None), "num must be a positive integer"),
+    (lambda: Grid([Axis.single("a", 1), "b"]), "Axis objects"),
+])
+def test_more_bad_axes(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()

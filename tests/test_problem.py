@@ -83,3 +83,17 @@ def test_constraints_are_parsed_never_evaluated(text, message):
 def test_bad_problems_name_the_offending_value(changes, message):
     with pytest.raises(ValueError, match=message):
         fig5d_problem(**changes)
+
+
+@pytest.mark.parametrize("changes, message", [
+    ({"fixed": {"l2": [1.0, 2.0], "l3": 14.5, "l4": 20}}, "l2 must be a single number"),
+    ({"actuator_max": [1, [1, 2], "f3"]}, "actuator_max must be a single number"),
+    ({"constraints": [5]}, "constraints must be strings or Constraint objects"),
+])
+def test_more_bad_problems(changes, message):
+    with pytest.raises(ValueError, match=message):
+        fig5d_problem(**changes)
+
+
+def test_constraint_overflow_is_not_an_error():
+    assert Constraint("l1 <= 10 ** 400")({"l1": [1.0]}).tolist() == [True]

@@ -68,7 +68,7 @@ def test_report_files(report):
     folder, document = report
     markdown = (folder / "REPORT.md").read_text()
     page = (folder / "report.html").read_text()
-    assert "49 of 49 checks within tolerance" in markdown or "checks within tolerance" in markdown
+    assert "**48 of 48 checks within tolerance**" in markdown
     for example in document["examples"]:
         assert f"## {example['name']}" in markdown
         for figure in example["figures"]:

@@ -199,3 +199,10 @@ def test_plot_folder_that_is_a_file(tmp_path, capsys):
     target.write_text("")
     assert main(["optimize", str(SMALL), "--quiet", "--plot", str(target)]) == 2
     assert "is not a folder" in capsys.readouterr().err
+
+
+def test_json_target_is_checked_before_the_work(tmp_path, capsys):
+    assert main(["optimize", str(SMALL), "--quiet", "--json", str(tmp_path / "missing" / "r.json")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["optimize", str(SMALL), "--quiet", "--json", str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err

@@ -136,4 +136,4 @@ class Constraint:
             return np.asarray(values[node.id], dtype=np.float64)
         if isinstance(node, ast.Call):
             return _FUNCTIONS[node.func.id](*(self._evaluate(a, values) for a in node.args))
-        return float(node.value)
+        return np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error

@@ -135,12 +135,12 @@ def evaluate_design(
     result = isotropy_from_extremes(sigma_min[None], sigma_max[None], valid[None])
     names = model.pose_names
     return DesignEvaluation(
-        params=dict(zip(model.design_names, design.tolist())),
+        params=dict(zip(model.design_names, design.tolist(), strict=True)),
         gii=float(result.gii[0]),
         sigma_min=float(result.sigma_min[0]),
         sigma_max=float(result.sigma_max[0]),
-        pose_of_sigma_min=dict(zip(names, poses[result.pose_of_sigma_min[0]].tolist())),
-        pose_of_sigma_max=dict(zip(names, poses[result.pose_of_sigma_max[0]].tolist())),
+        pose_of_sigma_min=dict(zip(names, poses[result.pose_of_sigma_min[0]].tolist(), strict=True)),
+        pose_of_sigma_max=dict(zip(names, poses[result.pose_of_sigma_max[0]].tolist(), strict=True)),
         feasible=bool(result.feasible[0]),
         status=STATUS_MESSAGES[int(result.status[0])],
         poses=poses,

@@ -29,7 +29,7 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private; give the usual mode
+        os.chmod(temporary, 0o666 & ~_UMASK)  # mkstemp makes it private; give the usual mode
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
@@ -37,10 +37,14 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
     return path
 
 
-def _umask() -> int:
+def _read_umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+# Read once at import: os.umask cannot be read without briefly setting it.
+_UMASK = _read_umask()
 
 
 def _plain(value: Any) -> Any:

@@ -74,7 +74,8 @@ class Axis:
         :func:`numpy.geomspace` (``min`` must then be positive).
         """
         low, high = _bounds(name, min, max)
-        if isinstance(num, bool) or not float(num).is_integer() or num < 1:
+        if isinstance(num, bool) or not isinstance(num, (int, float, np.integer, np.floating)) \
+                or not float(num).is_integer() or num < 1:
             raise ValueError(f"axis {name!r}: num must be a positive integer, got {num!r}")
         num = int(num)
         _check_order(name, low, high)
@@ -158,10 +159,10 @@ class Grid:
 
     def __init__(self, axes: Sequence[Axis]) -> None:
         axes = tuple(axes)
-        names = [axis.name for axis in axes]
         for axis in axes:
             if not isinstance(axis, Axis):
                 raise ValueError(f"axes must be Axis objects, got {axis!r}")
+        names = [axis.name for axis in axes]
         duplicates = sorted({name for name in names if names.count(name) > 1})
         if duplicates:
             raise ValueError(f"axes must have distinct names, got {duplicates} more than once")
@@ -231,4 +232,4 @@ class Grid:
 
     def point(self, index: int) -> dict[str, float]:
         """The point at flat ``index`` as ``{name: value}``."""
-        return dict(zip(self.names, self.points(np.asarray(index)).tolist()))
+        return dict(zip(self.names, self.points(np.asarray(index)).tolist(), strict=True))

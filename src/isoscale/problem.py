@@ -14,11 +14,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .constraints import Constraint
-from .evaluation import design_isotropy
 from .grids import Axis, Grid
 from .models.base import Model
-from .numerics.isotropy import GlobalIsotropy
-from .numerics.scaling import task_scaling
+from .numerics.scaling import joint_scaling, task_scaling
 from .numerics.validation import check_finite, check_name, check_positive
 
 __all__ = ["DesignProblem"]
@@ -108,7 +106,7 @@ class DesignProblem:
             if coordinate.name in axis_of:
                 self.parameter_axis[k] = axis_of[coordinate.name]
             elif coordinate.name in fixed:
-                self.parameter_value[k] = float(check_finite(fixed[coordinate.name], coordinate.name))
+                self.parameter_value[k] = _scalar(check_finite(fixed[coordinate.name], coordinate.name), coordinate.name)
             elif coordinate.default is not None:
                 self.parameter_value[k] = coordinate.default
             else:
@@ -120,11 +118,12 @@ class DesignProblem:
             [axis_of[a] if isinstance(a, str) else -1 for a in actuator_max], dtype=np.int64
         )
         self.actuator_value = np.array(
-            [1.0 if isinstance(a, str) else float(check_positive(a, "actuator_max")) for a in actuator_max]
+            [1.0 if isinstance(a, str) else _scalar(check_positive(a, "actuator_max"), "actuator_max")
+             for a in actuator_max]
         )
         self.fixed = {
             name: float(value)
-            for name, value in zip(model.design_names, self.parameter_value)
+            for name, value in zip(model.design_names, self.parameter_value, strict=True)
             if name not in axis_of
         }
 
@@ -146,11 +145,11 @@ class DesignProblem:
         self.task_scaling = task_scaling(task_max, rotation)
 
         names = list(self.design_space.names) + list(self.fixed)
-        self.constraints = tuple(
-            c if isinstance(c, Constraint) else Constraint(c, names) for c in constraints
-        )
+        self.constraints = tuple(Constraint(c, names) if isinstance(c, str) else c for c in constraints)
         for constraint in self.constraints:
-            for name in constraint.names:
+            if not isinstance(constraint, Constraint):
+                raise ValueError(f"constraints must be strings or Constraint objects, got {constraint!r}")
+            for name in constraint.names:  # a Constraint built without the names to check against
                 check_name(name, names, f"parameter in constraint {constraint.text!r}:")
 
     def __repr__(self) -> str:
@@ -202,17 +201,19 @@ class DesignProblem:
             result &= constraint(values)
         return result
 
-    def evaluate(self, indices: ArrayLike) -> GlobalIsotropy:
-        """GII of the designs at flat ``indices`` (the NumPy reference path).
-
-        Constraints are not applied here.
-        """
-        design, actuators = self.designs(indices)
-        joint = actuators[..., :, None] * np.eye(actuators.shape[-1])
-        return design_isotropy(self.model, design, self.poses, self.task_scaling, joint)
+    def scalings(self, index: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(S_T, S_J)`` of the design at flat ``index``, each a square matrix."""
+        _, actuators = self.designs(np.array([index]))
+        return self.task_scaling, joint_scaling(actuators[0])
 
 
 def _pick(points: NDArray[np.float64], axis: NDArray[np.int64], value: NDArray[np.float64]):
     """Columns from ``points`` where ``axis >= 0``, else the constant ``value``."""
     columns = np.where(axis >= 0, points[..., np.maximum(axis, 0)], value)
     return np.asarray(columns, dtype=np.float64)
+
+
+def _scalar(value: NDArray[np.float64], name: str) -> float:
+    if value.ndim != 0:
+        raise ValueError(f"{name} must be a single number, got {value.tolist()!r}")
+    return float(value)

@@ -58,6 +58,7 @@ from numpy.typing import ArrayLike, NDArray
 from .evaluation import DesignEvaluation
 from .grids import Grid
 from .models.base import MechanismGeometry, Model
+from .numerics.isotropy import SINGULAR_RTOL
 from .numerics.scaling import Relation, normalized_matrix
 from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_finite
@@ -597,7 +598,8 @@ def force_ellipses(
     matrix, valid = model.design_matrix(design, points)
     normalized = normalized_matrix(matrix, task_scaling, joint_scaling, model.relation)
     low, high = extreme_singular_values(normalized)
-    valid = np.asarray(valid, dtype=bool) & (low > 0)
+    # singular poses (as the GII defines them) have no ellipse
+    valid = np.asarray(valid, dtype=bool) & (low > SINGULAR_RTOL * high)
     ellipses = np.full((points.shape[0], _unit_circle(num).shape[1], 2), np.nan)
     for k in np.flatnonzero(valid):
         ellipses[k] = force_ellipse(

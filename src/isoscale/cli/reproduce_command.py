@@ -45,16 +45,17 @@ class ReproduceCommand(Command):
 
         def done(result):
             writer.add(result)
-            ok = sum(c.passed for c in result.checks)
+            counted = [c for c in result.checks if not c.informational]
+            ok = sum(c.passed for c in counted)
             mark = "ok" if result.passed else "DIFFERS"
-            print(f"  {result.name:<7} {ok:>2}/{len(result.checks):<2} checks within tolerance  "
+            print(f"  {result.name:<7} {ok:>2}/{len(counted):<2} checks within tolerance  "
                   f"{result.seconds:6.1f} s  {mark}", flush=True)
 
         print(f"reproducing {'all examples' if names == ['all'] else ', '.join(names)}"
               f"{' (quick grids)' if args.quick else ''} into {args.out}/", flush=True)
         reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
-        passed = sum(c.passed for r in writer.results for c in r.checks)
-        total = sum(len(r.checks) for r in writer.results)
+        counted = [c for r in writer.results for c in r.checks if not c.informational]
+        passed, total = sum(c.passed for c in counted), len(counted)
         print(f"{passed} of {total} checks within tolerance in {time.perf_counter() - start:.0f} s")
         print(f"report: {args.out / 'REPORT.md'} and {args.out / 'report.html'} (results.json, figures)")
         return 0

@@ -41,6 +41,23 @@ def _plots():
     return files
 
 
+def _sweep_entry(document: dict) -> dict:
+    """One optimum of a sweep: its ``best`` entries with its ``stats``."""
+    return document["best"] | {"stats": document["stats"]}
+
+
+def _json_target(path: Path | None) -> Path | None:
+    """Check, before any work, that a JSON result can be written to ``path``."""
+    if path is None:
+        return None
+    if path.is_dir():
+        raise ValueError(f"--json: {str(path)!r} is a folder; give a file name such as result.json")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise ValueError(f"--json: folder {str(parent)!r} does not exist")
+    return path
+
+
 def _parse_sets(items: list[str]) -> dict[str, float]:
     values = {}
     for item in items:
@@ -67,6 +84,7 @@ class OptimizeCommand(Command):
         from ..studies import load_study, optimize_study
 
         study = load_study(args.study)
+        _json_target(args.json)
         folder = _plot_folder(args.plot)
         result = optimize_study(study, progress=not args.quiet)
         print(f"{study.title}  ({study.source})")
@@ -103,6 +121,7 @@ class EvaluateCommand(Command):
         from ..studies import evaluate_study, load_study
 
         study = load_study(args.study)
+        _json_target(args.json)
         folder = _plot_folder(args.plot)
         values = _parse_sets(args.set)
         evaluation = evaluate_study(study, values)
@@ -139,6 +158,7 @@ class SweepCommand(Command):
 
         study = load_study(args.study)
         variations = [parse_variation(text) for text in args.vary]
+        _json_target(args.json)
         folder = _plot_folder(args.plot)
         sweep = sweep_study(study, variations, progress=not args.quiet)
         names = [v.path for v in variations]
@@ -149,8 +169,7 @@ class SweepCommand(Command):
         if args.json:
             document = {
                 "variations": [{"path": v.path, "values": v.values, "log": v.log} for v in variations],
-                "results": [result_json(r, study)["best"] | {"stats": result_json(r, study)["stats"]}
-                            for r in sweep.results],
+                "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
             }
             write_json(args.json, document)

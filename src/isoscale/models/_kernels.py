@@ -16,9 +16,10 @@ import math
 
 from numba import njit
 
-_H = math.sqrt(3.0) / 2.0
+from .planar_3rpr import _H
+from .planar_serial import _REACH_TOL
+
 _DEG = math.pi / 180.0
-_REACH_TOL = 1e-12
 
 
 @njit(cache=True, inline="always")
@@ -39,7 +40,10 @@ def _leg(x, y, bx, by, rx, ry, c, s, out, row, tolerance):
 
 @njit(cache=True)
 def planar_3rpr(design, pose, options, out):
-    """3-RPR Jacobian (Appendix A-A); see :class:`~isoscale.models.Planar3RPR`."""
+    """3-RPR Jacobian ``qdot = J xdot`` (eq. 48, 57-59), ``out`` shape (3, 3).
+
+    See :class:`~isoscale.models.Planar3RPR`.
+    """
     l1, l2, l3, l4, theta0 = design[0], design[1], design[2], design[3], design[4]
     x, y = pose[0], pose[1]
     phi = (theta0 + pose[2]) * _DEG
@@ -68,7 +72,10 @@ def _two_link(wx, wy, l1, l2, sign):
 
 @njit(cache=True)
 def planar_rrr(design, pose, options, out):
-    """RRR Jacobian (Appendix B); ``options[0]`` is the elbow sign (-1 up, +1 down)."""
+    """RRR Jacobian ``xdot = J qdot`` (eq. 60-66), ``out`` shape (3, 3).
+
+    Poses by inverse kinematics; ``options[0]`` is the elbow sign (-1 up, +1 down).
+    """
     l1, l2, l3 = design[0], design[1], design[2]
     phi = pose[2] * _DEG
     q1, q2, ok = _two_link(pose[0] - l3 * math.cos(phi), pose[1] - l3 * math.sin(phi), l1, l2, options[0])
@@ -86,7 +93,10 @@ def planar_rrr(design, pose, options, out):
 
 @njit(cache=True)
 def planar_rpr(design, pose, options, out):
-    """RPR Jacobian (Appendix D); see :class:`~isoscale.models.PlanarRPR`."""
+    """RPR Jacobian ``xdot = J qdot`` (eq. 72-76 as read in the model), ``out`` shape (3, 3).
+
+    See :class:`~isoscale.models.PlanarRPR`.
+    """
     l = design[0]
     phi = pose[2] * _DEG
     wx, wy = pose[0] - l * math.cos(phi), pose[1] - l * math.sin(phi)
@@ -105,7 +115,10 @@ def planar_rpr(design, pose, options, out):
 
 @njit(cache=True)
 def planar_rr_mass(design, pose, options, out):
-    """RR task-space mass matrix (Appendix C); ``options[0]`` is the elbow sign."""
+    """RR task-space mass matrix ``D = J^-T D' J^-1`` (eq. 67-71), ``out`` shape (2, 2).
+
+    ``options[0]`` is the elbow sign (-1 up, +1 down).
+    """
     l1, l2, link_mass, actuator_mass = design[0], design[1], design[2], design[3]
     q1, q2, ok = _two_link(pose[0], pose[1], l1, l2, options[0])
     if not ok:

@@ -124,10 +124,18 @@ def global_isotropy_index(
 def isotropy_from_extremes(
     sigma_min: NDArray[np.float64], sigma_max: NDArray[np.float64], valid: NDArray[np.bool_]
 ) -> GlobalIsotropy:
-    """The GII from per-pose extreme singular values, each shape (..., n_poses).
+    """The GII (eq. 4) from per-pose extreme singular values.
 
-    ``valid`` (same shape) is False at unreachable poses. See
-    :func:`global_isotropy_index` for the rules.
+    Parameters
+    ----------
+    sigma_min, sigma_max : ndarray, shape (..., n_poses)
+    valid : ndarray of bool, shape (..., n_poses)
+        False at unreachable poses.
+
+    Returns
+    -------
+    GlobalIsotropy
+        Batch shape ``(...)``; see :func:`global_isotropy_index` for the rules.
     """
     where_min = np.argmin(sigma_min, axis=-1)
     where_max = np.argmax(sigma_max, axis=-1)

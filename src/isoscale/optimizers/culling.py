@@ -38,11 +38,15 @@ from numpy.typing import NDArray
 
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
-from .evaluator import PairEvaluator
+from .evaluator import PairEvaluator, bound_ratio, may_beat
 from .progress import Progress
 from .result import OptimizeResult, best_design_result
 
-__all__ = ["Culling", "cull"]
+__all__ = ["Culling", "NoAllowedDesign", "cull"]
+
+
+class NoAllowedDesign(ValueError):
+    """No design of the space satisfies the constraints."""
 
 # Below this many designs no pre-pass is made: the plain algorithm is cheap.
 _PREPASS_MIN_DESIGNS = 20_000
@@ -140,12 +144,12 @@ class Culling:
             display.update(self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator))
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept))
         stats["survivors"].append(int(designs.size))
-        applied = set(probes)
+        applied = dict.fromkeys(probes)  # in order of application: the best bounds first
 
         while designs.size:
             stats["iterations"] += 1
             count = min(designs.size, self._round_size(designs.size))
-            ratio = upper / lower
+            ratio = bound_ratio(upper, lower)
             chosen = np.argpartition(-ratio, count - 1)[:count] if count < designs.size else np.arange(designs.size)
             chosen = np.sort(chosen)
             candidates = designs[chosen]
@@ -166,7 +170,7 @@ class Culling:
             new = [p for p in _unique(extremes.ravel()) if p not in applied][:_MAX_NEW_POSES]
             evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower,
                               self._early_exit(best))
-            applied.update(new)
+            applied.update(dict.fromkeys(new))
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
             display.update(self._status(problem.size, designs.size, best, evaluator))
@@ -193,20 +197,25 @@ class Culling:
                 solver = copy.copy(self)
                 solver.problem, solver.progress = coarse, False
                 evaluator = PairEvaluator(coarse, compiled=self.compiled)
-                best, applied, inner = solver._run(evaluator, Progress(False))
-                stats["prepass_evaluations"] += evaluator.evaluations + inner["prepass_evaluations"]
-                stats["candidates"] += inner["candidates"]
-                fine = np.ravel_multi_index(
-                    tuple(np.array(np.unravel_index(best[1], coarse.design_space.shape)) * strides),
-                    problem.design_space.shape,
-                )
-                return int(fine), sorted(applied)
+                try:
+                    best, applied, inner = solver._run(evaluator, Progress(False))
+                except NoAllowedDesign:  # the sub-grid misses every allowed design
+                    best = None
+                stats["prepass_evaluations"] += evaluator.evaluations
+                if best is not None:
+                    stats["prepass_evaluations"] += inner["prepass_evaluations"]
+                    stats["candidates"] += inner["candidates"]
+                    fine = np.ravel_multi_index(
+                        tuple(np.array(np.unravel_index(best[1], coarse.design_space.shape)) * strides),
+                        problem.design_space.shape,
+                    )
+                    return int(fine), list(applied)
         for block in range(0, problem.size, self.chunk_size):
             designs = np.arange(block, min(block + self.chunk_size, problem.size), dtype=np.int64)
             allowed = designs[problem.satisfies_constraints(designs)]
             if allowed.size:
                 return int(allowed[0]), []
-        raise ValueError("no design satisfies the constraints")
+        raise NoAllowedDesign("no design satisfies the constraints")
 
     def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
         fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations
@@ -234,10 +243,7 @@ def cull(problem: DesignProblem, **options) -> OptimizeResult:
 
 def _survivors(designs: NDArray[np.int64], upper, lower, best):
     """Keep designs whose bound ratio may still beat the best (eq. 8, ties to lower index)."""
-    gii, index = best
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(lower > 0, upper / lower, np.where(upper > 0, np.inf, 0.0))
-    keep = (ratio > gii) | ((ratio == gii) & (designs < index))
+    keep = may_beat(designs, bound_ratio(upper, lower), best)
     return designs[keep], upper[keep], lower[keep]
 
 

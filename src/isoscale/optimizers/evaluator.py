@@ -6,11 +6,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes
-from ..numerics.scaling import normalized_matrix
+from ..numerics.scaling import joint_scaling, normalized_matrix
 from ..numerics.singular_values import extreme_singular_values
 from ..problem import DesignProblem
 
-__all__ = ["PairEvaluator"]
+__all__ = ["PairEvaluator", "bound_ratio", "may_beat"]
 
 # Pairs per NumPy chunk: bounds the temporary (pairs, n, m) arrays of the fallback.
 _NUMPY_CHUNK = 1 << 16
@@ -55,8 +55,7 @@ class PairEvaluator:
             self._arguments = (
                 code if code is not None else kernel[0], np.asarray(kernel[1], dtype=np.float64),
             )
-            n, m = len(model.task_coordinates), len(model.actuator_coordinates)
-            self._normalized_shape = (n, m) if model.relation.value == "parallel" else (m, n)
+            self._normalized_shape = (n, n)
             self._grid = (
                 values, offsets, sizes,
                 problem.parameter_axis, problem.parameter_value,
@@ -122,7 +121,7 @@ class PairEvaluator:
         for start in range(0, designs.size, step):
             design, actuators = problem.designs(designs[start : start + step])
             matrix, valid = problem.model.design_matrix(design[:, None, :], self._poses[poses])
-            joint = (actuators[:, :, None] * np.eye(actuators.shape[-1]))[:, None]
+            joint = joint_scaling(actuators)[:, None]
             normalized = normalized_matrix(matrix, problem.task_scaling, joint, problem.model.relation)
             smin, smax = extreme_singular_values(normalized)
             parts.append((smin, smax, valid))
@@ -145,7 +144,6 @@ class PairEvaluator:
         index) (eq. 8, ties to the lower index). Designs whose ``upper_min`` is
         already 0 are skipped.
         """
-        gii, index = best
         live = np.flatnonzero(upper_min != 0.0)
         for pose in np.asarray(poses, dtype=np.int64).ravel():
             if live.size == 0:
@@ -155,7 +153,21 @@ class PairEvaluator:
             upper = np.where(infeasible, 0.0, np.minimum(upper_min[live], smin))
             lower = np.maximum(lower_max[live], smax)
             upper_min[live], lower_max[live] = upper, lower
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = upper / lower
-            beaten = (ratio < gii) | ((ratio == gii) & (designs[live] >= index))
-            live = live[~(infeasible | beaten)]
+            live = live[~infeasible & may_beat(designs[live], bound_ratio(upper, lower), best)]
+
+
+def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Upper bound on each design's GII: ``upper_min / lower_max`` (eq. 6-8).
+
+    Infinite before any pose is evaluated (``lower_max = 0``), 0 for a design
+    proved infeasible (``upper_min = 0``).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(lower_max > 0, upper_min / lower_max, np.where(upper_min > 0, np.inf, 0.0))
+
+
+def may_beat(designs: NDArray[np.int64], ratio: NDArray[np.float64], best: tuple[float, int]) -> NDArray[np.bool_]:
+    """Which designs may still beat ``best = (GII, index)``: a greater bound, or an equal
+    bound and a lower flat index (ties go to the lowest index, as in exhaustive search)."""
+    gii, index = best
+    return (ratio > gii) | ((ratio == gii) & (designs < index))

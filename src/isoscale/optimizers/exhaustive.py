@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from ..problem import DesignProblem
+from .culling import NoAllowedDesign
 from .evaluator import PairEvaluator
 from .progress import Progress
 from .result import OptimizeResult, best_design_result
@@ -22,7 +23,7 @@ def exhaustive_search(
     compiled: bool | None = None,
     stop_after: int | None = None,
 ) -> OptimizeResult:
-    """Evaluate every design at every pose and return the one of greatest GII.
+    """Evaluate every design at every pose and return the one of greatest GII (eq. 5).
 
     Parameters
     ----------
@@ -48,20 +49,22 @@ def exhaustive_search(
     display = Progress(progress)
     size = problem.size if stop_after is None else min(problem.size, int(stop_after))
     best_index, best_gii, iterations = -1, -np.inf, 0
-    for first in range(0, size, chunk_size):
-        indices = np.arange(first, min(first + chunk_size, size), dtype=np.int64)
-        indices = indices[problem.satisfies_constraints(indices)]
-        iterations += 1
-        if indices.size == 0:
-            continue
-        gii = evaluator.global_isotropy(indices).gii
-        k = int(np.argmax(gii))  # first of equal maxima: the lowest index
-        if gii[k] > best_gii:
-            best_index, best_gii = int(indices[k]), float(gii[k])
-        display.update(f"exhaustive: {first + indices.size:,}/{size:,} designs, best GII {best_gii:.4f}")
-    display.close()
+    try:
+        for first in range(0, size, chunk_size):
+            indices = np.arange(first, min(first + chunk_size, size), dtype=np.int64)
+            indices = indices[problem.satisfies_constraints(indices)]
+            iterations += 1
+            if indices.size == 0:
+                continue
+            gii = evaluator.global_isotropy(indices).gii
+            k = int(np.argmax(gii))  # first of equal maxima: the lowest index
+            if gii[k] > best_gii:
+                best_index, best_gii = int(indices[k]), float(gii[k])
+            display.update(f"exhaustive: {first + indices.size:,}/{size:,} designs, best GII {best_gii:.4f}")
+    finally:
+        display.close()
     if best_index < 0:
-        raise ValueError("no design satisfies the constraints")
+        raise NoAllowedDesign("no design satisfies the constraints")
     evaluations = evaluator.evaluations
     return best_design_result(
         problem, evaluator.global_isotropy(np.array([best_index])), best_index,

@@ -31,7 +31,8 @@ class OptimizeResult:
     brute_force_evaluations : int
         |P| x |W|, what exhaustive search of the unconstrained space costs.
     nit : int
-        Iterations (rounds of candidate evaluation).
+        Iterations: Culling's rounds of candidate evaluation after the first
+        pass; for exhaustive search, the blocks of designs evaluated.
     designs, poses : int
         |P| and |W|.
     candidates : int
@@ -103,8 +104,8 @@ def best_design_result(problem, isotropy, index: int, **stats) -> OptimizeResult
         sigma_min=float(isotropy.sigma_min[0]),
         sigma_max=float(isotropy.sigma_max[0]),
         worst_poses={
-            "sigma_min": dict(zip(names, poses[isotropy.pose_of_sigma_min[0]].tolist())),
-            "sigma_max": dict(zip(names, poses[isotropy.pose_of_sigma_max[0]].tolist())),
+            "sigma_min": dict(zip(names, poses[isotropy.pose_of_sigma_min[0]].tolist(), strict=True)),
+            "sigma_max": dict(zip(names, poses[isotropy.pose_of_sigma_max[0]].tolist(), strict=True)),
         },
         success=success,
         message=message,

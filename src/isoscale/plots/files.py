@@ -57,11 +57,10 @@ def evaluation_pictures(study: Study, evaluation: DesignEvaluation, values: dict
                          folder / f"{prefix}mechanism.png")]
     paths.append(save_figure(_figure_of(plot_isotropy_map(evaluation, workspace)), folder / f"{prefix}isotropy.png"))
     problem = study.problem(values)
-    _, actuators = problem.designs(np.array([0]))
     poses = [evaluation.pose_of_sigma_min, evaluation.pose_of_sigma_max]
     centre = {name: float(np.median(axis.values)) for name, axis in zip(workspace.names, workspace.axes)}
     poses.append(centre)
-    ax = plot_force_ellipses(model, evaluation.params, poses, problem.task_scaling, np.diag(actuators[0]))
+    ax = plot_force_ellipses(model, evaluation.params, poses, *problem.scalings(0))
     paths.append(save_figure(_figure_of(ax), folder / f"{prefix}ellipses.png"))
     return paths
 

@@ -100,12 +100,17 @@ class ReportWriter:
                 difference = f"{float(check.reproduced) - float(check.published):+.4g}"
             except ValueError:
                 pass
-            rows.append((check.what, check.published, check.reproduced, difference, check.passed,
-                         check.note if check.passed else f"{check.note}. Likely reason: {_reason(check)}"))
+            if check.informational:
+                note = f"reported, not counted: {check.note}"
+            elif check.passed:
+                note = check.note
+            else:
+                note = f"{check.note}. Likely reason: {_reason(check)}"
+            rows.append((check.what, check.published, check.reproduced, difference, check.passed, note))
         return rows
 
     def _summary(self) -> tuple[int, int, float]:
-        checks = [c for r in self.results for c in r.checks]
+        checks = [c for r in self.results for c in r.checks if not c.informational]
         return sum(c.passed for c in checks), len(checks), sum(r.seconds for r in self.results)
 
     @staticmethod
@@ -128,9 +133,10 @@ class ReportWriter:
             "|---|---|---:|---:|---:|---:|",
         ]
         for result in self.results:
-            ok = sum(c.passed for c in result.checks)
+            counted = [c for c in result.checks if not c.informational]
+            ok = sum(c.passed for c in counted)
             used, brute = self._counts(result)
-            lines.append(f"| [{result.name}](#{result.name}) | {result.source} | {ok} / {len(result.checks)}"
+            lines.append(f"| [{result.name}](#{result.name}) | {result.source} | {ok} / {len(counted)}"
                          f"{'' if result.passed else ' ❌'} | {result.seconds:.1f} | {used:,} | {brute:,} |")
         for result in self.results:
             lines += ["", f"## {result.name}", "", f"{result.title} ({result.source}).", ""]

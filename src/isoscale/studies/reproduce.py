@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..numerics.validation import check_name
-from .runner import optimize_study
+from .runner import optimize_study, set_path
 from .study import Study, parse_study
 
 __all__ = ["EXAMPLES", "Check", "ExampleResult", "PaperExample", "Target", "reproduce", "study_data"]
@@ -115,6 +115,7 @@ class Check:
     reproduced: str
     passed: bool
     note: str = ""
+    informational: bool = False  # reported only, not counted as a check
 
 
 @dataclass
@@ -132,7 +133,7 @@ class ExampleResult:
 
     @property
     def passed(self) -> bool:
-        return all(check.passed for check in self.checks)
+        return all(check.passed for check in self.checks if not check.informational)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self) | {"passed": self.passed}
@@ -194,18 +195,10 @@ EXAMPLES: dict[str, PaperExample] = {
 }
 
 
-def _set_path(data: dict[str, Any], path: str, value: Any) -> None:
-    keys = path.split(".")
-    node = data
-    for key in keys[:-1]:
-        node = node[key]
-    node[keys[-1]] = value
-
-
 def _load(name: str, quick: bool, example: PaperExample, changes: Mapping[str, Any] = ()) -> Study:
     data = study_data(name)
     for path, value in {**(example.quick if quick else {}), **dict(changes)}.items():
-        _set_path(data, path, value)
+        set_path(data, path, value)
     return parse_study(data, study_path(name) + (" (quick grid)" if quick else ""))
 
 
@@ -283,7 +276,7 @@ def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]
     base = study_data(plan.study)
     points = []
     for value in values:
-        changes = {"task.max": [*base["task"]["max"][:2], value]}
+        changes = {plan.path: value}
         for name in plan.scale:
             axis = dict(base["design"][name])
             if quick:
@@ -324,7 +317,7 @@ def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
               f"{gii.min():.4f} to {gii.max():.4f}", gii.min() >= 0.8 * gii.max(),
               "smallest at least 80 % of the largest"),
         Check("where the GII peaks", "tau_k/f about 0.7 cm", f"{peak:g} cm", True,
-              "reported, not a pass/fail check: the curve is flat and sampled at the sweep values"),
+              "reported, not checked: the curve is flat and sampled at the sweep values", informational=True),
     ]
 
 
@@ -347,10 +340,12 @@ def _fig8_checks(sweep: dict[str, Any], fig7: dict[str, Any] | None) -> list[Che
         Check("Fig. 8: best at low tau_k/f", "best at low tau_k/f", f"best at {sweep['points'][int(np.argmax(gii))]['value']:g} cm",
               int(np.argmax(gii)) <= len(gii) // 3, "the maximum in the lowest third of the sweep"),
     ]
+    what, published = "Fig. 8 against Fig. 7 at tau_k/f = 0.1 cm", "up to 46 x, at least 40 x"
     if fig7 is not None:
         gain = gii[0] / max(fig7["points"][0]["gii"], 1e-300)
-        checks.append(Check("Fig. 8 against Fig. 7 at tau_k/f = 0.1 cm", "up to 46 x, at least 40 x",
-                            f"{gain:.0f} x", gain >= 40, "at least 40 x"))
+        checks.append(Check(what, published, f"{gain:.0f} x", gain >= 40, "at least 40 x"))
+    else:
+        checks.append(Check(what, published, "not run", True, "run fig7 with fig8 to compare", informational=True))
     return checks
 
 
@@ -378,7 +373,8 @@ def reproduce(
     -------
     list of ExampleResult
     """
-    selected = list(EXAMPLES) if "all" in names else [check_name(n, EXAMPLES, "example") for n in names]
+    chosen = set(EXAMPLES) if "all" in names else {check_name(n, EXAMPLES, "example") for n in names}
+    selected = [name for name in EXAMPLES if name in chosen]  # Fig. 8 compares with Fig. 7 run before it
     results: dict[str, ExampleResult] = {}
     for name in selected:
         example = EXAMPLES[name]

@@ -17,7 +17,8 @@ from ..evaluation import DesignEvaluation, evaluate_design
 from ..optimizers import OptimizeResult, cull, exhaustive_search
 from .study import Study, StudyError, parse_study
 
-__all__ = ["SweepResult", "Variation", "evaluate_study", "optimize_study", "parse_variation", "sweep_study"]
+__all__ = ["SweepResult", "Variation", "evaluate_study", "optimize_study", "parse_variation", "set_path",
+           "sweep_study"]
 
 
 def optimize_study(study: Study, *, progress: bool = False) -> OptimizeResult:
@@ -44,10 +45,9 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
             f"{study.source}: evaluate needs one value for each design parameter; "
             f"{several} have several in [design] (give them with --set NAME=VALUE)"
         )
-    design, actuators = problem.designs(np.array([0]))
-    params = dict(zip(problem.model.design_names, design[0].tolist()))
-    return evaluate_design(problem.model, params, problem.workspace, problem.task_scaling,
-                           np.diag(actuators[0]))
+    design, _ = problem.designs(np.array([0]))
+    params = dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
+    return evaluate_design(problem.model, params, problem.workspace, *problem.scalings(0))
 
 
 _STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
@@ -108,7 +108,8 @@ def _split_path(path: str) -> list[str | int]:
     return steps
 
 
-def _set(data: dict[str, Any], path: str, value: float) -> None:
+def set_path(data: dict[str, Any], path: str, value: Any) -> None:
+    """Set the entry at ``path`` (e.g. ``"task.max[2]"``) of study data; it must exist."""
     steps = _split_path(path)
     node: Any = data
     for k, step in enumerate(steps):
@@ -157,7 +158,7 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
     for k in range(count):
         data = copy.deepcopy(study.data)
         for variation in variations:
-            _set(data, variation.path, float(variation.values[k]))
+            set_path(data, variation.path, float(variation.values[k]))
         label = f"{study.source} with " + ", ".join(f"{v.path} = {v.values[k]:g}" for v in variations)
         results.append(optimize_study(parse_study(data, label), progress=progress))
     return SweepResult(list(variations), results)

@@ -23,6 +23,7 @@ from ..constraints import Constraint
 from ..grids import Axis
 from ..models import Model, get_model
 from ..numerics.validation import check_name
+from ..numerics.scaling import task_rotation
 from ..problem import DesignProblem
 from .units import StudyUnits
 
@@ -268,7 +269,9 @@ def _parse(data: dict[str, Any], source: str) -> Study:
         rotation=rotation, actuator_max=actuator_max, constraints=tuple(where), method=method,
         data=copy.deepcopy(data),
     )
-    try:  # every cross-check of the problem (rotation, free actuator sizes) runs now
+    with _at("task.rotation"):
+        task_rotation(len(task_max), rotation)
+    try:  # every other cross-check of the problem (free actuator sizes) runs now
         DesignProblem(model, design, workspace, task_max, rotation, actuator_max, fixed)
     except ValueError as error:
         raise StudyError(str(error)) from None
