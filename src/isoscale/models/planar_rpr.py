@@ -6,13 +6,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, Model, columns
-from .planar_rrr import _PLANAR_POSE, _PLANAR_TASK
+from .base import Coordinate, MechanismGeometry, columns
+from .planar_serial import PLANAR_POSE, PLANAR_TASK, PlanarSerialArm
 
 __all__ = ["PlanarRPR"]
 
 
-class PlanarRPR(Model):
+class PlanarRPR(PlanarSerialArm):
     """Planar serial arm: revolute q1, prismatic q2 along link 1, revolute q3, link l.
 
     The end point is ``q2 (cos q1, sin q1) + l (cos(q1 + q3), sin(q1 + q3))``
@@ -31,30 +31,18 @@ class PlanarRPR(Model):
     summary = "planar RPR serial arm, prismatic middle joint (Appendix D)"
     relation = Relation.SERIAL
     design_parameters = (Coordinate("l", "length", "last link (the text's l1)"),)
-    pose_coordinates = _PLANAR_POSE
-    task_coordinates = _PLANAR_TASK
+    pose_coordinates = PLANAR_POSE
+    task_coordinates = PLANAR_TASK
     actuator_coordinates = (
         Coordinate("tau1", "torque", "joint 1 (revolute)"),
         Coordinate("f2", "force", "joint 2 (prismatic)"),
         Coordinate("tau3", "torque", "joint 3 (revolute)"),
     )
 
-    def inverse_kinematics(
-        self, design: ArrayLike, poses: ArrayLike
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Joints ``(q1 [rad], q2 [length], q3 [rad])``, shape (..., 3), and the mask.
-
-        Parameters
-        ----------
-        design : array_like, shape (..., n_design)
-        poses : array_like, shape (..., 3)
-            ``(x, y, theta [deg])``; batch shapes broadcast.
-        """
-        return self._inverse(*self.prepare(design, poses))
-
     def _inverse(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Joints ``(q1 [rad], q2 [length], q3 [rad])``, shape (..., 3), and the mask."""
         (l,) = columns(design)
         x, y, theta = columns(poses)
         phi = np.deg2rad(theta)

@@ -7,8 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
 from .base import Coordinate, MechanismGeometry, Model, columns
-from .planar_rrr import _serial_geometry, planar_jacobian
-from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
+from .planar_serial import BRANCHES, elbow_sign, planar_jacobian, serial_geometry, two_link_inverse
 
 __all__ = ["PlanarRRMass"]
 
@@ -85,7 +84,7 @@ class PlanarRRMass(Model):
         l1, l2 = design[:2]
         q1, q2, reachable = two_link_inverse(pose[0], pose[1], l1, l2, self.option_values["branch"])
         _, valid = self._design_matrix(design, pose)
-        return _serial_geometry(
+        return serial_geometry(
             design[:2], np.array([q1, q2], dtype=float), bool(reachable and valid), ["q1", "q2"]
         )
 

@@ -6,70 +6,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, Model, columns
-from .planar_serial import BRANCHES, elbow_sign, two_link_inverse
+from .base import Coordinate, MechanismGeometry, columns
+from .planar_serial import (
+    BRANCHES,
+    PLANAR_POSE,
+    PLANAR_TASK,
+    PlanarSerialArm,
+    elbow_sign,
+    planar_jacobian,
+    serial_geometry,
+    two_link_inverse,
+)
 
 __all__ = ["PlanarRRR"]
 
-_PLANAR_TASK = (
-    Coordinate("f_i", "force", "force along the base i axis"),
-    Coordinate("f_j", "force", "force along the base j axis"),
-    Coordinate("tau_k", "torque", "torque about k"),
-)
-_PLANAR_POSE = (
-    Coordinate("x", "length", "end point, base frame"),
-    Coordinate("y", "length", "end point, base frame"),
-    Coordinate("theta", "angle", "orientation of the last link"),
-)
 
-
-def planar_jacobian(
-    lengths: tuple[NDArray[np.float64], ...], angles: tuple[NDArray[np.float64], ...]
-) -> NDArray[np.float64]:
-    """Jacobian of a planar chain of revolute joints (eq. 60-66).
-
-    Parameters
-    ----------
-    lengths : tuple of ndarray, each shape (...)
-        Link lengths l1, ..., lk.
-    angles : tuple of ndarray, each shape (...)
-        Joint angles q1, ..., qk in radians.
-
-    Returns
-    -------
-    ndarray, shape (..., 3, k)
-        Rows: x, y, theta rates of the end point; columns: joint rates.
-    """
-    arrays = np.broadcast_arrays(*lengths, *angles)
-    links = np.stack(arrays[: len(lengths)])
-    absolute = np.cumsum(np.stack(arrays[len(lengths) :]), axis=0)
-    link_x, link_y = links * np.cos(absolute), links * np.sin(absolute)
-    # Column j moves everything distal to joint j: sum over links j..k.
-    tail_x = np.cumsum(link_x[::-1], axis=0)[::-1]
-    tail_y = np.cumsum(link_y[::-1], axis=0)[::-1]
-    ones = np.ones_like(tail_x)
-    return np.moveaxis(np.stack([-tail_y, tail_x, ones]), (0, 1), (-2, -1))
-
-
-def _serial_geometry(
-    lengths: NDArray[np.float64], angles: NDArray[np.float64], reachable: bool, names: list[str]
-) -> MechanismGeometry:
-    """Geometry of a planar chain of revolute joints: links of ``lengths`` at relative ``angles`` [rad]."""
-    absolute = np.cumsum(angles)
-    steps = lengths[:, None] * np.stack([np.cos(absolute), np.sin(absolute)], axis=-1)
-    points = np.concatenate([np.zeros((1, 2)), np.cumsum(steps, axis=0)])
-    return MechanismGeometry(
-        links=[points[k : k + 2] for k in range(len(lengths))],
-        actuators=[],
-        joints=points[:-1],
-        end_point=points[-1],
-        reachable=reachable,
-        ground=points[:1],
-        labels={"links": [f"link {k + 1}" for k in range(len(lengths))], "joints": names},
-    )
-
-
-class PlanarRRR(Model):
+class PlanarRRR(PlanarSerialArm):
     """Planar serial arm with three revolute joints (RRR).
 
     Poses are reached by inverse kinematics: the wrist is
@@ -85,8 +37,8 @@ class PlanarRRR(Model):
         Coordinate("l2", "length", "link 2"),
         Coordinate("l3", "length", "link 3"),
     )
-    pose_coordinates = _PLANAR_POSE
-    task_coordinates = _PLANAR_TASK
+    pose_coordinates = PLANAR_POSE
+    task_coordinates = PLANAR_TASK
     actuator_coordinates = (
         Coordinate("tau1", "torque", "joint 1 (revolute)"),
         Coordinate("tau2", "torque", "joint 2 (revolute)"),
@@ -94,22 +46,10 @@ class PlanarRRR(Model):
     )
     options = {"branch": BRANCHES}
 
-    def inverse_kinematics(
-        self, design: ArrayLike, poses: ArrayLike
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Joint angles (radians), shape (..., 3), and the reachable mask.
-
-        Parameters
-        ----------
-        design : array_like, shape (..., n_design)
-        poses : array_like, shape (..., 3)
-            ``(x, y, theta [deg])``; batch shapes broadcast.
-        """
-        return self._inverse(*self.prepare(design, poses))
-
     def _inverse(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Joint angles (radians), shape (..., 3), and the reachable mask."""
         l1, l2, l3 = columns(design)
         x, y, theta = columns(poses)
         phi = np.deg2rad(theta)
@@ -149,7 +89,7 @@ class PlanarRRR(Model):
         """
         design, pose = self._geometry_inputs(design, pose)
         joints, reachable = self._inverse(design, pose)
-        return _serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
+        return serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
     def compiled(self):
         from . import _kernels

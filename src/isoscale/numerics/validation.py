@@ -70,9 +70,7 @@ def check_positive(value: ArrayLike, name: str) -> NDArray[np.float64]:
     return array
 
 
-def check_square_matrix(
-    value: ArrayLike, name: str, *, size: int | None = None, invertible: bool = False
-) -> NDArray[np.float64]:
+def check_square_matrix(value: ArrayLike, name: str, *, invertible: bool = False) -> NDArray[np.float64]:
     """Convert ``value`` to a float64 stack of square matrices, shape (..., k, k).
 
     Parameters
@@ -80,16 +78,12 @@ def check_square_matrix(
     value : array_like, shape (..., k, k)
     name : str
         Parameter name used in error messages.
-    size : int, optional
-        Required k.
     invertible : bool
         Reject matrices whose condition number exceeds 1e12.
     """
     array = check_finite(value, name, ndim=2)
-    k = array.shape[-1]
-    if array.shape[-2] != k or (size is not None and k != size):
-        want = f"({size}, {size})" if size is not None else "(..., k, k)"
-        raise ValueError(f"{name} must have shape {want}, got shape {array.shape}")
+    if array.shape[-2] != array.shape[-1]:
+        raise ValueError(f"{name} must have shape (..., k, k), got shape {array.shape}")
     if invertible:
         condition = np.linalg.cond(array) if array.size else np.empty(0)
         if np.any(~(condition < 1e12)):

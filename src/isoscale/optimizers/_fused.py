@@ -115,10 +115,30 @@ def _normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
                      values, offsets, sizes, parameter_axis, parameter_value,
                      actuator_axis, actuator_value, relation, task, task_inverse,
                      raw_shape, out, valid):
-    """Normalised matrices of every design of ``design_indices`` at every pose.
+    """Normalised matrices (eq. 10, 29, 27) of every design of ``design_indices`` at every pose.
 
     Parameters
     ----------
+    matrix_fn : int or compiled function
+        A built-in model's code (see ``BUILTIN_CODES``) or a model's compiled matrix function.
+    options : ndarray, shape (n_options,)
+        The model's encoded options.
+    design_indices : ndarray of int64, shape (designs,)
+        Flat indices into the design grid.
+    pose_indices : ndarray of int64, shape (poses,)
+        Rows of ``poses``.
+    poses : ndarray, shape (n_workspace, n_pose)
+    values, offsets, sizes : ndarray
+        The design grid's axes (see :func:`grid_arrays`).
+    parameter_axis, parameter_value, actuator_axis, actuator_value : ndarray
+        Where each model parameter and actuator size comes from: the axis, or
+        the constant when the axis is -1 (see ``DesignProblem``).
+    relation : int
+        PARALLEL, SERIAL or MASS.
+    task, task_inverse : ndarray, shape (k, k)
+        ``S_T`` and its inverse.
+    raw_shape : ndarray of int64, shape (2,)
+        Shape of the model's own matrix.
     out : ndarray, shape (designs * poses * k * k,)
         Row-major k x k matrices (k = 2 or 3: square problems only), design-major
         then pose: the flat layout the batch singular-value kernels vectorise over.

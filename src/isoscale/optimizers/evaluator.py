@@ -135,10 +135,12 @@ class PairEvaluator:
         lower_max: NDArray[np.float64],
         best: tuple[float, int] = (-np.inf, 0),
     ) -> None:
-        """Tighten bounds in place with the designs' singular values at ``poses``.
+        """Tighten the bounds of eq. 6-7 in place with the singular values at ``poses``.
 
-        ``upper_min`` (shape (k,)) is lowered to the smallest sigma_min seen and
-        ``lower_max`` raised to the largest sigma_max, pose after pose; a design
+        ``designs`` (shape (k,)) are flat design indices, ``poses`` (shape (p,))
+        workspace pose indices. ``upper_min`` (shape (k,)) is lowered to the
+        smallest sigma_min seen and ``lower_max`` raised to the largest
+        sigma_max, pose after pose; a design
         found infeasible (invalid or singular at a pose) gets ``upper_min = 0``.
         A design stops early once its bound ratio cannot beat ``best`` = (GII,
         index) (eq. 8, ties to the lower index). Designs whose ``upper_min`` is

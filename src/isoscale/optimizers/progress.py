@@ -27,11 +27,12 @@ class Progress:
         self._last = 0.0
         self._shown = False
 
-    def update(self, text: str, force: bool = False) -> None:
+    def update(self, text: str) -> None:
+        """Show ``text`` unless the line was rewritten less than ``interval`` seconds ago."""
         if not self.enabled:
             return
         now = time.perf_counter()
-        if force or now - self._last >= self.interval:
+        if now - self._last >= self.interval:
             self.stream.write("\r" + text.ljust(79)[:200])
             self.stream.flush()
             self._last, self._shown = now, True
