@@ -41,6 +41,16 @@ def _plots():
     return files
 
 
+def _write_outputs(json_path: Path | None, document, folder: Path | None, pictures) -> None:
+    """Write the JSON result (``document()``) and the pictures (``pictures()``) if asked for."""
+    if json_path is not None:
+        write_json(json_path, document())
+        print(f"  wrote        {json_path}")
+    if folder is not None:
+        for path in pictures():
+            print(f"  wrote        {path}")
+
+
 def _sweep_entry(document: dict) -> dict:
     """One optimum of a sweep: its ``best`` entries with its ``stats``."""
     return document["best"] | {"stats": document["stats"]}
@@ -96,14 +106,8 @@ class OptimizeCommand(Command):
         print(f"  search       {result.method}: {result.designs:,} designs x {result.poses:,} poses; "
               f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
               f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s")
-        if args.json:
-            write_json(args.json, result_json(result, study))
-            print(f"  wrote        {args.json}")
-        if folder is not None:
-            optimum_pictures = _plots().optimum_pictures
-
-            for path in optimum_pictures(study, result, folder):
-                print(f"  wrote        {path}")
+        _write_outputs(args.json, lambda: result_json(result, study),
+                       folder, lambda: _plots().optimum_pictures(study, result, folder))
         return 0
 
 
@@ -130,15 +134,9 @@ class EvaluateCommand(Command):
         print(f"  GII          {evaluation.gii:.4f}" + ("" if evaluation.feasible else f"  ({evaluation.status})"))
         print(f"  sigma_min    {evaluation.sigma_min:.5g} at {format_params(evaluation.pose_of_sigma_min)}")
         print(f"  sigma_max    {evaluation.sigma_max:.5g} at {format_params(evaluation.pose_of_sigma_max)}")
-        if args.json:
-            write_json(args.json, evaluation_json(evaluation, study))
-            print(f"  wrote        {args.json}")
-        if folder is not None:
-            evaluation_pictures = _plots().evaluation_pictures
-
-            design = {name: values.get(name, float(axis.values[0])) for name, axis in study.design.items()}
-            for path in evaluation_pictures(study, evaluation, design, folder):
-                print(f"  wrote        {path}")
+        design = {name: values.get(name, float(axis.values[0])) for name, axis in study.design.items()}
+        _write_outputs(args.json, lambda: evaluation_json(evaluation, study),
+                       folder, lambda: _plots().evaluation_pictures(study, evaluation, design, folder))
         return 0
 
 
@@ -166,19 +164,14 @@ class SweepCommand(Command):
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             print(f"  {value}  GII {result.fun:.4f}  {format_params(result.x)}")
-        if args.json:
-            document = {
+        def document():
+            return {
                 "variations": [{"path": v.path, "values": v.values, "log": v.log} for v in variations],
                 "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
             }
-            write_json(args.json, document)
-            print(f"  wrote        {args.json}")
-        if folder is not None:
-            sweep_pictures = _plots().sweep_pictures
 
-            for path in sweep_pictures(study, sweep, folder):
-                print(f"  wrote        {path}")
+        _write_outputs(args.json, document, folder, lambda: _plots().sweep_pictures(study, sweep, folder))
         return 0
 
 
