@@ -6,6 +6,7 @@ from typing import Any
 
 from ..evaluation import DesignEvaluation
 from ..files import write_json
+from ..formatting import format_values
 from ..optimizers import OptimizeResult
 from ..studies import Study
 
@@ -13,7 +14,7 @@ __all__ = ["evaluation_json", "format_params", "result_json", "write_json"]
 
 
 def format_params(values: dict[str, float]) -> str:
-    return " ".join(f"{name}={value:.6g}" for name, value in values.items())
+    return format_values(values)
 
 
 def result_json(result: OptimizeResult, study: Study) -> dict[str, Any]:

@@ -4,13 +4,10 @@ from __future__ import annotations
 
 import argparse
 
+from ..formatting import format_values
 from .base import Command
 
 __all__ = ["PaperDesignCommand"]
-
-
-def _format(values: dict[str, float]) -> str:
-    return " ".join(f"{name}={value:g}" for name, value in values.items())
 
 
 class PaperDesignCommand(Command):
@@ -43,11 +40,11 @@ class PaperDesignCommand(Command):
         grid = " x ".join(f"{axis.name}[{len(axis)}]" for axis in workspace)
         print(f"{example.name}: {example.title} ({example.source})")
         print(f"  model      {example.model}")
-        print(f"  design     {_format(result.params)}")
+        print(f"  design     {format_values(result.params)}")
         print(f"  workspace  {grid} = {workspace.size} poses")
         print(f"  GII        {result.gii:.4f}   (published {example.published_gii})")
-        print(f"  sigma_min  {result.sigma_min:.5g} at {_format(result.pose_of_sigma_min)}")
-        print(f"  sigma_max  {result.sigma_max:.5g} at {_format(result.pose_of_sigma_max)}")
+        print(f"  sigma_min  {result.sigma_min:.5g} at {format_values(result.pose_of_sigma_min)}")
+        print(f"  sigma_max  {result.sigma_max:.5g} at {format_values(result.pose_of_sigma_max)}")
         if not result.feasible:
             print(f"  status     {result.status}")
         return 0

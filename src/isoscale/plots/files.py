@@ -15,7 +15,6 @@ import numpy as np  # noqa: E402
 
 from ..evaluation import DesignEvaluation  # noqa: E402
 from ..files import write_atomic  # noqa: E402
-from ..grids import Grid  # noqa: E402
 from ..optimizers import OptimizeResult  # noqa: E402
 from ..studies import Study, SweepResult, evaluate_study  # noqa: E402
 from ._ellipses import plot_force_ellipses  # noqa: E402
@@ -41,17 +40,13 @@ def _figure_of(axes) -> plt.Figure:
     return first.figure
 
 
-def _workspace(study: Study) -> Grid:
-    return Grid([study.workspace[name] for name in study.model.pose_names])
-
-
 def evaluation_pictures(study: Study, evaluation: DesignEvaluation, values: dict[str, float],
                         folder: Path, prefix: str = "") -> list[Path]:
     """Mechanism, local-isotropy map and force ellipses of one evaluated design.
 
     ``values`` are the design's [design] parameters (geometry and free actuator sizes).
     """
-    model, workspace = study.model, _workspace(study)
+    model, workspace = study.model, study.workspace_grid()
     title = f"{study.title}: GII {evaluation.gii:.4f}"
     paths = [save_figure(_figure_of(plot_mechanism(model, evaluation.params, workspace=workspace, title=title)),
                          folder / f"{prefix}mechanism.png")]

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..files import write_atomic, write_json
+from ..formatting import format_values
 from .reproduce import EXAMPLES, ExampleResult, study_data
 from .study import parse_study
 
@@ -223,7 +224,7 @@ class ReportWriter:
             study = parse_study(study_data(example.targets[0].study), row["study"])
             from ..plots import plot_mechanism
 
-            grid = _workspace(study)
+            grid = study.workspace_grid()
             ax = plot_mechanism(study.model, _model_params(study, row), workspace=grid,
                                 title=f"{result.name}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
             files.save_figure(ax.figure, self.folder / name)
@@ -235,7 +236,7 @@ class ReportWriter:
         figure, axes = plt.subplots(1, len(result.rows), figsize=(5 * len(result.rows), 4.8), layout="constrained")
         for ax, row, target in zip(np.ravel(axes), result.rows, example.targets):
             study = parse_study(study_data(target.study), row["study"])
-            plot_mechanism(study.model, _model_params(study, row), workspace=_workspace(study), ax=ax,
+            plot_mechanism(study.model, _model_params(study, row), workspace=study.workspace_grid(), ax=ax,
                            title=f"{row['label']}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
         files.save_figure(figure, self.folder / name)
         return [name]
@@ -272,11 +273,5 @@ def _model_params(study, row) -> dict[str, float]:
     return {name: design[name] for name in study.model.design_names}
 
 
-def _workspace(study):
-    from ..grids import Grid
-
-    return Grid([study.workspace[name] for name in study.model.pose_names])
-
-
 def _format(values: dict[str, Any]) -> str:
-    return " ".join(f"{k}={v:.4g}" for k, v in values.items() if k not in ("l4", "link_mass", "actuator_mass"))
+    return format_values(values, ".4g", skip=("l4", "link_mass", "actuator_mass"))

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from ..constraints import Constraint
-from ..grids import Axis
+from ..grids import Axis, Grid
 from ..models import Model, get_model
 from ..numerics.validation import check_name
 from ..numerics.scaling import task_rotation
@@ -115,6 +115,10 @@ class Study:
             )
         except ValueError as error:
             raise StudyError(f"{self.source}: {error}") from None
+
+    def workspace_grid(self) -> Grid:
+        """The workspace as a :class:`~isoscale.grids.Grid` in the model's pose order."""
+        return Grid([self.workspace[name] for name in self.model.pose_names])
 
     def as_dict(self) -> dict[str, Any]:
         """The study as parsed: every number in the study's units, axes as value lists."""
