@@ -206,3 +206,26 @@ def test_json_target_is_checked_before_the_work(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
     assert main(["optimize", str(SMALL), "--quiet", "--json", str(tmp_path)]) == 2
     assert "is a folder" in capsys.readouterr().err
+
+
+def test_a_users_model_by_import_path(tmp_path, capsys):
+    study = tmp_path / "mine.toml"
+    study.write_text("""
+[mechanism]
+model = "user_models:make"
+[design]
+k1 = [1, 2, 3]
+k2 = [2, 4]
+[workspace]
+x = [0, 1]
+y = [0, 1]
+[task]
+max = [1, 1]
+[constraints]
+where = ["k1 <= k2"]
+""")
+    out = tmp_path / "mine.json"
+    assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 0
+    best = json.loads(out.read_text())["best"]
+    assert best["params"] == {"k1": 2.0, "k2": 2.0} and best["gii"] == pytest.approx(1.0)
+    assert "model        point-mass" in capsys.readouterr().out
