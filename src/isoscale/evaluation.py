@@ -125,9 +125,7 @@ def evaluate_design(
     -------
     DesignEvaluation
     """
-    design = model.design_vector(params)
-    if design.ndim != 1:
-        raise ValueError(f"params must hold one value per parameter, got shape {design.shape[:-1]}")
+    design = model.single_design(params)
     poses = _workspace_points(model, workspace)
     matrix, valid = model.design_matrix(design, poses)
     normalized = normalized_matrix(matrix, task_scaling, joint_scaling, model.relation)

@@ -579,9 +579,7 @@ def force_ellipses(
     -------
     ForceEllipses
     """
-    design = model.design_vector(params)
-    if design.ndim != 1:
-        raise ValueError(f"params must hold one value per parameter, got shape {design.shape[:-1]}")
+    design = model.single_design(params)
     points = pose_array(model, poses)
     names = [c.name for c in model.task_coordinates]
     coordinates = tuple(coordinates) if coordinates is not None else tuple(names[:2])

@@ -218,6 +218,13 @@ class Model(abc.ABC):
         """
         return self._stack(params, self.design_parameters, "design parameter")
 
+    def single_design(self, params: Mapping[str, float]) -> NDArray[np.float64]:
+        """:meth:`design_vector` of one design, shape (n_design,); several values raise."""
+        design = self.design_vector(params)
+        if design.ndim != 1:
+            raise ValueError(f"params must hold one value per parameter, got shape {design.shape[:-1]}")
+        return design
+
     def pose_vector(self, poses: Mapping[str, ArrayLike]) -> NDArray[np.float64]:
         """Stack named pose coordinates into an array, shape (..., n_pose)."""
         return self._stack(poses, self.pose_coordinates, "pose coordinate")

@@ -7,6 +7,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
 from .base import Coordinate, MechanismGeometry, Model, columns
+from .planar_serial import PLANAR_TASK
 
 __all__ = ["Planar3RPR"]
 
@@ -46,11 +47,7 @@ class Planar3RPR(Model):
         Coordinate("y", "length", "platform centre, base frame"),
         Coordinate("theta", "angle", "platform rotation from theta0"),
     )
-    task_coordinates = (
-        Coordinate("f_i", "force", "force along the base i axis"),
-        Coordinate("f_j", "force", "force along the base j axis"),
-        Coordinate("tau_k", "torque", "torque about k"),
-    )
+    task_coordinates = PLANAR_TASK
     actuator_coordinates = (
         Coordinate("f1", "force", "leg 1 (prismatic)"),
         Coordinate("f2", "force", "leg 2 (prismatic)"),

@@ -96,9 +96,7 @@ def plot_mechanism(
                 f"(known: {', '.join(model.pose_names)})"
             )
         full_pose[name] = value
-    design = model.design_vector(params)
-    if design.ndim != 1:
-        raise ValueError(f"params must hold one value per parameter, got shape {design.shape[:-1]}")
+    design = model.single_design(params)
     pose_vector = model.pose_vector(full_pose)
     geometry = model.geometry(design, pose_vector)
     ax = new_axes(ax)
