@@ -27,13 +27,21 @@ import numpy as np
 
 from isoscale import get_model
 from isoscale.grids import Axis
-from isoscale.numerics.scaling import normalized_matrix
+from isoscale.evaluation import normalized_design_matrices
+from isoscale.numerics.scaling import joint_scaling
 from isoscale.optimizers import cull, exhaustive_search
 from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
+from isoscale.reproduction import published_designs
 
 WORKSPACE = {"x": Axis.from_num("x", -5, 5, 11), "y": Axis.from_num("y", -5, 5, 11),
              "theta": Axis.from_num("theta", -30, 30, 7)}
+
+
+def _published(name: str) -> dict:
+    """The published design and GII (from the package's one table of published values)."""
+    design = published_designs()[name]
+    return {**design.params, "gii": design.gii}
 
 
 def fig5a(quick: bool) -> tuple[DesignProblem, dict]:
@@ -42,7 +50,7 @@ def fig5a(quick: bool) -> tuple[DesignProblem, dict]:
     space["theta0"] = Axis.from_step("theta0", 0, 179, theta_step)
     problem = DesignProblem(get_model("planar-3rpr"), space, WORKSPACE, [1, 5, 10], rotation=30,
                             fixed={"l4": 20})
-    return problem, {"l1": 4.75, "l2": 1.75, "l3": 7.75, "theta0": 77, "gii": 0.158}
+    return problem, _published("fig5a")
 
 
 def fig5d(quick: bool) -> tuple[DesignProblem, dict]:
@@ -53,7 +61,7 @@ def fig5d(quick: bool) -> tuple[DesignProblem, dict]:
     space["f3"] = Axis.from_step("f3", 0.1, 1.5, ratio_step)
     problem = DesignProblem(get_model("planar-3rpr"), space, WORKSPACE, [1, 5, 10], rotation=30,
                             actuator_max=[1, "f2", "f3"], fixed={"l4": 20})
-    return problem, {"l1": 4.5, "l2": 1.0, "l3": 14.5, "theta0": 64, "f2": 0.9, "f3": 0.5, "gii": 0.22}
+    return problem, _published("fig5d")
 
 
 _MAX_ABLATION_DESIGNS = 50_000_000
@@ -69,9 +77,8 @@ VARIANTS = [
 def numpy_pass(problem: DesignProblem, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The plain NumPy pass: NumPy Jacobians, normalisation, numpy.linalg.svd."""
     design, actuators = problem.designs(designs)
-    matrix, valid = problem.model.design_matrix(design[:, None, :], problem.poses)
-    joint = (actuators[:, :, None] * np.eye(actuators.shape[-1]))[:, None]
-    normalized = normalized_matrix(matrix, problem.task_scaling, joint, problem.model.relation)
+    normalized, _ = normalized_design_matrices(problem.model, design, problem.poses, problem.task_scaling,
+                                               joint_scaling(actuators))
     values = np.linalg.svd(normalized, compute_uv=False)
     return values[..., -1], values[..., 0]
 

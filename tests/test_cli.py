@@ -1,7 +1,9 @@
 """The command line, run in-process and as a subprocess."""
 
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -13,17 +15,15 @@ def test_paper_design_prints_the_fig5a_gii(capsys):
     out = capsys.readouterr().out
     assert "GII        0.1585   (published 0.158)" in out
     assert "x[11] x y[11] x theta[7] = 847 poses" in out
+    assert "reproduction/studies/fig5a.toml" in out.replace("\\", "/")
 
 
-def test_paper_design_with_a_finer_workspace(capsys):
-    assert main(["paper-design", "rpr", "--num", "21"]) == 0
-    assert "GII        0.2026" in capsys.readouterr().out
-
-
-def test_bad_value_exits_2_without_traceback(capsys):
-    assert main(["paper-design", "fig5a", "--num", "0"]) == 2
-    err = capsys.readouterr().err
-    assert "--num must be a positive integer, got 0" in err and "Traceback" not in err
+def test_paper_design_with_free_actuator_sizes_names_them(capsys):
+    assert main(["paper-design", "rpr"]) == 0
+    out = capsys.readouterr().out
+    assert "GII        0.2026   (published 0.203)" in out
+    assert "design     l=0 t1=3.6 f2=0.9" in out
+    assert "x[21] x y[21] x theta[37] = 16317 poses" in out
 
 
 def test_unknown_design_is_a_usage_error(capsys):
@@ -35,7 +35,23 @@ def test_unknown_design_is_a_usage_error(capsys):
 def test_module_entry_point_and_light_import():
     run = subprocess.run([sys.executable, "-m", "isoscale", "--help"], capture_output=True, text=True)
     assert run.returncode == 0 and "paper-design" in run.stdout
-    # Importing the package must not import the compiled-kernel machinery.
-    probe = "import sys, isoscale; print('numba' in sys.modules)"
+    # Importing the package must not import the compiled kernels, units or plotting.
+    probe = "import sys, isoscale; print([m for m in ('numba', 'pint', 'matplotlib') if m in sys.modules])"
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
-    assert run.stdout.strip() == "False"
+    assert run.stdout.strip() == "[]"
+
+
+def test_plots_leave_the_users_backend_alone(tmp_path):
+    # A user's backend (here svg, as a notebook would have its own) survives importing the plots
+    # and writing pictures from the command line, and no pyplot figure is left open.
+    probe = (
+        "import isoscale, isoscale.plots, matplotlib, matplotlib.pyplot as plt\n"
+        "from isoscale.cli.main import main\n"
+        "assert main(['evaluate', 'examples/fig5a.toml', '--set', 'l1=4.75', '--set', 'l2=1.75', '--set', 'l3=7.75', '--set', 'theta0=77', '--plot', %r]) == 0\n"
+        "print(matplotlib.get_backend(), len(plt.get_fignums()))\n" % str(tmp_path)
+    )
+    env = {**os.environ, "MPLBACKEND": "svg"}
+    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=env,
+                         cwd=Path(__file__).parents[1])
+    assert run.stdout.strip().splitlines()[-1] == "svg 0"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ellipses.png", "isotropy.png", "mechanism.png"]

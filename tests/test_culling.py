@@ -130,7 +130,7 @@ def test_fig5a_on_a_coarse_grid_is_exact_and_cheap():
     assert result.fun == pytest.approx(0.158, abs=0.005)
     assert result.nfev < 0.05 * result.brute_force_evaluations
     assert result.survivors[-1] == 0 and len(result.survivors) == result.nit + 1
-    assert result.worst_poses["sigma_min"].keys() == {"x", "y", "theta"}
+    assert result.best.worst_poses["sigma_min"].keys() == {"x", "y", "theta"}
 
 
 def test_constraints_are_never_evaluated():

@@ -1,8 +1,8 @@
 """The GII (eq. 4): published values at the published designs, invariances, flags.
 
-Workspace grids (default_workspace_num): 11 points along x and y (1 cm steps);
-theta in 10 deg steps: 7 points over +-30 deg for the 3-RPR, 37 points over
-+-180 deg for the serial arms. The mass example has no theta.
+Each published design is evaluated on the workspace of its shipped study:
+11 x 11 x 7 poses for the 3-RPR, 21 x 21 poses (0.5 cm steps) for the serial
+arms with theta in 10 deg steps (37 values) and for the mass example.
 """
 
 import numpy as np
@@ -11,16 +11,17 @@ import pytest
 from isoscale import design_isotropy, evaluate_design, get_model, global_isotropy_index
 from isoscale.grids import Axis, Grid
 from isoscale.numerics.isotropy import SINGULAR, UNREACHABLE
-from isoscale.paper import PAPER_DESIGNS, default_workspace_num
+from isoscale.reproduction import paper_design, published_designs
+
+PAPER_DESIGNS = {name: paper_design(name) for name in published_designs()}
 
 
 def evaluate(example, **changes):
     task_scaling, joint_scaling = example.scalings()
     task_scaling = changes.get("task_scaling", task_scaling)
     joint_scaling = changes.get("joint_scaling", joint_scaling)
-    model = changes.get("model", example.make_model())
-    workspace = example.workspace(default_workspace_num(example))
-    return evaluate_design(model, example.design, workspace, task_scaling, joint_scaling)
+    model = changes.get("model", example.model)
+    return evaluate_design(model, example.design, example.workspace(), task_scaling, joint_scaling)
 
 
 @pytest.mark.parametrize("name", list(PAPER_DESIGNS))
@@ -28,23 +29,17 @@ def test_published_gii_at_published_design(name):
     example = PAPER_DESIGNS[name]
     result = evaluate(example)
     assert result.feasible
-    assert result.gii == pytest.approx(example.published_gii, abs=0.002)
-
-
-def test_published_values_are_the_papers():
-    published = {name: example.published_gii for name, example in PAPER_DESIGNS.items()}
-    assert published == {
-        "fig5a": 0.158, "fig5b": 0.158, "fig5c": 0.155, "fig5d": 0.22, "eq42": 0.104,
-        "rpr": 0.203, "table1-uniform": 0.096, "table1-light-i": 0.069, "table1-light-j": 0.082,
-    }
+    assert result.gii == pytest.approx(example.published.gii, abs=0.002)
+    # the study path (`isoscale paper-design`) gives the same number
+    assert example.evaluate().gii == pytest.approx(result.gii, rel=1e-14)
 
 
 def test_mirror_symmetry_fig5b_equals_fig5a():
     a, b = evaluate(PAPER_DESIGNS["fig5a"]), evaluate(PAPER_DESIGNS["fig5b"])
     assert b.gii == pytest.approx(a.gii, rel=1e-12)
     # the extreme poses are mirror images: x and theta change sign
-    assert b.pose_of_sigma_min["x"] == -a.pose_of_sigma_min["x"]
-    assert b.pose_of_sigma_min["theta"] == -a.pose_of_sigma_min["theta"]
+    assert b.worst_poses["sigma_min"]["x"] == -a.worst_poses["sigma_min"]["x"]
+    assert b.worst_poses["sigma_min"]["theta"] == -a.worst_poses["sigma_min"]["theta"]
 
 
 @pytest.mark.parametrize("name", ["fig5a", "fig5d", "eq42", "rpr", "table1-light-i"])
@@ -59,22 +54,22 @@ def test_gii_invariant_to_scalar_multiples(name, factor):
 
 def test_gii_invariant_to_inverting_the_matrix():
     example = PAPER_DESIGNS["table1-light-j"]
-    model = example.make_model()
-    poses = example.workspace(default_workspace_num(example)).points()
+    model = example.model
+    poses = example.workspace().points()
     mass, valid = model.design_matrix(model.design_vector(example.design), poses)
     task_scaling, joint_scaling = example.scalings()
     normalized = np.linalg.inv(joint_scaling) @ mass @ task_scaling
     direct = global_isotropy_index(normalized[None], valid[None]).gii
     inverted = global_isotropy_index(np.linalg.inv(normalized)[None], valid[None]).gii
     assert direct[0] == pytest.approx(inverted[0], rel=1e-12)
-    assert direct[0] == pytest.approx(example.published_gii, abs=0.002)
+    assert direct[0] == pytest.approx(example.published.gii, abs=0.002)
 
 
 @pytest.mark.parametrize("name", ["eq42", "table1-light-i"])
 def test_elbow_branches_give_the_same_gii_on_a_mirror_symmetric_task(name):
     example = PAPER_DESIGNS[name]
-    up = evaluate(example, model=get_model(example.model, branch="up")).gii
-    down = evaluate(example, model=get_model(example.model, branch="down")).gii
+    up = evaluate(example, model=get_model(example.model.name, branch="up")).gii
+    down = evaluate(example, model=get_model(example.model.name, branch="down")).gii
     assert up == pytest.approx(down, rel=1e-12)
 
 
@@ -82,14 +77,14 @@ def test_gii_of_known_matrices():
     matrices = np.array([[np.diag([1.0, 2.0]), np.diag([3.0, 0.5])]])
     result = global_isotropy_index(matrices)
     assert result.gii[0] == pytest.approx(0.5 / 3.0, rel=1e-15)
-    assert result.pose_of_sigma_min[0] == 1 and result.pose_of_sigma_max[0] == 1
+    assert result.sigma_min_pose_index[0] == 1 and result.sigma_max_pose_index[0] == 1
 
 
 def test_unreachable_design_is_infeasible_with_gii_zero():
     example = PAPER_DESIGNS["eq42"]
-    model = example.make_model()
+    model = example.model
     short = {"l1": 2.0, "l2": 2.0, "l3": 2.0}  # cannot reach y = 15
-    result = evaluate_design(model, short, example.workspace(default_workspace_num(example)), *example.scalings())
+    result = evaluate_design(model, short, example.workspace(), *example.scalings())
     assert result.gii == 0.0 and not result.feasible and "unreachable" in result.status
     assert np.isfinite(result.local_isotropy).all()
 
@@ -97,16 +92,16 @@ def test_unreachable_design_is_infeasible_with_gii_zero():
 def test_singular_design_is_infeasible_with_gii_zero():
     # All platform points at the centre: the legs cannot exert a torque.
     example = PAPER_DESIGNS["fig5a"]
-    model = example.make_model()
+    model = example.model
     design = {"l1": 0.0, "l2": 0.0, "l3": 0.0, "l4": 20.0, "theta0": 0.0}
-    result = evaluate_design(model, design, example.workspace(default_workspace_num(example)), *example.scalings())
+    result = evaluate_design(model, design, example.workspace(), *example.scalings())
     assert result.gii == 0.0 and not result.feasible and "singular" in result.status
 
 
 def test_batch_of_designs_matches_one_at_a_time():
     example = PAPER_DESIGNS["fig5c"]
-    model = example.make_model()
-    workspace = example.workspace(default_workspace_num(example))
+    model = example.model
+    workspace = example.workspace()
     grid = Grid([Axis.from_values("l1", [3.25, 5]), Axis.single("l2", 8.5), Axis.from_values("l3", [1, 7.75]),
                  Axis.single("l4", 20), Axis.from_values("theta0", [0, 97])])
     designs = grid.points().reshape(2, 4, 5)
@@ -120,8 +115,8 @@ def test_batch_of_designs_matches_one_at_a_time():
 
 def test_free_actuator_scalings_broadcast_per_design():
     example = PAPER_DESIGNS["fig5d"]
-    model = example.make_model()
-    workspace = example.workspace(default_workspace_num(example))
+    model = example.model
+    workspace = example.workspace()
     task_scaling, _ = example.scalings()
     ratios = np.array([[1.0, 1.0, 1.0], [1.0, 0.9, 0.5]])
     joint = ratios[:, :, None] * np.eye(3)

@@ -13,7 +13,7 @@ from matplotlib.collections import QuadMesh  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 import isoscale  # noqa: E402
-from isoscale.paper import PAPER_DESIGNS  # noqa: E402
+from isoscale.reproduction import paper_design  # noqa: E402
 from isoscale.plots import (  # noqa: E402
     plot_force_ellipses,
     plot_isotropy_map,
@@ -34,8 +34,8 @@ def _lines(ax, gid):
 
 
 def _evaluated(name, num):
-    example = PAPER_DESIGNS[name]
-    model = example.make_model()
+    example = paper_design(name)
+    model = example.model
     workspace = example.workspace(num)
     s_t, s_j = example.scalings()
     return example, model, workspace, s_t, s_j, isoscale.evaluate_design(
@@ -45,8 +45,8 @@ def _evaluated(name, num):
 
 # -- mechanism ------------------------------------------------------------------------------
 def test_plot_mechanism_3rpr():
-    example = PAPER_DESIGNS["fig5a"]
-    model = example.make_model()
+    example = paper_design("fig5a")
+    model = example.model
     ax = plot_mechanism(model, example.design, workspace=example.workspace_bounds)
     assert ax.get_xlabel() == "x" and ax.get_ylabel() == "y"
     assert ax.get_aspect() == 1.0
@@ -89,7 +89,7 @@ def test_plot_mechanism_serial_pose_and_given_axes():
 
 def test_plot_mechanism_default_pose_is_workspace_centre_and_unreachable_is_marked():
     model = isoscale.get_model("planar-rrr")
-    workspace = PAPER_DESIGNS["eq42"].workspace_bounds
+    workspace = paper_design("eq42").workspace_bounds
     ax = plot_mechanism("planar-rrr", {"l1": 9.6, "l2": 6.6, "l3": 0}, workspace=workspace)
     (end,) = _lines(ax, "end point")
     np.testing.assert_allclose(np.ravel(end.get_data()), [0, 10], atol=1e-12)
@@ -134,8 +134,8 @@ def test_plot_isotropy_map_slices_markers_and_colourbar():
         assert mesh.get_clim() == (0.0, pytest.approx(top))
         assert ax.get_xlabel() == "x" and ax.get_aspect() == 1.0
     # sigma_min: a red "v" at its pose, on its theta slice; sigma_max a blue "^".
-    for marker, pose, colour in (("v", evaluation.pose_of_sigma_min, "#d62728"),
-                                 ("^", evaluation.pose_of_sigma_max, "#1f77b4")):
+    for marker, pose, colour in (("v", evaluation.worst_poses["sigma_min"], "#d62728"),
+                                 ("^", evaluation.worst_poses["sigma_max"], "#1f77b4")):
         ax, line = _marker(axes, marker)
         np.testing.assert_allclose(np.ravel(line.get_data()), [pose["x"], pose["y"]])
         assert ax.get_title() == f"θ = {pose['theta']:g} deg"
@@ -168,7 +168,7 @@ def test_plot_isotropy_map_two_coordinates():
     assert isinstance(ax, matplotlib.axes.Axes)
     assert ax.get_xlabel() == "x" and ax.get_ylabel() == "y"
     _, line = _marker([ax], "v")
-    pose = evaluation.pose_of_sigma_min
+    pose = evaluation.worst_poses["sigma_min"]
     np.testing.assert_allclose(np.ravel(line.get_data()), [pose["x"], pose["y"]])
 
 
@@ -227,7 +227,7 @@ def test_plot_sweep_defaults_and_errors():
 # -- force ellipses ---------------------------------------------------------------------------
 def test_plot_force_ellipses():
     example, model, workspace, s_t, s_j, evaluation = _evaluated("fig5a", {"x": 5, "y": 5, "theta": 7})
-    poses = [evaluation.pose_of_sigma_min, evaluation.pose_of_sigma_max, {"x": 0, "y": 0, "theta": 0}]
+    poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], {"x": 0, "y": 0, "theta": 0}]
     ax = plot_force_ellipses(model, example.design, poses, s_t, s_j)
     assert len(_lines(ax, "ellipse")) == 3
     (inner,) = _lines(ax, "inner circle")
@@ -242,8 +242,8 @@ def test_plot_force_ellipses():
 
 
 def test_plot_force_ellipses_serial_and_unreachable():
-    example = PAPER_DESIGNS["eq42"]
-    model = example.make_model()
+    example = paper_design("eq42")
+    model = example.model
     s_t, s_j = example.scalings()
     ax = plot_force_ellipses(model, example.design, [[0, 10, 0], [0, 30, 0]], s_t, s_j)
     assert len(_lines(ax, "ellipse")) == 1

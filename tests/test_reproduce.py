@@ -5,9 +5,10 @@ import json
 import pytest
 
 from isoscale.cli.main import main
-from isoscale.studies.reproduce import EXAMPLES, study_data
+from isoscale.reproduction import EXAMPLES, published_curves, published_designs, study_data
 
-pytest.importorskip("matplotlib")
+PUBLISHED = published_designs()
+CURVES = published_curves()
 
 
 @pytest.fixture(scope="module")
@@ -30,14 +31,13 @@ def test_every_check_is_within_tolerance(report):
     assert failed == []
 
 
-@pytest.mark.parametrize("name, gii", [
-    ("fig5a", 0.158), ("fig5b", 0.158), ("fig5c", 0.155), ("fig5d", 0.22), ("eq42", 0.104), ("rpr", 0.203),
-])
-def test_published_gii_from_optimisation(report, name, gii):
+@pytest.mark.parametrize("name", ["fig5a", "fig5b", "fig5c", "fig5d", "eq42", "rpr"])
+def test_published_gii_from_optimisation(report, name):
     _, document = report
     example = next(e for e in document["examples"] if e["name"] == name)
     (row,) = example["rows"]
-    assert row["reproduced"]["gii"] == pytest.approx(gii, abs=0.005)
+    assert row["published"]["gii"] == PUBLISHED[name].gii
+    assert row["reproduced"]["gii"] == pytest.approx(PUBLISHED[name].gii, abs=0.005)
     # found by search over a grid, not by evaluating the published design
     assert row["designs"] > 10_000 and 0 < row["evaluations"] < row["brute_force_evaluations"]
 
@@ -47,8 +47,11 @@ def test_table1_rows(report):
     (example,) = [e for e in document["examples"] if e["name"] == "table1"]
     found = [(r["reproduced"]["params"]["l1"], r["reproduced"]["params"]["l2"], r["reproduced"]["gii"])
              for r in example["rows"]]
-    for (l1, l2, gii), (p1, p2, pg) in zip(found, [(7.9, 8.7, 0.096), (7.5, 8.9, 0.069), (8.7, 8.3, 0.082)]):
-        assert abs(l1 - p1) <= 0.1 + 1e-9 and abs(l2 - p2) <= 0.1 + 1e-9 and gii == pytest.approx(pg, abs=0.005)
+    names = ("table1-uniform", "table1-light-i", "table1-light-j")
+    for (l1, l2, gii), published in zip(found, (PUBLISHED[name] for name in names), strict=True):
+        p1, p2 = published.params["l1"], published.params["l2"]
+        assert abs(l1 - p1) <= 0.1 + 1e-9 and abs(l2 - p2) <= 0.1 + 1e-9
+        assert gii == pytest.approx(published.gii, abs=0.005)
 
 
 def test_curves(report):
@@ -56,12 +59,14 @@ def test_curves(report):
     sweeps = {e["name"]: e["sweep"]["points"] for e in document["examples"] if e["sweep"]}
     fig7 = [p["gii"] for p in sweeps["fig7"]]
     fig8 = [p["gii"] for p in sweeps["fig8"]]
-    assert max(fig7) == pytest.approx(0.163, abs=0.005) and fig7[0] == pytest.approx(0.006, abs=0.003)
-    assert fig8[0] / fig7[0] >= 40 and min(fig8) >= 0.14 and max(fig8) <= 0.31
-    fig4 = sweeps["fig4"]
-    for point in fig4:  # the platform grows with tau_k/f: mean radius about tau_k/f / 1.27
+    assert sweeps["fig7"][0]["value"] == CURVES["fig7"]["low_value"]
+    assert max(fig7) == pytest.approx(CURVES["fig7"]["peak_gii"], abs=0.005)
+    assert fig7[0] == pytest.approx(CURVES["fig7"]["low_gii"], abs=0.003)
+    assert fig8[0] / fig7[0] >= 0.85 * CURVES["fig8"]["gain_over_fig7"]
+    assert min(fig8) >= CURVES["fig8"]["min_gii"] - 0.03 and max(fig8) <= CURVES["fig8"]["max_gii"] + 0.03
+    for point in sweeps["fig4"]:  # the platform grows with tau_k/f: mean radius about tau_k/f / 1.27
         radius = sum(point["params"][k] for k in ("l1", "l2", "l3")) / 3
-        assert radius == pytest.approx(point["value"] / 1.27, rel=0.25)
+        assert radius == pytest.approx(point["value"] / CURVES["fig4"]["radius_ratio"], rel=0.25)
 
 
 def test_report_files(report):
@@ -81,7 +86,7 @@ def test_report_files(report):
 def test_study_files_ship_with_the_package():
     for example in EXAMPLES.values():
         for target in example.targets:
-            assert study_data(target.study)["mechanism"]["model"]
+            assert study_data(target.name)["mechanism"]["model"]
         if example.sweep:
             assert study_data(example.sweep.study)["task"]["max"]
 

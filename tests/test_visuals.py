@@ -10,7 +10,7 @@ import isoscale
 from isoscale import Axis, Grid
 from isoscale.models.base import MechanismGeometry, Model
 from isoscale.numerics.scaling import Relation
-from isoscale.paper import PAPER_DESIGNS, default_workspace_num
+from isoscale.reproduction import paper_design
 from isoscale.visuals import (
     force_ellipse,
     force_ellipses,
@@ -23,9 +23,9 @@ from isoscale.visuals import (
 
 
 def _setup(name, num=None):
-    example = PAPER_DESIGNS[name]
-    model = example.make_model()
-    workspace = example.workspace(num or default_workspace_num(example))
+    example = paper_design(name)
+    model = example.model
+    workspace = example.workspace(num)
     s_t, s_j = example.scalings()
     return example, model, workspace, s_t, s_j
 
@@ -47,7 +47,7 @@ def test_workspace_outline_corners_from_grid_and_bounds():
     expected = [[-5, 5], [5, 5], [5, 15], [-5, 15], [-5, 5]]
     np.testing.assert_array_equal(workspace_outline(grid), expected)
     np.testing.assert_array_equal(workspace_outline({"x": (-5, 5), "y": (5, 15)}), expected)
-    np.testing.assert_array_equal(workspace_outline(PAPER_DESIGNS["eq42"]), expected)
+    np.testing.assert_array_equal(workspace_outline(paper_design("eq42").workspace_bounds), expected)
     assert workspace_outline(grid).shape == (5, 2)
     assert workspace_bounds(grid) == {"x": (-5.0, 5.0), "y": (5.0, 15.0), "theta": (-30.0, 30.0)}
 
@@ -182,8 +182,8 @@ def test_isotropy_slices_reshape_in_grid_order():
         np.testing.assert_array_equal(
             [data.x[i], data.y[j], data.slice_values[k]], evaluation.poses[flat]
         )
-    for index, pose in ((data.sigma_min_index, evaluation.pose_of_sigma_min),
-                        (data.sigma_max_index, evaluation.pose_of_sigma_max)):
+    for index, pose in ((data.sigma_min_index, evaluation.worst_poses["sigma_min"]),
+                        (data.sigma_max_index, evaluation.worst_poses["sigma_max"])):
         assert [axis.values[n] for axis, n in zip(workspace, index)] == list(pose.values())
     assert data.sigma_min_slice == data.sigma_min_index[2]
     assert data.maximum == pytest.approx(evaluation.local_isotropy.max())
@@ -205,7 +205,7 @@ def test_isotropy_slices_two_coordinates_and_mismatch():
     evaluation = isoscale.evaluate_design(model, example.design, workspace, s_t, s_j)
     data = isotropy_slices(evaluation, workspace)
     assert data.slice_name is None and data.slice_values is None
-    assert data.values.shape == (1, 11, 11) and data.sigma_min_slice == 0
+    assert data.values.shape == (1, 21, 21) and data.sigma_min_slice == 0
     other = example.workspace({"x": 5, "y": 5})
     with pytest.raises(ValueError, match="workspace"):
         isotropy_slices(evaluation, other)

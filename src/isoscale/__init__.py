@@ -6,12 +6,15 @@ normalise a design matrix with task-space and joint-space scaling matrices,
 rate a design by its Global Isotropy Index over a workspace, and search a
 gridded design space for the best one.
 
-Only NumPy is imported here; the compiled kernels (Numba) load on first use.
+Only NumPy is imported here; the compiled kernels (Numba), Pint (units of
+study files) and matplotlib (:mod:`isoscale.plots`) load on first use.
 """
 
-from .evaluation import DesignEvaluation, design_isotropy, evaluate_design
+from .constraints import Constraint
+from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
 from .grids import Axis, Grid
 from .models import Coordinate, Model, get_model, model_names, register_model
+from .models.base import MechanismGeometry
 from .numerics.isotropy import GlobalIsotropy, global_isotropy_index, local_isotropy
 from .numerics.scaling import (
     Relation,
@@ -24,20 +27,26 @@ from .numerics.scaling import (
 from .numerics.singular_values import extreme_singular_values
 from .optimizers import Culling, OptimizeResult, cull, exhaustive_search
 from .problem import DesignProblem
+from .studies import Study, StudyError, load_study
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Axis",
+    "Constraint",
     "Coordinate",
     "Culling",
     "DesignEvaluation",
     "DesignProblem",
     "GlobalIsotropy",
     "Grid",
+    "MechanismGeometry",
     "Model",
     "OptimizeResult",
+    "RatedDesign",
     "Relation",
+    "Study",
+    "StudyError",
     "cull",
     "design_isotropy",
     "evaluate_design",
@@ -46,6 +55,7 @@ __all__ = [
     "get_model",
     "global_isotropy_index",
     "joint_scaling",
+    "load_study",
     "local_isotropy",
     "model_names",
     "normalized_matrix",

@@ -1,9 +1,22 @@
-"""Rate designs of a model over a workspace: normalised matrices and their GII."""
+"""Rate designs of a model over a workspace: normalised matrices and their GII.
+
+One NumPy pipeline serves every caller that rates designs without the
+compiled pass (evaluations, pictures, the optimisers' fallback): the model's
+design matrix at each pose, its normalisation with ``S_T`` and ``S_J``
+(eq. 9-12, 25-30) and the extreme singular values. Its results share one
+record, :class:`RatedDesign`.
+
+Vocabulary: ``designs`` are arrays of design parameters, shape
+``(..., n_design)``; ``poses`` arrays of pose coordinates, shape
+``(n_poses, n_pose)``; counts are ``n_designs`` and ``n_poses``, positions in
+those arrays ``design_indices`` and ``pose_indices``.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -11,27 +24,120 @@ from numpy.typing import ArrayLike, NDArray
 from .grids import Grid
 from .models.base import Model
 from .numerics.isotropy import (
+    FEASIBLE,
     STATUS_MESSAGES,
     GlobalIsotropy,
-    global_isotropy_index,
     isotropy_from_extremes,
     local_isotropy,
 )
 from .numerics.scaling import normalized_matrix
 from .numerics.singular_values import extreme_singular_values
+from .numerics.validation import check_finite
 
-__all__ = ["DesignEvaluation", "design_isotropy", "evaluate_design"]
+__all__ = [
+    "DesignEvaluation",
+    "RatedDesign",
+    "design_isotropy",
+    "evaluate_design",
+    "normalized_design_matrices",
+    "pose_array",
+    "pose_singular_values",
+]
 
 
-def _workspace_points(model: Model, workspace: Grid | ArrayLike) -> NDArray[np.float64]:
-    if isinstance(workspace, Grid):
-        if workspace.names != model.pose_names:
+def pose_array(model: Model, poses: Grid | Mapping[str, ArrayLike] | Sequence[Any] | ArrayLike) -> NDArray[np.float64]:
+    """Poses of ``model`` as an array, shape (n_poses, n_pose).
+
+    Parameters
+    ----------
+    model : Model
+    poses : Grid, mapping, sequence of mappings or array_like
+        A workspace grid (all its points, axes in the model's pose order); one
+        pose or broadcast columns by coordinate name (``{"x": 0, "y": [1, 2],
+        "theta": 0}``); a sequence of such mappings; or an array of shape
+        (n_pose,) or (n_poses, n_pose) in the model's pose order (angles in
+        degrees).
+    """
+    if isinstance(poses, Grid):
+        if poses.names != model.pose_names:
             raise ValueError(
                 f"workspace axes must be {list(model.pose_names)} for model {model.name!r}, "
-                f"got {list(workspace.names)}"
+                f"got {list(poses.names)}"
             )
-        return workspace.points()
-    return np.asarray(workspace, dtype=np.float64)
+        return poses.points()
+    if isinstance(poses, Mapping):
+        array = model.pose_vector(poses)
+    elif isinstance(poses, Sequence) and len(poses) and all(isinstance(p, Mapping) for p in poses):
+        array = np.stack([model.pose_vector(p) for p in poses])
+    else:
+        array = check_finite(poses, "poses")
+    array = np.atleast_2d(array)
+    if array.ndim != 2 or array.shape[-1] != len(model.pose_names) or array.shape[0] == 0:
+        raise ValueError(
+            f"poses must have shape (n_poses, {len(model.pose_names)}) ({', '.join(model.pose_names)}) "
+            f"for model {model.name!r}, got shape {array.shape}"
+        )
+    return array
+
+
+def _batched(scaling: ArrayLike) -> NDArray[np.float64]:
+    """A scaling matrix, with a pose axis inserted into a batch of them."""
+    scaling = np.asarray(scaling, dtype=np.float64)
+    return scaling[..., None, :, :] if scaling.ndim > 2 else scaling
+
+
+def normalized_design_matrices(
+    model: Model,
+    designs: ArrayLike,
+    poses: NDArray[np.float64],
+    task_scaling: ArrayLike,
+    joint_scaling: ArrayLike,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The normalised design matrix of each design at each pose.
+
+    Parameters
+    ----------
+    model : Model
+    designs : array_like, shape (..., n_design)
+        Design parameters in the model's order.
+    poses : ndarray, shape (n_poses, n_pose)
+    task_scaling : array_like, shape (n, n) or (..., n, n)
+        ``S_T = S'_R S'_T`` (eq. 11); a batch broadcasts against the designs.
+    joint_scaling : array_like, shape (m, m) or (..., m, m)
+        ``S_J``; a batch (free actuator sizes) broadcasts against the designs.
+
+    Returns
+    -------
+    matrices : ndarray, shape (..., n_poses, r, c)
+        :func:`~isoscale.normalized_matrix` of the model's relation.
+    valid : ndarray of bool, shape (..., n_poses)
+        False where a pose is unreachable.
+    """
+    designs = np.asarray(designs, dtype=np.float64)
+    matrix, valid = model.design_matrix(designs[..., None, :], poses)
+    normalized = normalized_matrix(matrix, _batched(task_scaling), _batched(joint_scaling), model.relation)
+    return normalized, valid
+
+
+def pose_singular_values(
+    model: Model,
+    designs: ArrayLike,
+    poses: NDArray[np.float64],
+    task_scaling: ArrayLike,
+    joint_scaling: ArrayLike,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    """Extreme singular values of the normalised matrix of each design at each pose.
+
+    Parameters are those of :func:`normalized_design_matrices`.
+
+    Returns
+    -------
+    sigma_min, sigma_max : ndarray, shape (..., n_poses)
+    valid : ndarray of bool, shape (..., n_poses)
+    """
+    normalized, valid = normalized_design_matrices(model, designs, poses, task_scaling, joint_scaling)
+    sigma_min, sigma_max = extreme_singular_values(normalized)
+    return sigma_min, sigma_max, valid
 
 
 def design_isotropy(
@@ -59,45 +165,90 @@ def design_isotropy(
     GlobalIsotropy
         Batch shape ``designs.shape[:-1]``.
     """
-    designs = np.asarray(designs, dtype=np.float64)
-    poses = _workspace_points(model, workspace)
-    matrix, valid = model.design_matrix(designs[..., None, :], poses)
-    s_t = np.asarray(task_scaling, dtype=np.float64)
-    s_j = np.asarray(joint_scaling, dtype=np.float64)
-    # Batched scalings get a pose axis to broadcast over.
-    s_t = s_t[..., None, :, :] if s_t.ndim > 2 else s_t
-    s_j = s_j[..., None, :, :] if s_j.ndim > 2 else s_j
-    return global_isotropy_index(normalized_matrix(matrix, s_t, s_j, model.relation), valid)
+    poses = pose_array(model, workspace)
+    return isotropy_from_extremes(*pose_singular_values(model, designs, poses, task_scaling, joint_scaling))
 
 
 @dataclass(frozen=True)
-class DesignEvaluation:
-    """The GII of one design and the poses behind it.
+class RatedDesign:
+    """One design and its GII over a workspace: the record every result shares.
 
     Attributes
     ----------
-    params : dict
-        The design, by parameter name.
-    gii, sigma_min, sigma_max : float
-    pose_of_sigma_min, pose_of_sigma_max : dict
-        The workspace poses where the extremes occur, by coordinate name.
-    feasible : bool
+    params : dict of str to float
+        The design by parameter name (in a study: its [design] parameters,
+        free actuator sizes included, then the fixed ones).
+    gii : float
+        ``sigma_min / sigma_max`` over the workspace (eq. 4); 0 when infeasible.
+    sigma_min, sigma_max : float
+        The smallest and largest singular values over the workspace.
+    worst_poses : dict
+        ``{"sigma_min": pose, "sigma_max": pose}``: where the extremes occur,
+        each pose by coordinate name.
     status : str
-    poses : ndarray, shape (n_poses, n_pose)
-    local_isotropy : ndarray, shape (n_poses,)
-        ``sigma_min / sigma_max`` at each pose (0 where invalid), for maps.
+        ``"feasible"`` or why the design is not.
     """
 
     params: dict[str, float]
     gii: float
     sigma_min: float
     sigma_max: float
-    pose_of_sigma_min: dict[str, float]
-    pose_of_sigma_max: dict[str, float]
-    feasible: bool
+    worst_poses: dict[str, dict[str, float]]
     status: str
-    poses: NDArray[np.float64] = field(repr=False)
-    local_isotropy: NDArray[np.float64] = field(repr=False)
+
+    @property
+    def feasible(self) -> bool:
+        return self.status == STATUS_MESSAGES[FEASIBLE]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON record (the keys of ``best`` and ``design`` in result files)."""
+        return {
+            "params": dict(self.params),
+            "gii": self.gii,
+            "sigma_min": self.sigma_min,
+            "sigma_max": self.sigma_max,
+            "worst_poses": {key: dict(pose) for key, pose in self.worst_poses.items()},
+            "feasible": self.feasible,
+            "status": self.status,
+        }
+
+    @staticmethod
+    def fields_from(
+        isotropy: GlobalIsotropy, poses: NDArray[np.float64], pose_names: Sequence[str]
+    ) -> dict[str, Any]:
+        """The record's fields but ``params`` from a one-design :class:`GlobalIsotropy`.
+
+        ``isotropy`` has batch shape (1,); ``poses`` (shape (n_poses, n_pose))
+        are the workspace points its pose indices refer to.
+        """
+
+        def pose(index: NDArray[np.intp]) -> dict[str, float]:
+            return dict(zip(pose_names, poses[int(index[0])].tolist(), strict=True))
+
+        return {
+            "gii": float(isotropy.gii[0]),
+            "sigma_min": float(isotropy.sigma_min[0]),
+            "sigma_max": float(isotropy.sigma_max[0]),
+            "worst_poses": {"sigma_min": pose(isotropy.sigma_min_pose_index),
+                            "sigma_max": pose(isotropy.sigma_max_pose_index)},
+            "status": STATUS_MESSAGES[int(isotropy.status[0])],
+        }
+
+
+@dataclass(frozen=True)
+class DesignEvaluation(RatedDesign):
+    """A :class:`RatedDesign` with the value at every pose, for maps.
+
+    Attributes
+    ----------
+    poses : ndarray, shape (n_poses, n_pose)
+        The workspace points.
+    local_isotropy : ndarray, shape (n_poses,)
+        ``sigma_min / sigma_max`` at each pose (0 where invalid).
+    """
+
+    poses: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 0)), repr=False)
+    local_isotropy: NDArray[np.float64] = field(default_factory=lambda: np.empty(0), repr=False)
 
 
 def evaluate_design(
@@ -106,6 +257,8 @@ def evaluate_design(
     workspace: Grid | ArrayLike,
     task_scaling: ArrayLike,
     joint_scaling: ArrayLike,
+    *,
+    labels: Mapping[str, float] | None = None,
 ) -> DesignEvaluation:
     """GII of one named design over a workspace, with its extreme poses.
 
@@ -120,27 +273,22 @@ def evaluate_design(
         ``S_T = S'_R S'_T`` (eq. 11), e.g. from :func:`~isoscale.task_scaling`.
     joint_scaling : array_like, shape (m, m)
         ``S_J``, e.g. from :func:`~isoscale.joint_scaling`.
+    labels : mapping of str to float, optional
+        The ``params`` of the record (default: the model's parameters), for a
+        caller whose design has more names than the model, such as free
+        actuator sizes.
 
     Returns
     -------
     DesignEvaluation
     """
     design = model.single_design(params)
-    poses = _workspace_points(model, workspace)
-    matrix, valid = model.design_matrix(design, poses)
-    normalized = normalized_matrix(matrix, task_scaling, joint_scaling, model.relation)
-    sigma_min, sigma_max = extreme_singular_values(normalized)
-    result = isotropy_from_extremes(sigma_min[None], sigma_max[None], valid[None])
-    names = model.pose_names
+    poses = pose_array(model, workspace)
+    sigma_min, sigma_max, valid = pose_singular_values(model, design, poses, task_scaling, joint_scaling)
+    isotropy = isotropy_from_extremes(sigma_min[None], sigma_max[None], valid[None])
     return DesignEvaluation(
-        params=dict(zip(model.design_names, design.tolist(), strict=True)),
-        gii=float(result.gii[0]),
-        sigma_min=float(result.sigma_min[0]),
-        sigma_max=float(result.sigma_max[0]),
-        pose_of_sigma_min=dict(zip(names, poses[result.pose_of_sigma_min[0]].tolist(), strict=True)),
-        pose_of_sigma_max=dict(zip(names, poses[result.pose_of_sigma_max[0]].tolist(), strict=True)),
-        feasible=bool(result.feasible[0]),
-        status=STATUS_MESSAGES[int(result.status[0])],
+        params=dict(labels) if labels is not None else dict(zip(model.design_names, design.tolist(), strict=True)),
+        **RatedDesign.fields_from(isotropy, poses, model.pose_names),
         poses=poses,
         local_isotropy=np.where(valid, local_isotropy(sigma_min, sigma_max), 0.0),
     )

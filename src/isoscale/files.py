@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import tempfile
@@ -29,7 +30,7 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
-        os.chmod(temporary, 0o666 & ~_UMASK)  # mkstemp makes it private; give the usual mode
+        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private; give the usual mode
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
@@ -37,14 +38,12 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
     return path
 
 
-def _read_umask() -> int:
+@functools.cache
+def _umask() -> int:
+    # Read once, on first write (not at import): os.umask cannot be read without setting it.
     mask = os.umask(0)
     os.umask(mask)
     return mask
-
-
-# Read once at import: os.umask cannot be read without briefly setting it.
-_UMASK = _read_umask()
 
 
 def _plain(value: Any) -> Any:

@@ -55,11 +55,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .evaluation import DesignEvaluation
+from .evaluation import DesignEvaluation, normalized_design_matrices, pose_array
 from .grids import Grid
 from .models.base import MechanismGeometry, Model
 from .numerics.isotropy import SINGULAR_RTOL
-from .numerics.scaling import Relation, normalized_matrix
+from .numerics.scaling import Relation
 from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_finite
 
@@ -84,17 +84,14 @@ def workspace_bounds(workspace: Grid | Mapping[str, Sequence[float]]) -> dict[st
 
     Parameters
     ----------
-    workspace : Grid, mapping of str to (min, max), or an object with ``workspace_bounds``
-        A workspace grid, bounds by coordinate name (as
-        :attr:`isoscale.paper.PaperDesign.workspace_bounds`), or a paper design.
+    workspace : Grid or mapping of str to (min, max)
+        A workspace grid, or bounds by coordinate name.
 
     Returns
     -------
     dict of str to (float, float)
         ``{name: (min, max)}`` in the workspace's order.
     """
-    if hasattr(workspace, "workspace_bounds") and not isinstance(workspace, Grid):
-        workspace = workspace.workspace_bounds
     if isinstance(workspace, Grid):
         return {axis.name: (float(axis.values[0]), float(axis.values[-1])) for axis in workspace}
     if not isinstance(workspace, Mapping):
@@ -139,40 +136,6 @@ def workspace_outline(
             )
     (x0, x1), (y0, y1) = bounds[names[0]], bounds[names[1]]
     return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]], dtype=np.float64)
-
-
-def pose_array(model: Model, poses) -> NDArray[np.float64]:
-    """Poses of ``model`` as an array, shape (k, n_pose).
-
-    Parameters
-    ----------
-    model : Model
-    poses : Grid, mapping, sequence of mappings or array_like
-        A workspace grid (all its points); one pose or broadcast columns by
-        coordinate name (``{"x": 0, "y": [1, 2], "theta": 0}``); a sequence of
-        such mappings; or an array of shape (n_pose,) or (k, n_pose) in the
-        model's pose order (angles in degrees).
-    """
-    if isinstance(poses, Grid):
-        if poses.names != model.pose_names:
-            raise ValueError(
-                f"poses grid axes must be {list(model.pose_names)} for model {model.name!r}, "
-                f"got {list(poses.names)}"
-            )
-        return poses.points()
-    if isinstance(poses, Mapping):
-        array = model.pose_vector(poses)
-    elif isinstance(poses, Sequence) and len(poses) and all(isinstance(p, Mapping) for p in poses):
-        array = np.stack([model.pose_vector(p) for p in poses])
-    else:
-        array = check_finite(poses, "poses")
-    array = np.atleast_2d(array)
-    if array.ndim != 2 or array.shape[-1] != len(model.pose_names) or array.shape[0] == 0:
-        raise ValueError(
-            f"poses must have shape (k, {len(model.pose_names)}) ({', '.join(model.pose_names)}) "
-            f"for model {model.name!r}, got shape {array.shape}"
-        )
-    return array
 
 
 # -- isotropy maps ----------------------------------------------------------------------
@@ -305,10 +268,11 @@ def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySl
             f"workspace {workspace!r} is not the grid the evaluation was made on "
             f"(its poses have shape {poses.shape})"
         )
-    if tuple(evaluation.pose_of_sigma_min) != workspace.names:
+    worst = evaluation.worst_poses
+    if tuple(worst["sigma_min"]) != workspace.names:
         raise ValueError(
             f"workspace axes {list(workspace.names)} do not match the evaluation's pose "
-            f"coordinates {list(evaluation.pose_of_sigma_min)}"
+            f"coordinates {list(worst['sigma_min'])}"
         )
     grid = np.asarray(evaluation.local_isotropy, dtype=np.float64).reshape(workspace.shape)
     if grid.ndim == 2:
@@ -324,10 +288,10 @@ def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySl
         values=values,
         slice_name=third.name if third is not None else None,
         slice_values=np.array(third.values) if third is not None else None,
-        sigma_min_index=_grid_index(workspace, evaluation.pose_of_sigma_min, "sigma_min"),
-        sigma_max_index=_grid_index(workspace, evaluation.pose_of_sigma_max, "sigma_max"),
-        sigma_min_pose=dict(evaluation.pose_of_sigma_min),
-        sigma_max_pose=dict(evaluation.pose_of_sigma_max),
+        sigma_min_index=_grid_index(workspace, worst["sigma_min"], "sigma_min"),
+        sigma_max_index=_grid_index(workspace, worst["sigma_max"], "sigma_max"),
+        sigma_min_pose=dict(worst["sigma_min"]),
+        sigma_max_pose=dict(worst["sigma_max"]),
         gii=float(evaluation.gii),
         sigma_min=float(evaluation.sigma_min),
         sigma_max=float(evaluation.sigma_max),
@@ -593,8 +557,7 @@ def force_ellipses(
                 f"(known: {', '.join(names)})"
             )
         indices.append(names.index(name))
-    matrix, valid = model.design_matrix(design, points)
-    normalized = normalized_matrix(matrix, task_scaling, joint_scaling, model.relation)
+    normalized, valid = normalized_design_matrices(model, design, points, task_scaling, joint_scaling)
     low, high = extreme_singular_values(normalized)
     # singular poses (as the GII defines them) have no ellipse
     valid = np.asarray(valid, dtype=bool) & (low > SINGULAR_RTOL * high)

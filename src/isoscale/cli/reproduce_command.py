@@ -16,7 +16,7 @@ class ReproduceCommand(Command):
     help = "reproduce the paper's design examples and write a report with figures"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        from ..studies.reproduce import EXAMPLES
+        from ..reproduction import EXAMPLES
 
         parser.add_argument("names", nargs="*", default=["all"], metavar="NAME",
                             help=f"examples to run: {', '.join(EXAMPLES)} or all (default)")
@@ -24,21 +24,17 @@ class ReproduceCommand(Command):
                             help="folder for results.json, REPORT.md, report.html and the figures "
                                  "(default: ./isoscale-reproduction)")
         parser.add_argument("--quick", action="store_true", help="coarser grids: a check in about a minute")
-        parser.add_argument("--no-figures", action="store_true", help="skip the figures (no matplotlib needed)")
+        parser.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
         parser.add_argument("--progress", action="store_true", help="show each optimisation's progress")
 
     def run(self, args: argparse.Namespace) -> int:
         from ..numerics.validation import check_name
-        from ..studies.reproduce import EXAMPLES, reproduce
+        from ..reproduction import EXAMPLES, reproduce
 
         names = ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
-        if not args.no_figures:
-            from .study_commands import _plots
-
-            _plots()
         if args.out.exists() and not args.out.is_dir():
             raise ValueError(f"--out: {str(args.out)!r} exists and is not a folder")
-        from ..studies.report import ReportWriter
+        from ..reproduction.report import ReportWriter
 
         writer = ReportWriter(args.out, quick=args.quick, figures=not args.no_figures)
         start = time.perf_counter()

@@ -5,8 +5,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
+from . import pictures
 from .base import Command
 from .output import evaluation_json, format_params, result_json, write_json
+
+if TYPE_CHECKING:
+    from ..evaluation import RatedDesign
 
 __all__ = ["EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
 
@@ -21,24 +27,13 @@ def _output_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _plot_folder(folder: Path | None) -> Path | None:
-    """Check, before any work, that pictures can be made and where they go."""
+    """Check, before any work, where pictures go."""
     if folder is None:
         return None
-    _plots()
     if folder.exists() and not folder.is_dir():
         raise ValueError(f"--plot: {str(folder)!r} exists and is not a folder")
     folder.mkdir(parents=True, exist_ok=True)
     return folder
-
-
-def _plots():
-    try:
-        from ..plots import files
-    except ImportError as error:
-        raise ValueError(
-            f"--plot needs matplotlib ({error}); install it with: pip install 'isoscale[plot]'"
-        ) from None
-    return files
 
 
 def _write_outputs(json_path: Path | None, document, folder: Path | None, pictures) -> None:
@@ -49,6 +44,11 @@ def _write_outputs(json_path: Path | None, document, folder: Path | None, pictur
     if folder is not None:
         for path in pictures():
             print(f"  wrote        {path}")
+
+
+def _print_extremes(rated: RatedDesign) -> None:
+    for key in ("sigma_min", "sigma_max"):
+        print(f"  {key:<12} {getattr(rated, key):.5g} at {format_params(rated.worst_poses[key])}")
 
 
 def _sweep_entry(document: dict) -> dict:
@@ -101,13 +101,12 @@ class OptimizeCommand(Command):
         print(f"  model        {study.model.name}")
         print(f"  optimum      {format_params(result.x)}")
         print(f"  GII          {result.fun:.4f}" + ("" if result.success else f"  ({result.message})"))
-        print(f"  sigma_min    {result.sigma_min:.5g} at {format_params(result.worst_poses['sigma_min'])}")
-        print(f"  sigma_max    {result.sigma_max:.5g} at {format_params(result.worst_poses['sigma_max'])}")
-        print(f"  search       {result.method}: {result.designs:,} designs x {result.poses:,} poses; "
+        _print_extremes(result.best)
+        print(f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
               f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
               f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s")
         _write_outputs(args.json, lambda: result_json(result, study),
-                       folder, lambda: _plots().optimum_pictures(study, result, folder))
+                       folder, lambda: pictures.optimum_pictures(study, result, folder))
         return 0
 
 
@@ -132,11 +131,9 @@ class EvaluateCommand(Command):
         print(f"{study.title}  ({study.source})")
         print(f"  design       {format_params(evaluation.params)}")
         print(f"  GII          {evaluation.gii:.4f}" + ("" if evaluation.feasible else f"  ({evaluation.status})"))
-        print(f"  sigma_min    {evaluation.sigma_min:.5g} at {format_params(evaluation.pose_of_sigma_min)}")
-        print(f"  sigma_max    {evaluation.sigma_max:.5g} at {format_params(evaluation.pose_of_sigma_max)}")
-        design = {name: values.get(name, float(axis.values[0])) for name, axis in study.design.items()}
+        _print_extremes(evaluation)
         _write_outputs(args.json, lambda: evaluation_json(evaluation, study),
-                       folder, lambda: _plots().evaluation_pictures(study, evaluation, design, folder))
+                       folder, lambda: pictures.evaluation_pictures(study, evaluation, folder))
         return 0
 
 
@@ -171,7 +168,7 @@ class SweepCommand(Command):
                 "study": study.as_dict(),
             }
 
-        _write_outputs(args.json, document, folder, lambda: _plots().sweep_pictures(study, sweep, folder))
+        _write_outputs(args.json, document, folder, lambda: pictures.sweep_pictures(study, sweep, folder))
         return 0
 
 

@@ -64,7 +64,7 @@ class GlobalIsotropy:
         an infeasible design.
     sigma_min, sigma_max : ndarray, shape (...)
         Smallest sigma_min and largest sigma_max over the workspace.
-    pose_of_sigma_min, pose_of_sigma_max : ndarray of int, shape (...)
+    sigma_min_pose_index, sigma_max_pose_index : ndarray of int, shape (...)
         Index of the first pose where each extreme occurs.
     status : ndarray of int8, shape (...)
         FEASIBLE, UNREACHABLE or SINGULAR.
@@ -73,8 +73,8 @@ class GlobalIsotropy:
     gii: NDArray[np.float64]
     sigma_min: NDArray[np.float64]
     sigma_max: NDArray[np.float64]
-    pose_of_sigma_min: NDArray[np.intp]
-    pose_of_sigma_max: NDArray[np.intp]
+    sigma_min_pose_index: NDArray[np.intp]
+    sigma_max_pose_index: NDArray[np.intp]
     status: NDArray[np.int8]
 
     @property

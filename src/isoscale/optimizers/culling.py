@@ -130,7 +130,7 @@ class Culling:
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
         best = (float(isotropy.gii[0]), int(first))
-        probes = _unique([int(isotropy.pose_of_sigma_min[0]), int(isotropy.pose_of_sigma_max[0]), *probes])
+        probes = _unique([int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes])
         probes = probes[: 2 if self.paper else _MAX_PROBE_POSES]
 
         # First pass: every design at the probe poses, block by block.
@@ -166,7 +166,7 @@ class Culling:
             # that come closest to the optimum.
             order = np.argsort(-isotropy.gii, kind="stable")
             order = order[isotropy.feasible[order]]
-            extremes = np.column_stack([isotropy.pose_of_sigma_min[order], isotropy.pose_of_sigma_max[order]])
+            extremes = np.column_stack([isotropy.sigma_min_pose_index[order], isotropy.sigma_max_pose_index[order]])
             new = [p for p in _unique(extremes.ravel()) if p not in applied][:_MAX_NEW_POSES]
             evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower,
                               self._early_exit(best))

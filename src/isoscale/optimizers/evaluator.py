@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ..evaluation import pose_singular_values
 from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes
-from ..numerics.scaling import joint_scaling, normalized_matrix
+from ..numerics.scaling import joint_scaling
 from ..numerics.singular_values import extreme_singular_values
 from ..problem import DesignProblem
 
@@ -67,15 +68,15 @@ class PairEvaluator:
         self._poses = np.ascontiguousarray(problem.poses)
 
     def at_poses(
-        self, designs: NDArray[np.int64], poses: NDArray[np.int64]
+        self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         """Every design at every pose.
 
         Parameters
         ----------
-        designs : ndarray of int64, shape (k,)
+        design_indices : ndarray of int64, shape (k,)
             Flat design indices.
-        poses : ndarray of int64, shape (p,)
+        pose_indices : ndarray of int64, shape (p,)
             Workspace pose indices.
 
         Returns
@@ -83,61 +84,62 @@ class PairEvaluator:
         sigma_min, sigma_max : ndarray, shape (k, p)
         valid : ndarray of bool, shape (k, p)
         """
-        designs = np.ascontiguousarray(designs, dtype=np.int64)
-        poses = np.ascontiguousarray(poses, dtype=np.int64)
-        shape = (designs.size, poses.size)
-        self.evaluations += designs.size * poses.size
+        design_indices = np.ascontiguousarray(design_indices, dtype=np.int64)
+        pose_indices = np.ascontiguousarray(pose_indices, dtype=np.int64)
+        shape = (design_indices.size, pose_indices.size)
+        self.evaluations += design_indices.size * pose_indices.size
         if not self.compiled:
-            return self._numpy_at_poses(designs, poses)
+            return self._numpy_at_poses(design_indices, pose_indices)
         rows, cols = self._normalized_shape
         smin, smax = np.empty(shape), np.empty(shape)
         valid = np.empty(shape, dtype=bool)
         # Blocks of designs whose matrices fit in cache between the two passes.
-        step = max(1, _COMPILED_BLOCK // max(poses.size, 1))
-        buffer = np.empty(min(step, designs.size) * poses.size * rows * cols)
-        for start in range(0, designs.size, step):
-            block = designs[start : start + step]
-            pairs = block.size * poses.size
+        step = max(1, _COMPILED_BLOCK // max(pose_indices.size, 1))
+        buffer = np.empty(min(step, design_indices.size) * pose_indices.size * rows * cols)
+        for start in range(0, design_indices.size, step):
+            block = design_indices[start : start + step]
+            pairs = block.size * pose_indices.size
             out = buffer[: pairs * rows * cols]
-            self._kernel(*self._arguments, block, poses, self._poses,
+            self._kernel(*self._arguments, block, pose_indices, self._poses,
                                          *self._grid, out, valid[start : start + step].reshape(-1))
             low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
-            smin[start : start + step] = low.reshape(-1, poses.size)
-            smax[start : start + step] = high.reshape(-1, poses.size)
+            smin[start : start + step] = low.reshape(-1, pose_indices.size)
+            smax[start : start + step] = high.reshape(-1, pose_indices.size)
         return smin, smax, valid
 
-    def global_isotropy(self, designs: NDArray[np.int64]) -> GlobalIsotropy:
+    def global_isotropy(self, design_indices: NDArray[np.int64]) -> GlobalIsotropy:
         """The GII of each design over the whole workspace, batch shape (k,)."""
-        smin, smax, valid = self.at_poses(designs, np.arange(len(self._poses)))
+        smin, smax, valid = self.at_poses(design_indices, np.arange(len(self._poses)))
         return isotropy_from_extremes(smin, smax, valid)
 
-    def _numpy_at_poses(self, designs, poses):
+    def _numpy_at_poses(
+        self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
         problem = self.problem
-        if designs.size == 0 or poses.size == 0:
-            shape = (designs.size, poses.size)
+        if design_indices.size == 0 or pose_indices.size == 0:
+            shape = (design_indices.size, pose_indices.size)
             return np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
-        step = max(1, _NUMPY_CHUNK // poses.size)
+        step = max(1, _NUMPY_CHUNK // pose_indices.size)
+        poses = self._poses[pose_indices]
         parts = []
-        for start in range(0, designs.size, step):
-            design, actuators = problem.designs(designs[start : start + step])
-            matrix, valid = problem.model.design_matrix(design[:, None, :], self._poses[poses])
-            joint = joint_scaling(actuators)[:, None]
-            normalized = normalized_matrix(matrix, problem.task_scaling, joint, problem.model.relation)
-            smin, smax = extreme_singular_values(normalized)
-            parts.append((smin, smax, valid))
-        return tuple(np.concatenate(arrays) for arrays in zip(*parts))
+        for start in range(0, design_indices.size, step):
+            designs, actuators = problem.designs(design_indices[start : start + step])
+            parts.append(pose_singular_values(problem.model, designs, poses, problem.task_scaling,
+                                              joint_scaling(actuators)))
+        smin, smax, valid = (np.concatenate(arrays) for arrays in zip(*parts, strict=True))
+        return smin, smax, valid
 
     def tighten(
         self,
-        designs: NDArray[np.int64],
-        poses: NDArray[np.int64],
+        design_indices: NDArray[np.int64],
+        pose_indices: NDArray[np.int64],
         upper_min: NDArray[np.float64],
         lower_max: NDArray[np.float64],
         best: tuple[float, int] = (-np.inf, 0),
     ) -> None:
-        """Tighten the bounds of eq. 6-7 in place with the singular values at ``poses``.
+        """Tighten the bounds of eq. 6-7 in place with the singular values at ``pose_indices``.
 
-        ``designs`` (shape (k,)) are flat design indices, ``poses`` (shape (p,))
+        ``design_indices`` (shape (k,)) are flat design indices, ``pose_indices`` (shape (p,))
         workspace pose indices. ``upper_min`` (shape (k,)) is lowered to the
         smallest sigma_min seen and ``lower_max`` raised to the largest
         sigma_max, pose after pose; a design
@@ -147,15 +149,15 @@ class PairEvaluator:
         already 0 are skipped.
         """
         live = np.flatnonzero(upper_min != 0.0)
-        for pose in np.asarray(poses, dtype=np.int64).ravel():
+        for pose in np.asarray(pose_indices, dtype=np.int64).ravel():
             if live.size == 0:
                 break
-            smin, smax, valid = (a[:, 0] for a in self.at_poses(designs[live], np.array([pose])))
+            smin, smax, valid = (a[:, 0] for a in self.at_poses(design_indices[live], np.array([pose])))
             infeasible = ~valid | (smin <= SINGULAR_RTOL * smax)
             upper = np.where(infeasible, 0.0, np.minimum(upper_min[live], smin))
             lower = np.maximum(lower_max[live], smax)
             upper_min[live], lower_max[live] = upper, lower
-            live = live[~infeasible & may_beat(designs[live], bound_ratio(upper, lower), best)]
+            live = live[~infeasible & may_beat(design_indices[live], bound_ratio(upper, lower), best)]
 
 
 def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -168,8 +170,8 @@ def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) 
         return np.where(lower_max > 0, upper_min / lower_max, np.where(upper_min > 0, np.inf, 0.0))
 
 
-def may_beat(designs: NDArray[np.int64], ratio: NDArray[np.float64], best: tuple[float, int]) -> NDArray[np.bool_]:
+def may_beat(design_indices: NDArray[np.int64], ratio: NDArray[np.float64], best: tuple[float, int]) -> NDArray[np.bool_]:
     """Which designs may still beat ``best = (GII, index)``: a greater bound, or an equal
     bound and a lower flat index (ties go to the lowest index, as in exhaustive search)."""
     gii, index = best
-    return (ratio > gii) | ((ratio == gii) & (designs < index))
+    return (ratio > gii) | ((ratio == gii) & (design_indices < index))

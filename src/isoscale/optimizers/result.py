@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from ..evaluation import RatedDesign
+
+if TYPE_CHECKING:
+    from ..numerics.isotropy import GlobalIsotropy
+    from ..problem import DesignProblem
 
 __all__ = ["OptimizeResult", "best_design_result"]
 
@@ -13,16 +20,12 @@ class OptimizeResult:
 
     Attributes
     ----------
-    x : dict of str to float
-        The best design: design-space parameters, then fixed ones.
-    fun : float
-        Its GII (eq. 4), the maximum over the design space (eq. 5).
+    best : RatedDesign
+        The best design (design-space parameters, then fixed ones), its GII
+        (eq. 4, the maximum over the design space, eq. 5), extreme singular
+        values and their poses.
     index : int
         Its flat index in the design space; ties in GII go to the lowest index.
-    sigma_min, sigma_max : float
-        Its smallest and largest singular values over the workspace.
-    worst_poses : dict
-        ``{"sigma_min": pose, "sigma_max": pose}``, each pose by coordinate name.
     success : bool
         False when no design is feasible (every GII is 0).
     message : str
@@ -33,7 +36,7 @@ class OptimizeResult:
     nit : int
         Iterations: Culling's rounds of candidate evaluation after the first
         pass; for exhaustive search, the blocks of designs evaluated.
-    designs, poses : int
+    n_designs, n_poses : int
         |P| and |W|.
     candidates : int
         Designs evaluated over the whole workspace.
@@ -44,36 +47,54 @@ class OptimizeResult:
     method : str
     """
 
-    x: dict[str, float]
-    fun: float
+    best: RatedDesign
     index: int
-    sigma_min: float
-    sigma_max: float
-    worst_poses: dict[str, dict[str, float]]
     success: bool
     message: str
     nfev: int
     brute_force_evaluations: int
     nit: int
-    designs: int
-    poses: int
+    n_designs: int
+    n_poses: int
     candidates: int
     survivors: list[int] = field(default_factory=list)
     seconds: float = 0.0
     method: str = ""
 
     @property
-    def gii(self) -> float:
-        """Alias of :attr:`fun`."""
-        return self.fun
+    def x(self) -> dict[str, float]:
+        """The best design by parameter name."""
+        return self.best.params
+
+    @property
+    def fun(self) -> float:
+        """Its GII."""
+        return self.best.gii
 
     @property
     def evaluation_fraction(self) -> float:
         """``nfev / brute_force_evaluations``."""
         return self.nfev / self.brute_force_evaluations
 
-    def to_dict(self) -> dict:
-        return asdict(self)
+    def stats(self) -> dict[str, Any]:
+        """How the optimum was found (the ``stats`` of result files)."""
+        return {
+            "method": self.method,
+            "designs": self.n_designs,
+            "poses": self.n_poses,
+            "evaluations": self.nfev,
+            "brute_force_evaluations": self.brute_force_evaluations,
+            "evaluation_fraction": self.evaluation_fraction,
+            "iterations": self.nit,
+            "candidates": self.candidates,
+            "survivors": list(self.survivors),
+            "seconds": self.seconds,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"best": ..., "stats": ...}``, the keys of result files."""
+        best = self.best.to_dict() | {"index": self.index, "success": self.success, "message": self.message}
+        return {"best": best, "stats": self.stats()}
 
     def __str__(self) -> str:
         design = " ".join(f"{k}={v:g}" for k, v in self.x.items())
@@ -85,32 +106,23 @@ class OptimizeResult:
         )
 
 
-def best_design_result(problem, isotropy, index: int, **stats) -> OptimizeResult:
+def best_design_result(
+    problem: DesignProblem, isotropy: GlobalIsotropy, index: int, **stats: Any
+) -> OptimizeResult:
     """An :class:`OptimizeResult` for design ``index`` of ``problem``.
 
     ``isotropy`` is the :class:`~isoscale.numerics.isotropy.GlobalIsotropy` of
     that one design (batch shape (1,)); ``stats`` fill the counting fields.
     """
-    from ..numerics.isotropy import STATUS_MESSAGES
-
-    poses, names = problem.poses, problem.model.pose_names
-    gii = float(isotropy.gii[0])
-    success = gii > 0
-    message = "optimum found" if success else "no feasible design: " + STATUS_MESSAGES[int(isotropy.status[0])]
+    best = RatedDesign(problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses,
+                                                                         problem.model.pose_names))
     return OptimizeResult(
-        x=problem.params(index),
-        fun=gii,
+        best=best,
         index=int(index),
-        sigma_min=float(isotropy.sigma_min[0]),
-        sigma_max=float(isotropy.sigma_max[0]),
-        worst_poses={
-            "sigma_min": dict(zip(names, poses[isotropy.pose_of_sigma_min[0]].tolist(), strict=True)),
-            "sigma_max": dict(zip(names, poses[isotropy.pose_of_sigma_max[0]].tolist(), strict=True)),
-        },
-        success=success,
-        message=message,
+        success=best.gii > 0,
+        message="optimum found" if best.gii > 0 else "no feasible design: " + best.status,
         brute_force_evaluations=problem.brute_force_evaluations,
-        designs=problem.size,
-        poses=problem.workspace.size,
+        n_designs=problem.size,
+        n_poses=problem.workspace.size,
         **stats,
     )

@@ -13,12 +13,29 @@ library's objects, computes what it draws with the plotting-free helpers of
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
   inner and outer circles (Fig. 1d, 2).
 
-``import isoscale`` does not import matplotlib; ``import isoscale.plots`` does.
+To write files, draw inside :func:`offscreen` (plain matplotlib Figures, no
+pyplot state) and save with :func:`save_figure` (atomic PNG)::
+
+    with isoscale.plots.offscreen():
+        ax = isoscale.plots.plot_mechanism(model, design)
+    isoscale.plots.save_figure(ax.figure, "mechanism.png")
+
+``import isoscale`` does not import matplotlib; ``import isoscale.plots`` does,
+and leaves the backend as the user has it.
 """
 
+from ._common import offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_map
 from ._mechanism import plot_mechanism
 from ._sweep import plot_sweep
 
-__all__ = ["plot_force_ellipses", "plot_isotropy_map", "plot_mechanism", "plot_sweep"]
+__all__ = [
+    "offscreen",
+    "plot_force_ellipses",
+    "plot_isotropy_map",
+    "plot_mechanism",
+    "plot_sweep",
+    "save_figure",
+    "subplots",
+]

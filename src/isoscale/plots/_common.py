@@ -2,8 +2,18 @@
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+import io
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
 import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..files import write_atomic
 
 from ..models import Model, get_model
 from ..models.base import Coordinate
@@ -21,10 +31,50 @@ def as_model(model: Model | str) -> Model:
     raise ValueError(f"model must be a Model or a registered model name, got {model!r}")
 
 
+_OFFSCREEN = contextvars.ContextVar("isoscale_offscreen", default=False)
+
+
+@contextlib.contextmanager
+def offscreen() -> Iterator[None]:
+    """Figures made inside are plain :class:`~matplotlib.figure.Figure` objects.
+
+    They are not registered with pyplot, so no window opens, the backend of a
+    notebook or application is left alone and nothing needs closing: for
+    writing files (:func:`save_figure`) from scripts, servers and threads.
+    """
+    token = _OFFSCREEN.set(True)
+    try:
+        yield
+    finally:
+        _OFFSCREEN.reset(token)
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float] = (6.4, 4.8),
+             **kwargs: Any) -> tuple[Figure, Any]:
+    """A new constrained-layout figure and its Axes, as :func:`matplotlib.pyplot.subplots`.
+
+    Inside :func:`offscreen` the figure is not registered with pyplot.
+    """
+    if _OFFSCREEN.get():
+        figure = Figure(figsize=figsize, layout="constrained")
+        return figure, figure.subplots(nrows, ncols, **kwargs)
+    return plt.subplots(nrows, ncols, figsize=figsize, layout="constrained", **kwargs)
+
+
+def save_figure(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
+    """Save ``figure`` as PNG atomically (never half a file), then close it in pyplot."""
+    buffer = io.BytesIO()
+    try:
+        figure.savefig(buffer, format="png", dpi=dpi)
+    finally:
+        plt.close(figure)  # a no-op for an offscreen figure
+    return write_atomic(path, buffer.getvalue())
+
+
 def new_axes(ax: Axes | None, figsize: tuple[float, float] = (6.4, 4.8)) -> Axes:
     """``ax``, or the Axes of a new figure."""
     if ax is None:
-        _, ax = plt.subplots(figsize=figsize, layout="constrained")
+        _, ax = subplots(figsize=figsize)
         return ax
     if not isinstance(ax, Axes):
         raise ValueError(f"ax must be a matplotlib Axes or None, got {ax!r}")

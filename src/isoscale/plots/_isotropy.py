@@ -5,14 +5,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
 from ..evaluation import DesignEvaluation
 from ..grids import Grid
 from ..visuals import isotropy_slices
-from ._common import coordinate_label, display_name, is_angle_name
+from ._common import coordinate_label, display_name, is_angle_name, subplots
 
 __all__ = ["plot_isotropy_map"]
 
@@ -86,9 +85,9 @@ def plot_isotropy_map(
     if created:
         columns = min(len(chosen), _MAX_COLUMNS)
         rows = math.ceil(len(chosen) / columns)
-        fig, grid = plt.subplots(
+        fig, grid = subplots(
             rows, columns, figsize=(2.8 * columns + 1.2, 2.9 * rows + 1.0),
-            layout="constrained", squeeze=False, sharex=True, sharey=True,
+            squeeze=False, sharex=True, sharey=True,
         )
         flat = list(grid.ravel())
         for extra in flat[len(chosen):]:

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 
 from ..models import Model
 from ..numerics.validation import check_finite
-from ._common import as_model, coordinate_label, display_name, is_angle_name
+from ._common import as_model, coordinate_label, display_name, is_angle_name, subplots
 
 __all__ = ["plot_sweep"]
 
@@ -123,10 +122,9 @@ def plot_sweep(
 
     if ax is None:
         if params:
-            _, (gii_ax, par_ax) = plt.subplots(2, 1, sharex=True, figsize=(6.4, 6.4),
-                                               layout="constrained", height_ratios=(1, 1.2))
+            _, (gii_ax, par_ax) = subplots(2, 1, sharex=True, figsize=(6.4, 6.4), height_ratios=(1, 1.2))
         else:
-            _, gii_ax = plt.subplots(figsize=(6.4, 4), layout="constrained")
+            _, gii_ax = subplots(figsize=(6.4, 4))
             par_ax = None
     elif pair:
         pieces = list(ax)

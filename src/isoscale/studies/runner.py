@@ -37,6 +37,12 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
     values : mapping of str to float
         Values for [design] parameters, in the study's units; every parameter
         not given must have a single value in the file.
+
+    Returns
+    -------
+    DesignEvaluation
+        Its ``params`` are the study's [design] parameters (free actuator
+        sizes included), then the fixed ones.
     """
     problem = study.problem(values)
     several = [axis.name for axis in problem.design_space.axes if len(axis) > 1]
@@ -47,7 +53,8 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
         )
     design, _ = problem.designs(np.array([0]))
     params = dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
-    return evaluate_design(problem.model, params, problem.workspace, *problem.scalings(0))
+    return evaluate_design(problem.model, params, problem.workspace, *problem.scalings(0),
+                           labels=problem.params(0))
 
 
 _STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")

@@ -19,8 +19,9 @@ import numpy as np
 
 from ..files import write_atomic, write_json
 from ..formatting import format_values
-from .reproduce import EXAMPLES, ExampleResult, study_data
-from .study import parse_study
+from ..studies.study import parse_study
+from .published import study_data
+from .reproduce import EXAMPLES, ExampleResult
 
 __all__ = ["ReportWriter"]
 
@@ -213,58 +214,58 @@ class ReportWriter:
 
     # -- figures -----------------------------------------------------------------------
     def _draw(self, result: ExampleResult) -> list[str]:
-        from ..plots import files
+        """Draw the example's figure offscreen (no pyplot state) and save it; its file name."""
+        from .. import plots
 
-        example = EXAMPLES[result.name]
-        name = f"{result.name}.png"
-        if result.sweep is not None:
-            return [self._draw_sweep(result, files)]
-        if len(result.rows) == 1:
-            row = result.rows[0]
-            study = parse_study(study_data(example.targets[0].study), row["study"])
-            from ..plots import plot_mechanism
-
-            grid = study.workspace_grid()
-            ax = plot_mechanism(study.model, _model_params(study, row), workspace=grid,
-                                title=f"{result.name}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
-            files.save_figure(ax.figure, self.folder / name)
-            return [name]
-        import matplotlib.pyplot as plt
-
-        from ..plots import plot_mechanism
-
-        figure, axes = plt.subplots(1, len(result.rows), figsize=(5 * len(result.rows), 4.8), layout="constrained")
-        for ax, row, target in zip(np.ravel(axes), result.rows, example.targets):
-            study = parse_study(study_data(target.study), row["study"])
-            plot_mechanism(study.model, _model_params(study, row), workspace=study.workspace_grid(), ax=ax,
-                           title=f"{row['label']}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}")
-        files.save_figure(figure, self.folder / name)
+        with plots.offscreen():
+            if result.sweep is not None:
+                name, figure = self._draw_sweep(result)
+            else:
+                name, figure = f"{result.name}.png", self._draw_designs(result)
+        plots.save_figure(figure, self.folder / name)
         return [name]
 
-    def _draw_sweep(self, result: ExampleResult, files) -> str:
-        from ..plots import plot_sweep
+    def _draw_designs(self, result: ExampleResult) -> Any:
+        """The reproduced mechanism of each target, side by side."""
+        from .. import plots
 
+        targets = EXAMPLES[result.name].targets
+        figure, axes = plots.subplots(1, len(targets), figsize=(5 * len(targets) + 1.4, 4.8), squeeze=False)
+        for ax, row, target in zip(axes[0], result.rows, targets, strict=True):
+            study = parse_study(study_data(target.name), row["study"])
+            label = result.name if len(targets) == 1 else row["label"]
+            plots.plot_mechanism(study.model, _model_params(study, row), workspace=study.workspace_grid(), ax=ax,
+                                 title=f"{label}: {_format(row['reproduced']['params'])}, "
+                                       f"GII {row['reproduced']['gii']:.4f}")
+        return figure
+
+    def _draw_sweep(self, result: ExampleResult) -> tuple[str, Any]:
+        from .. import plots
+
+        assert result.sweep is not None
         name = f"{result.name}.png"
-        results = [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in result.sweep["points"]]
-        values = [p["value"] for p in result.sweep["points"]]
+
+        def curve(sweep: dict[str, Any]) -> tuple[list[float], list[SimpleNamespace]]:
+            points = sweep["points"]
+            return [p["value"] for p in points], [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in points]
+
+        values, results = curve(result.sweep)
+        axis = {"name": "tau_k / f [cm]", "log": True}
+        fig7 = next((r for r in self.results if r.name == "fig7"), None)
         if result.name == "fig4":
-            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True,
-                              params=["l1", "l2", "l3", "theta0"], label="Fig. 4 optimum")
-        elif result.name == "fig8" and any(r.name == "fig7" for r in self.results):
-            fig7 = next(r for r in self.results if r.name == "fig7")
-            homogeneous = [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in fig7.sweep["points"]]
-            axes = plot_sweep([p["value"] for p in fig7.sweep["points"]], homogeneous, name="tau_k / f [cm]",
-                              log=True, params=["l1", "l2", "l3"], label="homogeneous actuators (Fig. 7)")
-            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True, params=["l1", "l2", "l3"],
-                              ax=axes, label="free actuators (Fig. 8)")
+            axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3", "theta0"], label="Fig. 4 optimum",
+                                    **axis)
+        elif result.name == "fig8" and fig7 is not None and fig7.sweep is not None:
+            axes = plots.plot_sweep(*curve(fig7.sweep), params=["l1", "l2", "l3"],
+                                    label="homogeneous actuators (Fig. 7)", **axis)
+            axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3"], ax=axes,
+                                    label="free actuators (Fig. 8)", **axis)
             name = "fig7-fig8.png"
         else:
             label = "free actuators (Fig. 8)" if result.name == "fig8" else "homogeneous actuators (Fig. 7)"
-            axes = plot_sweep(values, results, name="tau_k / f [cm]", log=True, params=["l1", "l2", "l3"],
-                              label=label)
+            axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3"], label=label, **axis)
         first = axes[0] if isinstance(axes, tuple) else axes
-        files.save_figure(first.figure, self.folder / name)
-        return name
+        return name, first.figure
 
 
 def _model_params(study, row) -> dict[str, float]:

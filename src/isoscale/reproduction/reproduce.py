@@ -1,57 +1,42 @@
 """Reproduce the design examples of the paper from its study files.
 
 Each example is optimised on a grid (never evaluated at the published design
-and reported as found): the study files ship in ``isoscale/studies/paper``
-(copy and edit them), the published values sit beside them in
-:data:`EXAMPLES`, and :func:`reproduce` compares the two and records what the
-report needs. ``quick=True`` runs coarser grids for a check in minutes.
+and reported as found): the study files ship in ``isoscale/reproduction/studies``
+(copy and edit them), the published values are the table of
+:mod:`~isoscale.reproduction.published`, and :func:`reproduce` compares the two
+and records what the report needs. ``quick=True`` runs coarser grids for a
+check in minutes.
 """
 
 from __future__ import annotations
 
 import math
 import time
-import tomllib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
-from importlib import resources
 from typing import Any
 
 import numpy as np
 
 from ..numerics.validation import check_name
-from .runner import optimize_study, set_path
-from .study import Study, parse_study
+from ..studies.runner import optimize_study, set_path
+from ..studies.study import Study, parse_study
+from .published import PublishedDesign, published_curves, published_designs, study_data, study_path
 
-__all__ = ["EXAMPLES", "Check", "ExampleResult", "PaperExample", "Target", "reproduce", "study_data"]
+__all__ = ["EXAMPLES", "Check", "ExampleResult", "PaperExample", "Target", "reproduce"]
 
 GII_TOLERANCE = 0.005
 RATIO_TOLERANCE = 0.10
 
 
-def study_data(name: str) -> dict[str, Any]:
-    """The contents of the shipped study file ``name`` (without ``.toml``)."""
-    path = resources.files("isoscale.studies") / "paper" / f"{name}.toml"
-    return tomllib.loads(path.read_text(encoding="utf-8"))
-
-
-def study_path(name: str) -> str:
-    """Where the shipped study file ``name`` is, for messages and copying."""
-    return str(resources.files("isoscale.studies") / "paper" / f"{name}.toml")
-
-
 @dataclass(frozen=True)
 class Target:
-    """A published optimum.
+    """A published optimum to reproduce, and how to compare with it.
 
     Attributes
     ----------
-    label : str
-    study : str
-        The shipped study file that reproduces it.
-    params : dict
-        The published design (design-space parameters).
-    gii : float
+    name : str
+        The published design (a key of :func:`published_designs`), also its study.
     ratios : tuple of str
         Actuator ratios, compared within 10 % instead of one grid step.
     mirror : (pairs, negated) or None
@@ -61,21 +46,24 @@ class Target:
         the published design and its mirror image is closer.
     """
 
-    label: str
-    study: str
-    params: Mapping[str, float]
-    gii: float
+    name: str
     ratios: tuple[str, ...] = ()
     mirror: tuple[tuple[tuple[str, str], ...], tuple[str, ...]] | None = None
 
+    @property
+    def published(self) -> PublishedDesign:
+        return published_designs()[self.name]
+
     def mirrored(self) -> dict[str, float]:
         """The published design's mirror image."""
+        assert self.mirror is not None
         pairs, negated = self.mirror
-        image = dict(self.params)
+        params = self.published.params
+        image = dict(params)
         for a, b in pairs:
-            image[a], image[b] = self.params[b], self.params[a]
+            image[a], image[b] = params[b], params[a]
         for name in negated:
-            image[name] = -self.params[name]
+            image[name] = -params[name]
         return image
 
 
@@ -100,10 +88,16 @@ class PaperExample:
 
     name: str
     title: str
-    source: str
     targets: tuple[Target, ...] = ()
     sweep: Sweep | None = None
     quick: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def source(self) -> str:
+        """Where in the paper it is."""
+        if self.sweep is not None:
+            return published_curves()[self.name].source
+        return self.targets[0].published.source
 
 
 @dataclass
@@ -149,48 +143,36 @@ EXAMPLES: dict[str, PaperExample] = {
     example.name: example
     for example in (
         PaperExample(
-            "fig4", "3-RPR optimum against tau_k/f", "Fig. 4, eq. 32-33",
+            "fig4", "3-RPR optimum against tau_k/f",
             sweep=Sweep("fig4", _CURVE, _CURVE_QUICK, scale=("l1", "l2", "l3")),
             quick={"design.l1.step": 0.1, "design.l2.step": 0.1, "design.l3.step": 0.1,
                    "design.theta0.step": 6},
         ),
-        PaperExample("fig5a", "3-RPR, asymmetric task", "Fig. 5a, eq. 34-37",
-                     (Target("Fig. 5a", "fig5a", {"l1": 4.75, "l2": 1.75, "l3": 7.75, "theta0": 77}, 0.158),),
-                     quick=_RPR3_QUICK),
-        PaperExample("fig5b", "3-RPR, mirrored task", "Fig. 5b",
-                     (Target("Fig. 5b", "fig5b", {"l1": 4.75, "l2": 7.75, "l3": 1.75, "theta0": -77}, 0.158),),
-                     quick=_RPR3_QUICK),
-        PaperExample("fig5c", "3-RPR, unrotated task", "Fig. 5c",
-                     (Target("Fig. 5c", "fig5c", {"l1": 3.25, "l2": 8.5, "l3": 7.75, "theta0": 97}, 0.155,
-                             mirror=((("l2", "l3"),), ("theta0",))),),
-                     quick=_RPR3_QUICK),
-        PaperExample("fig5d", "3-RPR with free actuator sizes", "Fig. 5d, eq. 38-39",
-                     (Target("Fig. 5d", "fig5d", {"l1": 4.5, "l2": 1.0, "l3": 14.5, "theta0": 64,
-                                                 "f2": 0.9, "f3": 0.5}, 0.22, ratios=("f2", "f3")),),
+        PaperExample("fig5a", "3-RPR, asymmetric task", (Target("fig5a"),), quick=_RPR3_QUICK),
+        PaperExample("fig5b", "3-RPR, mirrored task", (Target("fig5b"),), quick=_RPR3_QUICK),
+        PaperExample("fig5c", "3-RPR, unrotated task",
+                     (Target("fig5c", mirror=((("l2", "l3"),), ("theta0",))),), quick=_RPR3_QUICK),
+        PaperExample("fig5d", "3-RPR with free actuator sizes", (Target("fig5d", ratios=("f2", "f3")),),
                      quick={"design.l1.step": 1.0, "design.l2.step": 1.0, "design.l3.step": 1.0,
                             "design.l1.min": 0.5, "design.l2.min": 0.5, "design.l3.min": 0.5,
                             "design.theta0.step": 4, "design.f2.step": 0.2, "design.f3.step": 0.2}),
-        PaperExample("fig7", "RRR with homogeneous actuators against tau_k/f", "Fig. 7",
+        PaperExample("fig7", "RRR with homogeneous actuators against tau_k/f",
                      sweep=Sweep("fig7", _CURVE, _CURVE_QUICK),
                      quick={"design.l1.step": 0.25, "design.l2.step": 0.25, "design.l3.step": 0.25,
                             "workspace.theta.step": 20}),
-        PaperExample("fig8", "RRR with free actuator sizes against tau_k/f", "Fig. 8, eq. 41",
+        PaperExample("fig8", "RRR with free actuator sizes against tau_k/f",
                      sweep=Sweep("fig8", _CURVE, _CURVE_QUICK),
                      quick={"design.l1.step": 1.0, "design.l2.step": 1.0, "design.l3.step": 1.0,
                             "design.t1.num": 26, "design.t2.num": 26, **_SERIAL_QUICK}),
-        PaperExample("eq42", "RRR with fixed actuator ratios", "eq. 42-43",
-                     (Target("eq. 42-43", "eq42", {"l1": 9.6, "l2": 6.6, "l3": 0.0}, 0.104),),
+        PaperExample("eq42", "RRR with fixed actuator ratios", (Target("eq42"),),
                      quick={"design.l1.step": 0.2, "design.l2.step": 0.2, "design.l3.step": 0.2,
                             **_SERIAL_QUICK}),
-        PaperExample("rpr", "RPR with free actuator sizes", "Fig. 9, eq. 46-47",
-                     (Target("RPR", "rpr", {"l": 0.0, "t1": 3.6, "f2": 0.9}, 0.203, ratios=("t1", "f2")),),
+        PaperExample("rpr", "RPR with free actuator sizes", (Target("rpr", ratios=("t1", "f2")),),
                      quick={"design.l.step": 0.5, "design.t1.step": 0.2, "design.t1.min": 0.2,
                             "design.f2.step": 0.05, "design.f2.max": 2, **_SERIAL_QUICK}),
-        PaperExample("table1", "RR mass matrix", "Table I, eq. 44-45", (
-            Target("accelerations (1, 1)", "table1-uniform", {"l1": 7.9, "l2": 8.7}, 0.096),
-            Target("accelerations (1.5, 1)", "table1-light-i", {"l1": 7.5, "l2": 8.9}, 0.069),
-            Target("accelerations (1, 1.5)", "table1-light-j", {"l1": 8.7, "l2": 8.3}, 0.082),
-        ), quick={"workspace.x.num": 11, "workspace.y.num": 11}),
+        PaperExample("table1", "RR mass matrix",
+                     (Target("table1-uniform"), Target("table1-light-i"), Target("table1-light-j")),
+                     quick={"workspace.x.num": 11, "workspace.y.num": 11}),
     )
 }
 
@@ -229,10 +211,11 @@ def _within_one_step(study: Study, name: str, published: float, found: float) ->
 
 
 def _optimum(example: PaperExample, target: Target, quick: bool, progress: bool) -> tuple[dict, list[Check]]:
-    study = _load(target.study, quick, example)
+    published = target.published
+    study = _load(target.name, quick, example)
     result = optimize_study(study, progress=progress)
-    found = {name: result.x[name] for name in target.params}
-    published_params, image = dict(target.params), ""
+    found = {name: result.x[name] for name in published.params}
+    published_params, image = dict(published.params), ""
     if target.mirror is not None:
         mirrored = target.mirrored()
         if sum(abs(found[n] - mirrored[n]) for n in found) < sum(abs(found[n] - published_params[n]) for n in found):
@@ -240,31 +223,31 @@ def _optimum(example: PaperExample, target: Target, quick: bool, progress: bool)
             image = (" (compared with the mirror image of the published design: the task is "
                      "symmetric about the j axis, so both are optimal)")
     checks = [Check(
-        f"{target.label}: GII", f"{target.gii:g}", f"{result.fun:.4f}",
-        abs(result.fun - target.gii) <= GII_TOLERANCE,
-        f"tolerance {GII_TOLERANCE}; difference {result.fun - target.gii:+.4f}",
+        f"{published.label}: GII", f"{published.gii:g}", f"{result.fun:.4f}",
+        abs(result.fun - published.gii) <= GII_TOLERANCE,
+        f"tolerance {GII_TOLERANCE}; difference {result.fun - published.gii:+.4f}",
     )]
-    for name, published in published_params.items():
+    for name, value in published_params.items():
         if name in target.ratios:
-            ok = abs(found[name] / published - 1) <= RATIO_TOLERANCE
+            ok = abs(found[name] / value - 1) <= RATIO_TOLERANCE
             rule = f"within {RATIO_TOLERANCE:.0%}"
         else:
-            ok, rule = _within_one_step(study, name, published, found[name])
-        checks.append(Check(f"{target.label}: {name}", f"{published:g}", f"{found[name]:g}", ok, rule + image))
+            ok, rule = _within_one_step(study, name, value, found[name])
+        checks.append(Check(f"{published.label}: {name}", f"{value:g}", f"{found[name]:g}", ok, rule + image))
     row = {
-        "label": target.label,
+        "label": published.label,
         "study": study.source,
-        "published": {"params": dict(target.params), "gii": target.gii},
+        "published": {"params": dict(published.params), "gii": published.gii},
         "compared_with": published_params,
         "reproduced": {"params": found, "gii": result.fun, "design": result.x,
-                       "worst_poses": result.worst_poses},
-        "difference": {"gii": result.fun - target.gii,
+                       "worst_poses": result.best.worst_poses},
+        "difference": {"gii": result.fun - published.gii,
                        "params": {n: found[n] - p for n, p in published_params.items()}},
         "grid": _axis_summary(study),
         "evaluations": result.nfev,
         "brute_force_evaluations": result.brute_force_evaluations,
-        "designs": result.designs,
-        "poses": result.poses,
+        "designs": result.n_designs,
+        "poses": result.n_poses,
         "seconds": result.seconds,
     }
     return row, checks
@@ -293,7 +276,13 @@ def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]
     return {"path": plan.path, "label": "tau_k / f [cm]", "log": True, "points": points}
 
 
+def _point_at(sweep: dict[str, Any], value: float) -> dict[str, Any]:
+    """The sweep point at the swept value nearest ``value``."""
+    return min(sweep["points"], key=lambda p: abs(math.log(p["value"] / value)))
+
+
 def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
+    paper = published_curves()["fig4"]
     points = sweep["points"]
     r = np.array([p["value"] for p in points])
     lengths = np.array([[p["params"][k] for k in ("l1", "l2", "l3")] for p in points])
@@ -303,49 +292,61 @@ def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
     slope = float(np.sum(radius * r) / np.sum(r * r))  # least squares through the origin
     spread = float(np.max(lengths.max(axis=1) / lengths.min(axis=1)))
     peak = float(r[np.argmax(gii)])
-    # theta0 is defined modulo 360: distance to 90 deg
-    off = float(np.max(np.abs((theta0 - 90 + 180) % 360 - 180)))
+    # theta0 is defined modulo 360
+    off = float(np.max(np.abs((theta0 - paper["theta0"] + 180) % 360 - 180)))
+    expected_slope = 1 / paper["radius_ratio"]
     return [
-        Check("theta0 stays near 90 deg", "about 90 deg", f"{theta0.min():g} to {theta0.max():g} deg",
-              off <= 20, "largest distance from 90 deg at most 20 deg"),
+        Check(f"theta0 stays near {paper['theta0']:g} deg", f"about {paper['theta0']:g} deg",
+              f"{theta0.min():g} to {theta0.max():g} deg", off <= 20,
+              f"largest distance from {paper['theta0']:g} deg at most 20 deg"),
         Check("platform nearly equilateral", "nearly equilateral",
               f"largest l_max / l_min = {spread:.2f}", spread <= 1.5, "at most 1.5"),
-        Check("mean platform radius linear in tau_k/f", "slope 1/1.27 = 0.787",
-              f"slope {slope:.3f}", abs(slope - 1 / 1.27) <= 0.15 * (1 / 1.27),
+        Check("mean platform radius linear in tau_k/f",
+              f"slope 1/{paper['radius_ratio']:g} = {expected_slope:.3f}",
+              f"slope {slope:.3f}", abs(slope - expected_slope) <= 0.15 * expected_slope,
               "least-squares slope through the origin within 15 %"),
         Check("GII curve nearly flat", "flat (0.4 cm and 5.3 cm platforms: same GII)",
               f"{gii.min():.4f} to {gii.max():.4f}", gii.min() >= 0.8 * gii.max(),
               "smallest at least 80 % of the largest"),
-        Check("where the GII peaks", "tau_k/f about 0.7 cm", f"{peak:g} cm", True,
+        Check("where the GII peaks", f"tau_k/f about {paper['peak_value']:g} cm", f"{peak:g} cm", True,
               "reported, not checked: the curve is flat and sampled at the sweep values", informational=True),
     ]
 
 
 def _fig7_checks(sweep: dict[str, Any]) -> list[Check]:
+    paper = published_curves()["fig7"]
     gii = np.array([p["gii"] for p in sweep["points"]])
-    low = float(gii[0])
+    low = _point_at(sweep, paper["low_value"])
     return [
-        Check("Fig. 7: peak GII", "0.163", f"{gii.max():.4f}", abs(gii.max() - 0.163) <= GII_TOLERANCE,
-              f"tolerance {GII_TOLERANCE}"),
-        Check("Fig. 7: GII at tau_k/f = 0.1 cm", "0.006", f"{low:.4f}", abs(low - 0.006) <= 0.003,
-              "about 0.006: within 0.003"),
+        Check("Fig. 7: peak GII", f"{paper['peak_gii']:g}", f"{gii.max():.4f}",
+              abs(gii.max() - paper["peak_gii"]) <= GII_TOLERANCE, f"tolerance {GII_TOLERANCE}"),
+        Check(f"Fig. 7: GII at tau_k/f = {low['value']:g} cm", f"{paper['low_gii']:g}", f"{low['gii']:.4f}",
+              abs(low["gii"] - paper["low_gii"]) <= 0.003, f"about {paper['low_gii']:g}: within 0.003"),
     ]
 
 
 def _fig8_checks(sweep: dict[str, Any], fig7: dict[str, Any] | None) -> list[Check]:
+    paper = published_curves()["fig8"]
     gii = np.array([p["gii"] for p in sweep["points"]])
+    best = int(np.argmax(gii))
     checks = [
-        Check("Fig. 8: GII range", "0.17 to 0.28", f"{gii.min():.4f} to {gii.max():.4f}",
-              abs(gii.min() - 0.17) <= 0.03 and abs(gii.max() - 0.28) <= 0.03, "each end within 0.03"),
-        Check("Fig. 8: best at low tau_k/f", "best at low tau_k/f", f"best at {sweep['points'][int(np.argmax(gii))]['value']:g} cm",
-              int(np.argmax(gii)) <= len(gii) // 3, "the maximum in the lowest third of the sweep"),
+        Check("Fig. 8: GII range", f"{paper['min_gii']:g} to {paper['max_gii']:g}",
+              f"{gii.min():.4f} to {gii.max():.4f}",
+              abs(gii.min() - paper["min_gii"]) <= 0.03 and abs(gii.max() - paper["max_gii"]) <= 0.03,
+              "each end within 0.03"),
+        Check("Fig. 8: best at low tau_k/f", "best at low tau_k/f", f"best at {sweep['points'][best]['value']:g} cm",
+              best <= len(gii) // 3, "the maximum in the lowest third of the sweep"),
     ]
-    what, published = "Fig. 8 against Fig. 7 at tau_k/f = 0.1 cm", "up to 46 x, at least 40 x"
+    low_value = published_curves()["fig7"]["low_value"]
+    published = paper["gain_over_fig7"]
+    what = f"Fig. 8 against Fig. 7 at tau_k/f = {low_value:g} cm"
     if fig7 is not None:
-        gain = gii[0] / max(fig7["points"][0]["gii"], 1e-300)
-        checks.append(Check(what, published, f"{gain:.0f} x", gain >= 40, "at least 40 x"))
+        gain = _point_at(sweep, low_value)["gii"] / max(_point_at(fig7, low_value)["gii"], 1e-300)
+        checks.append(Check(what, f"up to {published:g} x", f"{gain:.0f} x", gain >= 0.85 * published,
+                            "at least 85 % of it"))
     else:
-        checks.append(Check(what, published, "not run", True, "run fig7 with fig8 to compare", informational=True))
+        checks.append(Check(what, f"up to {published:g} x", "not run", True, "run fig7 with fig8 to compare",
+                            informational=True))
     return checks
 
 
