@@ -8,12 +8,13 @@ from pathlib import Path
 import pytest
 
 from isoscale.cli.main import main
+from isoscale.reproduction import published_designs
 
 
 def test_paper_design_prints_the_fig5a_gii(capsys):
     assert main(["paper-design", "fig5a"]) == 0
     out = capsys.readouterr().out
-    assert "GII        0.1585   (published 0.158)" in out
+    assert f"GII        0.1585   (published {published_designs()['fig5a'].gii:g})" in out
     assert "x[11] x y[11] x theta[7] = 847 poses" in out
     assert "reproduction/studies/fig5a.toml" in out.replace("\\", "/")
 
@@ -21,7 +22,7 @@ def test_paper_design_prints_the_fig5a_gii(capsys):
 def test_paper_design_with_free_actuator_sizes_names_them(capsys):
     assert main(["paper-design", "rpr"]) == 0
     out = capsys.readouterr().out
-    assert "GII        0.2026   (published 0.203)" in out
+    assert f"GII        0.2026   (published {published_designs()['rpr'].gii:g})" in out
     assert "design     l=0 t1=3.6 f2=0.9" in out
     assert "x[21] x y[21] x theta[37] = 16317 poses" in out
 
@@ -47,7 +48,8 @@ def test_plots_leave_the_users_backend_alone(tmp_path):
     probe = (
         "import isoscale, isoscale.plots, matplotlib, matplotlib.pyplot as plt\n"
         "from isoscale.cli.main import main\n"
-        "assert main(['evaluate', 'examples/fig5a.toml', '--set', 'l1=4.75', '--set', 'l2=1.75', '--set', 'l3=7.75', '--set', 'theta0=77', '--plot', %r]) == 0\n"
+        "assert main(['evaluate', 'examples/fig5a.toml', '--set', 'l1=4', '--set', 'l2=2', '--set', 'l3=8',\n"
+        "             '--set', 'theta0=80', '--plot', %r]) == 0\n"
         "print(matplotlib.get_backend(), len(plt.get_fignums()))\n" % str(tmp_path)
     )
     env = {**os.environ, "MPLBACKEND": "svg"}

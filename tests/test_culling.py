@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from isoscale import get_model
+from isoscale.reproduction import published_designs
 from isoscale.grids import Axis, Grid
 from isoscale.optimizers import Culling, cull, culling, exhaustive_search
 from isoscale.problem import DesignProblem
@@ -125,9 +126,9 @@ def test_fig5a_on_a_coarse_grid_is_exact_and_cheap():
     reference = exhaustive_search(problem)
     result = cull(problem)
     assert_same_optimum(reference, result)
-    # the published optimum is l1 4.75, l2 1.75, l3 7.75, theta0 77 with GII 0.158
-    assert result.x["theta0"] == pytest.approx(77, abs=5)
-    assert result.fun == pytest.approx(0.158, abs=0.005)
+    published = published_designs()["fig5a"]
+    assert result.x["theta0"] == pytest.approx(published.params["theta0"], abs=5)
+    assert result.fun == pytest.approx(published.gii, abs=0.005)
     assert result.nfev < 0.05 * result.brute_force_evaluations
     assert result.survivors[-1] == 0 and len(result.survivors) == result.nit + 1
     assert result.best.worst_poses["sigma_min"].keys() == {"x", "y", "theta"}

@@ -7,6 +7,7 @@ import pytest
 
 from isoscale import files
 from isoscale.cli.main import main
+from isoscale.reproduction import paper_design, published_designs
 from isoscale.studies import StudyError, load_study, parse_study, parse_variation
 
 HERE = Path(__file__).parent
@@ -56,8 +57,9 @@ def check_contract(document):
 def test_fig5a_example_end_to_end(tmp_path, capsys):
     document, printed = run_example("fig5a", tmp_path, capsys)
     check_contract(document)
-    assert document["best"]["gii"] == pytest.approx(0.158, abs=0.002)
-    assert document["best"]["params"] == {"l1": 4.75, "l2": 1.75, "l3": 7.75, "theta0": 77.0, "l4": 20.0}
+    published = published_designs()["fig5a"]
+    assert document["best"]["gii"] == pytest.approx(published.gii, abs=0.002)
+    assert document["best"]["params"] == {**published.params, "l4": 20.0}
     assert document["stats"]["designs"] == 11_520_000 and document["stats"]["poses"] == 847
     assert document["stats"]["evaluations"] < 0.0025 * document["stats"]["brute_force_evaluations"]
     assert "GII          0.1585" in printed
@@ -68,11 +70,11 @@ def test_fig5a_example_end_to_end(tmp_path, capsys):
 def test_rpr_example_end_to_end(tmp_path, capsys):
     document, _ = run_example("rpr", tmp_path, capsys)
     check_contract(document)
-    best = document["best"]
-    assert best["gii"] == pytest.approx(0.203, abs=0.002)
-    assert best["params"]["l"] == 0.0
-    assert best["params"]["t1"] == pytest.approx(3.6, rel=0.10)
-    assert best["params"]["f2"] == pytest.approx(0.9, rel=0.10)
+    best, published = document["best"], published_designs()["rpr"]
+    assert best["gii"] == pytest.approx(published.gii, abs=0.002)
+    assert best["params"]["l"] == published.params["l"]
+    assert best["params"]["t1"] == pytest.approx(published.params["t1"], rel=0.10)
+    assert best["params"]["f2"] == pytest.approx(published.params["f2"], rel=0.10)
 
 
 def test_quantities_in_any_unit_give_the_same_entry():
@@ -110,12 +112,17 @@ def parse_study_text(text):
 def test_evaluate_one_design(tmp_path, capsys):
     out = tmp_path / "one.json"
     args = ["evaluate", str(EXAMPLES / "fig5a.toml"), "--json", str(out)]
-    for item in ("l1=4.75", "l2=1.75", "l3=7.75", "theta0=77"):
-        args += ["--set", item]
+    published = published_designs()["fig5a"]
+    for name, value in published.params.items():
+        args += ["--set", f"{name}={value:g}"]
     assert main(args) == 0
     document = json.loads(out.read_text())
     assert document["design"]["gii"] == pytest.approx(0.1585, abs=5e-5)
+    # the example is the shipped study's settings: the same number as `isoscale paper-design`
+    assert document["design"]["gii"] == pytest.approx(paper_design("fig5a").evaluate().gii, rel=1e-12)
+    assert document["design"]["params"] == {**published.params, "l4": 20.0}
     assert document["design"]["worst_poses"]["sigma_min"].keys() == {"x", "y", "theta"}
+    assert document["design"]["feasible"] is True and document["design"]["status"] == "feasible"
 
 
 @pytest.mark.parametrize("sets, message", [

@@ -73,6 +73,10 @@ class PublishedDesign:
     params: Mapping[str, float]
     gii: float
 
+    def summary(self) -> str:
+        """``"4.5, 1, 64; GII 0.2"``: the design's values, then its GII."""
+        return ", ".join(f"{value:g}" for value in self.params.values()) + f"; GII {self.gii:g}"
+
 
 @dataclass(frozen=True)
 class PublishedCurve:
@@ -82,6 +86,11 @@ class PublishedCurve:
     label: str
     source: str
     values: Mapping[str, float]
+    template: str
+
+    def summary(self) -> str:
+        """What the paper says, in words, with the values filled in."""
+        return self.template.format_map(self.values)
 
     def __getitem__(self, key: str) -> float:
         return self.values[key]
@@ -105,8 +114,8 @@ def published_curves() -> dict[str, PublishedCurve]:
     """What the paper says of its curves (Fig. 4, 7 and 8), by name."""
     curves = {}
     for name, entry in _table()["curves"].items():
-        values = {k: float(v) for k, v in entry.items() if k not in ("label", "source")}
-        curves[name] = PublishedCurve(name, entry["label"], entry["source"], values)
+        values = {k: float(v) for k, v in entry.items() if k not in ("label", "source", "summary")}
+        curves[name] = PublishedCurve(name, entry["label"], entry["source"], values, entry["summary"])
     return curves
 
 
@@ -160,7 +169,6 @@ class PaperDesign:
         return evaluate_study(self.study, self.published.params)
 
 
-@functools.cache
 def paper_design(name: str) -> PaperDesign:
     """The published design ``name`` (a key of :func:`published_designs`) at its settings."""
     published = published_designs()
