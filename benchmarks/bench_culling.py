@@ -26,16 +26,19 @@ import timeit
 import numpy as np
 
 from isoscale import get_model
-from isoscale.grids import Axis
 from isoscale.evaluation import normalized_design_matrices
+from isoscale.grids import Axis
 from isoscale.numerics.scaling import joint_scaling
 from isoscale.optimizers import cull, exhaustive_search
 from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
 from isoscale.reproduction import published_designs
 
-WORKSPACE = {"x": Axis.from_num("x", -5, 5, 11), "y": Axis.from_num("y", -5, 5, 11),
-             "theta": Axis.from_num("theta", -30, 30, 7)}
+WORKSPACE = {
+    "x": Axis.from_num("x", -5, 5, 11),
+    "y": Axis.from_num("y", -5, 5, 11),
+    "theta": Axis.from_num("theta", -30, 30, 7),
+}
 
 
 def _published(name: str) -> dict:
@@ -48,8 +51,9 @@ def fig5a(quick: bool) -> tuple[DesignProblem, dict]:
     step, theta_step = (1.0, 4.0) if quick else (0.25, 1.0)
     space = {name: Axis.from_step(name, step, 10, step) for name in ("l1", "l2", "l3")}
     space["theta0"] = Axis.from_step("theta0", 0, 179, theta_step)
-    problem = DesignProblem(get_model("planar-3rpr"), space, WORKSPACE, [1, 5, 10], rotation=30,
-                            fixed={"l4": 20})
+    problem = DesignProblem(
+        get_model("planar-3rpr"), space, WORKSPACE, [1, 5, 10], rotation=30, fixed={"l4": 20}
+    )
     return problem, _published("fig5a")
 
 
@@ -59,8 +63,15 @@ def fig5d(quick: bool) -> tuple[DesignProblem, dict]:
     space["theta0"] = Axis.from_step("theta0", 0, 179, theta_step)
     space["f2"] = Axis.from_step("f2", 0.1, 1.5, ratio_step)
     space["f3"] = Axis.from_step("f3", 0.1, 1.5, ratio_step)
-    problem = DesignProblem(get_model("planar-3rpr"), space, WORKSPACE, [1, 5, 10], rotation=30,
-                            actuator_max=[1, "f2", "f3"], fixed={"l4": 20})
+    problem = DesignProblem(
+        get_model("planar-3rpr"),
+        space,
+        WORKSPACE,
+        [1, 5, 10],
+        rotation=30,
+        actuator_max=[1, "f2", "f3"],
+        fixed={"l4": 20},
+    )
     return problem, _published("fig5d")
 
 
@@ -77,15 +88,18 @@ VARIANTS = [
 def numpy_pass(problem: DesignProblem, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The plain NumPy pass: NumPy Jacobians, normalisation, numpy.linalg.svd."""
     design, actuators = problem.designs(designs)
-    normalized, _ = normalized_design_matrices(problem.model, design, problem.poses, problem.task_scaling,
-                                               joint_scaling(actuators))
+    normalized, _ = normalized_design_matrices(
+        problem.model, design, problem.poses, problem.task_scaling, joint_scaling(actuators)
+    )
     values = np.linalg.svd(normalized, compute_uv=False)
     return values[..., -1], values[..., 0]
 
 
 def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) -> None:
-    print(f"\n## {name}: {problem.size:,} designs x {problem.workspace.size} poses "
-          f"= {problem.brute_force_evaluations:,} pairs\n")
+    print(
+        f"\n## {name}: {problem.size:,} designs x {problem.workspace.size} poses "
+        f"= {problem.brute_force_evaluations:,} pairs\n"
+    )
     rows, best = [], None
     # The variants without a good first candidate keep most designs after the
     # first pass: on the largest problems they would need tens of GB.
@@ -97,8 +111,10 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     print("| Culling variant | evaluations | fraction of brute force | candidates | iterations | seconds |")
     print("|---|---:|---:|---:|---:|---:|")
     for label, result in rows:
-        print(f"| {label} | {result.nfev:,} | {100 * result.evaluation_fraction:.3f} % | "
-              f"{result.candidates:,} | {result.nit} | {result.seconds:.2f} |")
+        print(
+            f"| {label} | {result.nfev:,} | {100 * result.evaluation_fraction:.3f} % | "
+            f"{result.candidates:,} | {result.nit} | {result.seconds:.2f} |"
+        )
     answers = {(r.index, r.fun) for _, r in rows}
     if len(rows) > 1:
         print(f"\nAll variants agree: {len(answers) == 1}")
@@ -110,8 +126,10 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     sliced = exhaustive_search(problem, stop_after=slice_designs)
     per_design = sliced.seconds / slice_designs
     exhaustive_seconds = per_design * problem.size
-    print(f"\nExhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, "
-          f"extrapolated to {exhaustive_seconds:,.0f} s for all {problem.size:,}")
+    print(
+        f"\nExhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, "
+        f"extrapolated to {exhaustive_seconds:,.0f} s for all {problem.size:,}"
+    )
     print(f"Culling: {best.seconds:.2f} s  ->  {exhaustive_seconds / best.seconds:,.0f} x faster")
 
     rng = np.random.default_rng(0)
@@ -125,11 +143,13 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     plain = min(timeit.repeat(lambda: numpy_pass(problem, designs), number=1, repeat=3))
     pairs = designs.size * poses.size
     agree = np.allclose(fused_max, numpy_max, rtol=1e-10) and np.allclose(
-        fused_min, numpy_min, rtol=1e-6, atol=1e-9 * numpy_max.max())
-    print(f"\n| pass | pairs/s | ratio |\n|---|---:|---:|")
+        fused_min, numpy_min, rtol=1e-6, atol=1e-9 * numpy_max.max()
+    )
+    print("\n| pass | pairs/s | ratio |\n|---|---:|---:|")
     print(f"| plain NumPy (Jacobians + numpy.linalg.svd) | {pairs / plain / 1e6:.2f} M | 1 |")
-    print(f"| fused compiled (matrix + singular values) | {pairs / fused / 1e6:.1f} M | "
-          f"{plain / fused:.0f} x |")
+    print(
+        f"| fused compiled (matrix + singular values) | {pairs / fused / 1e6:.1f} M | {plain / fused:.0f} x |"
+    )
     print(f"(same {pairs:,} pairs, best of 3 runs each; results agree: {agree})")
 
 
@@ -141,9 +161,11 @@ def main() -> None:
     import numba
 
     print(f"# Culling benchmark ({'quick' if args.quick else 'full'})\n")
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"numpy {np.__version__}, numba {numba.__version__} "
-          f"({numba.config.NUMBA_NUM_THREADS} threads)")
+    print(
+        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
+        f"numpy {np.__version__}, numba {numba.__version__} "
+        f"({numba.config.NUMBA_NUM_THREADS} threads)"
+    )
     warm, _ = fig5a(quick=True)
     cull(warm)  # compile the kernels before timing
     exhaustive_search(warm, stop_after=100)

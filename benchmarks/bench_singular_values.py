@@ -26,12 +26,15 @@ import numpy as np
 
 def _parse_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
-    parser.add_argument("--sizes", nargs="+", type=float, default=[1e6, 1e7],
-                        help="stack sizes (default: 1e6 1e7)")
-    parser.add_argument("--repeat", type=int, default=5,
-                        help="isoscale runs per size, best is reported (default: 5)")
-    parser.add_argument("--cold", action="store_true",
-                        help="use an empty temporary Numba cache (time a full compile)")
+    parser.add_argument(
+        "--sizes", nargs="+", type=float, default=[1e6, 1e7], help="stack sizes (default: 1e6 1e7)"
+    )
+    parser.add_argument(
+        "--repeat", type=int, default=5, help="isoscale runs per size, best is reported (default: 5)"
+    )
+    parser.add_argument(
+        "--cold", action="store_true", help="use an empty temporary Numba cache (time a full compile)"
+    )
     parser.add_argument("--seed", type=int, default=0)
     return parser.parse_args()
 
@@ -74,8 +77,9 @@ def main() -> None:
         extreme_singular_values(np.eye(n)[None])
     first_call = time.perf_counter() - start
     kernels = singular_values._kernels()
-    hits = sum(sum(k.stats.cache_hits.values())
-               for k in (kernels.batch_extremes_2x2, kernels.batch_extremes_3x3))
+    hits = sum(
+        sum(k.stats.cache_hits.values()) for k in (kernels.batch_extremes_2x2, kernels.batch_extremes_3x3)
+    )
     source = "loaded from cache" if hits else "compiled"
 
     rng = np.random.default_rng(args.seed)
@@ -84,45 +88,44 @@ def main() -> None:
     for n in (3, 2):
         for size in (int(s) for s in args.sizes):
             a = rng.standard_normal((size, n, n))
-            numpy_rate = size / _best_time(
-                lambda x: np.linalg.svd(x, compute_uv=False), a, 1) / 1e6
+            numpy_rate = size / _best_time(lambda x: np.linalg.svd(x, compute_uv=False), a, 1) / 1e6
             ours_rate = size / _best_time(extreme_singular_values, a, args.repeat) / 1e6
             # Sanity check on a sample against LAPACK.
             sample = a[: min(size, 100_000)]
             s = np.linalg.svd(sample, compute_uv=False)
             smin, smax = extreme_singular_values(sample)
-            err = max(np.max(np.abs(smax - s[:, 0]) / s[:, 0]),
-                      np.max(np.abs(smin - s[:, -1]) / s[:, 0]))
+            err = max(np.max(np.abs(smax - s[:, 0]) / s[:, 0]), np.max(np.abs(smin - s[:, -1]) / s[:, 0]))
             rows.append((f"{n}x{n}", size, numpy_rate, ours_rate, err))
         threads = numba.get_num_threads()
         numba.set_num_threads(1)
-        single_thread[f"{n}x{n}"] = (size, size / _best_time(
-            extreme_singular_values, a, args.repeat) / 1e6)
+        single_thread[f"{n}x{n}"] = (size, size / _best_time(extreme_singular_values, a, args.repeat) / 1e6)
         numba.set_num_threads(threads)
         del a
 
     print("| shape | stack size | numpy svd [M matrices/s] | isoscale [M matrices/s] | ratio |")
     print("|---|---:|---:|---:|---:|")
     for shape, size, numpy_rate, ours_rate, _ in rows:
-        print(f"| {shape} | {size:.0e} | {numpy_rate:.2f} | {ours_rate:.1f} "
-              f"| {ours_rate / numpy_rate:.0f}x |")
+        print(
+            f"| {shape} | {size:.0e} | {numpy_rate:.2f} | {ours_rate:.1f} | {ours_rate / numpy_rate:.0f}x |"
+        )
     print()
     worst = max(r[4] for r in rows)
     print(f"- max deviation from numpy svd on samples (relative to sigma_max): {worst:.1e}")
     print(f"- first call (2x2 + 3x3 kernels, {source}): {first_call:.2f} s, excluded above")
     print(f"- CPU: {_cpu_model()}; cores: {os.cpu_count()}")
     if load_start is not None:
-        print(f"- load average (1 min) at start / end: {load_start:.2f} / "
-              f"{os.getloadavg()[0]:.2f} (other busy processes slow the threaded kernels)")
-    print(f"- Python {platform.python_version()}, numpy {np.__version__}, "
-          f"numba {numba.__version__}")
-    print(f"- numba threading layer: {numba.threading_layer()}, "
-          f"threads: {numba.get_num_threads()}")
+        print(
+            f"- load average (1 min) at start / end: {load_start:.2f} / "
+            f"{os.getloadavg()[0]:.2f} (other busy processes slow the threaded kernels)"
+        )
+    print(f"- Python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}")
+    print(f"- numba threading layer: {numba.threading_layer()}, threads: {numba.get_num_threads()}")
     for shape, (size, rate) in single_thread.items():
-        print(f"- isoscale {shape} on 1 thread (stack size {size:.0e}): {rate:.1f} M matrices/s"
-              f" = {1e3 / rate:.1f} ns per matrix per core")
-    print(f"- isoscale: best of {args.repeat} runs; numpy svd: 1 run "
-          "(LAPACK per matrix, one thread)")
+        print(
+            f"- isoscale {shape} on 1 thread (stack size {size:.0e}): {rate:.1f} M matrices/s"
+            f" = {1e3 / rate:.1f} ns per matrix per core"
+        )
+    print(f"- isoscale: best of {args.repeat} runs; numpy svd: 1 run (LAPACK per matrix, one thread)")
     sys.stdout.flush()
 
 

@@ -53,7 +53,13 @@ def test_plots_leave_the_users_backend_alone(tmp_path):
         "print(matplotlib.get_backend(), len(plt.get_fignums()))\n" % str(tmp_path)
     )
     env = {**os.environ, "MPLBACKEND": "svg"}
-    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=env,
-                         cwd=Path(__file__).parents[1])
+    run = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=Path(__file__).parents[1],
+    )
     assert run.stdout.strip().splitlines()[-1] == "svg 0"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ellipses.png", "isotropy.png", "mechanism.png"]

@@ -15,15 +15,24 @@ def random_cases(model, rng, count):
         design[:, names.index("l4")] = 20.0
     if "link_mass" in names:
         design[:, 2:] = rng.uniform(1, 60, (count, 2))
-    poses = np.column_stack([rng.uniform(-8, 8, count), rng.uniform(-2, 18, count)]
-                            + ([rng.uniform(-180, 180, count)] if len(model.pose_names) == 3 else []))
+    poses = np.column_stack(
+        [rng.uniform(-8, 8, count), rng.uniform(-2, 18, count)]
+        + ([rng.uniform(-180, 180, count)] if len(model.pose_names) == 3 else [])
+    )
     return design, poses
 
 
-@pytest.mark.parametrize("name, options", [
-    ("planar-3rpr", {}), ("planar-rrr", {"branch": "up"}), ("planar-rrr", {"branch": "down"}),
-    ("planar-rpr", {}), ("planar-rr", {"branch": "up"}), ("planar-rr", {"branch": "down"}),
-])
+@pytest.mark.parametrize(
+    "name, options",
+    [
+        ("planar-3rpr", {}),
+        ("planar-rrr", {"branch": "up"}),
+        ("planar-rrr", {"branch": "down"}),
+        ("planar-rpr", {}),
+        ("planar-rr", {"branch": "up"}),
+        ("planar-rr", {"branch": "down"}),
+    ],
+)
 def test_compiled_matrix_matches_numpy(name, options, rng):
     model = get_model(name, **options)
     function, encoded = model.compiled()

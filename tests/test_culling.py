@@ -8,10 +8,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from isoscale import get_model
-from isoscale.reproduction import published_designs
 from isoscale.grids import Axis, Grid
 from isoscale.optimizers import Culling, cull, culling, exhaustive_search
 from isoscale.problem import DesignProblem
+from isoscale.reproduction import published_designs
 
 WORKSPACES = {
     "planar-3rpr": {"x": (-5, 5), "y": (-5, 5), "theta": (-30, 30)},
@@ -19,14 +19,27 @@ WORKSPACES = {
     "planar-rpr": {"x": (-5, 5), "y": (5, 15), "theta": (-180, 180)},
     "planar-rr": {"x": (-5, 5), "y": (5, 15)},
 }
-LENGTH_RANGES = {"l1": (0.0, 12.0), "l2": (0.0, 12.0), "l3": (0.0, 12.0), "l": (0.0, 10.0),
-                 "theta0": (-180.0, 180.0), "l4": (15.0, 25.0),
-                 "link_mass": (1.0, 30.0), "actuator_mass": (10.0, 100.0)}
+LENGTH_RANGES = {
+    "l1": (0.0, 12.0),
+    "l2": (0.0, 12.0),
+    "l3": (0.0, 12.0),
+    "l": (0.0, 10.0),
+    "theta0": (-180.0, 180.0),
+    "l4": (15.0, 25.0),
+    "link_mass": (1.0, 30.0),
+    "actuator_mass": (10.0, 100.0),
+}
 
 
 def axis_values(draw, low, high, most):
-    values = draw(st.lists(st.floats(low, high, allow_nan=False).map(lambda v: round(v, 2)),
-                           min_size=1, max_size=most, unique=True))
+    values = draw(
+        st.lists(
+            st.floats(low, high, allow_nan=False).map(lambda v: round(v, 2)),
+            min_size=1,
+            max_size=most,
+            unique=True,
+        )
+    )
     return sorted(values)
 
 
@@ -113,11 +126,20 @@ def test_numpy_and_compiled_paths_agree(problem):
 def fig5a_problem(step=1.0, theta_step=5.0):
     return DesignProblem(
         get_model("planar-3rpr"),
-        {"l1": Axis.from_step("l1", 1, 10, step), "l2": Axis.from_step("l2", 1, 10, step),
-         "l3": Axis.from_step("l3", 1, 10, step), "theta0": Axis.from_step("theta0", 0, 179, theta_step)},
-        {"x": Axis.from_num("x", -5, 5, 5), "y": Axis.from_num("y", -5, 5, 5),
-         "theta": Axis.from_num("theta", -30, 30, 5)},
-        task_max=[1, 5, 10], rotation=30, fixed={"l4": 20},
+        {
+            "l1": Axis.from_step("l1", 1, 10, step),
+            "l2": Axis.from_step("l2", 1, 10, step),
+            "l3": Axis.from_step("l3", 1, 10, step),
+            "theta0": Axis.from_step("theta0", 0, 179, theta_step),
+        },
+        {
+            "x": Axis.from_num("x", -5, 5, 5),
+            "y": Axis.from_num("y", -5, 5, 5),
+            "theta": Axis.from_num("theta", -30, 30, 5),
+        },
+        task_max=[1, 5, 10],
+        rotation=30,
+        fixed={"l4": 20},
     )
 
 
@@ -136,8 +158,15 @@ def test_fig5a_on_a_coarse_grid_is_exact_and_cheap():
 
 def test_constraints_are_never_evaluated():
     problem = fig5a_problem()
-    constrained = DesignProblem(problem.model, problem.design_space, problem.workspace, [1, 5, 10], 30,
-                                fixed={"l4": 20}, constraints=["l1 + l2 + l3 <= 12"])
+    constrained = DesignProblem(
+        problem.model,
+        problem.design_space,
+        problem.workspace,
+        [1, 5, 10],
+        30,
+        fixed={"l4": 20},
+        constraints=["l1 + l2 + l3 <= 12"],
+    )
     result = exhaustive_search(constrained)
     allowed = constrained.satisfies_constraints(np.arange(constrained.size)).sum()
     assert result.nfev == allowed * constrained.workspace.size
@@ -147,8 +176,12 @@ def test_constraints_are_never_evaluated():
 
 def test_infeasible_everywhere_reports_failure():
     # Links far too short for the workspace: every design is infeasible.
-    problem = DesignProblem(get_model("planar-rrr"), {"l1": [1.0, 2.0], "l2": [1.0, 2.0], "l3": [0.5]},
-                            {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0]}, [1, 1, 1])
+    problem = DesignProblem(
+        get_model("planar-rrr"),
+        {"l1": [1.0, 2.0], "l2": [1.0, 2.0], "l3": [0.5]},
+        {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0]},
+        [1, 1, 1],
+    )
     result = cull(problem)
     assert not result.success and result.fun == 0.0 and "no feasible design" in result.message
     assert result.index == exhaustive_search(problem).index == 0
@@ -162,9 +195,13 @@ def test_progress_display(capsys):
     assert capsys.readouterr().err == ""
 
 
-@pytest.mark.parametrize("options, message", [
-    ({"max_candidates": 0}, "max_candidates"), ({"chunk_size": 0}, "chunk_size"),
-])
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"max_candidates": 0}, "max_candidates"),
+        ({"chunk_size": 0}, "chunk_size"),
+    ],
+)
 def test_bad_options(options, message):
     with pytest.raises(ValueError, match=message):
         Culling(fig5a_problem(step=3), **options)
@@ -187,9 +224,13 @@ def test_a_users_compiled_model_takes_the_uncached_kernel():
         def compiled(self):
             return mirrored_rrr, np.array([-1.0])
 
-    problem = DesignProblem(MyArm(), {"l1": [6.0, 8.0, 10.0], "l2": [6.0, 8.0], "l3": [0.0, 1.0]},
-                            {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0, 90.0]}, [1, 3, 5],
-                            actuator_max=[4, 2, 1])
+    problem = DesignProblem(
+        MyArm(),
+        {"l1": [6.0, 8.0, 10.0], "l2": [6.0, 8.0], "l3": [0.0, 1.0]},
+        {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0, 90.0]},
+        [1, 3, 5],
+        actuator_max=[4, 2, 1],
+    )
     evaluator = PairEvaluator(problem)
     assert evaluator.compiled and evaluator._kernel is _fused.normalized_pairs_uncached
     assert_same_optimum(exhaustive_search(problem, compiled=False), cull(problem))
@@ -197,7 +238,11 @@ def test_a_users_compiled_model_takes_the_uncached_kernel():
 
 def test_prepass_whose_sub_grid_misses_every_allowed_design():
     # 20,000 designs take the pre-pass; its sub-grid (every other l) lacks the one allowed design.
-    problem = DesignProblem(get_model("planar-rpr"), {"l": Axis.from_step("l", 0, 19999, 1)},
-                            {"x": [0.0], "y": [10.0], "theta": [0.0, 90.0]}, [1, 3, 5],
-                            constraints=["l >= 19999"])
+    problem = DesignProblem(
+        get_model("planar-rpr"),
+        {"l": Axis.from_step("l", 0, 19999, 1)},
+        {"x": [0.0], "y": [10.0], "theta": [0.0, 90.0]},
+        [1, 3, 5],
+        constraints=["l >= 19999"],
+    )
     assert cull(problem).index == exhaustive_search(problem).index == 19999

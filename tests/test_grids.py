@@ -29,9 +29,13 @@ def test_num_axes():
 
 
 def test_grid_indexing_without_materialising():
-    grid = Grid([Axis.from_step("a", 0, 999, 1), Axis.from_step("b", 0, 999, 1), Axis.from_step("c", 0, 999, 1)])
+    grid = Grid(
+        [Axis.from_step("a", 0, 999, 1), Axis.from_step("b", 0, 999, 1), Axis.from_step("c", 0, 999, 1)]
+    )
     assert grid.size == 10**9 and grid.shape == (1000, 1000, 1000)
-    np.testing.assert_array_equal(grid.points([0, 10**9 - 1, 123456789]), [[0, 0, 0], [999, 999, 999], [123, 456, 789]])
+    np.testing.assert_array_equal(
+        grid.points([0, 10**9 - 1, 123456789]), [[0, 0, 0], [999, 999, 999], [123, 456, 789]]
+    )
     assert grid.point(1001) == {"a": 0.0, "b": 1.0, "c": 1.0}
 
 
@@ -66,11 +70,14 @@ def test_bad_axes(call, message):
         call()
 
 
-@pytest.mark.parametrize("call, message", [
-    (lambda: Axis.from_num("x", 0, 1, "5"), "num must be a positive integer"),
-    (lambda: Axis.from_num("x", 0, 1, None), "num must be a positive integer"),
-    (lambda: Grid([Axis.single("a", 1), "b"]), "Axis objects"),
-])
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: Axis.from_num("x", 0, 1, "5"), "num must be a positive integer"),
+        (lambda: Axis.from_num("x", 0, 1, None), "num must be a positive integer"),
+        (lambda: Grid([Axis.single("a", 1), "b"]), "Axis objects"),
+    ],
+)
 def test_more_bad_axes(call, message):
     with pytest.raises(ValueError, match=message):
         call()

@@ -10,7 +10,6 @@ import pytest
 
 from isoscale import design_isotropy, evaluate_design, get_model, global_isotropy_index
 from isoscale.grids import Axis, Grid
-from isoscale.numerics.isotropy import SINGULAR, UNREACHABLE
 from isoscale.reproduction import paper_design, published_designs
 
 PAPER_DESIGNS = {name: paper_design(name) for name in published_designs()}
@@ -102,13 +101,22 @@ def test_batch_of_designs_matches_one_at_a_time():
     example = PAPER_DESIGNS["fig5c"]
     model = example.model
     workspace = example.workspace()
-    grid = Grid([Axis.from_values("l1", [3.25, 5]), Axis.single("l2", 8.5), Axis.from_values("l3", [1, 7.75]),
-                 Axis.single("l4", 20), Axis.from_values("theta0", [0, 97])])
+    grid = Grid(
+        [
+            Axis.from_values("l1", [3.25, 5]),
+            Axis.single("l2", 8.5),
+            Axis.from_values("l3", [1, 7.75]),
+            Axis.single("l4", 20),
+            Axis.from_values("theta0", [0, 97]),
+        ]
+    )
     designs = grid.points().reshape(2, 4, 5)
     batch = design_isotropy(model, designs, workspace, *example.scalings())
     assert batch.gii.shape == (2, 4)
     for index in np.ndindex(2, 4):
-        single = evaluate_design(model, dict(zip(model.design_names, designs[index])), workspace, *example.scalings())
+        single = evaluate_design(
+            model, dict(zip(model.design_names, designs[index])), workspace, *example.scalings()
+        )
         assert batch.gii[index] == pytest.approx(single.gii, rel=1e-14)
     assert batch.gii.max() == pytest.approx(evaluate(example).gii, rel=1e-14)
 
@@ -133,10 +141,22 @@ def test_free_actuator_scalings_broadcast_per_design():
         (lambda: global_isotropy_index(np.zeros((1, 0, 3, 3))), "at least one pose"),
         (lambda: global_isotropy_index(np.full((1, 2, 3, 3), np.nan)), "matrices must be finite"),
         (lambda: global_isotropy_index(np.ones((1, 2, 3, 3)), np.ones((1, 3), bool)), "valid"),
-        (lambda: evaluate_design(get_model("planar-rrr"), {"l1": 1, "l2": 1, "l3": 1},
-                                 Grid.from_mapping({"x": [0], "y": [1]}), np.eye(3), np.eye(3)), "workspace axes"),
-        (lambda: evaluate_design(get_model("planar-rrr"), {"l1": 1, "l2": 1, "l5": 1},
-                                 np.zeros((1, 3)), np.eye(3), np.eye(3)), "l5"),
+        (
+            lambda: evaluate_design(
+                get_model("planar-rrr"),
+                {"l1": 1, "l2": 1, "l3": 1},
+                Grid.from_mapping({"x": [0], "y": [1]}),
+                np.eye(3),
+                np.eye(3),
+            ),
+            "workspace axes",
+        ),
+        (
+            lambda: evaluate_design(
+                get_model("planar-rrr"), {"l1": 1, "l2": 1, "l5": 1}, np.zeros((1, 3)), np.eye(3), np.eye(3)
+            ),
+            "l5",
+        ),
     ],
 )
 def test_bad_input(call, message):

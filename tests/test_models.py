@@ -102,8 +102,9 @@ def test_mass_matrix_is_the_point_mass_definition(branch, rng):
         q1 = np.arctan2(pose[1], pose[0]) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
 
         def end(q):
-            return np.array([l1 * np.cos(q[0]) + l2 * np.cos(q[0] + q[1]),
-                             l1 * np.sin(q[0]) + l2 * np.sin(q[0] + q[1])])
+            return np.array(
+                [l1 * np.cos(q[0]) + l2 * np.cos(q[0] + q[1]), l1 * np.sin(q[0]) + l2 * np.sin(q[0] + q[1])]
+            )
 
         def elbow(q):
             return np.array([l1 * np.cos(q[0]), l1 * np.sin(q[0])])

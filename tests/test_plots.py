@@ -13,13 +13,13 @@ from matplotlib.collections import QuadMesh  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
 import isoscale  # noqa: E402
-from isoscale.reproduction import paper_design  # noqa: E402
 from isoscale.plots import (  # noqa: E402
     plot_force_ellipses,
     plot_isotropy_map,
     plot_mechanism,
     plot_sweep,
 )
+from isoscale.reproduction import paper_design  # noqa: E402
 from isoscale.visuals import workspace_outline  # noqa: E402
 
 
@@ -38,8 +38,13 @@ def _evaluated(name, num):
     model = example.model
     workspace = example.workspace(num)
     s_t, s_j = example.scalings()
-    return example, model, workspace, s_t, s_j, isoscale.evaluate_design(
-        model, example.design, workspace, s_t, s_j
+    return (
+        example,
+        model,
+        workspace,
+        s_t,
+        s_j,
+        isoscale.evaluate_design(model, example.design, workspace, s_t, s_j),
     )
 
 
@@ -64,8 +69,9 @@ def test_plot_mechanism_3rpr():
     assert joints.get_marker() == "o"
     (outline,) = _lines(ax, "workspace")
     assert outline.get_linestyle() == "--"
-    np.testing.assert_allclose(np.column_stack(outline.get_data()),
-                               workspace_outline(example.workspace_bounds))
+    np.testing.assert_allclose(
+        np.column_stack(outline.get_data()), workspace_outline(example.workspace_bounds)
+    )
     (end,) = _lines(ax, "end point")
     np.testing.assert_allclose(np.ravel(end.get_data()), [0, 0])  # the workspace centre
     assert "theta0=77" in ax.get_title()
@@ -75,8 +81,9 @@ def test_plot_mechanism_3rpr():
 def test_plot_mechanism_serial_pose_and_given_axes():
     fig, given = plt.subplots()
     model = isoscale.get_model("planar-rrr")
-    ax = plot_mechanism(model, {"l1": 9.6, "l2": 6.6, "l3": 2}, {"x": 2, "y": 12, "theta": 60},
-                        ax=given, title="RRR")
+    ax = plot_mechanism(
+        model, {"l1": 9.6, "l2": 6.6, "l3": 2}, {"x": 2, "y": 12, "theta": 60}, ax=given, title="RRR"
+    )
     assert ax is given and ax.get_title() == "RRR"
     links = _lines(ax, "link")
     assert len(links) == 3
@@ -134,8 +141,10 @@ def test_plot_isotropy_map_slices_markers_and_colourbar():
         assert mesh.get_clim() == (0.0, pytest.approx(top))
         assert ax.get_xlabel() == "x" and ax.get_aspect() == 1.0
     # sigma_min: a red "v" at its pose, on its theta slice; sigma_max a blue "^".
-    for marker, pose, colour in (("v", evaluation.worst_poses["sigma_min"], "#d62728"),
-                                 ("^", evaluation.worst_poses["sigma_max"], "#1f77b4")):
+    for marker, pose, colour in (
+        ("v", evaluation.worst_poses["sigma_min"], "#d62728"),
+        ("^", evaluation.worst_poses["sigma_max"], "#1f77b4"),
+    ):
         ax, line = _marker(axes, marker)
         np.testing.assert_allclose(np.ravel(line.get_data()), [pose["x"], pose["y"]])
         assert ax.get_title() == f"θ = {pose['theta']:g} deg"
@@ -174,15 +183,25 @@ def test_plot_isotropy_map_two_coordinates():
 
 # -- sweep -------------------------------------------------------------------------------------
 def _results(r, shift=0.0):
-    return [SimpleNamespace(fun=0.1 + 0.01 * k + shift,
-                            x={"l1": 1.0 + k, "l2": 2.0, "theta0": 90.0 - k, "l4": 20.0})
-            for k in range(len(r))]
+    return [
+        SimpleNamespace(
+            fun=0.1 + 0.01 * k + shift, x={"l1": 1.0 + k, "l2": 2.0, "theta0": 90.0 - k, "l4": 20.0}
+        )
+        for k in range(len(r))
+    ]
 
 
 def test_plot_sweep_two_panels_log_and_overlay():
     r = np.geomspace(0.1, 10, 5)
-    gii_ax, par_ax = plot_sweep(r, _results(r), name="r", log=True, label="homogeneous",
-                                params=["l1", "l2", "theta0"], model="planar-3rpr")
+    gii_ax, par_ax = plot_sweep(
+        r,
+        _results(r),
+        name="r",
+        log=True,
+        label="homogeneous",
+        params=["l1", "l2", "theta0"],
+        model="planar-3rpr",
+    )
     assert gii_ax.get_xscale() == "log" and par_ax.get_xscale() == "log"
     assert gii_ax.get_ylabel() == "GII of the optimum" and par_ax.get_xlabel() == "r"
     (curve,) = _lines(gii_ax, "sweep-gii")
@@ -194,8 +213,16 @@ def test_plot_sweep_two_panels_log_and_overlay():
     assert [line.get_gid() for line in par_ax.get_lines()] == ["sweep-param:l1", "sweep-param:l2"]
     np.testing.assert_allclose(twin.get_lines()[0].get_ydata(), [90, 89, 88, 87, 86])
     # A second curve set on the same axes: dashed, same parameter colours.
-    plot_sweep(r, _results(r, 0.05), name="r", log=True, label="free",
-               params=["l1", "l2", "theta0"], ax=(gii_ax, par_ax), model="planar-3rpr")
+    plot_sweep(
+        r,
+        _results(r, 0.05),
+        name="r",
+        log=True,
+        label="free",
+        params=["l1", "l2", "theta0"],
+        ax=(gii_ax, par_ax),
+        model="planar-3rpr",
+    )
     curves = _lines(gii_ax, "sweep-gii")
     assert [c.get_linestyle() for c in curves] == ["-", "--"]
     assert [t.get_text() for t in gii_ax.get_legend().get_texts()] == ["homogeneous", "free"]
@@ -209,7 +236,10 @@ def test_plot_sweep_defaults_and_errors():
     gii_ax, par_ax = plot_sweep(r, _results(r), name="r")
     assert gii_ax.get_xscale() == "linear"
     assert {line.get_gid() for line in par_ax.get_lines()} == {
-        "sweep-param:l1", "sweep-param:l2", "sweep-param:l4"}
+        "sweep-param:l1",
+        "sweep-param:l2",
+        "sweep-param:l4",
+    }
     ax = plot_sweep(r, _results(r), name="r", params=())
     assert isinstance(ax, matplotlib.axes.Axes) and ax.get_xlabel() == "r"
     fig, single = plt.subplots()
@@ -227,7 +257,11 @@ def test_plot_sweep_defaults_and_errors():
 # -- force ellipses ---------------------------------------------------------------------------
 def test_plot_force_ellipses():
     example, model, workspace, s_t, s_j, evaluation = _evaluated("fig5a", {"x": 5, "y": 5, "theta": 7})
-    poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], {"x": 0, "y": 0, "theta": 0}]
+    poses = [
+        evaluation.worst_poses["sigma_min"],
+        evaluation.worst_poses["sigma_max"],
+        {"x": 0, "y": 0, "theta": 0},
+    ]
     ax = plot_force_ellipses(model, example.design, poses, s_t, s_j)
     assert len(_lines(ax, "ellipse")) == 3
     (inner,) = _lines(ax, "inner circle")

@@ -62,9 +62,16 @@ def _number_literals(path: Path) -> set[float]:
     if path.suffix == ".py":
         tokens = tokenize.generate_tokens(io.StringIO(text).readline)
         found = {tok.string for tok in tokens if tok.type == tokenize.NUMBER}
-        found |= set(re.findall(r"\d+\.\d+", "".join(
-            tok.string for tok in tokenize.generate_tokens(io.StringIO(text).readline)
-            if tok.type in (tokenize.STRING, tokenize.COMMENT))))
+        found |= set(
+            re.findall(
+                r"\d+\.\d+",
+                "".join(
+                    tok.string
+                    for tok in tokenize.generate_tokens(io.StringIO(text).readline)
+                    if tok.type in (tokenize.STRING, tokenize.COMMENT)
+                ),
+            )
+        )
     else:
         found = set(re.findall(r"\d+\.\d+", text))
     return {float(literal) for literal in found if "." in literal and "e" not in literal.lower()}
@@ -76,16 +83,22 @@ def test_no_published_gii_is_written_down_twice():
     giis = {g for g in giis if len(f"{g:g}") == 5}
     assert len(giis) >= 7
     table = ROOT / "src" / "isoscale" / "reproduction" / "published.toml"
-    files = [p for folder in ("src", "tests", "benchmarks", "examples")
-             for p in (ROOT / folder).rglob("*") if p.suffix in (".py", ".toml") and p != table]
+    files = [
+        p
+        for folder in ("src", "tests", "benchmarks", "examples")
+        for p in (ROOT / folder).rglob("*")
+        if p.suffix in (".py", ".toml") and p != table
+    ]
     copies = {str(p.relative_to(ROOT)): sorted(_number_literals(p) & giis) for p in files}
     assert {path: found for path, found in copies.items() if found} == {}
 
 
 def test_a_value_changed_in_the_table_changes_every_reader(monkeypatch, capsys):
     table = published._table()
-    changed = {**table, "designs": {**table["designs"],
-                                   "table1-uniform": {**table["designs"]["table1-uniform"], "gii": 0.5}}}
+    changed = {
+        **table,
+        "designs": {**table["designs"], "table1-uniform": {**table["designs"]["table1-uniform"], "gii": 0.5}},
+    }
     monkeypatch.setattr(published, "_table", lambda: changed)
     example = EXAMPLES["table1"]
     row, checks = _optimum(example, example.targets[0], quick=True, progress=False)

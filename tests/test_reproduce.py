@@ -26,8 +26,12 @@ def test_every_example_ran(report):
 
 def test_every_check_is_within_tolerance(report):
     _, document = report
-    failed = [(e["name"], c["what"], c["published"], c["reproduced"])
-              for e in document["examples"] for c in e["checks"] if not c["passed"]]
+    failed = [
+        (e["name"], c["what"], c["published"], c["reproduced"])
+        for e in document["examples"]
+        for c in e["checks"]
+        if not c["passed"]
+    ]
     assert failed == []
 
 
@@ -45,8 +49,10 @@ def test_published_gii_from_optimisation(report, name):
 def test_table1_rows(report):
     _, document = report
     (example,) = [e for e in document["examples"] if e["name"] == "table1"]
-    found = [(r["reproduced"]["params"]["l1"], r["reproduced"]["params"]["l2"], r["reproduced"]["gii"])
-             for r in example["rows"]]
+    found = [
+        (r["reproduced"]["params"]["l1"], r["reproduced"]["params"]["l2"], r["reproduced"]["gii"])
+        for r in example["rows"]
+    ]
     names = ("table1-uniform", "table1-light-i", "table1-light-j")
     for (l1, l2, gii), published in zip(found, (PUBLISHED[name] for name in names), strict=True):
         p1, p2 = published.params["l1"], published.params["l2"]

@@ -70,11 +70,20 @@ def test_non_square_parallel_shapes(rng):
         (lambda: task_scaling([1, 2, 3, 4], rotation=30), "planar angle"),
         (lambda: task_scaling(np.ones(6), rotation=np.diag([1, 1, -1])), "proper rotation"),
         (lambda: task_scaling(np.ones(3), rotation=np.eye(2)), "3 x 3"),
-        (lambda: normalized_matrix(np.eye(3), np.zeros((3, 3)), np.eye(3), "serial"), "task_scaling must be non-singular"),
-        (lambda: normalized_matrix(np.eye(3), np.eye(3), [[1, 2, 3], [2, 4, 6], [0, 0, 1]], "serial"), "joint_scaling must be non-singular"),
+        (
+            lambda: normalized_matrix(np.eye(3), np.zeros((3, 3)), np.eye(3), "serial"),
+            "task_scaling must be non-singular",
+        ),
+        (
+            lambda: normalized_matrix(np.eye(3), np.eye(3), [[1, 2, 3], [2, 4, 6], [0, 0, 1]], "serial"),
+            "joint_scaling must be non-singular",
+        ),
         (lambda: normalized_matrix(np.eye(3), np.eye(2), np.eye(3), "serial"), "shape"),
         (lambda: normalized_matrix(np.eye(3), np.eye(3), np.eye(3), "sideways"), "sideways"),
-        (lambda: normalized_matrix(np.eye(3), np.eye(3, 2), np.eye(3), "serial"), "task_scaling must have shape"),
+        (
+            lambda: normalized_matrix(np.eye(3), np.eye(3, 2), np.eye(3), "serial"),
+            "task_scaling must have shape",
+        ),
     ],
 )
 def test_bad_input_names_the_parameter(call, message):

@@ -90,11 +90,7 @@ def _spectra(n, family, rng):
 @pytest.mark.parametrize("scale", [1.0, 1e150, 1e-150])
 def test_accuracy_against_mpmath(n, family, scale):
     rng = np.random.default_rng([n, len(family), int(np.log10(scale)) + 200])
-    matrices = [
-        scale * _constructed(rng, s)
-        for s in _spectra(n, family, rng)
-        for _ in range(3)
-    ]
+    matrices = [scale * _constructed(rng, s) for s in _spectra(n, family, rng) for _ in range(3)]
     worst_min, worst_max = _relative_errors(matrices)
     assert worst_max <= SMAX_RTOL
     assert worst_min <= SMIN_RTOL
@@ -129,9 +125,7 @@ def test_accuracy_fallback_batch():
 def test_accuracy_lapack_path(shape):
     rng = np.random.default_rng(list(shape))
     k = min(shape)
-    matrices = [
-        _constructed(rng, np.logspace(0, -c, k), *shape) for c in (0, 1, 2, 4)
-    ]
+    matrices = [_constructed(rng, np.logspace(0, -c, k), *shape) for c in (0, 1, 2, 4)]
     worst_min, worst_max = _relative_errors(matrices)
     # LAPACK: sigma_min to ~eps * sigma_max absolute; cond <= 1e4 here.
     assert worst_max <= SMAX_RTOL
@@ -221,8 +215,9 @@ def test_scalar_routines_callable_from_njit():
         out = np.empty(2)
         lo, hi = extremes_2x2(a2[0, 0], a2[0, 1], a2[1, 0], a2[1, 1])
         out[0] = hi / lo
-        lo, hi = extremes_3x3(a3[0, 0], a3[0, 1], a3[0, 2], a3[1, 0], a3[1, 1],
-                              a3[1, 2], a3[2, 0], a3[2, 1], a3[2, 2])
+        lo, hi = extremes_3x3(
+            a3[0, 0], a3[0, 1], a3[0, 2], a3[1, 0], a3[1, 1], a3[1, 2], a3[2, 0], a3[2, 1], a3[2, 2]
+        )
         out[1] = hi / lo
         return out
 
@@ -297,8 +292,7 @@ def test_non_finite_with_huge_entries():
 
 def test_huge_finite_entries_are_finite():
     # Largest entry above 2**1023: the power-of-two scaling is clamped there.
-    for a in ([[1e308, 1e307], [0.0, 5e307]],
-              [[1e308, 1e307, 0.0], [0.0, 5e307, 0.0], [1e306, 0.0, 2e307]]):
+    for a in ([[1e308, 1e307], [0.0, 5e307]], [[1e308, 1e307, 0.0], [0.0, 5e307, 0.0], [1e306, 0.0, 2e307]]):
         a = np.array(a)
         smin, smax = extreme_singular_values(a)
         s = np.linalg.svd(a, compute_uv=False)
@@ -325,8 +319,7 @@ def test_complex_rejected():
 def test_import_does_not_import_numba():
     src = str(Path(isoscale.__file__).resolve().parents[1])
     code = (
-        "import sys, isoscale.numerics.singular_values; "
-        "assert 'numba' not in sys.modules, 'numba imported'"
+        "import sys, isoscale.numerics.singular_values; assert 'numba' not in sys.modules, 'numba imported'"
     )
     env = {**os.environ, "PYTHONPATH": src}
     subprocess.run([sys.executable, "-c", code], check=True, env=env)

@@ -100,7 +100,9 @@ y = [0.05, 0.15]
 max = [1, 1]
 """
     study = parse_study_text(text)  # SI: 10 g/cm = 1 kg/m, 50 g = 0.05 kg
-    assert study.fixed["link_mass"] == pytest.approx(1.0) and study.fixed["actuator_mass"] == pytest.approx(0.05)
+    assert study.fixed["link_mass"] == pytest.approx(1.0) and study.fixed["actuator_mass"] == pytest.approx(
+        0.05
+    )
 
 
 def parse_study_text(text):
@@ -125,11 +127,14 @@ def test_evaluate_one_design(tmp_path, capsys):
     assert document["design"]["feasible"] is True and document["design"]["status"] == "feasible"
 
 
-@pytest.mark.parametrize("sets, message", [
-    (["l1=4.75"], "have several in [design]"),
-    (["l9=1"], "l9"),
-    (["l1"], "expected NAME=NUMBER"),
-])
+@pytest.mark.parametrize(
+    "sets, message",
+    [
+        (["l1=4.75"], "have several in [design]"),
+        (["l9=1"], "l9"),
+        (["l1"], "expected NAME=NUMBER"),
+    ],
+)
 def test_evaluate_errors(sets, message, capsys):
     args = ["evaluate", str(EXAMPLES / "fig5a.toml")]
     for item in sets:
@@ -146,11 +151,17 @@ def test_sweep_along_a_task_value(tmp_path, capsys):
     assert len(document["results"]) == 3 and all(0 < r["gii"] <= 1 for r in document["results"])
 
 
-@pytest.mark.parametrize("text, message", [
-    ("task.max[2]", "expected PATH=START"), ("task.max[9]=1:2:3", "not in the study file"),
-    ("task.mux=1,2", "not in the study file"), ("task.max[2]=1:2", "START:STOP:NUM"),
-    ("task.max[2]=0:2:3:log", "log spacing"), ("task..max=1,2", "cannot read"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("task.max[2]", "expected PATH=START"),
+        ("task.max[9]=1:2:3", "not in the study file"),
+        ("task.mux=1,2", "not in the study file"),
+        ("task.max[2]=1:2", "START:STOP:NUM"),
+        ("task.max[2]=0:2:3:log", "log spacing"),
+        ("task..max=1,2", "cannot read"),
+    ],
+)
 def test_sweep_errors(text, message, capsys):
     assert main(["sweep", str(SMALL), "--vary", text, "--quiet"]) == 2
     assert message in capsys.readouterr().err

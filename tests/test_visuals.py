@@ -42,8 +42,9 @@ def test_import_isoscale_does_not_import_matplotlib():
 
 # -- workspace outline --------------------------------------------------------------------
 def test_workspace_outline_corners_from_grid_and_bounds():
-    grid = Grid([Axis.from_num("x", -5, 5, 3), Axis.from_num("y", 5, 15, 4),
-                 Axis.from_num("theta", -30, 30, 3)])
+    grid = Grid(
+        [Axis.from_num("x", -5, 5, 3), Axis.from_num("y", 5, 15, 4), Axis.from_num("theta", -30, 30, 3)]
+    )
     expected = [[-5, 5], [5, 5], [5, 15], [-5, 15], [-5, 5]]
     np.testing.assert_array_equal(workspace_outline(grid), expected)
     np.testing.assert_array_equal(workspace_outline({"x": (-5, 5), "y": (5, 15)}), expected)
@@ -80,8 +81,7 @@ def test_3rpr_geometry_legs_match_inverse_kinematics(name):
         np.testing.assert_allclose(np.linalg.norm(platform[:3] - pose[:2], axis=1), [l1, l2, l3])
         # Platform point 1 is r1 = (0, -l1) turned by theta0 + theta.
         phi = np.deg2rad(example.design["theta0"] + pose[2])
-        np.testing.assert_allclose(platform[0] - pose[:2], [l1 * np.sin(phi), -l1 * np.cos(phi)],
-                                   atol=1e-12)
+        np.testing.assert_allclose(platform[0] - pose[:2], [l1 * np.sin(phi), -l1 * np.cos(phi)], atol=1e-12)
         # Legs run from the base points to the platform points; joints at both ends.
         for k, leg in enumerate(geometry.actuators):
             np.testing.assert_allclose(leg, [base[k], platform[k]])
@@ -101,8 +101,9 @@ def test_rrr_geometry_end_point_is_the_pose(branch):
         assert len(geometry.links) == 3 and geometry.joints.shape == (3, 2)
         np.testing.assert_allclose([np.linalg.norm(s[1] - s[0]) for s in geometry.links], design)
         joints, _ = model.inverse_kinematics(design, pose)
-        np.testing.assert_allclose(model.forward_kinematics(design, joints)[:2], geometry.end_point,
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            model.forward_kinematics(design, joints)[:2], geometry.end_point, atol=1e-12
+        )
         np.testing.assert_allclose(geometry.joints[0], [0, 0])
         # Elbow branch: "up" has q2 <= 0.
         assert (joints[1] <= 1e-12) if branch == "up" else (joints[1] >= -1e-12)
@@ -179,11 +180,11 @@ def test_isotropy_slices_reshape_in_grid_order():
     for flat in rng.integers(0, workspace.size, 20):
         i, j, k = workspace.unravel(flat)
         assert data.values[k, j, i] == evaluation.local_isotropy[flat]
-        np.testing.assert_array_equal(
-            [data.x[i], data.y[j], data.slice_values[k]], evaluation.poses[flat]
-        )
-    for index, pose in ((data.sigma_min_index, evaluation.worst_poses["sigma_min"]),
-                        (data.sigma_max_index, evaluation.worst_poses["sigma_max"])):
+        np.testing.assert_array_equal([data.x[i], data.y[j], data.slice_values[k]], evaluation.poses[flat])
+    for index, pose in (
+        (data.sigma_min_index, evaluation.worst_poses["sigma_min"]),
+        (data.sigma_max_index, evaluation.worst_poses["sigma_max"]),
+    ):
         assert [axis.values[n] for axis, n in zip(workspace, index)] == list(pose.values())
     assert data.sigma_min_slice == data.sigma_min_index[2]
     assert data.maximum == pytest.approx(evaluation.local_isotropy.max())

@@ -45,7 +45,9 @@ __all__ = [
 ]
 
 
-def pose_array(model: Model, poses: Grid | Mapping[str, ArrayLike] | Sequence[Any] | ArrayLike) -> NDArray[np.float64]:
+def pose_array(
+    model: Model, poses: Grid | Mapping[str, ArrayLike] | Sequence[Any] | ArrayLike
+) -> NDArray[np.float64]:
     """Poses of ``model`` as an array, shape (n_poses, n_pose).
 
     Parameters
@@ -229,8 +231,10 @@ class RatedDesign:
             "gii": float(isotropy.gii[0]),
             "sigma_min": float(isotropy.sigma_min[0]),
             "sigma_max": float(isotropy.sigma_max[0]),
-            "worst_poses": {"sigma_min": pose(isotropy.sigma_min_pose_index),
-                            "sigma_max": pose(isotropy.sigma_max_pose_index)},
+            "worst_poses": {
+                "sigma_min": pose(isotropy.sigma_min_pose_index),
+                "sigma_max": pose(isotropy.sigma_max_pose_index),
+            },
             "status": STATUS_MESSAGES[int(isotropy.status[0])],
         }
 
@@ -287,7 +291,9 @@ def evaluate_design(
     sigma_min, sigma_max, valid = pose_singular_values(model, design, poses, task_scaling, joint_scaling)
     isotropy = isotropy_from_extremes(sigma_min[None], sigma_max[None], valid[None])
     return DesignEvaluation(
-        params=dict(labels) if labels is not None else dict(zip(model.design_names, design.tolist(), strict=True)),
+        params=dict(labels)
+        if labels is not None
+        else dict(zip(model.design_names, design.tolist(), strict=True)),
         **RatedDesign.fields_from(isotropy, poses, model.pose_names),
         poses=poses,
         local_isotropy=np.where(valid, local_isotropy(sigma_min, sigma_max), 0.0),

@@ -65,17 +65,19 @@ class Axis:
         return cls(name, values, "linear")
 
     @classmethod
-    def from_num(
-        cls, name: str, min: float, max: float, num: int, spacing: str = "linear"
-    ) -> Axis:
+    def from_num(cls, name: str, min: float, max: float, num: int, spacing: str = "linear") -> Axis:
         """``num`` values from ``min`` to ``max`` inclusive.
 
         ``spacing="linear"`` is :func:`numpy.linspace`, ``"log"`` is
         :func:`numpy.geomspace` (``min`` must then be positive).
         """
         low, high = _bounds(name, min, max)
-        if isinstance(num, bool) or not isinstance(num, (int, float, np.integer, np.floating)) \
-                or not float(num).is_integer() or num < 1:
+        if (
+            isinstance(num, bool)
+            or not isinstance(num, (int, float, np.integer, np.floating))
+            or not float(num).is_integer()
+            or num < 1
+        ):
             raise ValueError(f"axis {name!r}: num must be a positive integer, got {num!r}")
         num = int(num)
         _check_order(name, low, high)
@@ -98,9 +100,7 @@ class Axis:
         if array.size == 0:
             raise ValueError(f"axis {name!r}: values must not be empty")
         if np.any(np.diff(array) <= 0):
-            raise ValueError(
-                f"axis {name!r}: values must be strictly increasing, got {array.tolist()}"
-            )
+            raise ValueError(f"axis {name!r}: values must be strictly increasing, got {array.tolist()}")
         return cls(name, array, "explicit")
 
     @classmethod
@@ -226,9 +226,7 @@ class Grid:
             mesh = np.meshgrid(*(axis.values for axis in self.axes), indexing="ij")
             return np.stack([m.ravel() for m in mesh], axis=-1)
         per_axis = self.unravel(indices)
-        return np.stack(
-            [axis.values[per_axis[..., k]] for k, axis in enumerate(self.axes)], axis=-1
-        )
+        return np.stack([axis.values[per_axis[..., k]] for k, axis in enumerate(self.axes)], axis=-1)
 
     def point(self, index: int) -> dict[str, float]:
         """The point at flat ``index`` as ``{name: value}``."""

@@ -106,7 +106,9 @@ class DesignProblem:
             if coordinate.name in axis_of:
                 self.parameter_axis[k] = axis_of[coordinate.name]
             elif coordinate.name in fixed:
-                self.parameter_value[k] = _scalar(check_finite(fixed[coordinate.name], coordinate.name), coordinate.name)
+                self.parameter_value[k] = _scalar(
+                    check_finite(fixed[coordinate.name], coordinate.name), coordinate.name
+                )
             elif coordinate.default is not None:
                 self.parameter_value[k] = coordinate.default
             else:
@@ -118,8 +120,10 @@ class DesignProblem:
             [axis_of[a] if isinstance(a, str) else -1 for a in actuator_max], dtype=np.int64
         )
         self.actuator_value = np.array(
-            [1.0 if isinstance(a, str) else _scalar(check_positive(a, "actuator_max"), "actuator_max")
-             for a in actuator_max]
+            [
+                1.0 if isinstance(a, str) else _scalar(check_positive(a, "actuator_max"), "actuator_max")
+                for a in actuator_max
+            ]
         )
         self.fixed = {
             name: float(value)
@@ -154,8 +158,7 @@ class DesignProblem:
 
     def __repr__(self) -> str:
         return (
-            f"DesignProblem({self.model.name}, {self.design_space.size} designs, "
-            f"{self.workspace.size} poses)"
+            f"DesignProblem({self.model.name}, {self.design_space.size} designs, {self.workspace.size} poses)"
         )
 
     @property

@@ -131,9 +131,7 @@ def workspace_outline(
     bounds = workspace_bounds(workspace)
     for name in names:
         if name not in bounds:
-            raise ValueError(
-                f"workspace has no coordinate {name!r} (it has {', '.join(bounds) or 'none'})"
-            )
+            raise ValueError(f"workspace has no coordinate {name!r} (it has {', '.join(bounds) or 'none'})")
     (x0, x1), (y0, y1) = bounds[names[0]], bounds[names[1]]
     return np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]], dtype=np.float64)
 
@@ -563,13 +561,9 @@ def force_ellipses(
     valid = np.asarray(valid, dtype=bool) & (low > SINGULAR_RTOL * high)
     ellipses = np.full((points.shape[0], _unit_circle(num).shape[1], 2), np.nan)
     for k in np.flatnonzero(valid):
-        ellipses[k] = force_ellipse(
-            normalized[k], num, relation=model.relation, coordinates=tuple(indices)
-        )
+        ellipses[k] = force_ellipse(normalized[k], num, relation=model.relation, coordinates=tuple(indices))
     circles = (
-        isotropy_circles(low[valid], high[valid], num, relation=model.relation)
-        if np.any(valid)
-        else None
+        isotropy_circles(low[valid], high[valid], num, relation=model.relation) if np.any(valid) else None
     )
     return ForceEllipses(
         poses=points,

@@ -15,7 +15,13 @@ from .study_commands import EvaluateCommand, OptimizeCommand, SweepCommand, Vali
 __all__ = ["main"]
 
 COMMANDS: tuple[type[Command], ...] = (
-    ReproduceCommand, OptimizeCommand, EvaluateCommand, SweepCommand, ValidateCommand, ModelsCommand, PaperDesignCommand,
+    ReproduceCommand,
+    OptimizeCommand,
+    EvaluateCommand,
+    SweepCommand,
+    ValidateCommand,
+    ModelsCommand,
+    PaperDesignCommand,
 )
 
 
@@ -48,11 +54,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("isoscale: interrupted", file=sys.stderr)
         return 130
-    except Exception as error:  # noqa: BLE001 - the command line's last resort
+    except Exception as error:
         if args.debug:
             raise
-        print(f"isoscale {args.command}: unexpected error: {error!r} (rerun with --debug)",
-              file=sys.stderr)
+        print(f"isoscale {args.command}: unexpected error: {error!r} (rerun with --debug)", file=sys.stderr)
         return 1
 
 

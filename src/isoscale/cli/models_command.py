@@ -27,7 +27,11 @@ class ModelsCommand(Command):
                 parts = []
                 for c in coordinates:
                     unit = KINDS[c.kind]
-                    default = "" if c.default is None else f", default {c.default:g} {c.default_unit or ''}".rstrip()
+                    default = (
+                        ""
+                        if c.default is None
+                        else f", default {c.default:g} {c.default_unit or ''}".rstrip()
+                    )
                     parts.append(f"{c.name} ({c.kind}{', ' + unit if unit else ''}{default})")
                 return ", ".join(parts)
 

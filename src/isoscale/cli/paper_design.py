@@ -17,8 +17,13 @@ class PaperDesignCommand(Command):
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         from ..reproduction import published_designs
 
-        parser.add_argument("design", nargs="?", default="fig5a", choices=list(published_designs()),
-                            help="published design (default: fig5a)")
+        parser.add_argument(
+            "design",
+            nargs="?",
+            default="fig5a",
+            choices=list(published_designs()),
+            help="published design (default: fig5a)",
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from ..reproduction import paper_design

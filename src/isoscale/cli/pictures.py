@@ -29,7 +29,9 @@ def _save(draw: Callable[[], Any], path: Path) -> Path:
     return plots.save_figure(_figure_of(axes), path)
 
 
-def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path, prefix: str = "") -> list[Path]:
+def evaluation_pictures(
+    study: Study, evaluation: DesignEvaluation, folder: Path, prefix: str = ""
+) -> list[Path]:
     """Mechanism, local-isotropy map and force ellipses of one evaluated design of ``study``.
 
     The force ellipses are drawn at the poses of sigma_min and sigma_max and at
@@ -40,15 +42,22 @@ def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path
     model, workspace = study.model, study.workspace_grid()
     problem = study.problem({name: evaluation.params[name] for name in study.design})
     params = {name: evaluation.params[name] for name in model.design_names}
-    centre = {name: float(np.median(axis.values)) for name, axis in zip(workspace.names, workspace.axes, strict=True)}
+    centre = {
+        name: float(np.median(axis.values))
+        for name, axis in zip(workspace.names, workspace.axes, strict=True)
+    }
     poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], centre]
     title = f"{study.title}: GII {evaluation.gii:.4f}"
     return [
-        _save(lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title),
-              folder / f"{prefix}mechanism.png"),
+        _save(
+            lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title),
+            folder / f"{prefix}mechanism.png",
+        ),
         _save(lambda: plots.plot_isotropy_map(evaluation, workspace), folder / f"{prefix}isotropy.png"),
-        _save(lambda: plots.plot_force_ellipses(model, params, poses, *problem.scalings(0)),
-              folder / f"{prefix}ellipses.png"),
+        _save(
+            lambda: plots.plot_force_ellipses(model, params, poses, *problem.scalings(0)),
+            folder / f"{prefix}ellipses.png",
+        ),
     ]
 
 
@@ -58,13 +67,24 @@ def optimum_pictures(study: Study, result: OptimizeResult, folder: Path, prefix:
     return evaluation_pictures(study, evaluation, folder, prefix)
 
 
-def sweep_pictures(study: Study, sweep: SweepResult, folder: Path, prefix: str = "",
-                   params: Sequence[str] | None = None) -> list[Path]:
+def sweep_pictures(
+    study: Study, sweep: SweepResult, folder: Path, prefix: str = "", params: Sequence[str] | None = None
+) -> list[Path]:
     """GII and optimal design parameters against the swept value."""
     from .. import plots
 
     variation = sweep.variations[0]
     names = list(params) if params is not None else list(study.design)
-    return [_save(lambda: plots.plot_sweep(variation.values, sweep.results, name=variation.path, log=variation.log,
-                                           params=names, model=study.model),
-                  folder / f"{prefix}sweep.png")]
+    return [
+        _save(
+            lambda: plots.plot_sweep(
+                variation.values,
+                sweep.results,
+                name=variation.path,
+                log=variation.log,
+                params=names,
+                model=study.model,
+            ),
+            folder / f"{prefix}sweep.png",
+        )
+    ]

@@ -18,11 +18,21 @@ class ReproduceCommand(Command):
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         from ..reproduction import EXAMPLES
 
-        parser.add_argument("names", nargs="*", default=["all"], metavar="NAME",
-                            help=f"examples to run: {', '.join(EXAMPLES)} or all (default)")
-        parser.add_argument("--out", type=Path, default=Path("isoscale-reproduction"), metavar="DIR",
-                            help="folder for results.json, REPORT.md, report.html and the figures "
-                                 "(default: ./isoscale-reproduction)")
+        parser.add_argument(
+            "names",
+            nargs="*",
+            default=["all"],
+            metavar="NAME",
+            help=f"examples to run: {', '.join(EXAMPLES)} or all (default)",
+        )
+        parser.add_argument(
+            "--out",
+            type=Path,
+            default=Path("isoscale-reproduction"),
+            metavar="DIR",
+            help="folder for results.json, REPORT.md, report.html and the figures "
+            "(default: ./isoscale-reproduction)",
+        )
         parser.add_argument("--quick", action="store_true", help="coarser grids: a check in about a minute")
         parser.add_argument("--no-figures", action="store_true", help="skip the figures (faster)")
         parser.add_argument("--progress", action="store_true", help="show each optimisation's progress")
@@ -44,11 +54,17 @@ class ReproduceCommand(Command):
             counted = [c for c in result.checks if not c.informational]
             ok = sum(c.passed for c in counted)
             mark = "ok" if result.passed else "DIFFERS"
-            print(f"  {result.name:<7} {ok:>2}/{len(counted):<2} checks within tolerance  "
-                  f"{result.seconds:6.1f} s  {mark}", flush=True)
+            print(
+                f"  {result.name:<7} {ok:>2}/{len(counted):<2} checks within tolerance  "
+                f"{result.seconds:6.1f} s  {mark}",
+                flush=True,
+            )
 
-        print(f"reproducing {'all examples' if names == ['all'] else ', '.join(names)}"
-              f"{' (quick grids)' if args.quick else ''} into {args.out}/", flush=True)
+        print(
+            f"reproducing {'all examples' if names == ['all'] else ', '.join(names)}"
+            f"{' (quick grids)' if args.quick else ''} into {args.out}/",
+            flush=True,
+        )
         reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
         counted = [c for r in writer.results for c in r.checks if not c.informational]
         passed, total = sum(c.passed for c in counted), len(counted)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-
 from typing import TYPE_CHECKING
 
 from . import pictures
@@ -102,11 +101,17 @@ class OptimizeCommand(Command):
         print(f"  optimum      {format_params(result.x)}")
         print(f"  GII          {result.fun:.4f}" + ("" if result.success else f"  ({result.message})"))
         _print_extremes(result.best)
-        print(f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
-              f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
-              f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s")
-        _write_outputs(args.json, lambda: result_json(result, study),
-                       folder, lambda: pictures.optimum_pictures(study, result, folder))
+        print(
+            f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
+            f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
+            f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s"
+        )
+        _write_outputs(
+            args.json,
+            lambda: result_json(result, study),
+            folder,
+            lambda: pictures.optimum_pictures(study, result, folder),
+        )
         return 0
 
 
@@ -116,8 +121,13 @@ class EvaluateCommand(Command):
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
-        parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                            help="a design parameter's value (study units); repeat for each")
+        parser.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="NAME=VALUE",
+            help="a design parameter's value (study units); repeat for each",
+        )
         _output_arguments(parser)
 
     def run(self, args: argparse.Namespace) -> int:
@@ -130,10 +140,17 @@ class EvaluateCommand(Command):
         evaluation = evaluate_study(study, values)
         print(f"{study.title}  ({study.source})")
         print(f"  design       {format_params(evaluation.params)}")
-        print(f"  GII          {evaluation.gii:.4f}" + ("" if evaluation.feasible else f"  ({evaluation.status})"))
+        print(
+            f"  GII          {evaluation.gii:.4f}"
+            + ("" if evaluation.feasible else f"  ({evaluation.status})")
+        )
         _print_extremes(evaluation)
-        _write_outputs(args.json, lambda: evaluation_json(evaluation, study),
-                       folder, lambda: pictures.evaluation_pictures(study, evaluation, folder))
+        _write_outputs(
+            args.json,
+            lambda: evaluation_json(evaluation, study),
+            folder,
+            lambda: pictures.evaluation_pictures(study, evaluation, folder),
+        )
         return 0
 
 
@@ -143,8 +160,13 @@ class SweepCommand(Command):
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
-        parser.add_argument("--vary", action="append", required=True, metavar="PATH=START:STOP:NUM[:log]",
-                            help='e.g. "task.max[2]=0.1:10:50:log"; several are swept together')
+        parser.add_argument(
+            "--vary",
+            action="append",
+            required=True,
+            metavar="PATH=START:STOP:NUM[:log]",
+            help='e.g. "task.max[2]=0.1:10:50:log"; several are swept together',
+        )
         _output_arguments(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
@@ -161,6 +183,7 @@ class SweepCommand(Command):
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             print(f"  {value}  GII {result.fun:.4f}  {format_params(result.x)}")
+
         def document():
             return {
                 "variations": [{"path": v.path, "values": v.values, "log": v.log} for v in variations],
@@ -184,7 +207,9 @@ class ValidateCommand(Command):
 
         study = load_study(args.study)
         problem = study.problem()
-        print(f"{study.source}: valid. {study.model.name}, {problem.size:,} designs "
-              f"({', '.join(f'{a.name}[{len(a)}]' for a in problem.design_space.axes)}) x "
-              f"{problem.workspace.size:,} poses, method {study.method}")
+        print(
+            f"{study.source}: valid. {study.model.name}, {problem.size:,} designs "
+            f"({', '.join(f'{a.name}[{len(a)}]' for a in problem.design_space.axes)}) x "
+            f"{problem.workspace.size:,} poses, method {study.method}"
+        )
         return 0

@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..numerics.scaling import Relation
 from ..numerics.validation import check_choice, check_finite, check_name
 
-__all__ = ["Coordinate", "MechanismGeometry", "Model", "KINDS"]
+__all__ = ["KINDS", "Coordinate", "MechanismGeometry", "Model"]
 
 #: Physical kinds a coordinate may have, with the SI unit each is measured in.
 #: Angles are in degrees at the user-facing surface.
@@ -268,9 +268,7 @@ class Model(abc.ABC):
         """
         return self._design_matrix(*self.prepare(design, poses))
 
-    def prepare(
-        self, design: ArrayLike, poses: ArrayLike
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def prepare(self, design: ArrayLike, poses: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Validate ``design`` and ``poses`` and broadcast them to one batch shape.
 
         Returns

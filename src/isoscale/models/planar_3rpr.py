@@ -68,8 +68,9 @@ class Planar3RPR(Model):
         zero = np.zeros_like(l4)
         base = np.array([[zero, -l4], [_H * l4, 0.5 * l4], [-_H * l4, 0.5 * l4]])
         platform = np.array([[zero, -l1], [_H * l2, 0.5 * l2], [-_H * l3, 0.5 * l3]])
-        rotated = np.stack([c * platform[:, 0] - s * platform[:, 1],
-                            s * platform[:, 0] + c * platform[:, 1]], axis=1)
+        rotated = np.stack(
+            [c * platform[:, 0] - s * platform[:, 1], s * platform[:, 0] + c * platform[:, 1]], axis=1
+        )
         legs = np.stack([x, y])[None] - base + rotated
         return legs, rotated
 

@@ -47,9 +47,7 @@ class PlanarRRMass(Model):
     )
     options = {"branch": BRANCHES}
 
-    def joint_mass_matrix(
-        self, design: NDArray[np.float64], q2: NDArray[np.float64]
-    ) -> NDArray[np.float64]:
+    def joint_mass_matrix(self, design: NDArray[np.float64], q2: NDArray[np.float64]) -> NDArray[np.float64]:
         """``D'`` of eq. 68, shape (..., 2, 2)."""
         l1, l2, link_mass, actuator_mass = columns(design)
         m1 = actuator_mass + link_mass * (l1 + l2) / 2

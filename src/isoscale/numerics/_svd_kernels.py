@@ -165,8 +165,7 @@ def _det2(a, d, b, c):
 @njit(fastmath=_FASTMATH, inline="always", cache=True)
 def _chebyshev_guess(s):
     """Initial guess for cos(2/3 * acos(s)), s in [0, 1], error <= 3.3e-9."""
-    return _C0 + s * (_C1 + s * (_C2 + s * (_C3 + s * (
-        _C4 + s * (_C5 + s * (_C6 + s * (_C7 + s * _C8)))))))
+    return _C0 + s * (_C1 + s * (_C2 + s * (_C3 + s * (_C4 + s * (_C5 + s * (_C6 + s * (_C7 + s * _C8)))))))
 
 
 @njit(fastmath=_FASTMATH, inline="always", cache=True)
@@ -191,11 +190,9 @@ def _sym3_max_eig_closed(m00, m01, m02, m11, m12, m22):
     d0 = n00 - q
     d1 = n11 - q
     d2 = n22 - q
-    p2 = (d0 * d0 + d1 * d1 + d2 * d2
-          + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12)) * (1.0 / 6.0)
+    p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12)) * (1.0 / 6.0)
     p = math.sqrt(p2)
-    det_d = (d0 * (d1 * d2 - n12 * n12) + n01 * (n12 * n02 - n01 * d2)
-             + n02 * (n01 * n12 - d1 * n02))
+    det_d = d0 * (d1 * d2 - n12 * n12) + n01 * (n12 * n02 - n01 * d2) + n02 * (n01 * n12 - d1 * n02)
     r = 0.5 * det_d / (p2 * p) if p2 > _P2_TINY else 0.0
     r = min(max(r, -1.0), 1.0)
     s = math.sqrt(0.5 + 0.5 * r)
@@ -225,8 +222,7 @@ def _sym3_max_eig_ritz(m00, m01, m02, m11, m12, m22, s):
     d0 = n00 - q
     d1 = n11 - q
     d2 = n22 - q
-    p = math.sqrt((d0 * d0 + d1 * d1 + d2 * d2
-                   + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12)) * (1.0 / 6.0))
+    p = math.sqrt((d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (n01 * n01 + n02 * n02 + n12 * n12)) * (1.0 / 6.0))
     # lambda_3 = q + 2 p cos(acos(r)/3 + 2 pi/3) is stationary in c at c = 1/2,
     # so the polynomial guess suffices (a Newton step would divide by ~0).
     c = _chebyshev_guess(s)
@@ -307,8 +303,7 @@ def _prepare_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     g02, g11, g12, g22)`` for the scaled matrix; ``poison`` is 0.0, or NaN
     if any entry is NaN or infinite.
     """
-    m = max(abs(a00), abs(a01), abs(a02), abs(a10), abs(a11), abs(a12),
-            abs(a20), abs(a21), abs(a22))
+    m = max(abs(a00), abs(a01), abs(a02), abs(a10), abs(a11), abs(a12), abs(a20), abs(a21), abs(a22))
     scale, inv = _pow2_scale(m)
     a00 *= inv
     a01 *= inv
@@ -321,9 +316,17 @@ def _prepare_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     a22 *= inv
     # x - x is 0 for finite x and NaN for NaN/inf; the max/min/compare
     # selects below could otherwise drop a NaN.
-    poison = ((a00 - a00) + (a01 - a01) + (a02 - a02) + (a10 - a10)
-              + (a11 - a11) + (a12 - a12) + (a20 - a20) + (a21 - a21)
-              + (a22 - a22))
+    poison = (
+        (a00 - a00)
+        + (a01 - a01)
+        + (a02 - a02)
+        + (a10 - a10)
+        + (a11 - a11)
+        + (a12 - a12)
+        + (a20 - a20)
+        + (a21 - a21)
+        + (a22 - a22)
+    )
     b00 = a00 * a00 + a10 * a10 + a20 * a20
     b11 = a01 * a01 + a11 * a11 + a21 * a21
     b22 = a02 * a02 + a12 * a12 + a22 * a22
@@ -346,8 +349,7 @@ def _prepare_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     g01 = c00 * c01 + c10 * c11 + c20 * c21
     g02 = c00 * c02 + c10 * c12 + c20 * c22
     g12 = c01 * c02 + c11 * c12 + c21 * c22
-    return (scale, poison, det, b00, b01, b02, b11, b12, b22,
-            g00, g01, g02, g11, g12, g22)
+    return (scale, poison, det, b00, b01, b02, b11, b12, b22, g00, g01, g02, g11, g12, g22)
 
 
 @njit(fastmath=_FASTMATH, inline="always", cache=True)
@@ -368,9 +370,9 @@ def _extremes_3x3_closed(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     When ``s < _S_MIN`` the result may be inaccurate and must be recomputed
     with :func:`extremes_3x3`.
     """
-    (scale, poison, det, b00, b01, b02, b11, b12, b22,
-     g00, g01, g02, g11, g12, g22) = _prepare_3x3(
-        a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    (scale, poison, det, b00, b01, b02, b11, b12, b22, g00, g01, g02, g11, g12, g22) = _prepare_3x3(
+        a00, a01, a02, a10, a11, a12, a20, a21, a22
+    )
     lam_b, s_b = _sym3_max_eig_closed(b00, b01, b02, b11, b12, b22)
     lam_g, s_g = _sym3_max_eig_closed(g00, g01, g02, g11, g12, g22)
     smin, smax = _finish_3x3(lam_b, lam_g, det, scale, poison)
@@ -402,9 +404,9 @@ def extremes_3x3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
     :func:`batch_extremes_3x3` (``_extremes_3x3_closed``, then this routine
     for the flagged matrices), which is about twice as fast.
     """
-    (scale, poison, det, b00, b01, b02, b11, b12, b22,
-     g00, g01, g02, g11, g12, g22) = _prepare_3x3(
-        a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    (scale, poison, det, b00, b01, b02, b11, b12, b22, g00, g01, g02, g11, g12, g22) = _prepare_3x3(
+        a00, a01, a02, a10, a11, a12, a20, a21, a22
+    )
     lam_b = _sym3_max_eig(b00, b01, b02, b11, b12, b22)
     lam_g = _sym3_max_eig(g00, g01, g02, g11, g12, g22)
     return _finish_3x3(lam_b, lam_g, det, scale, poison)
@@ -457,8 +459,7 @@ def batch_extremes_2x2(flat, smin, smax):
     """
     for i in prange(smin.shape[0]):
         j = 4 * i
-        smin[i], smax[i] = extremes_2x2(flat[j], flat[j + 1], flat[j + 2],
-                                        flat[j + 3])
+        smin[i], smax[i] = extremes_2x2(flat[j], flat[j + 1], flat[j + 2], flat[j + 3])
 
 
 @njit(parallel=True, fastmath=_FASTMATH, cache=True)
@@ -479,8 +480,16 @@ def batch_extremes_3x3(flat, smin, smax):
     for i in prange(n):
         j = 9 * i
         smin[i], smax[i], s = _extremes_3x3_closed(
-            flat[j], flat[j + 1], flat[j + 2], flat[j + 3], flat[j + 4],
-            flat[j + 5], flat[j + 6], flat[j + 7], flat[j + 8])
+            flat[j],
+            flat[j + 1],
+            flat[j + 2],
+            flat[j + 3],
+            flat[j + 4],
+            flat[j + 5],
+            flat[j + 6],
+            flat[j + 7],
+            flat[j + 8],
+        )
         redo[i] = s < _S_MIN
     _redo_3x3(flat, np.flatnonzero(redo), smin, smax)
 
@@ -492,5 +501,13 @@ def _redo_3x3(flat, index, smin, smax):
         i = index[k]
         j = 9 * i
         smin[i], smax[i] = extremes_3x3(
-            flat[j], flat[j + 1], flat[j + 2], flat[j + 3], flat[j + 4],
-            flat[j + 5], flat[j + 6], flat[j + 7], flat[j + 8])
+            flat[j],
+            flat[j + 1],
+            flat[j + 2],
+            flat[j + 3],
+            flat[j + 4],
+            flat[j + 5],
+            flat[j + 6],
+            flat[j + 7],
+            flat[j + 8],
+        )

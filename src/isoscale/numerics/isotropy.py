@@ -82,9 +82,7 @@ class GlobalIsotropy:
         return self.status == FEASIBLE
 
 
-def global_isotropy_index(
-    matrices: ArrayLike, valid: ArrayLike | None = None
-) -> GlobalIsotropy:
+def global_isotropy_index(matrices: ArrayLike, valid: ArrayLike | None = None) -> GlobalIsotropy:
     """The Global Isotropy Index of normalised design matrices over a workspace.
 
     Parameters
@@ -142,8 +140,8 @@ def isotropy_from_extremes(
     low = np.take_along_axis(sigma_min, where_min[..., None], -1)[..., 0]
     high = np.take_along_axis(sigma_max, where_max[..., None], -1)[..., 0]
     singular = np.any(sigma_min <= SINGULAR_RTOL * sigma_max, axis=-1)
-    status = np.where(
-        ~np.all(valid, axis=-1), UNREACHABLE, np.where(singular, SINGULAR, FEASIBLE)
-    ).astype(np.int8)
+    status = np.where(~np.all(valid, axis=-1), UNREACHABLE, np.where(singular, SINGULAR, FEASIBLE)).astype(
+        np.int8
+    )
     gii = np.where(status == FEASIBLE, local_isotropy(low, high), 0.0)
     return GlobalIsotropy(gii, low, high, where_min, where_max, status)

@@ -71,14 +71,10 @@ def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray
         raise TypeError("matrices must be real, got a complex array")
     a = np.asarray(matrices, dtype=np.float64)
     if a.ndim < 2:
-        raise ValueError(
-            f"matrices must have shape (..., n, m) with ndim >= 2, got shape {a.shape}"
-        )
+        raise ValueError(f"matrices must have shape (..., n, m) with ndim >= 2, got shape {a.shape}")
     n, m = a.shape[-2:]
     if n == 0 or m == 0:
-        raise ValueError(
-            f"matrices must have non-zero matrix dimensions n, m, got shape {a.shape}"
-        )
+        raise ValueError(f"matrices must have non-zero matrix dimensions n, m, got shape {a.shape}")
     batch_shape = a.shape[:-2]
     if a.size == 0:
         return np.empty(batch_shape), np.empty(batch_shape)
@@ -125,6 +121,4 @@ def _check_finite(a: np.ndarray) -> None:
     if not finite.all():
         first = np.unravel_index(np.flatnonzero(~finite)[0], a.shape[:-2])
         index = tuple(int(i) for i in first)
-        raise ValueError(
-            f"matrices contains non-finite entries (first at stack index {index})"
-        )
+        raise ValueError(f"matrices contains non-finite entries (first at stack index {index})")

@@ -49,9 +49,7 @@ def check_finite(value: ArrayLike, name: str, *, ndim: int | None = None) -> NDA
     except (TypeError, ValueError) as error:
         raise ValueError(f"{name} must be numeric, got {_show(value)}") from error
     if ndim is not None and array.ndim < ndim:
-        raise ValueError(
-            f"{name} must have at least {ndim} dimension(s), got shape {array.shape}"
-        )
+        raise ValueError(f"{name} must have at least {ndim} dimension(s), got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite, got {_show(array)}")
     return array
@@ -88,9 +86,7 @@ def check_square_matrix(value: ArrayLike, name: str, *, invertible: bool = False
         condition = np.linalg.cond(array) if array.size else np.empty(0)
         if np.any(~(condition < 1e12)):
             worst = float(np.max(condition))
-            raise ValueError(
-                f"{name} must be non-singular, got condition number {worst:.3g}: {_show(array)}"
-            )
+            raise ValueError(f"{name} must be non-singular, got condition number {worst:.3g}: {_show(array)}")
     return array
 
 

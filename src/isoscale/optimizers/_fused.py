@@ -18,14 +18,24 @@ from numba.extending import overload
 
 from ..models import _kernels
 
-
 PARALLEL, SERIAL, MASS = 0, 1, 2
 RELATION_CODES = {"parallel": PARALLEL, "serial": SERIAL, "mass": MASS}
 
 
 @njit(cache=True, inline="always")
-def _decode(index, values, offsets, sizes, parameter_axis, parameter_value,
-            actuator_axis, actuator_value, point, design, actuators):
+def _decode(
+    index,
+    values,
+    offsets,
+    sizes,
+    parameter_axis,
+    parameter_value,
+    actuator_axis,
+    actuator_value,
+    point,
+    design,
+    actuators,
+):
     """Fill ``design`` and ``actuators`` for the design at flat ``index`` (C order)."""
     remainder = index
     for a in range(sizes.size - 1, -1, -1):
@@ -41,8 +51,9 @@ def _decode(index, values, offsets, sizes, parameter_axis, parameter_value,
 
 
 @njit(cache=True, inline="always")
-def _normalize(k, matrix_fn, options, design, pose, actuators, relation, task, task_inverse,
-               raw, out, offset):
+def _normalize(
+    k, matrix_fn, options, design, pose, actuators, relation, task, task_inverse, raw, out, offset
+):
     """Write the normalised k x k matrix of one pair to ``out[offset:offset + k * k]``.
 
     ``k`` is passed as a literal 2 or 3 so that, once inlined, every loop has a
@@ -107,14 +118,33 @@ def _call_matrix_overload(matrix_fn, design, pose, options, raw):
 
 #: Built-in compiled model functions by code (see _call_matrix).
 BUILTIN_CODES = {
-    _kernels.planar_3rpr: 0, _kernels.planar_rrr: 1, _kernels.planar_rpr: 2, _kernels.planar_rr_mass: 3,
+    _kernels.planar_3rpr: 0,
+    _kernels.planar_rrr: 1,
+    _kernels.planar_rpr: 2,
+    _kernels.planar_rr_mass: 3,
 }
 
 
-def _normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
-                     values, offsets, sizes, parameter_axis, parameter_value,
-                     actuator_axis, actuator_value, relation, task, task_inverse,
-                     raw_shape, out, valid):
+def _normalized_pairs(
+    matrix_fn,
+    options,
+    design_indices,
+    pose_indices,
+    poses,
+    values,
+    offsets,
+    sizes,
+    parameter_axis,
+    parameter_value,
+    actuator_axis,
+    actuator_value,
+    relation,
+    task,
+    task_inverse,
+    raw_shape,
+    out,
+    valid,
+):
     """Normalised matrices (eq. 10, 29, 27) of every design of ``design_indices`` at every pose.
 
     Parameters
@@ -154,17 +184,52 @@ def _normalized_pairs(matrix_fn, options, design_indices, pose_indices, poses,
         actuators = np.empty(k)
         raw = np.empty((raw_shape[0], raw_shape[1]))
         for i in range(chunk * n_designs // n_chunks, (chunk + 1) * n_designs // n_chunks):
-            _decode(design_indices[i], values, offsets, sizes, parameter_axis,
-                    parameter_value, actuator_axis, actuator_value, point, design, actuators)
+            _decode(
+                design_indices[i],
+                values,
+                offsets,
+                sizes,
+                parameter_axis,
+                parameter_value,
+                actuator_axis,
+                actuator_value,
+                point,
+                design,
+                actuators,
+            )
             for j in range(n_poses):
                 pair = i * n_poses + j
                 pose = poses[pose_indices[j]]
                 if k == 3:
-                    valid[pair] = _normalize(3, matrix_fn, options, design, pose, actuators,
-                                             relation, task, task_inverse, raw, out, 9 * pair)
+                    valid[pair] = _normalize(
+                        3,
+                        matrix_fn,
+                        options,
+                        design,
+                        pose,
+                        actuators,
+                        relation,
+                        task,
+                        task_inverse,
+                        raw,
+                        out,
+                        9 * pair,
+                    )
                 else:
-                    valid[pair] = _normalize(2, matrix_fn, options, design, pose, actuators,
-                                             relation, task, task_inverse, raw, out, 4 * pair)
+                    valid[pair] = _normalize(
+                        2,
+                        matrix_fn,
+                        options,
+                        design,
+                        pose,
+                        actuators,
+                        relation,
+                        task,
+                        task_inverse,
+                        raw,
+                        out,
+                        4 * pair,
+                    )
 
 
 # One body, two dispatchers: built-in models (an integer code) from the disk cache, a

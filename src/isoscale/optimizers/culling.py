@@ -48,6 +48,7 @@ __all__ = ["Culling", "NoAllowedDesign", "cull"]
 class NoAllowedDesign(ValueError):
     """No design of the space satisfies the constraints."""
 
+
 # Below this many designs no pre-pass is made: the plain algorithm is cheap.
 _PREPASS_MIN_DESIGNS = 20_000
 # The pre-pass grid has about this fraction of the designs (at least _PREPASS_MIN_DESIGNS / 10).
@@ -116,10 +117,15 @@ class Culling:
             display.close()
         evaluations = evaluator.evaluations + stats["prepass_evaluations"]
         return best_design_result(
-            self.problem, evaluator.global_isotropy(np.array([best[1]])), best[1],
-            nfev=evaluations, nit=stats["iterations"],
-            candidates=stats["candidates"], survivors=stats["survivors"],
-            seconds=time.perf_counter() - start, method="culling (paper)" if self.paper else "culling",
+            self.problem,
+            evaluator.global_isotropy(np.array([best[1]])),
+            best[1],
+            nfev=evaluations,
+            nit=stats["iterations"],
+            candidates=stats["candidates"],
+            survivors=stats["survivors"],
+            seconds=time.perf_counter() - start,
+            method="culling (paper)" if self.paper else "culling",
         )
 
     # -- the algorithm ---------------------------------------------------------------
@@ -130,7 +136,9 @@ class Culling:
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
         best = (float(isotropy.gii[0]), int(first))
-        probes = _unique([int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes])
+        probes = _unique(
+            [int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes]
+        )
         probes = probes[: 2 if self.paper else _MAX_PROBE_POSES]
 
         # First pass: every design at the probe poses, block by block.
@@ -141,7 +149,9 @@ class Culling:
             upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
             kept.append(_survivors(designs, upper, lower, best))
-            display.update(self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator))
+            display.update(
+                self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator)
+            )
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept))
         stats["survivors"].append(int(designs.size))
         applied = dict.fromkeys(probes)  # in order of application: the best bounds first
@@ -150,7 +160,11 @@ class Culling:
             stats["iterations"] += 1
             count = min(designs.size, self._round_size(designs.size))
             ratio = bound_ratio(upper, lower)
-            chosen = np.argpartition(-ratio, count - 1)[:count] if count < designs.size else np.arange(designs.size)
+            chosen = (
+                np.argpartition(-ratio, count - 1)[:count]
+                if count < designs.size
+                else np.arange(designs.size)
+            )
             chosen = np.sort(chosen)
             candidates = designs[chosen]
             isotropy = evaluator.global_isotropy(candidates)
@@ -166,10 +180,11 @@ class Culling:
             # that come closest to the optimum.
             order = np.argsort(-isotropy.gii, kind="stable")
             order = order[isotropy.feasible[order]]
-            extremes = np.column_stack([isotropy.sigma_min_pose_index[order], isotropy.sigma_max_pose_index[order]])
+            extremes = np.column_stack(
+                [isotropy.sigma_min_pose_index[order], isotropy.sigma_max_pose_index[order]]
+            )
             new = [p for p in _unique(extremes.ravel()) if p not in applied][:_MAX_NEW_POSES]
-            evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower,
-                              self._early_exit(best))
+            evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower, self._early_exit(best))
             applied.update(dict.fromkeys(new))
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
@@ -219,8 +234,10 @@ class Culling:
 
     def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
         fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations
-        return (f"culling: {min(scanned, self.problem.size):,}/{self.problem.size:,} scanned, "
-                f"{survivors:,} survivors, best GII {best[0]:.4f}, {fraction:.3f} % of brute force")
+        return (
+            f"culling: {min(scanned, self.problem.size):,}/{self.problem.size:,} scanned, "
+            f"{survivors:,} survivors, best GII {best[0]:.4f}, {fraction:.3f} % of brute force"
+        )
 
 
 def cull(problem: DesignProblem, **options) -> OptimizeResult:
@@ -265,8 +282,10 @@ def _coarse_problem(problem: DesignProblem):
         strides[axis] *= 2
     if np.all(strides == 1):
         return None, strides
-    axes = [Axis.from_values(axis.name, axis.values[::stride])
-            for axis, stride in zip(problem.design_space.axes, strides)]
+    axes = [
+        Axis.from_values(axis.name, axis.values[::stride])
+        for axis, stride in zip(problem.design_space.axes, strides)
+    ]
     coarse = copy.copy(problem)
     coarse.design_space = Grid(axes)
     return coarse, strides

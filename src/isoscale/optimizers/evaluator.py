@@ -54,14 +54,20 @@ class PairEvaluator:
             code = _fused.BUILTIN_CODES.get(kernel[0])
             self._kernel = _fused.normalized_pairs if code is not None else _fused.normalized_pairs_uncached
             self._arguments = (
-                code if code is not None else kernel[0], np.asarray(kernel[1], dtype=np.float64),
+                code if code is not None else kernel[0],
+                np.asarray(kernel[1], dtype=np.float64),
             )
             self._normalized_shape = (n, n)
             self._grid = (
-                values, offsets, sizes,
-                problem.parameter_axis, problem.parameter_value,
-                problem.actuator_axis, problem.actuator_value,
-                _fused.RELATION_CODES[model.relation.value], task,
+                values,
+                offsets,
+                sizes,
+                problem.parameter_axis,
+                problem.parameter_value,
+                problem.actuator_axis,
+                problem.actuator_value,
+                _fused.RELATION_CODES[model.relation.value],
+                task,
                 np.ascontiguousarray(np.linalg.inv(task)),
                 np.array(model.matrix_shape, dtype=np.int64),
             )
@@ -100,8 +106,15 @@ class PairEvaluator:
             block = design_indices[start : start + step]
             pairs = block.size * pose_indices.size
             out = buffer[: pairs * rows * cols]
-            self._kernel(*self._arguments, block, pose_indices, self._poses,
-                                         *self._grid, out, valid[start : start + step].reshape(-1))
+            self._kernel(
+                *self._arguments,
+                block,
+                pose_indices,
+                self._poses,
+                *self._grid,
+                out,
+                valid[start : start + step].reshape(-1),
+            )
             low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
             smin[start : start + step] = low.reshape(-1, pose_indices.size)
             smax[start : start + step] = high.reshape(-1, pose_indices.size)
@@ -124,8 +137,11 @@ class PairEvaluator:
         parts = []
         for start in range(0, design_indices.size, step):
             designs, actuators = problem.designs(design_indices[start : start + step])
-            parts.append(pose_singular_values(problem.model, designs, poses, problem.task_scaling,
-                                              joint_scaling(actuators)))
+            parts.append(
+                pose_singular_values(
+                    problem.model, designs, poses, problem.task_scaling, joint_scaling(actuators)
+                )
+            )
         smin, smax, valid = (np.concatenate(arrays) for arrays in zip(*parts, strict=True))
         return smin, smax, valid
 
@@ -170,7 +186,9 @@ def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) 
         return np.where(lower_max > 0, upper_min / lower_max, np.where(upper_min > 0, np.inf, 0.0))
 
 
-def may_beat(design_indices: NDArray[np.int64], ratio: NDArray[np.float64], best: tuple[float, int]) -> NDArray[np.bool_]:
+def may_beat(
+    design_indices: NDArray[np.int64], ratio: NDArray[np.float64], best: tuple[float, int]
+) -> NDArray[np.bool_]:
     """Which designs may still beat ``best = (GII, index)``: a greater bound, or an equal
     bound and a lower flat index (ties go to the lowest index, as in exhaustive search)."""
     gii, index = best

@@ -67,7 +67,13 @@ def exhaustive_search(
         raise NoAllowedDesign("no design satisfies the constraints")
     evaluations = evaluator.evaluations
     return best_design_result(
-        problem, evaluator.global_isotropy(np.array([best_index])), best_index,
-        nfev=evaluations, nit=iterations, candidates=evaluations // problem.workspace.size,
-        survivors=[], seconds=time.perf_counter() - start, method="exhaustive",
+        problem,
+        evaluator.global_isotropy(np.array([best_index])),
+        best_index,
+        nfev=evaluations,
+        nit=iterations,
+        candidates=evaluations // problem.workspace.size,
+        survivors=[],
+        seconds=time.perf_counter() - start,
+        method="exhaustive",
     )

@@ -114,8 +114,9 @@ def best_design_result(
     ``isotropy`` is the :class:`~isoscale.numerics.isotropy.GlobalIsotropy` of
     that one design (batch shape (1,)); ``stats`` fill the counting fields.
     """
-    best = RatedDesign(problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses,
-                                                                         problem.model.pose_names))
+    best = RatedDesign(
+        problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses, problem.model.pose_names)
+    )
     return OptimizeResult(
         best=best,
         index=int(index),

@@ -14,7 +14,6 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..files import write_atomic
-
 from ..models import Model, get_model
 from ..models.base import Coordinate
 
@@ -49,8 +48,9 @@ def offscreen() -> Iterator[None]:
         _OFFSCREEN.reset(token)
 
 
-def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float] = (6.4, 4.8),
-             **kwargs: Any) -> tuple[Figure, Any]:
+def subplots(
+    nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float] = (6.4, 4.8), **kwargs: Any
+) -> tuple[Figure, Any]:
     """A new constrained-layout figure and its Axes, as :func:`matplotlib.pyplot.subplots`.
 
     Inside :func:`offscreen` the figure is not registered with pyplot.

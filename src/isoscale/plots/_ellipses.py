@@ -68,30 +68,49 @@ def plot_force_ellipses(
         the circles dashed (gids ``"inner circle"``, ``"outer circle"``).
     """
     model = as_model(model)
-    data = force_ellipses(model, params, poses, task_scaling, joint_scaling, num,
-                          coordinates=coordinates)
+    data = force_ellipses(model, params, poses, task_scaling, joint_scaling, num, coordinates=coordinates)
     ax = new_axes(ax, figsize=(6.6, 5.2))
     names = model.pose_names
     kinds = {c.name: c.kind for c in model.task_coordinates}
     what = "force" if kinds[data.coordinates[0]] == "force" else kinds[data.coordinates[0]].replace("_", " ")
     for k in np.flatnonzero(data.valid):
         ellipse = data.ellipses[k]
-        ax.plot(ellipse[:, 0], ellipse[:, 1], lw=1.6, label=format_pose(names, data.poses[k]),
-                gid="ellipse")
+        ax.plot(ellipse[:, 0], ellipse[:, 1], lw=1.6, label=format_pose(names, data.poses[k]), gid="ellipse")
     if data.circles is not None:
         circles = data.circles
-        ax.plot(circles.inner[:, 0], circles.inner[:, 1], ls="--", color="black", lw=1.2,
-                label=f"inner circle, r = {circles.inner_radius:.3g}", gid="inner circle")
-        ax.plot(circles.outer[:, 0], circles.outer[:, 1], ls="--", color="0.5", lw=1.2,
-                label=f"outer circle, r = {circles.outer_radius:.3g}", gid="outer circle")
-        ax.set_title(f"percentage {what} ellipses, GII = inner / outer = {circles.ratio:.4f}",
-                     fontsize="medium")
+        ax.plot(
+            circles.inner[:, 0],
+            circles.inner[:, 1],
+            ls="--",
+            color="black",
+            lw=1.2,
+            label=f"inner circle, r = {circles.inner_radius:.3g}",
+            gid="inner circle",
+        )
+        ax.plot(
+            circles.outer[:, 0],
+            circles.outer[:, 1],
+            ls="--",
+            color="0.5",
+            lw=1.2,
+            label=f"outer circle, r = {circles.outer_radius:.3g}",
+            gid="outer circle",
+        )
+        ax.set_title(
+            f"percentage {what} ellipses, GII = inner / outer = {circles.ratio:.4f}", fontsize="medium"
+        )
     else:
         ax.set_title(f"percentage {what} ellipses: no reachable pose", fontsize="medium")
     unreachable = int(np.sum(~data.valid))
     if unreachable:
-        ax.text(0.02, 0.02, f"{unreachable} pose(s) unreachable, not drawn",
-                transform=ax.transAxes, color="#d62728", fontsize="small")
+        ax.text(
+            0.02,
+            0.02,
+            f"{unreachable} pose(s) unreachable, not drawn",
+            transform=ax.transAxes,
+            color="#d62728",
+            fontsize="small",
+        )
     ax.axhline(0, color="0.8", lw=0.6, zorder=0)
     ax.axvline(0, color="0.8", lw=0.6, zorder=0)
 

@@ -26,9 +26,7 @@ def _choose_slices(data, slices) -> list[int]:
         return list(range(data.n_slices))
     array = np.atleast_1d(np.asarray(slices))
     if array.ndim != 1 or array.dtype.kind not in "iu":
-        raise ValueError(
-            f"slices must be integer indices into the third axis, 'all' or None, got {slices!r}"
-        )
+        raise ValueError(f"slices must be integer indices into the third axis, 'all' or None, got {slices!r}")
     chosen = [int(k) for k in array]
     if not chosen:
         raise ValueError("slices must not be empty")
@@ -86,11 +84,15 @@ def plot_isotropy_map(
         columns = min(len(chosen), _MAX_COLUMNS)
         rows = math.ceil(len(chosen) / columns)
         fig, grid = subplots(
-            rows, columns, figsize=(2.8 * columns + 1.2, 2.9 * rows + 1.0),
-            squeeze=False, sharex=True, sharey=True,
+            rows,
+            columns,
+            figsize=(2.8 * columns + 1.2, 2.9 * rows + 1.0),
+            squeeze=False,
+            sharex=True,
+            sharey=True,
         )
         flat = list(grid.ravel())
-        for extra in flat[len(chosen):]:
+        for extra in flat[len(chosen) :]:
             extra.remove()
         axes_list = flat[: len(chosen)]
     else:
@@ -103,29 +105,39 @@ def plot_isotropy_map(
 
     vmax = data.maximum if data.maximum > 0 else 1.0
     extremes = [
-        (data.sigma_min_index, data.sigma_min_slice, "v", "#d62728",
-         f"smallest σmin = {data.sigma_min:.3g}"),
-        (data.sigma_max_index, data.sigma_max_slice, "^", "#1f77b4",
-         f"largest σmax = {data.sigma_max:.3g}"),
+        (data.sigma_min_index, data.sigma_min_slice, "v", "#d62728", f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, data.sigma_max_slice, "^", "#1f77b4", f"largest σmax = {data.sigma_max:.3g}"),
     ]
     mesh = None
     handles = {}
     for ax, k in zip(axes_list, chosen):
-        mesh = ax.pcolormesh(data.x, data.y, data.values[k], shading="nearest",
-                             vmin=0.0, vmax=vmax, cmap="viridis")
+        mesh = ax.pcolormesh(
+            data.x, data.y, data.values[k], shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis"
+        )
         for index, where, marker, color, label in extremes:
             if where == k:
-                (line,) = ax.plot(data.x[index[0]], data.y[index[1]], linestyle="none",
-                                  marker=marker, ms=11, color=color, mec="white", mew=1.5,
-                                  label=label, zorder=5, clip_on=False)
+                (line,) = ax.plot(
+                    data.x[index[0]],
+                    data.y[index[1]],
+                    linestyle="none",
+                    marker=marker,
+                    ms=11,
+                    color=color,
+                    mec="white",
+                    mew=1.5,
+                    label=label,
+                    zorder=5,
+                    clip_on=False,
+                )
                 handles[label] = line
         ax.set_aspect("equal")
         ax.set_xlabel(coordinate_label(data.x_name))
         ax.set_ylabel(coordinate_label(data.y_name))
         if three:
             unit = " deg" if is_angle_name(data.slice_name) else ""
-            ax.set_title(f"{display_name(data.slice_name)} = {data.slice_values[k]:g}{unit}",
-                         fontsize="medium")
+            ax.set_title(
+                f"{display_name(data.slice_name)} = {data.slice_values[k]:g}{unit}", fontsize="medium"
+            )
     if created:
         for ax in axes_list:
             if ax.get_subplotspec().colspan.start != 0:
@@ -136,8 +148,13 @@ def plot_isotropy_map(
     handles = {label: handles[label] for _, _, _, _, label in extremes if label in handles}
     if handles:
         if created:
-            fig.legend(handles=list(handles.values()), loc="outside lower center", ncols=2,
-                       fontsize="small", frameon=False)
+            fig.legend(
+                handles=list(handles.values()),
+                loc="outside lower center",
+                ncols=2,
+                fontsize="small",
+                frameon=False,
+            )
         else:
             axes_list[0].legend(handles=list(handles.values()), fontsize="x-small", loc="best")
     if created:

@@ -24,7 +24,7 @@ _WORKSPACE = "#2ca02c"
 
 
 def _default_pose(model: Model, workspace) -> dict[str, float]:
-    pose = {name: 0.0 for name in model.pose_names}
+    pose = dict.fromkeys(model.pose_names, 0.0)
     if workspace is not None:
         for name, (low, high) in workspace_bounds(workspace).items():
             if name in pose:
@@ -103,8 +103,16 @@ def plot_mechanism(
 
     if workspace is not None:
         outline = workspace_outline(workspace, model.pose_names[:2])
-        ax.plot(outline[:, 0], outline[:, 1], linestyle="--", color=_WORKSPACE, lw=1.4,
-                label="workspace", gid="workspace", zorder=2.5)
+        ax.plot(
+            outline[:, 0],
+            outline[:, 1],
+            linestyle="--",
+            color=_WORKSPACE,
+            lw=1.4,
+            label="workspace",
+            gid="workspace",
+            zorder=2.5,
+        )
 
     for points in geometry.links:
         closed = len(points) >= 4 and np.allclose(points[0], points[-1])
@@ -113,41 +121,94 @@ def plot_mechanism(
                 np.any(np.all(np.isclose(p, geometry.ground), axis=1)) for p in points
             )
             face, edge = ("#d9d9d9", _BASE) if is_ground else ("#c6dbef", _LINK)
-            ax.add_patch(Polygon(points[:-1], closed=True, facecolor=face, edgecolor=edge,
-                                 lw=1.5, alpha=0.9, zorder=2, gid="body"))
+            ax.add_patch(
+                Polygon(
+                    points[:-1],
+                    closed=True,
+                    facecolor=face,
+                    edgecolor=edge,
+                    lw=1.5,
+                    alpha=0.9,
+                    zorder=2,
+                    gid="body",
+                )
+            )
         elif len(points) > 2:  # spokes of a body: thin
             ax.plot(points[:, 0], points[:, 1], color=_LINK, lw=1.0, zorder=3, gid="link")
         else:
-            ax.plot(points[:, 0], points[:, 1], color=_LINK, lw=5, solid_capstyle="round",
-                    zorder=3, gid="link")
+            ax.plot(
+                points[:, 0], points[:, 1], color=_LINK, lw=5, solid_capstyle="round", zorder=3, gid="link"
+            )
 
     names = geometry.labels.get("actuators", [None] * len(geometry.actuators))
     for segment, name in zip(geometry.actuators, names):
         start, end = segment
         sleeve = np.stack([start, start + 0.45 * (end - start)])
-        ax.plot(sleeve[:, 0], sleeve[:, 1], color=_ACTUATOR, lw=6, alpha=0.55,
-                solid_capstyle="butt", zorder=3, gid="actuator")
+        ax.plot(
+            sleeve[:, 0],
+            sleeve[:, 1],
+            color=_ACTUATOR,
+            lw=6,
+            alpha=0.55,
+            solid_capstyle="butt",
+            zorder=3,
+            gid="actuator",
+        )
         ax.plot(segment[:, 0], segment[:, 1], color=_ACTUATOR, lw=2.2, zorder=4, gid="actuator")
         if name and np.linalg.norm(end - start) > 0:
-            ax.annotate(name, start + 0.72 * (end - start), xytext=(6, 4),
-                        textcoords="offset points", fontsize="x-small", color=_ACTUATOR,
-                        zorder=7, gid="actuator label")
+            ax.annotate(
+                name,
+                start + 0.72 * (end - start),
+                xytext=(6, 4),
+                textcoords="offset points",
+                fontsize="x-small",
+                color=_ACTUATOR,
+                zorder=7,
+                gid="actuator label",
+            )
 
     if geometry.ground.size:
-        ax.plot(geometry.ground[:, 0], geometry.ground[:, 1], linestyle="none", marker="^",
-                ms=15, color=_BASE, alpha=0.6, zorder=4, gid="ground")
+        ax.plot(
+            geometry.ground[:, 0],
+            geometry.ground[:, 1],
+            linestyle="none",
+            marker="^",
+            ms=15,
+            color=_BASE,
+            alpha=0.6,
+            zorder=4,
+            gid="ground",
+        )
     if geometry.joints.size:
-        ax.plot(geometry.joints[:, 0], geometry.joints[:, 1], linestyle="none", marker="o",
-                ms=7, mfc="white", mec="black", mew=1.3, zorder=5, gid="joints")
-    ax.plot(*geometry.end_point, linestyle="none", marker="o", ms=5, color="#d62728", zorder=6,
-            gid="end point")
+        ax.plot(
+            geometry.joints[:, 0],
+            geometry.joints[:, 1],
+            linestyle="none",
+            marker="o",
+            ms=7,
+            mfc="white",
+            mec="black",
+            mew=1.3,
+            zorder=5,
+            gid="joints",
+        )
+    ax.plot(
+        *geometry.end_point, linestyle="none", marker="o", ms=5, color="#d62728", zorder=6, gid="end point"
+    )
 
     target = pose_vector[:2]
     if not geometry.reachable:
-        ax.plot(*target, linestyle="none", marker="x", ms=10, mew=2, color="#d62728", zorder=6,
-                gid="target")
-        ax.text(0.02, 0.98, "pose unreachable", transform=ax.transAxes, color="#d62728",
-                va="top", ha="left", fontsize="small")
+        ax.plot(*target, linestyle="none", marker="x", ms=10, mew=2, color="#d62728", zorder=6, gid="target")
+        ax.text(
+            0.02,
+            0.98,
+            "pose unreachable",
+            transform=ax.transAxes,
+            color="#d62728",
+            va="top",
+            ha="left",
+            fontsize="small",
+        )
 
     # Legend: one entry per kind of artist drawn.
     handles = []
@@ -157,8 +218,9 @@ def plot_mechanism(
     if geometry.actuators:
         handles.append(Line2D([], [], color=_ACTUATOR, lw=3, label="prismatic actuator"))
     if geometry.joints.size:
-        handles.append(Line2D([], [], ls="none", marker="o", mfc="white", mec="black",
-                              label="revolute joint"))
+        handles.append(
+            Line2D([], [], ls="none", marker="o", mfc="white", mec="black", label="revolute joint")
+        )
     end_label = "platform centre" if model.relation is Relation.PARALLEL else "end point"
     handles.append(Line2D([], [], ls="none", marker="o", ms=5, color="#d62728", label=end_label))
     if workspace is not None:
@@ -172,7 +234,9 @@ def plot_mechanism(
     ax.margins(0.08)
     ax.grid(True, lw=0.4, alpha=0.4)
     if title is None:
-        title = (f"{model.name}: {_format_params(model, design)}\n"
-                 f"pose {format_pose(model.pose_names, pose_vector)}")
+        title = (
+            f"{model.name}: {_format_params(model, design)}\n"
+            f"pose {format_pose(model.pose_names, pose_vector)}"
+        )
     ax.set_title(title, fontsize="medium")
     return ax

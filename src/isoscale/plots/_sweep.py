@@ -30,15 +30,14 @@ def _is_angle(name: str, model: Model | None) -> bool:
 
 def _param_lines(ax: Axes):
     axes = [ax] + ([getattr(ax, _TWIN)] if hasattr(ax, _TWIN) else [])
-    return [line for a in axes for line in a.get_lines()
-            if (line.get_gid() or "").startswith(_PARAM_GID)]
+    return [line for a in axes for line in a.get_lines() if (line.get_gid() or "").startswith(_PARAM_GID)]
 
 
 def _colour_of(ax: Axes, name: str) -> str:
     """The colour already used for parameter ``name`` on ``ax``, else the next free one."""
     used = {}
     for line in _param_lines(ax):
-        used.setdefault(line.get_gid()[len(_PARAM_GID):], line.get_color())
+        used.setdefault(line.get_gid()[len(_PARAM_GID) :], line.get_color())
     if name in used:
         return used[name]
     return f"C{len(used) % 10}"
@@ -138,8 +137,7 @@ def plot_sweep(
 
     count = sum(1 for line in gii_ax.get_lines() if line.get_gid() == _GII_GID)
     style = _STYLES[count % len(_STYLES)]
-    gii_ax.plot(x, gii, linestyle=style, marker="o", ms=4, color="black",
-                label=label or "GII", gid=_GII_GID)
+    gii_ax.plot(x, gii, linestyle=style, marker="o", ms=4, color="black", label=label or "GII", gid=_GII_GID)
     gii_ax.set_ylabel("GII of the optimum")
     gii_ax.autoscale(enable=True, axis="y")
     gii_ax.relim()
@@ -163,20 +161,31 @@ def plot_sweep(
             target = twin if (twin is not None and p in angles) else par_ax
             y = np.array([float(r.x[p]) for r in results])
             text = coordinate_label(p) if p in angles else display_name(p)
-            target.plot(x, y, linestyle=style, marker=".", color=_colour_of(par_ax, p),
-                        label=f"{text}, {label}" if label else text, gid=_PARAM_GID + p)
+            target.plot(
+                x,
+                y,
+                linestyle=style,
+                marker=".",
+                color=_colour_of(par_ax, p),
+                label=f"{text}, {label}" if label else text,
+                gid=_PARAM_GID + p,
+            )
         if others:
             par_ax.set_ylabel("optimal " + ", ".join(display_name(p) for p in others))
         if angles:
-            (twin or par_ax).set_ylabel(
-                "optimal " + ", ".join(display_name(p) for p in angles) + " [deg]"
-            )
+            (twin or par_ax).set_ylabel("optimal " + ", ".join(display_name(p) for p in angles) + " [deg]")
         par_ax.grid(True, which="both", lw=0.4, alpha=0.4)
         lines = _param_lines(par_ax)
         legend_ax = twin if twin is not None else par_ax
         # Below the panel: with a twin axis, "best" cannot see the other axis's lines.
-        legend_ax.legend(handles=lines, fontsize="x-small", loc="upper center",
-                         bbox_to_anchor=(0.5, -0.16), ncols=min(3, len(lines)), frameon=False)
+        legend_ax.legend(
+            handles=lines,
+            fontsize="x-small",
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.16),
+            ncols=min(3, len(lines)),
+            frameon=False,
+        )
         bottom = par_ax
         if log:
             par_ax.set_xscale("log")

@@ -104,8 +104,13 @@ def _table() -> dict[str, Any]:
 def published_designs() -> dict[str, PublishedDesign]:
     """The published designs by name, in the paper's order."""
     return {
-        name: PublishedDesign(name, entry["label"], entry["source"],
-                              {k: float(v) for k, v in entry["params"].items()}, float(entry["gii"]))
+        name: PublishedDesign(
+            name,
+            entry["label"],
+            entry["source"],
+            {k: float(v) for k, v in entry["params"].items()},
+            float(entry["gii"]),
+        )
         for name, entry in _table()["designs"].items()
     }
 
@@ -157,8 +162,10 @@ class PaperDesign:
         grid = self.study.workspace_grid()
         if num is None:
             return grid
-        return Grid(Axis.from_num(axis.name, float(axis.values[0]), float(axis.values[-1]), num[axis.name])
-                    for axis in grid)
+        return Grid(
+            Axis.from_num(axis.name, float(axis.values[0]), float(axis.values[-1]), num[axis.name])
+            for axis in grid
+        )
 
     @property
     def workspace_bounds(self) -> dict[str, tuple[float, float]]:

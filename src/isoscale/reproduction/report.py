@@ -28,11 +28,11 @@ __all__ = ["ReportWriter"]
 # Why a value may differ from the paper, by kind of check.
 REASONS = {
     "GII": "the paper does not state its design or workspace grids; a coarser grid (as with --quick) "
-           "or another sampling of the workspace moves the optimum's GII by a few thousandths",
+    "or another sampling of the workspace moves the optimum's GII by a few thousandths",
     "param": "the GII is flat near the optimum: designs one or two grid steps apart differ by well "
-             "under 0.001 in GII, so the grid and the workspace sampling decide which one wins",
+    "under 0.001 in GII, so the grid and the workspace sampling decide which one wins",
     "curve": "the curve is sampled at the sweep values on the stated grids; the paper's own sampling "
-             "is not stated",
+    "is not stated",
 }
 
 
@@ -76,7 +76,7 @@ class ReportWriter:
     def write(self) -> None:
         document = {
             "paper": "Stocco, Salcudean and Sassani, On the Use of Scaling Matrices for Task-Specific "
-                     "Robot Design, IEEE Trans. Robotics and Automation, 1999",
+            "Robot Design, IEEE Trans. Robotics and Automation, 1999",
             "mode": "quick" if self.quick else "full",
             "started": self.started.isoformat(timespec="seconds"),
             "machine": self._machine(),
@@ -90,8 +90,10 @@ class ReportWriter:
     def _machine(self) -> str:
         import numba
 
-        return (f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-                f"NumPy {np.__version__}, Numba {numba.__version__}")
+        return (
+            f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+            f"NumPy {np.__version__}, Numba {numba.__version__}"
+        )
 
     # -- content ---------------------------------------------------------------------
     def _rows(self, result: ExampleResult) -> list[tuple[str, str, str, str, bool, str]]:
@@ -138,8 +140,10 @@ class ReportWriter:
             counted = [c for c in result.checks if not c.informational]
             ok = sum(c.passed for c in counted)
             used, brute = self._counts(result)
-            lines.append(f"| [{result.name}](#{result.name}) | {result.source} | {ok} / {len(counted)}"
-                         f"{'' if result.passed else ' ❌'} | {result.seconds:.1f} | {used:,} | {brute:,} |")
+            lines.append(
+                f"| [{result.name}](#{result.name}) | {result.source} | {ok} / {len(counted)}"
+                f"{'' if result.passed else ' ❌'} | {result.seconds:.1f} | {used:,} | {brute:,} |"
+            )
         for result in self.results:
             lines += ["", f"## {result.name}", "", f"{result.title} ({result.source}).", ""]
             lines += ["| quantity | published | reproduced | difference | status |", "|---|---|---|---|---|"]
@@ -155,26 +159,38 @@ class ReportWriter:
         def describe(grid):
             parts = []
             for name, axis in grid.items():
-                step = f" step {axis['step']:g}" if "step" in axis else (" log" if axis.get("spacing") else "")
+                step = (
+                    f" step {axis['step']:g}" if "step" in axis else (" log" if axis.get("spacing") else "")
+                )
                 parts.append(f"{name} {axis['min']:g}..{axis['max']:g}{step} ({axis['num']})")
             return ", ".join(parts)
 
         lines = []
         for row in result.rows:
-            lines.append(f"- {row['label']}: design {describe(row['grid']['design'])}; workspace "
-                         f"{describe(row['grid']['workspace'])}; {row['evaluations']:,} matrix evaluations "
-                         f"of {row['brute_force_evaluations']:,} ({100 * row['evaluations'] / row['brute_force_evaluations']:.3f} %), "
-                         f"{row['seconds']:.1f} s; found {_format(row['reproduced']['design'])}")
+            lines.append(
+                f"- {row['label']}: design {describe(row['grid']['design'])}; workspace "
+                f"{describe(row['grid']['workspace'])}; {row['evaluations']:,} matrix evaluations "
+                f"of {row['brute_force_evaluations']:,} ({100 * row['evaluations'] / row['brute_force_evaluations']:.3f} %), "
+                f"{row['seconds']:.1f} s; found {_format(row['reproduced']['design'])}"
+            )
         if result.sweep:
             first = result.sweep["points"][0]["grid"]
             values = ", ".join(f"{p['value']:g}" for p in result.sweep["points"])
-            lines.append(f"- sweep of tau_k/f at {values} cm; design grid at tau_k/f = "
-                         f"{result.sweep['points'][0]['value']:g}: {describe(first['design'])}; workspace "
-                         f"{describe(first['workspace'])}")
-            lines += ["", "| tau_k/f [cm] | GII | optimum | evaluations | seconds |", "|---:|---:|---|---:|---:|"]
+            lines.append(
+                f"- sweep of tau_k/f at {values} cm; design grid at tau_k/f = "
+                f"{result.sweep['points'][0]['value']:g}: {describe(first['design'])}; workspace "
+                f"{describe(first['workspace'])}"
+            )
+            lines += [
+                "",
+                "| tau_k/f [cm] | GII | optimum | evaluations | seconds |",
+                "|---:|---:|---|---:|---:|",
+            ]
             for point in result.sweep["points"]:
-                lines.append(f"| {point['value']:g} | {point['gii']:.4f} | {_format(point['params'])} | "
-                             f"{point['evaluations']:,} | {point['seconds']:.1f} |")
+                lines.append(
+                    f"| {point['value']:g} | {point['gii']:.4f} | {_format(point['params'])} | "
+                    f"{point['evaluations']:,} | {point['seconds']:.1f} |"
+                )
         return lines
 
     def html(self) -> str:
@@ -192,15 +208,24 @@ class ReportWriter:
             f"<p><b>{passed} of {total} checks within tolerance</b>, {seconds:.0f} s in all.</p>",
         ]
         for result in self.results:
-            parts.append(f"<h2 id='{result.name}'>{result.name}: {html.escape(result.title)} "
-                         f"({html.escape(result.source)})</h2>")
-            parts.append("<table><tr><th>quantity</th><th>published</th><th>reproduced</th>"
-                         "<th>difference</th><th>status</th></tr>")
+            parts.append(
+                f"<h2 id='{result.name}'>{result.name}: {html.escape(result.title)} "
+                f"({html.escape(result.source)})</h2>"
+            )
+            parts.append(
+                "<table><tr><th>quantity</th><th>published</th><th>reproduced</th>"
+                "<th>difference</th><th>status</th></tr>"
+            )
             for what, published, reproduced, difference, ok, note in self._rows(result):
-                status = (f"<span class='ok'>within tolerance: {html.escape(note)}</span>" if ok else
-                          f"<span class='bad'>differs: {html.escape(note)}</span>")
-                parts.append(f"<tr><td>{html.escape(what)}</td><td>{html.escape(published)}</td>"
-                             f"<td>{html.escape(reproduced)}</td><td>{difference}</td><td>{status}</td></tr>")
+                status = (
+                    f"<span class='ok'>within tolerance: {html.escape(note)}</span>"
+                    if ok
+                    else f"<span class='bad'>differs: {html.escape(note)}</span>"
+                )
+                parts.append(
+                    f"<tr><td>{html.escape(what)}</td><td>{html.escape(published)}</td>"
+                    f"<td>{html.escape(reproduced)}</td><td>{difference}</td><td>{status}</td></tr>"
+                )
             parts.append("</table><ul>")
             for line in self._grids_markdown(result):
                 if line.startswith("- "):
@@ -234,9 +259,13 @@ class ReportWriter:
         for ax, row, target in zip(axes[0], result.rows, targets, strict=True):
             study = parse_study(study_data(target.name), row["study"])
             label = result.name if len(targets) == 1 else row["label"]
-            plots.plot_mechanism(study.model, _model_params(study, row), workspace=study.workspace_grid(), ax=ax,
-                                 title=f"{label}: {_format(row['reproduced']['params'])}, "
-                                       f"GII {row['reproduced']['gii']:.4f}")
+            plots.plot_mechanism(
+                study.model,
+                _model_params(study, row),
+                workspace=study.workspace_grid(),
+                ax=ax,
+                title=f"{label}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}",
+            )
         return figure
 
     def _draw_sweep(self, result: ExampleResult) -> tuple[str, Any]:
@@ -247,19 +276,24 @@ class ReportWriter:
 
         def curve(sweep: dict[str, Any]) -> tuple[list[float], list[SimpleNamespace]]:
             points = sweep["points"]
-            return [p["value"] for p in points], [SimpleNamespace(fun=p["gii"], x=p["params"]) for p in points]
+            return [p["value"] for p in points], [
+                SimpleNamespace(fun=p["gii"], x=p["params"]) for p in points
+            ]
 
         values, results = curve(result.sweep)
         axis = {"name": "tau_k / f [cm]", "log": True}
         fig7 = next((r for r in self.results if r.name == "fig7"), None)
         if result.name == "fig4":
-            axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3", "theta0"], label="Fig. 4 optimum",
-                                    **axis)
+            axes = plots.plot_sweep(
+                values, results, params=["l1", "l2", "l3", "theta0"], label="Fig. 4 optimum", **axis
+            )
         elif result.name == "fig8" and fig7 is not None and fig7.sweep is not None:
-            axes = plots.plot_sweep(*curve(fig7.sweep), params=["l1", "l2", "l3"],
-                                    label="homogeneous actuators (Fig. 7)", **axis)
-            axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3"], ax=axes,
-                                    label="free actuators (Fig. 8)", **axis)
+            axes = plots.plot_sweep(
+                *curve(fig7.sweep), params=["l1", "l2", "l3"], label="homogeneous actuators (Fig. 7)", **axis
+            )
+            axes = plots.plot_sweep(
+                values, results, params=["l1", "l2", "l3"], ax=axes, label="free actuators (Fig. 8)", **axis
+            )
             name = "fig7-fig8.png"
         else:
             label = "free actuators (Fig. 8)" if result.name == "fig8" else "homogeneous actuators (Fig. 7)"

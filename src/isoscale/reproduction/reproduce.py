@@ -143,36 +143,89 @@ EXAMPLES: dict[str, PaperExample] = {
     example.name: example
     for example in (
         PaperExample(
-            "fig4", "3-RPR optimum against tau_k/f",
+            "fig4",
+            "3-RPR optimum against tau_k/f",
             sweep=Sweep("fig4", _CURVE, _CURVE_QUICK, scale=("l1", "l2", "l3")),
-            quick={"design.l1.step": 0.1, "design.l2.step": 0.1, "design.l3.step": 0.1,
-                   "design.theta0.step": 6},
+            quick={
+                "design.l1.step": 0.1,
+                "design.l2.step": 0.1,
+                "design.l3.step": 0.1,
+                "design.theta0.step": 6,
+            },
         ),
         PaperExample("fig5a", "3-RPR, asymmetric task", (Target("fig5a"),), quick=_RPR3_QUICK),
         PaperExample("fig5b", "3-RPR, mirrored task", (Target("fig5b"),), quick=_RPR3_QUICK),
-        PaperExample("fig5c", "3-RPR, unrotated task",
-                     (Target("fig5c", mirror=((("l2", "l3"),), ("theta0",))),), quick=_RPR3_QUICK),
-        PaperExample("fig5d", "3-RPR with free actuator sizes", (Target("fig5d", ratios=("f2", "f3")),),
-                     quick={"design.l1.step": 1.0, "design.l2.step": 1.0, "design.l3.step": 1.0,
-                            "design.l1.min": 0.5, "design.l2.min": 0.5, "design.l3.min": 0.5,
-                            "design.theta0.step": 4, "design.f2.step": 0.2, "design.f3.step": 0.2}),
-        PaperExample("fig7", "RRR with homogeneous actuators against tau_k/f",
-                     sweep=Sweep("fig7", _CURVE, _CURVE_QUICK),
-                     quick={"design.l1.step": 0.25, "design.l2.step": 0.25, "design.l3.step": 0.25,
-                            "workspace.theta.step": 20}),
-        PaperExample("fig8", "RRR with free actuator sizes against tau_k/f",
-                     sweep=Sweep("fig8", _CURVE, _CURVE_QUICK),
-                     quick={"design.l1.step": 1.0, "design.l2.step": 1.0, "design.l3.step": 1.0,
-                            "design.t1.num": 26, "design.t2.num": 26, **_SERIAL_QUICK}),
-        PaperExample("eq42", "RRR with fixed actuator ratios", (Target("eq42"),),
-                     quick={"design.l1.step": 0.2, "design.l2.step": 0.2, "design.l3.step": 0.2,
-                            **_SERIAL_QUICK}),
-        PaperExample("rpr", "RPR with free actuator sizes", (Target("rpr", ratios=("t1", "f2")),),
-                     quick={"design.l.step": 0.5, "design.t1.step": 0.2, "design.t1.min": 0.2,
-                            "design.f2.step": 0.05, "design.f2.max": 2, **_SERIAL_QUICK}),
-        PaperExample("table1", "RR mass matrix",
-                     (Target("table1-uniform"), Target("table1-light-i"), Target("table1-light-j")),
-                     quick={"workspace.x.num": 11, "workspace.y.num": 11}),
+        PaperExample(
+            "fig5c",
+            "3-RPR, unrotated task",
+            (Target("fig5c", mirror=((("l2", "l3"),), ("theta0",))),),
+            quick=_RPR3_QUICK,
+        ),
+        PaperExample(
+            "fig5d",
+            "3-RPR with free actuator sizes",
+            (Target("fig5d", ratios=("f2", "f3")),),
+            quick={
+                "design.l1.step": 1.0,
+                "design.l2.step": 1.0,
+                "design.l3.step": 1.0,
+                "design.l1.min": 0.5,
+                "design.l2.min": 0.5,
+                "design.l3.min": 0.5,
+                "design.theta0.step": 4,
+                "design.f2.step": 0.2,
+                "design.f3.step": 0.2,
+            },
+        ),
+        PaperExample(
+            "fig7",
+            "RRR with homogeneous actuators against tau_k/f",
+            sweep=Sweep("fig7", _CURVE, _CURVE_QUICK),
+            quick={
+                "design.l1.step": 0.25,
+                "design.l2.step": 0.25,
+                "design.l3.step": 0.25,
+                "workspace.theta.step": 20,
+            },
+        ),
+        PaperExample(
+            "fig8",
+            "RRR with free actuator sizes against tau_k/f",
+            sweep=Sweep("fig8", _CURVE, _CURVE_QUICK),
+            quick={
+                "design.l1.step": 1.0,
+                "design.l2.step": 1.0,
+                "design.l3.step": 1.0,
+                "design.t1.num": 26,
+                "design.t2.num": 26,
+                **_SERIAL_QUICK,
+            },
+        ),
+        PaperExample(
+            "eq42",
+            "RRR with fixed actuator ratios",
+            (Target("eq42"),),
+            quick={"design.l1.step": 0.2, "design.l2.step": 0.2, "design.l3.step": 0.2, **_SERIAL_QUICK},
+        ),
+        PaperExample(
+            "rpr",
+            "RPR with free actuator sizes",
+            (Target("rpr", ratios=("t1", "f2")),),
+            quick={
+                "design.l.step": 0.5,
+                "design.t1.step": 0.2,
+                "design.t1.min": 0.2,
+                "design.f2.step": 0.05,
+                "design.f2.max": 2,
+                **_SERIAL_QUICK,
+            },
+        ),
+        PaperExample(
+            "table1",
+            "RR mass matrix",
+            (Target("table1-uniform"), Target("table1-light-i"), Target("table1-light-j")),
+            quick={"workspace.x.num": 11, "workspace.y.num": 11},
+        ),
     )
 }
 
@@ -218,15 +271,23 @@ def _optimum(example: PaperExample, target: Target, quick: bool, progress: bool)
     published_params, image = dict(published.params), ""
     if target.mirror is not None:
         mirrored = target.mirrored()
-        if sum(abs(found[n] - mirrored[n]) for n in found) < sum(abs(found[n] - published_params[n]) for n in found):
+        if sum(abs(found[n] - mirrored[n]) for n in found) < sum(
+            abs(found[n] - published_params[n]) for n in found
+        ):
             published_params = mirrored
-            image = (" (compared with the mirror image of the published design: the task is "
-                     "symmetric about the j axis, so both are optimal)")
-    checks = [Check(
-        f"{published.label}: GII", f"{published.gii:g}", f"{result.fun:.4f}",
-        abs(result.fun - published.gii) <= GII_TOLERANCE,
-        f"tolerance {GII_TOLERANCE}; difference {result.fun - published.gii:+.4f}",
-    )]
+            image = (
+                " (compared with the mirror image of the published design: the task is "
+                "symmetric about the j axis, so both are optimal)"
+            )
+    checks = [
+        Check(
+            f"{published.label}: GII",
+            f"{published.gii:g}",
+            f"{result.fun:.4f}",
+            abs(result.fun - published.gii) <= GII_TOLERANCE,
+            f"tolerance {GII_TOLERANCE}; difference {result.fun - published.gii:+.4f}",
+        )
+    ]
     for name, value in published_params.items():
         if name in target.ratios:
             ok = abs(found[name] / value - 1) <= RATIO_TOLERANCE
@@ -239,10 +300,16 @@ def _optimum(example: PaperExample, target: Target, quick: bool, progress: bool)
         "study": study.source,
         "published": {"params": dict(published.params), "gii": published.gii},
         "compared_with": published_params,
-        "reproduced": {"params": found, "gii": result.fun, "design": result.x,
-                       "worst_poses": result.best.worst_poses},
-        "difference": {"gii": result.fun - published.gii,
-                       "params": {n: found[n] - p for n, p in published_params.items()}},
+        "reproduced": {
+            "params": found,
+            "gii": result.fun,
+            "design": result.x,
+            "worst_poses": result.best.worst_poses,
+        },
+        "difference": {
+            "gii": result.fun - published.gii,
+            "params": {n: found[n] - p for n, p in published_params.items()},
+        },
         "grid": _axis_summary(study),
         "evaluations": result.nfev,
         "brute_force_evaluations": result.brute_force_evaluations,
@@ -268,11 +335,18 @@ def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]
             changes[f"design.{name}"] = {key: axis[key] * value for key in ("min", "max", "step")}
         study = _load(plan.study, quick, example, changes)
         result = optimize_study(study, progress=progress)
-        points.append({
-            "value": value, "gii": result.fun, "params": result.x, "success": result.success,
-            "evaluations": result.nfev, "brute_force_evaluations": result.brute_force_evaluations,
-            "seconds": result.seconds, "grid": _axis_summary(study),
-        })
+        points.append(
+            {
+                "value": value,
+                "gii": result.fun,
+                "params": result.x,
+                "success": result.success,
+                "evaluations": result.nfev,
+                "brute_force_evaluations": result.brute_force_evaluations,
+                "seconds": result.seconds,
+                "grid": _axis_summary(study),
+            }
+        )
     return {"path": plan.path, "label": "tau_k / f [cm]", "log": True, "points": points}
 
 
@@ -296,20 +370,42 @@ def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
     off = float(np.max(np.abs((theta0 - paper["theta0"] + 180) % 360 - 180)))
     expected_slope = 1 / paper["radius_ratio"]
     return [
-        Check(f"theta0 stays near {paper['theta0']:g} deg", f"about {paper['theta0']:g} deg",
-              f"{theta0.min():g} to {theta0.max():g} deg", off <= 20,
-              f"largest distance from {paper['theta0']:g} deg at most 20 deg"),
-        Check("platform nearly equilateral", "nearly equilateral",
-              f"largest l_max / l_min = {spread:.2f}", spread <= 1.5, "at most 1.5"),
-        Check("mean platform radius linear in tau_k/f",
-              f"slope 1/{paper['radius_ratio']:g} = {expected_slope:.3f}",
-              f"slope {slope:.3f}", abs(slope - expected_slope) <= 0.15 * expected_slope,
-              "least-squares slope through the origin within 15 %"),
-        Check("GII curve nearly flat", "flat (0.4 cm and 5.3 cm platforms: same GII)",
-              f"{gii.min():.4f} to {gii.max():.4f}", gii.min() >= 0.8 * gii.max(),
-              "smallest at least 80 % of the largest"),
-        Check("where the GII peaks", f"tau_k/f about {paper['peak_value']:g} cm", f"{peak:g} cm", True,
-              "reported, not checked: the curve is flat and sampled at the sweep values", informational=True),
+        Check(
+            f"theta0 stays near {paper['theta0']:g} deg",
+            f"about {paper['theta0']:g} deg",
+            f"{theta0.min():g} to {theta0.max():g} deg",
+            off <= 20,
+            f"largest distance from {paper['theta0']:g} deg at most 20 deg",
+        ),
+        Check(
+            "platform nearly equilateral",
+            "nearly equilateral",
+            f"largest l_max / l_min = {spread:.2f}",
+            spread <= 1.5,
+            "at most 1.5",
+        ),
+        Check(
+            "mean platform radius linear in tau_k/f",
+            f"slope 1/{paper['radius_ratio']:g} = {expected_slope:.3f}",
+            f"slope {slope:.3f}",
+            abs(slope - expected_slope) <= 0.15 * expected_slope,
+            "least-squares slope through the origin within 15 %",
+        ),
+        Check(
+            "GII curve nearly flat",
+            "flat (0.4 cm and 5.3 cm platforms: same GII)",
+            f"{gii.min():.4f} to {gii.max():.4f}",
+            gii.min() >= 0.8 * gii.max(),
+            "smallest at least 80 % of the largest",
+        ),
+        Check(
+            "where the GII peaks",
+            f"tau_k/f about {paper['peak_value']:g} cm",
+            f"{peak:g} cm",
+            True,
+            "reported, not checked: the curve is flat and sampled at the sweep values",
+            informational=True,
+        ),
     ]
 
 
@@ -318,10 +414,20 @@ def _fig7_checks(sweep: dict[str, Any]) -> list[Check]:
     gii = np.array([p["gii"] for p in sweep["points"]])
     low = _point_at(sweep, paper["low_value"])
     return [
-        Check("Fig. 7: peak GII", f"{paper['peak_gii']:g}", f"{gii.max():.4f}",
-              abs(gii.max() - paper["peak_gii"]) <= GII_TOLERANCE, f"tolerance {GII_TOLERANCE}"),
-        Check(f"Fig. 7: GII at tau_k/f = {low['value']:g} cm", f"{paper['low_gii']:g}", f"{low['gii']:.4f}",
-              abs(low["gii"] - paper["low_gii"]) <= 0.003, f"about {paper['low_gii']:g}: within 0.003"),
+        Check(
+            "Fig. 7: peak GII",
+            f"{paper['peak_gii']:g}",
+            f"{gii.max():.4f}",
+            abs(gii.max() - paper["peak_gii"]) <= GII_TOLERANCE,
+            f"tolerance {GII_TOLERANCE}",
+        ),
+        Check(
+            f"Fig. 7: GII at tau_k/f = {low['value']:g} cm",
+            f"{paper['low_gii']:g}",
+            f"{low['gii']:.4f}",
+            abs(low["gii"] - paper["low_gii"]) <= 0.003,
+            f"about {paper['low_gii']:g}: within 0.003",
+        ),
     ]
 
 
@@ -330,23 +436,46 @@ def _fig8_checks(sweep: dict[str, Any], fig7: dict[str, Any] | None) -> list[Che
     gii = np.array([p["gii"] for p in sweep["points"]])
     best = int(np.argmax(gii))
     checks = [
-        Check("Fig. 8: GII range", f"{paper['min_gii']:g} to {paper['max_gii']:g}",
-              f"{gii.min():.4f} to {gii.max():.4f}",
-              abs(gii.min() - paper["min_gii"]) <= 0.03 and abs(gii.max() - paper["max_gii"]) <= 0.03,
-              "each end within 0.03"),
-        Check("Fig. 8: best at low tau_k/f", "best at low tau_k/f", f"best at {sweep['points'][best]['value']:g} cm",
-              best <= len(gii) // 3, "the maximum in the lowest third of the sweep"),
+        Check(
+            "Fig. 8: GII range",
+            f"{paper['min_gii']:g} to {paper['max_gii']:g}",
+            f"{gii.min():.4f} to {gii.max():.4f}",
+            abs(gii.min() - paper["min_gii"]) <= 0.03 and abs(gii.max() - paper["max_gii"]) <= 0.03,
+            "each end within 0.03",
+        ),
+        Check(
+            "Fig. 8: best at low tau_k/f",
+            "best at low tau_k/f",
+            f"best at {sweep['points'][best]['value']:g} cm",
+            best <= len(gii) // 3,
+            "the maximum in the lowest third of the sweep",
+        ),
     ]
     low_value = published_curves()["fig7"]["low_value"]
     published = paper["gain_over_fig7"]
     what = f"Fig. 8 against Fig. 7 at tau_k/f = {low_value:g} cm"
     if fig7 is not None:
         gain = _point_at(sweep, low_value)["gii"] / max(_point_at(fig7, low_value)["gii"], 1e-300)
-        checks.append(Check(what, f"up to {published:g} x", f"{gain:.0f} x", gain >= 0.85 * published,
-                            "at least 85 % of it"))
+        checks.append(
+            Check(
+                what,
+                f"up to {published:g} x",
+                f"{gain:.0f} x",
+                gain >= 0.85 * published,
+                "at least 85 % of it",
+            )
+        )
     else:
-        checks.append(Check(what, f"up to {published:g} x", "not run", True, "run fig7 with fig8 to compare",
-                            informational=True))
+        checks.append(
+            Check(
+                what,
+                f"up to {published:g} x",
+                "not run",
+                True,
+                "run fig7 with fig8 to compare",
+                informational=True,
+            )
+        )
     return checks
 
 
@@ -399,4 +528,3 @@ def reproduce(
         if on_result is not None:
             on_result(result)
     return list(results.values())
-

@@ -17,8 +17,15 @@ from ..evaluation import DesignEvaluation, evaluate_design
 from ..optimizers import OptimizeResult, cull, exhaustive_search
 from .study import Study, StudyError, parse_study
 
-__all__ = ["SweepResult", "Variation", "evaluate_study", "optimize_study", "parse_variation", "set_path",
-           "sweep_study"]
+__all__ = [
+    "SweepResult",
+    "Variation",
+    "evaluate_study",
+    "optimize_study",
+    "parse_variation",
+    "set_path",
+    "sweep_study",
+]
 
 
 def optimize_study(study: Study, *, progress: bool = False) -> OptimizeResult:
@@ -53,8 +60,9 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
         )
     design, _ = problem.designs(np.array([0]))
     params = dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
-    return evaluate_design(problem.model, params, problem.workspace, *problem.scalings(0),
-                           labels=problem.params(0))
+    return evaluate_design(
+        problem.model, params, problem.workspace, *problem.scalings(0), labels=problem.params(0)
+    )
 
 
 _STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
@@ -109,7 +117,9 @@ def _split_path(path: str) -> list[str | int]:
     for part in path.split("."):
         match = _STEP.match(part)
         if not match:
-            raise StudyError(f"--vary path {path!r}: cannot read {part!r} (use keys and [index], e.g. task.max[2])")
+            raise StudyError(
+                f"--vary path {path!r}: cannot read {part!r} (use keys and [index], e.g. task.max[2])"
+            )
         steps.append(match.group(1))
         steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
     return steps
@@ -160,7 +170,9 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
         raise StudyError("sweep needs at least one --vary")
     count = len(variations[0].values)
     if any(len(v.values) != count for v in variations):
-        raise StudyError(f"--vary options must have the same number of values, got {[len(v.values) for v in variations]}")
+        raise StudyError(
+            f"--vary options must have the same number of values, got {[len(v.values) for v in variations]}"
+        )
     results = []
     for k in range(count):
         data = copy.deepcopy(study.data)

@@ -22,15 +22,25 @@ from typing import Any
 from ..constraints import Constraint
 from ..grids import Axis, Grid
 from ..models import Model, get_model
-from ..numerics.validation import check_name
 from ..numerics.scaling import task_rotation
+from ..numerics.validation import check_name
 from ..problem import DesignProblem
 from .units import StudyUnits
 
 __all__ = ["Study", "StudyError", "load_study", "parse_study"]
 
-SECTIONS = ("title", "description", "units", "mechanism", "design", "workspace", "task",
-            "actuators", "constraints", "optimizer")
+SECTIONS = (
+    "title",
+    "description",
+    "units",
+    "mechanism",
+    "design",
+    "workspace",
+    "task",
+    "actuators",
+    "constraints",
+    "optimizer",
+)
 METHODS = ("culling", "exhaustive")
 
 
@@ -110,8 +120,14 @@ class Study:
             design[name] = Axis.single(name, value)
         try:
             return DesignProblem(
-                self.model, design, self.workspace, self.task_max, self.rotation,
-                self.actuator_max, self.fixed, self.constraints,
+                self.model,
+                design,
+                self.workspace,
+                self.task_max,
+                self.rotation,
+                self.actuator_max,
+                self.fixed,
+                self.constraints,
             )
         except ValueError as error:
             raise StudyError(f"{self.source}: {error}") from None
@@ -216,13 +232,15 @@ def _parse(data: dict[str, Any], source: str) -> Study:
     for coordinate in model.design_parameters:
         if coordinate.default_unit and coordinate.name not in fixed and coordinate.name not in design_table:
             fixed[coordinate.name] = units.convert(
-                f"{coordinate.default} {coordinate.default_unit}", coordinate.kind)
+                f"{coordinate.default} {coordinate.default_unit}", coordinate.kind
+            )
     actuators = _table(data, "actuators", required=False)
     _check_keys(actuators, ("max",), "actuators")
     actuator_max = _actuator_max(actuators, model, units, design_table)
     free_kinds = {
         entry: model.actuator_coordinates[k].kind
-        for k, entry in enumerate(actuator_max) if isinstance(entry, str)
+        for k, entry in enumerate(actuator_max)
+        if isinstance(entry, str)
     }
     design = {}
     for name, spec_value in design_table.items():
@@ -230,7 +248,9 @@ def _parse(data: dict[str, Any], source: str) -> Study:
             check_name(name, list(kinds) + list(free_kinds), f"design parameter of model {model.name!r}:")
             if name in fixed:
                 raise ValueError(f"{name!r} is also in mechanism.fixed")
-            design[name] = _axis(name, spec_value, kinds.get(name) or free_kinds[name], units, f"design.{name}")
+            design[name] = _axis(
+                name, spec_value, kinds.get(name) or free_kinds[name], units, f"design.{name}"
+            )
 
     workspace_table = _table(data, "workspace")
     pose_kinds = {c.name: c.kind for c in model.pose_coordinates}
@@ -241,7 +261,9 @@ def _parse(data: dict[str, Any], source: str) -> Study:
             workspace[name] = _axis(name, spec_value, pose_kinds[name], units, f"workspace.{name}")
     missing = [name for name in pose_kinds if name not in workspace]
     if missing:
-        raise StudyError(f"[workspace]: missing axes {missing} (model {model.name!r} has poses {list(pose_kinds)})")
+        raise StudyError(
+            f"[workspace]: missing axes {missing} (model {model.name!r} has poses {list(pose_kinds)})"
+        )
 
     task = _table(data, "task")
     _check_keys(task, ("max", "rotation"), "task")
@@ -268,9 +290,20 @@ def _parse(data: dict[str, Any], source: str) -> Study:
         raise StudyError(f"optimizer.method must be one of {list(METHODS)}, got {method!r}")
 
     study = Study(
-        source=source, title=title, model=model, model_spec=spec, options=options, units=units,
-        fixed=fixed, design=design, workspace=workspace, task_max=tuple(task_max),
-        rotation=rotation, actuator_max=actuator_max, constraints=tuple(where), method=method,
+        source=source,
+        title=title,
+        model=model,
+        model_spec=spec,
+        options=options,
+        units=units,
+        fixed=fixed,
+        design=design,
+        workspace=workspace,
+        task_max=tuple(task_max),
+        rotation=rotation,
+        actuator_max=actuator_max,
+        constraints=tuple(where),
+        method=method,
         data=copy.deepcopy(data),
     )
     with _at("task.rotation"):
@@ -288,7 +321,9 @@ def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
             model = get_model(spec)
         for key in options:
             with _at(f"mechanism.{key}"):
-                check_name(key, list(model.options) + ["model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+                check_name(
+                    key, list(model.options) + ["model", "fixed"], f"key in [mechanism] for model {spec!r}:"
+                )
         with _at("mechanism"):
             return get_model(spec, **options)
     module_name, _, attribute = spec.partition(":")
@@ -302,7 +337,9 @@ def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
     try:
         model = factory(**options)
     except Exception as error:
-        raise StudyError(f"mechanism.model: the factory {spec!r} raised {type(error).__name__}: {error}") from None
+        raise StudyError(
+            f"mechanism.model: the factory {spec!r} raised {type(error).__name__}: {error}"
+        ) from None
     if not isinstance(model, Model):
         raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
     return model

@@ -77,6 +77,7 @@ class StudyUnits:
         """The unit plain numbers of ``kind`` are taken in, as a Pint expression."""
         if kind == "angle":
             return "deg"
+
         def part(base: str, power: int) -> str:
             unit = self.units[base]
             unit = unit if unit.isidentifier() else f"({unit})"
