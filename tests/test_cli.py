@@ -49,8 +49,8 @@ def test_plots_leave_the_users_backend_alone(tmp_path):
         "import isoscale, isoscale.plots, matplotlib, matplotlib.pyplot as plt\n"
         "from isoscale.cli.main import main\n"
         "assert main(['evaluate', 'examples/fig5a.toml', '--set', 'l1=4', '--set', 'l2=2', '--set', 'l3=8',\n"
-        "             '--set', 'theta0=80', '--plot', %r]) == 0\n"
-        "print(matplotlib.get_backend(), len(plt.get_fignums()))\n" % str(tmp_path)
+        f"             '--set', 'theta0=80', '--plot', {str(tmp_path)!r}]) == 0\n"
+        "print(matplotlib.get_backend(), len(plt.get_fignums()))\n"
     )
     env = {**os.environ, "MPLBACKEND": "svg"}
     run = subprocess.run(

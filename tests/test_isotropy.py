@@ -115,7 +115,7 @@ def test_batch_of_designs_matches_one_at_a_time():
     assert batch.gii.shape == (2, 4)
     for index in np.ndindex(2, 4):
         single = evaluate_design(
-            model, dict(zip(model.design_names, designs[index])), workspace, *example.scalings()
+            model, dict(zip(model.design_names, designs[index], strict=True)), workspace, *example.scalings()
         )
         assert batch.gii[index] == pytest.approx(single.gii, rel=1e-14)
     assert batch.gii.max() == pytest.approx(evaluate(example).gii, rel=1e-14)

@@ -39,7 +39,7 @@ def test_3rpr_jacobian_matches_inverse_kinematics(rng):
         matrix, valid = model.design_matrix(design, pose)
         assert valid
 
-        def legs(x):  # pose with theta in radians -> leg lengths
+        def legs(x, design=design):  # pose with theta in radians -> leg lengths
             return model.inverse_kinematics(design, np.array([x[0], x[1], np.rad2deg(x[2])]))
 
         expected = central_difference(legs, np.array([pose[0], pose[1], np.deg2rad(pose[2])]))
@@ -63,7 +63,7 @@ def test_serial_jacobian_matches_forward_kinematics(cls, branch, rng):
         np.testing.assert_allclose(reached[:2], pose[:2], atol=1e-9)
         assert np.cos(np.deg2rad(reached[2] - pose[2])) == pytest.approx(1.0, abs=1e-12)
 
-        def position(q):  # joints -> (x, y, theta in radians)
+        def position(q, design=design):  # joints -> (x, y, theta in radians)
             x, y, theta = model.forward_kinematics(design, q)
             return np.array([x, y, np.deg2rad(theta)])
 
@@ -101,12 +101,12 @@ def test_mass_matrix_is_the_point_mass_definition(branch, rng):
         q2 = (1 if branch == "down" else -1) * np.arccos((r2 - l1**2 - l2**2) / (2 * l1 * l2))
         q1 = np.arctan2(pose[1], pose[0]) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
 
-        def end(q):
+        def end(q, l1=l1, l2=l2):
             return np.array(
                 [l1 * np.cos(q[0]) + l2 * np.cos(q[0] + q[1]), l1 * np.sin(q[0]) + l2 * np.sin(q[0] + q[1])]
             )
 
-        def elbow(q):
+        def elbow(q, l1=l1):
             return np.array([l1 * np.cos(q[0]), l1 * np.sin(q[0])])
 
         q = np.array([q1, q2])
@@ -127,7 +127,7 @@ def test_mass_matrix_undefined_at_singularity():
 
 def test_batch_shapes_broadcast():
     model = Planar3RPR()
-    designs = np.zeros((4, 1, 5)) + [5, 5, 5, 20, 90]
+    designs = np.zeros((4, 1, 5)) + np.array([5, 5, 5, 20, 90])
     poses = np.zeros((6, 3))
     matrix, valid = model.design_matrix(designs, poses)
     assert matrix.shape == (4, 6, 3, 3) and valid.shape == (4, 6)

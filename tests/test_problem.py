@@ -10,15 +10,15 @@ WORKSPACE = {"x": [-5.0, 5.0], "y": [-5.0, 5.0], "theta": [0.0]}
 
 
 def fig5d_problem(**changes):
-    arguments = dict(
-        model=get_model("planar-3rpr"),
-        design_space={"l1": Axis.from_step("l1", 1, 3, 1), "theta0": [0.0, 90.0], "f3": [0.5, 1.0]},
-        workspace=WORKSPACE,
-        task_max=[1, 5, 10],
-        rotation=30,
-        actuator_max=[1, 0.9, "f3"],
-        fixed={"l2": 1.0, "l3": 14.5, "l4": 20},
-    )
+    arguments = {
+        "model": get_model("planar-3rpr"),
+        "design_space": {"l1": Axis.from_step("l1", 1, 3, 1), "theta0": [0.0, 90.0], "f3": [0.5, 1.0]},
+        "workspace": WORKSPACE,
+        "task_max": [1, 5, 10],
+        "rotation": 30,
+        "actuator_max": [1, 0.9, "f3"],
+        "fixed": {"l2": 1.0, "l3": 14.5, "l4": 20},
+    }
     arguments.update(changes)
     return DesignProblem(**arguments)
 

@@ -54,7 +54,7 @@ def _relative_errors(matrices):
     """Worst relative errors of (sigma_min, sigma_max) over a list of matrices."""
     smin, smax = extreme_singular_values(np.array(matrices))
     worst_min = worst_max = 0.0
-    for a, lo, hi in zip(matrices, smin, smax):
+    for a, lo, hi in zip(matrices, smin, smax, strict=True):
         ref_lo, ref_hi = _exact_extremes(a)
         worst_min = max(worst_min, abs(lo - ref_lo) / ref_lo)
         worst_max = max(worst_max, abs(hi - ref_hi) / ref_hi)
@@ -343,7 +343,7 @@ def _assert_close_to_lapack(a, smin, smax):
 
 @st.composite
 def _stacks(draw):
-    shape = draw(_batch_shapes) + (draw(_matrix_dims), draw(_matrix_dims))
+    shape = (*draw(_batch_shapes), draw(_matrix_dims), draw(_matrix_dims))
     a = draw(hnp.arrays(np.float64, shape, elements=_entries))
     return a * 10.0 ** draw(st.sampled_from([0, -150, 150, -7, 7]))
 

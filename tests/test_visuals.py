@@ -163,7 +163,7 @@ def test_geometry_default_raises_not_implemented():
         def _design_matrix(self, design, poses):
             return design[..., None], np.ones(design.shape[:-1], bool)
 
-    with pytest.raises(NotImplementedError, match="'bare'.*geometry"):
+    with pytest.raises(NotImplementedError, match=r"'bare'.*geometry"):
         Bare().geometry([1.0], [0.0])
 
 
@@ -185,7 +185,7 @@ def test_isotropy_slices_reshape_in_grid_order():
         (data.sigma_min_index, evaluation.worst_poses["sigma_min"]),
         (data.sigma_max_index, evaluation.worst_poses["sigma_max"]),
     ):
-        assert [axis.values[n] for axis, n in zip(workspace, index)] == list(pose.values())
+        assert [axis.values[n] for axis, n in zip(workspace, index, strict=True)] == list(pose.values())
     assert data.sigma_min_slice == data.sigma_min_index[2]
     assert data.maximum == pytest.approx(evaluation.local_isotropy.max())
     assert data.gii == pytest.approx(evaluation.gii)

@@ -21,7 +21,7 @@ class PlanarPointMass(Model):
 
     def _design_matrix(self, design, poses):
         k1, k2 = design[..., 0], design[..., 1]
-        matrix = np.zeros(design.shape[:-1] + (2, 2))
+        matrix = np.zeros((*design.shape[:-1], 2, 2))
         matrix[..., 0, 0], matrix[..., 1, 1] = k1, k2
         return matrix, np.ones(design.shape[:-1], dtype=bool)
 

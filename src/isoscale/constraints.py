@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import ast
 import operator
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,9 +28,14 @@ _BINARY = {
     ast.Div: operator.truediv,
     ast.Pow: operator.pow,
 }
-_UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
+_UNARY: dict[type[ast.unaryop], Callable[[Any], Any]] = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 _COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}
-_FUNCTIONS = {"abs": np.abs, "sqrt": np.sqrt, "min": np.minimum, "max": np.maximum}
+_FUNCTIONS: dict[str, Callable[..., Any]] = {
+    "abs": np.abs,
+    "sqrt": np.sqrt,
+    "min": np.minimum,
+    "max": np.maximum,
+}
 
 
 class Constraint:
@@ -121,7 +127,7 @@ class Constraint:
         if isinstance(node, ast.Compare):
             left = self._evaluate(node.left, values)
             result = True
-            for op, comparator in zip(node.ops, node.comparators):
+            for op, comparator in zip(node.ops, node.comparators, strict=True):
                 right = self._evaluate(comparator, values)
                 result = np.logical_and(result, _COMPARE[type(op)](left, right))
                 left = right
@@ -135,5 +141,7 @@ class Constraint:
         if isinstance(node, ast.Name):
             return np.asarray(values[node.id], dtype=np.float64)
         if isinstance(node, ast.Call):
+            assert isinstance(node.func, ast.Name)  # guaranteed by _check
             return _FUNCTIONS[node.func.id](*(self._evaluate(a, values) for a in node.args))
+        assert isinstance(node, ast.Constant) and isinstance(node.value, int | float)  # by _check
         return np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -70,7 +70,7 @@ def pose_array(
     if isinstance(poses, Mapping):
         array = model.pose_vector(poses)
     elif isinstance(poses, Sequence) and len(poses) and all(isinstance(p, Mapping) for p in poses):
-        array = np.stack([model.pose_vector(p) for p in poses])
+        array = np.stack([model.pose_vector(cast(Mapping[str, ArrayLike], p)) for p in poses])
     else:
         array = check_finite(poses, "poses")
     array = np.atleast_2d(array)

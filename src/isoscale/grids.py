@@ -11,7 +11,7 @@ Angles are given in degrees, as everywhere at the user-facing surface.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -157,7 +157,7 @@ class Grid:
            [3., 7.]])
     """
 
-    def __init__(self, axes: Sequence[Axis]) -> None:
+    def __init__(self, axes: Iterable[Axis]) -> None:
         axes = tuple(axes)
         for axis in axes:
             if not isinstance(axis, Axis):

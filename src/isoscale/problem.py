@@ -197,7 +197,9 @@ class DesignProblem:
         if not self.constraints:
             return np.ones(indices.shape, dtype=bool)
         points = self.design_space.points(indices)
-        values = {name: points[..., k] for k, name in enumerate(self.design_space.names)}
+        values: dict[str, ArrayLike] = {
+            name: points[..., k] for k, name in enumerate(self.design_space.names)
+        }
         values.update(self.fixed)
         result = np.ones(indices.shape, dtype=bool)
         for constraint in self.constraints:

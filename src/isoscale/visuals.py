@@ -209,7 +209,7 @@ class IsotropySlices:
         if count <= limit:
             return list(range(count))
         required = sorted({self.sigma_min_slice, self.sigma_max_slice})
-        spread = [int(round(v)) for v in np.linspace(0, count - 1, limit)]
+        spread = [round(v) for v in np.linspace(0, count - 1, limit)]
         # Drop the spread indices nearest a required one until the limit holds.
         chosen = set(required) | set(spread)
         while len(chosen) > limit:
@@ -544,11 +544,11 @@ def force_ellipses(
     design = model.single_design(params)
     points = pose_array(model, poses)
     names = [c.name for c in model.task_coordinates]
-    coordinates = tuple(coordinates) if coordinates is not None else tuple(names[:2])
-    if len(coordinates) != 2:
-        raise ValueError(f"coordinates must name two task coordinates, got {coordinates!r}")
+    chosen = tuple(coordinates) if coordinates is not None else tuple(names[:2])
+    if len(chosen) != 2:
+        raise ValueError(f"coordinates must name two task coordinates, got {chosen!r}")
     indices = []
-    for name in coordinates:
+    for name in chosen:
         if name not in names:
             raise ValueError(
                 f"coordinates: unknown task coordinate {name!r} of model {model.name!r} "
@@ -561,7 +561,9 @@ def force_ellipses(
     valid = np.asarray(valid, dtype=bool) & (low > SINGULAR_RTOL * high)
     ellipses = np.full((points.shape[0], _unit_circle(num).shape[1], 2), np.nan)
     for k in np.flatnonzero(valid):
-        ellipses[k] = force_ellipse(normalized[k], num, relation=model.relation, coordinates=tuple(indices))
+        ellipses[k] = force_ellipse(
+            normalized[k], num, relation=model.relation, coordinates=(indices[0], indices[1])
+        )
     circles = (
         isotropy_circles(low[valid], high[valid], num, relation=model.relation) if np.any(valid) else None
     )
@@ -572,6 +574,6 @@ def force_ellipses(
         sigma_max=np.where(valid, high, np.nan),
         valid=valid,
         circles=circles,
-        coordinates=(str(coordinates[0]), str(coordinates[1])),
+        coordinates=(str(chosen[0]), str(chosen[1])),
         relation=model.relation,
     )

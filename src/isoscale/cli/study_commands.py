@@ -11,6 +11,8 @@ from .base import Command
 from .output import evaluation_json, format_params, result_json, write_json
 
 if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
     from ..evaluation import RatedDesign
 
 __all__ = ["EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
@@ -35,13 +37,15 @@ def _plot_folder(folder: Path | None) -> Path | None:
     return folder
 
 
-def _write_outputs(json_path: Path | None, document, folder: Path | None, pictures) -> None:
-    """Write the JSON result (``document()``) and the pictures (``pictures()``) if asked for."""
+def _write_outputs(
+    json_path: Path | None, document, folder: Path | None, pictures: Callable[[Path], Iterable[Path]]
+) -> None:
+    """Write the JSON result (``document()``) and the pictures (``pictures(folder)``) if asked for."""
     if json_path is not None:
         write_json(json_path, document())
         print(f"  wrote        {json_path}")
     if folder is not None:
-        for path in pictures():
+        for path in pictures(folder):
             print(f"  wrote        {path}")
 
 
@@ -110,7 +114,7 @@ class OptimizeCommand(Command):
             args.json,
             lambda: result_json(result, study),
             folder,
-            lambda: pictures.optimum_pictures(study, result, folder),
+            lambda folder: pictures.optimum_pictures(study, result, folder),
         )
         return 0
 
@@ -149,7 +153,7 @@ class EvaluateCommand(Command):
             args.json,
             lambda: evaluation_json(evaluation, study),
             folder,
-            lambda: pictures.evaluation_pictures(study, evaluation, folder),
+            lambda folder: pictures.evaluation_pictures(study, evaluation, folder),
         )
         return 0
 
@@ -191,7 +195,9 @@ class SweepCommand(Command):
                 "study": study.as_dict(),
             }
 
-        _write_outputs(args.json, document, folder, lambda: pictures.sweep_pictures(study, sweep, folder))
+        _write_outputs(
+            args.json, document, folder, lambda folder: pictures.sweep_pictures(study, sweep, folder)
+        )
         return 0
 
 

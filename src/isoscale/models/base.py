@@ -235,7 +235,7 @@ class Model(abc.ABC):
         names = [c.name for c in coordinates]
         for key in values:
             check_name(key, names, f"{what} of model {self.name!r}")
-        columns = []
+        columns: list[NDArray[np.float64] | np.float64] = []
         for coordinate in coordinates:
             if coordinate.name in values:
                 columns.append(check_finite(values[coordinate.name], coordinate.name))

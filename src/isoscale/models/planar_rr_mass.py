@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -45,7 +47,7 @@ class PlanarRRMass(Model):
         Coordinate("f_i", "force", "force along the base i axis"),
         Coordinate("f_j", "force", "force along the base j axis"),
     )
-    options = {"branch": BRANCHES}
+    options: ClassVar[dict[str, tuple[str, ...]]] = {"branch": BRANCHES}
 
     def joint_mass_matrix(self, design: NDArray[np.float64], q2: NDArray[np.float64]) -> NDArray[np.float64]:
         """``D'`` of eq. 68, shape (..., 2, 2)."""

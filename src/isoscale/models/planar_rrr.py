@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -44,7 +46,7 @@ class PlanarRRR(PlanarSerialArm):
         Coordinate("tau2", "torque", "joint 2 (revolute)"),
         Coordinate("tau3", "torque", "joint 3 (revolute)"),
     )
-    options = {"branch": BRANCHES}
+    options: ClassVar[dict[str, tuple[str, ...]]] = {"branch": BRANCHES}
 
     def _inverse(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

@@ -11,6 +11,7 @@ of the normalised matrix becomes a meaningful, dimensionless measure.
 from __future__ import annotations
 
 import enum
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -93,7 +94,7 @@ def task_rotation(size: int, rotation: float | ArrayLike | None = None) -> NDArr
                 f"got {size}; give a 3 x 3 rotation or a {size} x {size} matrix"
             )
         result = np.eye(size)
-        result[:2, :2] = planar_rotation(rotation)
+        result[:2, :2] = planar_rotation(cast(float, rotation))  # 0-d: one angle
         return result
     matrix = check_square_matrix(rotation, "rotation", invertible=True)
     if matrix.ndim != 2:

@@ -12,6 +12,9 @@ This module imports Numba; it is loaded only when an optimiser runs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numba import njit, prange, types
 from numba.extending import overload
@@ -117,7 +120,7 @@ def _call_matrix_overload(matrix_fn, design, pose, options, raw):
 
 
 #: Built-in compiled model functions by code (see _call_matrix).
-BUILTIN_CODES = {
+BUILTIN_CODES: dict[Callable[..., Any], int] = {
     _kernels.planar_3rpr: 0,
     _kernels.planar_rrr: 1,
     _kernels.planar_rpr: 2,

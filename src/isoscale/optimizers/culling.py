@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import copy
 import time
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -112,7 +113,7 @@ class Culling:
         evaluator = PairEvaluator(self.problem, compiled=self.compiled)
         display = Progress(self.progress)
         try:
-            best, applied, stats = self._run(evaluator, display)
+            best, _applied, stats = self._run(evaluator, display)
         finally:
             display.close()
         evaluations = evaluator.evaluations + stats["prepass_evaluations"]
@@ -131,7 +132,7 @@ class Culling:
     # -- the algorithm ---------------------------------------------------------------
     def _run(self, evaluator: PairEvaluator, display: Progress):
         problem = self.problem
-        stats = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+        stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         first, probes = self._first_candidate(stats)
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
@@ -152,7 +153,7 @@ class Culling:
             display.update(
                 self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator)
             )
-        designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept))
+        designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept, strict=True))
         stats["survivors"].append(int(designs.size))
         applied = dict.fromkeys(probes)  # in order of application: the best bounds first
 
@@ -203,7 +204,7 @@ class Culling:
         """Candidates per round: more while evaluating them is cheap next to a survivors' pass."""
         return int(np.clip(survivors // (8 * self.problem.workspace.size), 1, self.max_candidates))
 
-    def _first_candidate(self, stats) -> tuple[int, list[int]]:
+    def _first_candidate(self, stats: dict[str, Any]) -> tuple[int, list[int]]:
         """The first candidate and probe poses: from a coarse pre-pass, or the first design."""
         problem = self.problem
         if self.prepass and problem.size >= _PREPASS_MIN_DESIGNS:
@@ -284,7 +285,7 @@ def _coarse_problem(problem: DesignProblem):
         return None, strides
     axes = [
         Axis.from_values(axis.name, axis.values[::stride])
-        for axis, stride in zip(problem.design_space.axes, strides)
+        for axis, stride in zip(problem.design_space.axes, strides, strict=True)
     ]
     coarse = copy.copy(problem)
     coarse.design_space = Grid(axes)

@@ -46,6 +46,7 @@ class PairEvaluator:
         if compiled and not self.compiled:
             raise ValueError(f"model {model.name!r} has no compiled kernel for a {n} x {m} matrix")
         if self.compiled:
+            assert kernel is not None  # self.compiled implies a kernel
             from . import _fused
 
             values, offsets, sizes = _fused.grid_arrays(problem.design_space)
@@ -168,7 +169,8 @@ class PairEvaluator:
         for pose in np.asarray(pose_indices, dtype=np.int64).ravel():
             if live.size == 0:
                 break
-            smin, smax, valid = (a[:, 0] for a in self.at_poses(design_indices[live], np.array([pose])))
+            smins, smaxs, valids = self.at_poses(design_indices[live], np.array([pose]))
+            smin, smax, valid = smins[:, 0], smaxs[:, 0], valids[:, 0]
             infeasible = ~valid | (smin <= SINGULAR_RTOL * smax)
             upper = np.where(infeasible, 0.0, np.minimum(upper_min[live], smin))
             lower = np.maximum(lower_max[live], smax)

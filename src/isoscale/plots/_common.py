@@ -106,7 +106,7 @@ def coordinate_label(coordinate: Coordinate | str) -> str:
 def format_pose(names, values) -> str:
     """``"x=0, y=10, θ=-30°"``."""
     parts = []
-    for name, value in zip(names, values):
+    for name, value in zip(names, values, strict=True):
         suffix = "°" if is_angle_name(name) else ""
         parts.append(f"{display_name(name)}={value:g}{suffix}")
     return ", ".join(parts)

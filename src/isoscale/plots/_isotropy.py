@@ -110,7 +110,7 @@ def plot_isotropy_map(
     ]
     mesh = None
     handles = {}
-    for ax, k in zip(axes_list, chosen):
+    for ax, k in zip(axes_list, chosen, strict=True):
         mesh = ax.pcolormesh(
             data.x, data.y, data.values[k], shading="nearest", vmin=0.0, vmax=vmax, cmap="viridis"
         )
@@ -134,6 +134,7 @@ def plot_isotropy_map(
         ax.set_xlabel(coordinate_label(data.x_name))
         ax.set_ylabel(coordinate_label(data.y_name))
         if three:
+            assert data.slice_name is not None and data.slice_values is not None  # three coordinates
             unit = " deg" if is_angle_name(data.slice_name) else ""
             ax.set_title(
                 f"{display_name(data.slice_name)} = {data.slice_values[k]:g}{unit}", fontsize="medium"
@@ -144,6 +145,7 @@ def plot_isotropy_map(
                 ax.set_ylabel("")
             if not ax.get_subplotspec().is_last_row() and len(axes_list) > _MAX_COLUMNS:
                 ax.set_xlabel("")
+    assert mesh is not None  # at least one map drawn
     fig.colorbar(mesh, ax=axes_list, label=COLORBAR_LABEL, shrink=0.9)
     handles = {label: handles[label] for _, _, _, _, label in extremes if label in handles}
     if handles:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import cast
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -34,7 +35,7 @@ def _default_pose(model: Model, workspace) -> dict[str, float]:
 
 def _format_params(model: Model, design: np.ndarray) -> str:
     parts = []
-    for coordinate, value in zip(model.design_parameters, design):
+    for coordinate, value in zip(model.design_parameters, design, strict=True):
         unit = "°" if coordinate.kind == "angle" else ""
         parts.append(f"{coordinate.name}={value:g}{unit}")
     return ", ".join(parts)
@@ -102,7 +103,7 @@ def plot_mechanism(
     ax = new_axes(ax)
 
     if workspace is not None:
-        outline = workspace_outline(workspace, model.pose_names[:2])
+        outline = workspace_outline(workspace, cast(tuple[str, str], model.pose_names[:2]))
         ax.plot(
             outline[:, 0],
             outline[:, 1],
@@ -141,7 +142,7 @@ def plot_mechanism(
             )
 
     names = geometry.labels.get("actuators", [None] * len(geometry.actuators))
-    for segment, name in zip(geometry.actuators, names):
+    for segment, label in zip(geometry.actuators, names, strict=True):
         start, end = segment
         sleeve = np.stack([start, start + 0.45 * (end - start)])
         ax.plot(
@@ -155,9 +156,9 @@ def plot_mechanism(
             gid="actuator",
         )
         ax.plot(segment[:, 0], segment[:, 1], color=_ACTUATOR, lw=2.2, zorder=4, gid="actuator")
-        if name and np.linalg.norm(end - start) > 0:
+        if label and np.linalg.norm(end - start) > 0:
             ax.annotate(
-                name,
+                label,
                 start + 0.72 * (end - start),
                 xytext=(6, 4),
                 textcoords="offset points",

@@ -35,7 +35,7 @@ def _param_lines(ax: Axes):
 
 def _colour_of(ax: Axes, name: str) -> str:
     """The colour already used for parameter ``name`` on ``ax``, else the next free one."""
-    used = {}
+    used: dict[str, str] = {}
     for line in _param_lines(ax):
         used.setdefault(line.get_gid()[len(_PARAM_GID) :], line.get_color())
     if name in used:
@@ -126,6 +126,7 @@ def plot_sweep(
             _, gii_ax = subplots(figsize=(6.4, 4))
             par_ax = None
     elif pair:
+        assert not isinstance(ax, Axes)  # pair: not one Axes
         pieces = list(ax)
         if len(pieces) != 2 or not all(isinstance(a, Axes) for a in pieces):
             raise ValueError(f"ax must be one Axes or a pair (gii_axes, params_axes), got {ax!r}")

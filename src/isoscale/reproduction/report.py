@@ -7,6 +7,7 @@ interrupted run keeps what it finished.
 from __future__ import annotations
 
 import base64
+import contextlib
 import datetime
 import html
 import os
@@ -100,10 +101,8 @@ class ReportWriter:
         rows = []
         for check in result.checks:
             difference = ""
-            try:
+            with contextlib.suppress(ValueError):
                 difference = f"{float(check.reproduced) - float(check.published):+.4g}"
-            except ValueError:
-                pass
             if check.informational:
                 note = f"reported, not counted: {check.note}"
             elif check.passed:
@@ -150,7 +149,7 @@ class ReportWriter:
             for what, published, reproduced, difference, ok, note in self._rows(result):
                 status = f"✅ {note}" if ok else f'<span style="color:red">❌ differs: {note}</span>'
                 lines.append(f"| {what} | {published} | {reproduced} | {difference} | {status} |")
-            lines += [""] + self._grids_markdown(result)
+            lines += ["", *self._grids_markdown(result)]
             for figure in result.figures:
                 lines += ["", f"![{result.name}]({figure})"]
         return "\n".join(lines) + "\n"
@@ -281,7 +280,7 @@ class ReportWriter:
             ]
 
         values, results = curve(result.sweep)
-        axis = {"name": "tau_k / f [cm]", "log": True}
+        axis: dict[str, Any] = {"name": "tau_k / f [cm]", "log": True}
         fig7 = next((r for r in self.results if r.name == "fig7"), None)
         if result.name == "fig4":
             axes = plots.plot_sweep(

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -230,7 +230,9 @@ EXAMPLES: dict[str, PaperExample] = {
 }
 
 
-def _load(name: str, quick: bool, example: PaperExample, changes: Mapping[str, Any] = ()) -> Study:
+def _load(
+    name: str, quick: bool, example: PaperExample, changes: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()
+) -> Study:
     data = study_data(name)
     for path, value in {**(example.quick if quick else {}), **dict(changes)}.items():
         set_path(data, path, value)
@@ -322,11 +324,12 @@ def _optimum(example: PaperExample, target: Target, quick: bool, progress: bool)
 
 def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]:
     plan = example.sweep
+    assert plan is not None  # called only for examples with a sweep
     values = list(plan.quick_values if quick else plan.values)
     base = study_data(plan.study)
     points = []
     for value in values:
-        changes = {plan.path: value}
+        changes: dict[str, Any] = {plan.path: value}
         for name in plan.scale:
             axis = dict(base["design"][name])
             if quick:

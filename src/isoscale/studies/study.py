@@ -321,9 +321,7 @@ def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
             model = get_model(spec)
         for key in options:
             with _at(f"mechanism.{key}"):
-                check_name(
-                    key, list(model.options) + ["model", "fixed"], f"key in [mechanism] for model {spec!r}:"
-                )
+                check_name(key, [*model.options, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
         with _at("mechanism"):
             return get_model(spec, **options)
     module_name, _, attribute = spec.partition(":")
@@ -390,7 +388,7 @@ def _vector(table: Mapping[str, Any], key: str, coordinates, units: StudyUnits, 
             f"{where}.{key} must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
         )
     result = []
-    for k, (value, coordinate) in enumerate(zip(values, coordinates)):
+    for k, (value, coordinate) in enumerate(zip(values, coordinates, strict=True)):
         entry = f"{where}.{key}[{k}] ({coordinate.name})"
         with _at(entry):
             number = units.convert(value, coordinate.kind)
@@ -411,7 +409,7 @@ def _actuator_max(actuators, model: Model, units: StudyUnits, design_table) -> l
             f"actuators.max must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
         )
     result: list[float | str] = []
-    for k, (value, coordinate) in enumerate(zip(values, coordinates)):
+    for k, (value, coordinate) in enumerate(zip(values, coordinates, strict=True)):
         entry = f"actuators.max[{k}] ({coordinate.name})"
         if isinstance(value, str) and value in design_table:
             result.append(value)
