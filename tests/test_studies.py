@@ -247,3 +247,42 @@ where = ["k1 <= k2"]
     best = json.loads(out.read_text())["best"]
     assert best["params"] == {"k1": 2.0, "k2": 2.0} and best["gii"] == pytest.approx(1.0)
     assert "model        point-mass" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["53-os-system", "54-builtins-exec", "55-os-makedirs"])
+@pytest.mark.parametrize("command", ["validate", "optimize"])
+def test_a_study_naming_a_dangerous_callable_runs_nothing(name, command, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # where the named callables would write
+    assert main([command, str(HERE / "studies" / "bad" / f"{name}.toml")]) == 2
+    assert "nothing was called" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_validate_names_the_module_a_user_model_imports(tmp_path, capsys):
+    folder = tmp_path / "shared"
+    folder.mkdir()
+    (folder / "colleague_models.py").write_text(
+        (HERE / "user_models.py").read_text(encoding="utf-8"), encoding="utf-8"
+    )
+    study = folder / "study.toml"
+    study.write_text(
+        SMALL_USER_STUDY.replace("user_models:make", "colleague_models:PlanarPointMass"), encoding="utf-8"
+    )
+    # found beside the study file, without PYTHONPATH; a Model subclass is named directly
+    assert main(["validate", str(study)]) == 0
+    out = capsys.readouterr().out
+    assert "imports module colleague_models" in out and str(folder / "colleague_models.py") in out
+
+
+SMALL_USER_STUDY = """
+[mechanism]
+model = "user_models:make"
+[design]
+k1 = [1, 2, 3]
+k2 = [2, 4]
+[workspace]
+x = [0, 1]
+y = [0, 1]
+[task]
+max = [1, 1]
+"""

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from isoscale import Coordinate, Model, Relation
+from isoscale import Coordinate, Model, Relation, model_factory
 
 
 class PlanarPointMass(Model):
@@ -26,5 +26,6 @@ class PlanarPointMass(Model):
         return matrix, np.ones(design.shape[:-1], dtype=bool)
 
 
-def make(**options):
-    return PlanarPointMass(**options)
+@model_factory
+def make():
+    return PlanarPointMass()

@@ -13,7 +13,7 @@ study files) and matplotlib (:mod:`isoscale.plots`) load on first use.
 from .constraints import Constraint
 from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
 from .grids import Axis, Grid
-from .models import Coordinate, Model, get_model, model_names, register_model
+from .models import Coordinate, Model, get_model, model_factory, model_names, register_model
 from .models.base import MechanismGeometry
 from .numerics.isotropy import GlobalIsotropy, global_isotropy_index, local_isotropy
 from .numerics.scaling import (
@@ -57,6 +57,7 @@ __all__ = [
     "joint_scaling",
     "load_study",
     "local_isotropy",
+    "model_factory",
     "model_names",
     "normalized_matrix",
     "planar_rotation",

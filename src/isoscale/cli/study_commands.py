@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -218,4 +219,8 @@ class ValidateCommand(Command):
             f"({', '.join(f'{a.name}[{len(a)}]' for a in problem.design_space.axes)}) x "
             f"{problem.workspace.size:,} poses, method {study.method}"
         )
+        if ":" in study.model_spec:
+            module = study.model_spec.partition(":")[0]
+            origin = getattr(sys.modules.get(module), "__file__", None) or "built in"
+            print(f"  model        {study.model_spec}: imports module {module} ({origin})")
         return 0

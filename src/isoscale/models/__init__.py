@@ -7,6 +7,9 @@ model class (a :class:`Model` subclass) can be registered with
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any, TypeVar
+
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
 from .planar_3rpr import Planar3RPR
@@ -23,9 +26,38 @@ __all__ = [
     "PlanarRRMass",
     "PlanarRRR",
     "get_model",
+    "is_model_factory",
+    "model_factory",
     "model_names",
     "register_model",
 ]
+
+_Factory = TypeVar("_Factory", bound=Callable[..., Any])
+# The functions marked with @model_factory, by id: a study file may name only these or Model
+# subclasses. Compared by identity, so no object can pass for one through __eq__ or __hash__.
+_FACTORIES: dict[int, Callable[..., Any]] = {}
+
+
+def model_factory(function: _Factory) -> _Factory:
+    """Mark a function that returns a :class:`Model` as one a study file may name.
+
+    A study file's ``mechanism.model = "package.module:name"`` must name a
+    :class:`Model` subclass or a function marked with this decorator; anything
+    else is refused before it is called, so that opening a study file cannot
+    call an arbitrary function. The study's other ``[mechanism]`` keys are
+    passed as keyword arguments, and only those the function names as
+    parameters.
+    """
+    if not callable(function):
+        raise ValueError(f"model_factory needs a function, got {function!r}")
+    _FACTORIES[id(function)] = function
+    return function
+
+
+def is_model_factory(obj: object) -> bool:
+    """Whether ``obj`` was marked with :func:`model_factory`."""
+    return callable(obj) and _FACTORIES.get(id(obj)) is obj
+
 
 _REGISTRY: dict[str, type[Model]] = {
     cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass)

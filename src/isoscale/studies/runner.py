@@ -179,5 +179,5 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
         for variation in variations:
             set_path(data, variation.path, float(variation.values[k]))
         label = f"{study.source} with " + ", ".join(f"{v.path} = {v.values[k]:g}" for v in variations)
-        results.append(optimize_study(parse_study(data, label), progress=progress))
+        results.append(optimize_study(parse_study(data, label, study.folder), progress=progress))
     return SweepResult(list(variations), results)

@@ -3,8 +3,11 @@
 See ``examples/`` and the README for the format. :func:`load_study` reads a
 file with the standard library's :mod:`tomllib` and checks every key; any
 mistake raises a :class:`StudyError` that names the file, the key and the
-value. Nothing in a study file runs code except the import path of a user's
-own model (``model = "package.module:factory"``).
+value. A study file runs no code of its own. Naming a user's model
+(``model = "package.module:Name"``) imports that module, as any plugin is
+imported (the study file's folder is searched first); then ``Name`` must be a
+:class:`~isoscale.Model` subclass or a function marked with
+:func:`~isoscale.model_factory`, checked before anything is called.
 """
 
 from __future__ import annotations
@@ -12,16 +15,20 @@ from __future__ import annotations
 import contextlib
 import copy
 import importlib
+import inspect
 import math
+import re
+import sys
 import tomllib
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from ..constraints import Constraint
 from ..grids import Axis, Grid
-from ..models import Model, get_model
+from ..models import Model, get_model, is_model_factory
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
 from ..problem import DesignProblem
@@ -87,6 +94,8 @@ class Study:
         ``"culling"`` or ``"exhaustive"``.
     data : dict
         The file's contents as read (for sweeps, which edit and re-parse them).
+    folder : Path or None
+        The study file's folder, searched first for a user's model module.
     """
 
     source: str
@@ -104,6 +113,7 @@ class Study:
     constraints: tuple[str, ...]
     method: str
     data: dict[str, Any] = field(repr=False)
+    folder: Path | None = None
 
     def problem(self, values: Mapping[str, float] | None = None) -> DesignProblem:
         """The :class:`~isoscale.problem.DesignProblem` of this study.
@@ -170,13 +180,18 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: not valid TOML: {error}") from None
     except OSError as error:
         raise StudyError(f"{path}: cannot read the study file: {error}") from None
-    return parse_study(data, str(path))
+    return parse_study(data, str(path), path.parent)
 
 
-def parse_study(data: Mapping[str, Any], source: str = "<study>") -> Study:
-    """Check the contents of a study file (a TOML document as a dict)."""
+def parse_study(data: Mapping[str, Any], source: str = "<study>", folder: str | Path | None = None) -> Study:
+    """Check the contents of a study file (a TOML document as a dict).
+
+    ``folder`` is where the study file is: a user's model module there is
+    found without ``PYTHONPATH``.
+    """
+    folder = Path(folder) if folder is not None else None
     try:
-        return _parse(dict(data), source)
+        return _parse(dict(data), source, folder)
     except StudyError as error:
         raise StudyError(f"{source}: {error}") from None
 
@@ -198,7 +213,7 @@ def _check_keys(table: Mapping[str, Any], allowed, where: str) -> None:
             check_name(key, list(allowed), f"key in {where or 'the study'}:")
 
 
-def _parse(data: dict[str, Any], source: str) -> Study:
+def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     _check_keys(data, SECTIONS, "")
     title = data.get("title", Path(source).stem)
     if not isinstance(title, str):
@@ -214,7 +229,7 @@ def _parse(data: dict[str, Any], source: str) -> Study:
     if not isinstance(spec, str):
         raise StudyError(f"mechanism.model must be a string, got {spec!r}")
     options = {k: v for k, v in mechanism.items() if k not in ("model", "fixed")}
-    model = _resolve_model(spec, options)
+    model = _resolve_model(spec, options, folder)
     fixed_table = mechanism.get("fixed", {})
     if not isinstance(fixed_table, dict):
         raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
@@ -305,6 +320,7 @@ def _parse(data: dict[str, Any], source: str) -> Study:
         constraints=tuple(where),
         method=method,
         data=copy.deepcopy(data),
+        folder=folder,
     )
     with _at("task.rotation"):
         task_rotation(len(task_max), rotation)
@@ -315,7 +331,7 @@ def _parse(data: dict[str, Any], source: str) -> Study:
     return study
 
 
-def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
+def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None) -> Model:
     if ":" not in spec:
         with _at("mechanism.model"):
             model = get_model(spec)
@@ -325,22 +341,56 @@ def _resolve_model(spec: str, options: dict[str, Any]) -> Model:
         with _at("mechanism"):
             return get_model(spec, **options)
     module_name, _, attribute = spec.partition(":")
-    try:
-        module = importlib.import_module(module_name)
-    except Exception as error:  # ImportError, or the module itself failing
-        raise StudyError(f"mechanism.model: cannot import {module_name!r} from {spec!r}: {error}") from None
-    factory = getattr(module, attribute, None)
-    if factory is None or not callable(factory):
-        raise StudyError(f"mechanism.model: {module_name!r} has no callable {attribute!r}")
-    try:
-        model = factory(**options)
-    except Exception as error:
+    if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
+        raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")
+    module = _import_model_module(module_name, folder)
+    if not hasattr(module, attribute):
+        raise StudyError(f"mechanism.model: module {module_name!r} has no {attribute!r}")
+    target = getattr(module, attribute)
+    # Checked before anything is called: only a Model subclass or a marked factory may be named.
+    if isinstance(target, type) and issubclass(target, Model):
+        allowed = list(target.options)
+    elif is_model_factory(target):
+        allowed = [
+            name
+            for name, parameter in inspect.signature(target).parameters.items()
+            if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
+        ]
+    else:
         raise StudyError(
-            f"mechanism.model: the factory {spec!r} raised {type(error).__name__}: {error}"
-        ) from None
+            f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
+            f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
+        )
+    for key in options:
+        with _at(f"mechanism.{key}"):
+            check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+    try:
+        model = target(**options)
+    except Exception as error:
+        raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
     if not isinstance(model, Model):
         raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
     return model
+
+
+_MODULE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
+def _import_model_module(name: str, folder: Path | None) -> ModuleType:
+    """Import the module of a user's model; the study file's folder is searched first."""
+    path = [str(folder)] if folder is not None else []
+    sys.path[:0] = path
+    try:
+        return importlib.import_module(name)
+    # The module's own code runs here: whatever it raises, even SystemExit, is the study's error.
+    except (Exception, SystemExit, KeyboardInterrupt) as error:
+        what = "cannot be found" if isinstance(error, ModuleNotFoundError) else "failed to import"
+        raise StudyError(
+            f"mechanism.model: module {name!r} {what}: {type(error).__name__}: {error}"
+        ) from None
+    finally:
+        for entry in path:
+            sys.path.remove(entry)
 
 
 def _convert(units: StudyUnits, value: Any, kind: str, key: str) -> float:
