@@ -13,7 +13,8 @@ def test_step_axis_includes_max_on_grid():
     # theta0 from 0 to 179 in 1-deg steps: 180 values; 0.1-steps accumulate no error
     assert len(Axis.from_step("theta0", 0, 179, 1)) == 180
     tenth = Axis.from_step("r", 0.1, 2.0, 0.1)
-    assert len(tenth) == 20 and tenth.values[-1] == 2.0 and tenth.values[2] == 0.1 + 2 * 0.1
+    # the decimals the user wrote, not 0.1 + 2 * 0.1 = 0.30000000000000004
+    assert len(tenth) == 20 and tenth.values[-1] == 2.0 and tenth.values[2] == 0.3 != 0.1 + 2 * 0.1
 
 
 def test_step_axis_stops_below_max_off_grid():

@@ -5,6 +5,13 @@ accepts only numbers, parameter names, ``+ - * / **``, unary minus, the
 functions ``abs``, ``min``, ``max`` and ``sqrt``, and comparisons
 (``< <= > >=``, chained as in ``1 <= l1 / l2 <= 2``). It evaluates on arrays
 of parameter values, so a whole chunk of a design space is checked at once.
+
+Comparisons allow for rounding: ``a <= b`` holds when ``a <= b + tol`` and
+``a < b`` when ``a < b - tol``, with ``tol`` :data:`RELATIVE_TOLERANCE` (1e-9)
+of the largest magnitude among the numbers that went into either side. So
+``l1 + l2 <= 0.30`` holds at l1 = 0.165, l2 = 0.135 (whose sum is
+0.30000000000000004 in floating point) and a study gives the same designs in
+metres, centimetres or millimetres.
 """
 
 from __future__ import annotations
@@ -19,7 +26,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .numerics.validation import check_name
 
-__all__ = ["Constraint"]
+__all__ = ["RELATIVE_TOLERANCE", "Constraint"]
+
+#: Comparisons hold within this fraction of the magnitude of the numbers compared.
+RELATIVE_TOLERANCE = 1e-9
 
 _BINARY = {
     ast.Add: operator.add,
@@ -29,7 +39,13 @@ _BINARY = {
     ast.Pow: operator.pow,
 }
 _UNARY: dict[type[ast.unaryop], Callable[[Any], Any]] = {ast.USub: operator.neg, ast.UAdd: operator.pos}
-_COMPARE = {ast.Lt: operator.lt, ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}
+# Each comparison with a tolerance ``tol`` that favours equality for <= and >=, not for < and >.
+_COMPARE: dict[type, Callable[[Any, Any, Any], Any]] = {
+    ast.Lt: lambda a, b, tol: a < b - tol,
+    ast.LtE: lambda a, b, tol: a <= b + tol,
+    ast.Gt: lambda a, b, tol: a > b + tol,
+    ast.GtE: lambda a, b, tol: a >= b - tol,
+}
 _FUNCTIONS: dict[str, Callable[..., Any]] = {
     "abs": np.abs,
     "sqrt": np.sqrt,
@@ -121,27 +137,42 @@ class Constraint:
         if missing:
             raise ValueError(f"constraint {self.text!r} needs values for {sorted(missing)}")
         with np.errstate(all="ignore"):
-            return np.asarray(self._evaluate(self._tree, values), dtype=bool)
+            return np.asarray(self._evaluate(self._tree, values)[0], dtype=bool)
 
-    def _evaluate(self, node: ast.AST, values: Mapping[str, ArrayLike]):
+    def _evaluate(self, node: ast.AST, values: Mapping[str, ArrayLike]) -> tuple[Any, Any]:
+        """``(value, scale)``: the value of ``node`` and the largest magnitude that went into it.
+
+        The scale bounds the rounding error of sums and differences: ``0.3 - 0.2``
+        carries the scale 0.3, not 0.1.
+        """
         if isinstance(node, ast.Compare):
-            left = self._evaluate(node.left, values)
-            result = True
+            left, left_scale = self._evaluate(node.left, values)
+            result: Any = True
             for op, comparator in zip(node.ops, node.comparators, strict=True):
-                right = self._evaluate(comparator, values)
-                result = np.logical_and(result, _COMPARE[type(op)](left, right))
-                left = right
-            return result
+                right, right_scale = self._evaluate(comparator, values)
+                tolerance = RELATIVE_TOLERANCE * np.maximum(left_scale, right_scale)
+                result = np.logical_and(result, _COMPARE[type(op)](left, right, tolerance))
+                left, left_scale = right, right_scale
+            return result, 0.0
         if isinstance(node, ast.BinOp):
-            return _BINARY[type(node.op)](
-                self._evaluate(node.left, values), self._evaluate(node.right, values)
-            )
+            (a, a_scale), (b, b_scale) = self._evaluate(node.left, values), self._evaluate(node.right, values)
+            value = _BINARY[type(node.op)](a, b)
+            if isinstance(node.op, ast.Add | ast.Sub):
+                return value, np.maximum(a_scale, b_scale)
+            return value, np.abs(value)
         if isinstance(node, ast.UnaryOp):
-            return _UNARY[type(node.op)](self._evaluate(node.operand, values))
+            value, scale = self._evaluate(node.operand, values)
+            return _UNARY[type(node.op)](value), scale
         if isinstance(node, ast.Name):
-            return np.asarray(values[node.id], dtype=np.float64)
+            value = np.asarray(values[node.id], dtype=np.float64)
+            return value, np.abs(value)
         if isinstance(node, ast.Call):
             assert isinstance(node.func, ast.Name)  # guaranteed by _check
-            return _FUNCTIONS[node.func.id](*(self._evaluate(a, values) for a in node.args))
+            arguments = [self._evaluate(a, values) for a in node.args]
+            value = _FUNCTIONS[node.func.id](*(v for v, _ in arguments))
+            if node.func.id in ("abs", "min", "max"):  # the value is an argument's, with its scale
+                return value, np.maximum.reduce([s for _, s in arguments])
+            return value, np.abs(value)
         assert isinstance(node, ast.Constant) and isinstance(node.value, int | float)  # by _check
-        return np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error
+        value = np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error
+        return value, np.abs(value)

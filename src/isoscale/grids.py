@@ -58,11 +58,12 @@ class Axis:
         if not math.isfinite(step) or step <= 0:
             raise ValueError(f"axis {name!r}: step must be positive and finite, got {step!r}")
         _check_order(name, low, high)
+        _check_resolution(name, step, low, high)
         count = math.floor((high - low) / step + _ON_GRID) + 1
         values = low + step * np.arange(count, dtype=np.float64)
         if abs(values[-1] - high) <= _ON_GRID * step:
             values[-1] = high
-        return cls(name, values, "linear")
+        return cls(name, _as_written(values, _scale(low, high, step)), "linear")
 
     @classmethod
     def from_num(cls, name: str, min: float, max: float, num: int, spacing: str = "linear") -> Axis:
@@ -84,7 +85,9 @@ class Axis:
         if num > 1 and low == high:
             raise ValueError(f"axis {name!r}: num = {num} points need min < max, got min = max = {low!r}")
         if spacing == "linear":
-            values = np.linspace(low, high, num)
+            if num > 1:
+                _check_resolution(name, (high - low) / (num - 1), low, high)
+            values = _as_written(np.linspace(low, high, num), _scale(low, high))
         elif spacing == "log":
             if low <= 0:
                 raise ValueError(f"axis {name!r}: log spacing needs min > 0, got min = {low!r}")
@@ -122,6 +125,38 @@ class Axis:
         if self.spacing != "linear" or len(self) < 2:
             return None
         return float(self.values[1] - self.values[0])
+
+
+_MIN_RELATIVE_STEP = 1e-9
+
+
+def _scale(*numbers: float) -> float:
+    # (not max(): Axis's constructors name their arguments min and max)
+    return float(np.max(np.abs(numbers)))
+
+
+def _check_resolution(name: str, step: float, low: float, high: float) -> None:
+    # Steps this fine are lost in rounding: the grid values would not be distinct.
+    if step < _MIN_RELATIVE_STEP * _scale(low, high):
+        raise ValueError(
+            f"axis {name!r}: a step of {step:g} between {low:g} and {high:g} is below "
+            f"{_MIN_RELATIVE_STEP:g} of the values: the grid points would not be distinct numbers"
+        )
+
+
+def _as_written(values: NDArray[np.float64], scale: float) -> NDArray[np.float64]:
+    """Grid values rounded to 12 significant digits of the axis's scale.
+
+    ``0.1 + 2 * 0.1`` is 0.30000000000000004: rounded, it is the 0.3 a user
+    writes, so that values print, compare and serialise as the decimals of
+    the study file. The change is below 1e-12 of the scale.
+    """
+    if not scale > 0:
+        return values
+    decimals = 12 - math.floor(math.log10(scale))
+    if not -290 <= decimals <= 290:  # np.round scales by 10**decimals
+        return values
+    return np.round(values, decimals)
 
 
 def _bounds(name: str, low: float, high: float) -> tuple[float, float]:
