@@ -132,7 +132,9 @@ def test_evaluate_one_design(tmp_path, capsys):
     [
         (["l1=4.75"], "have several in [design]"),
         (["l9=1"], "l9"),
-        (["l1"], "expected NAME=NUMBER"),
+        (["l1"], "expected NAME=VALUE"),
+        (["l1=4.75 N"], "'4.75 N' is not a length"),
+        (["l1=lots"], "cannot read 'lots'"),
     ],
 )
 def test_evaluate_errors(sets, message, capsys):
@@ -271,7 +273,7 @@ def test_validate_names_the_module_a_user_model_imports(tmp_path, capsys):
     # found beside the study file, without PYTHONPATH; a Model subclass is named directly
     assert main(["validate", str(study)]) == 0
     out = capsys.readouterr().out
-    assert "imports module colleague_models" in out and str(folder / "colleague_models.py") in out
+    assert "module colleague_models" in out and str(folder / "colleague_models.py") in out
 
 
 SMALL_USER_STUDY = """

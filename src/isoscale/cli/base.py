@@ -5,7 +5,17 @@ from __future__ import annotations
 import argparse
 from typing import ClassVar
 
-__all__ = ["Command"]
+__all__ = ["BAD_INPUT", "ERROR", "EXIT_CODES", "INTERRUPTED", "NO_FEASIBLE_DESIGN", "OK", "Command"]
+
+#: Exit codes of the ``isoscale`` command.
+OK, ERROR, BAD_INPUT, NO_FEASIBLE_DESIGN, INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_CODES = {
+    OK: "success",
+    ERROR: "an unexpected error (a bug: rerun with --debug and report it)",
+    BAD_INPUT: "bad input: a study file, option or output path that cannot be used; nothing was run",
+    NO_FEASIBLE_DESIGN: "the study is valid but no design is feasible (the designs are counted by reason)",
+    INTERRUPTED: "interrupted (Ctrl-C); files already written are complete",
+}
 
 
 class Command:

@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from .base import Command
+from .base import BAD_INPUT, ERROR, EXIT_CODES, INTERRUPTED, Command
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
 from .reproduce_command import ReproduceCommand
@@ -26,9 +26,12 @@ COMMANDS: tuple[type[Command], ...] = (
 
 
 def build_parser() -> argparse.ArgumentParser:
+    epilog = "exit codes:\n" + "\n".join(f"  {code:<4} {meaning}" for code, meaning in EXIT_CODES.items())
     parser = argparse.ArgumentParser(
         prog="isoscale",
         description="Task-specific robot design with scaling matrices and the Global Isotropy Index.",
+        epilog=epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -41,7 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (0 ok, 2 bad input, 1 other errors)."""
+    """Run the command line; returns the exit code (:data:`~isoscale.cli.base.EXIT_CODES`)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -50,15 +53,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"isoscale {args.command}: error: {error}", file=sys.stderr)
-        return 2
+        return BAD_INPUT
     except KeyboardInterrupt:
         print("isoscale: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED
     except Exception as error:
         if args.debug:
             raise
         print(f"isoscale {args.command}: unexpected error: {error!r} (rerun with --debug)", file=sys.stderr)
-        return 1
+        return ERROR
 
 
 if __name__ == "__main__":

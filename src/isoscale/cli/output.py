@@ -1,20 +1,24 @@
-"""What the commands print and write: summaries and atomically written JSON."""
+"""What the commands write: JSON documents (written atomically) and where they may go."""
 
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
 from typing import Any
 
 from ..evaluation import DesignEvaluation
 from ..files import write_json
-from ..formatting import format_values
 from ..optimizers import OptimizeResult
 from ..studies import Study
 
-__all__ = ["evaluation_json", "format_params", "result_json", "write_json"]
-
-
-def format_params(values: dict[str, float]) -> str:
-    return format_values(values)
+__all__ = [
+    "check_writable_file",
+    "check_writable_folder",
+    "evaluation_json",
+    "no_design_json",
+    "result_json",
+    "write_json",
+]
 
 
 def result_json(result: OptimizeResult, study: Study) -> dict[str, Any]:
@@ -22,6 +26,68 @@ def result_json(result: OptimizeResult, study: Study) -> dict[str, Any]:
     return result.to_dict() | {"study": study.as_dict()}
 
 
+def no_design_json(study: Study, message: str) -> dict[str, Any]:
+    """The JSON document of an optimisation in which no design satisfies the constraints."""
+    problem = study.problem()
+    return {
+        "best": {
+            "params": None,
+            "gii": 0.0,
+            "sigma_min": None,
+            "sigma_max": None,
+            "worst_poses": None,
+            "feasible": False,
+            "status": message,
+            "success": False,
+            "message": message,
+            "on_boundary": [],
+        },
+        "stats": {
+            "designs": problem.size,
+            "poses": problem.workspace.size,
+            "evaluations": 0,
+            "brute_force_evaluations": problem.brute_force_evaluations,
+            "seconds": 0.0,
+            "infeasible": {"constraint": problem.size, "unreachable": 0, "singular": 0, "feasible": 0},
+        },
+        "study": study.as_dict(),
+    }
+
+
 def evaluation_json(evaluation: DesignEvaluation, study: Study) -> dict[str, Any]:
     """The JSON document of one design's evaluation."""
     return {"design": evaluation.to_dict(), "study": study.as_dict()}
+
+
+def _probe(folder: Path, option: str, shown: Path) -> None:
+    """Create and remove a file in ``folder``: the one test of writability that also holds for root."""
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as error:
+        raise ValueError(f"{option}: cannot write into {str(shown)!r} ({error.strerror or error})") from None
+
+
+def check_writable_file(path: Path, option: str) -> Path:
+    """Check, before any work, that a result file can be written at ``path``."""
+    if path.is_dir():
+        raise ValueError(f"{option}: {str(path)!r} is a folder; give a file name such as result.json")
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise ValueError(f"{option}: folder {str(parent)!r} does not exist")
+    _probe(parent, option, parent)
+    return path
+
+
+def check_writable_folder(folder: Path, option: str) -> Path:
+    """Check, before any work, that files can be written into ``folder`` (made if missing)."""
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"{option}: {str(folder)!r} exists and is not a folder")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValueError(
+            f"{option}: cannot make the folder {str(folder)!r} ({error.strerror or error})"
+        ) from None
+    _probe(folder, option, folder)
+    return folder

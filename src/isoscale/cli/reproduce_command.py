@@ -40,10 +40,10 @@ class ReproduceCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..numerics.validation import check_name
         from ..reproduction import EXAMPLES, reproduce
+        from .output import check_writable_folder
 
         names = ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
-        if args.out.exists() and not args.out.is_dir():
-            raise ValueError(f"--out: {str(args.out)!r} exists and is not a folder")
+        check_writable_folder(args.out, "--out")
         from ..reproduction.report import ReportWriter
 
         writer = ReportWriter(args.out, quick=args.quick, figures=not args.no_figures)

@@ -4,19 +4,32 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from . import pictures
-from .base import Command
-from .output import evaluation_json, format_params, result_json, write_json
+from .base import NO_FEASIBLE_DESIGN, Command
+from .output import (
+    check_writable_file,
+    check_writable_folder,
+    evaluation_json,
+    no_design_json,
+    result_json,
+    write_json,
+)
 
 if TYPE_CHECKING:
-    from collections.abc import Callable, Iterable
-
     from ..evaluation import RatedDesign
+    from ..optimizers import OptimizeResult
+    from ..studies import Study
 
 __all__ = ["EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
+
+# Pairs per second of the compiled pass and of the NumPy path on a 2-core machine
+# (benchmarks/bench_culling.py), for validate's run-time estimate.
+_COMPILED_PAIRS_PER_SECOND = 25e6
+_NUMPY_PAIRS_PER_SECOND = 0.5e6
 
 
 def _study_argument(parser: argparse.ArgumentParser) -> None:
@@ -28,61 +41,54 @@ def _output_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot", type=Path, metavar="DIR", help="write pictures (PNG) to DIR")
 
 
-def _plot_folder(folder: Path | None) -> Path | None:
-    """Check, before any work, where pictures go."""
-    if folder is None:
-        return None
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--plot: {str(folder)!r} exists and is not a folder")
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
+    """Check, before any work, that the JSON file and the picture folder can be written."""
+    json_path = check_writable_file(args.json, "--json") if args.json is not None else None
+    folder = check_writable_folder(args.plot, "--plot") if args.plot is not None else None
+    return json_path, folder
 
 
 def _write_outputs(
-    json_path: Path | None, document, folder: Path | None, pictures: Callable[[Path], Iterable[Path]]
+    json_path: Path | None,
+    document: Callable[[], Any],
+    folder: Path | None,
+    draw: Callable[[Path], Iterable[Path]],
 ) -> None:
-    """Write the JSON result (``document()``) and the pictures (``pictures(folder)``) if asked for."""
+    """Write the JSON result (``document()``) and the pictures (``draw(folder)``) if asked for."""
     if json_path is not None:
         write_json(json_path, document())
         print(f"  wrote        {json_path}")
     if folder is not None:
-        for path in pictures(folder):
+        for path in draw(folder):
             print(f"  wrote        {path}")
 
 
-def _print_extremes(rated: RatedDesign) -> None:
+def _header(study: Study) -> None:
+    print(f"{study.title}  ({study.source})")
+    print(f"  model        {study.model.name}")
+    print(f"  units        {study.units_read()}")
+
+
+def _print_extremes(study: Study, rated: RatedDesign) -> None:
     for key in ("sigma_min", "sigma_max"):
-        print(f"  {key:<12} {getattr(rated, key):.5g} at {format_params(rated.worst_poses[key])}")
+        print(f"  {key:<12} {getattr(rated, key):.5g} at {study.format_values(rated.worst_poses[key])}")
+
+
+def _warn(message: str) -> None:
+    print(f"  warning      {message}")
+
+
+def _search_line(result: OptimizeResult) -> str:
+    return (
+        f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
+        f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
+        f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s"
+    )
 
 
 def _sweep_entry(document: dict) -> dict:
     """One optimum of a sweep: its ``best`` entries with its ``stats``."""
     return document["best"] | {"stats": document["stats"]}
-
-
-def _json_target(path: Path | None) -> Path | None:
-    """Check, before any work, that a JSON result can be written to ``path``."""
-    if path is None:
-        return None
-    if path.is_dir():
-        raise ValueError(f"--json: {str(path)!r} is a folder; give a file name such as result.json")
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise ValueError(f"--json: folder {str(parent)!r} does not exist")
-    return path
-
-
-def _parse_sets(items: list[str]) -> dict[str, float]:
-    values = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        try:
-            if not sep:
-                raise ValueError
-            values[name.strip()] = float(text)
-        except ValueError:
-            raise ValueError(f"--set {item!r}: expected NAME=NUMBER, e.g. --set l1=4.75") from None
-    return values
 
 
 class OptimizeCommand(Command):
@@ -95,24 +101,38 @@ class OptimizeCommand(Command):
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
+        from ..optimizers.culling import NoAllowedDesign
         from ..studies import load_study, optimize_study
 
         study = load_study(args.study)
-        _json_target(args.json)
-        folder = _plot_folder(args.plot)
-        result = optimize_study(study, progress=not args.quiet)
-        print(f"{study.title}  ({study.source})")
-        print(f"  model        {study.model.name}")
-        print(f"  optimum      {format_params(result.x)}")
-        print(f"  GII          {result.fun:.4f}" + ("" if result.success else f"  ({result.message})"))
-        _print_extremes(result.best)
-        print(
-            f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
-            f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
-            f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s"
-        )
+        json_path, folder = _outputs(args)
+        try:
+            result = optimize_study(study, progress=not args.quiet)
+        except NoAllowedDesign as error:
+            message = str(error)
+            _header(study)
+            print(f"  result       {message}")
+            _write_outputs(json_path, lambda: no_design_json(study, message), None, lambda _: ())
+            return NO_FEASIBLE_DESIGN
+        _header(study)
+        if not result.success:
+            print(f"  result       {result.message}")
+            print(_search_line(result))
+            _write_outputs(json_path, lambda: result_json(result, study), None, lambda _: ())
+            if folder is not None:
+                print("  pictures     none: there is no feasible design to draw")
+            return NO_FEASIBLE_DESIGN
+        print(f"  optimum      {study.format_values(result.x)}")
+        print(f"  GII          {result.fun:.4f}")
+        _print_extremes(study, result.best)
+        print(_search_line(result))
+        if result.on_boundary:
+            _warn(
+                f"{', '.join(result.on_boundary)} at the end of the [design] range: the optimum may lie "
+                f"beyond it; widen the range to be sure"
+            )
         _write_outputs(
-            args.json,
+            json_path,
             lambda: result_json(result, study),
             folder,
             lambda folder: pictures.optimum_pictures(study, result, folder),
@@ -131,27 +151,29 @@ class EvaluateCommand(Command):
             action="append",
             default=[],
             metavar="NAME=VALUE",
-            help="a design parameter's value (study units); repeat for each",
+            help="a design parameter's value, a number in the study's units or a quantity "
+            "('t2=1 N*m'); repeat for each",
         )
         _output_arguments(parser)
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import evaluate_study, load_study
+        from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
 
         study = load_study(args.study)
-        _json_target(args.json)
-        folder = _plot_folder(args.plot)
-        values = _parse_sets(args.set)
+        json_path, folder = _outputs(args)
+        values = parse_design_values(study, args.set)
         evaluation = evaluate_study(study, values)
-        print(f"{study.title}  ({study.source})")
-        print(f"  design       {format_params(evaluation.params)}")
+        _header(study)
+        print(f"  design       {study.format_values(evaluation.params)}")
         print(
             f"  GII          {evaluation.gii:.4f}"
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
         )
-        _print_extremes(evaluation)
+        _print_extremes(study, evaluation)
+        for warning in design_warnings(study, values):
+            _warn(warning)
         _write_outputs(
-            args.json,
+            json_path,
             lambda: evaluation_json(evaluation, study),
             folder,
             lambda folder: pictures.evaluation_pictures(study, evaluation, folder),
@@ -170,7 +192,8 @@ class SweepCommand(Command):
             action="append",
             required=True,
             metavar="PATH=START:STOP:NUM[:log]",
-            help='e.g. "task.max[2]=0.1:10:50:log"; several are swept together',
+            help='e.g. "task.max[2]=0.1:10:50:log" or "task.max[2]=0.5 N*m:5 N*m:3"; '
+            "several are swept together",
         )
         _output_arguments(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
@@ -180,24 +203,28 @@ class SweepCommand(Command):
 
         study = load_study(args.study)
         variations = [parse_variation(text) for text in args.vary]
-        _json_target(args.json)
-        folder = _plot_folder(args.plot)
+        json_path, folder = _outputs(args)
         sweep = sweep_study(study, variations, progress=not args.quiet)
-        names = [v.path for v in variations]
-        print(f"{study.title}  ({study.source}): sweep of {', '.join(names)}")
+        print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
+        print(f"  units        {study.units_read()}")
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
-            print(f"  {value}  GII {result.fun:.4f}  {format_params(result.x)}")
+            if result.success:
+                print(f"  {value}  GII {result.fun:.4f}  {study.format_values(result.x)}")
+            else:
+                print(f"  {value}  {result.message}")
 
-        def document():
+        def document() -> dict[str, Any]:
             return {
-                "variations": [{"path": v.path, "values": v.values, "log": v.log} for v in variations],
+                "variations": [
+                    {"path": v.path, "values": v.values, "log": v.log, "unit": v.unit} for v in variations
+                ],
                 "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
             }
 
         _write_outputs(
-            args.json, document, folder, lambda folder: pictures.sweep_pictures(study, sweep, folder)
+            json_path, document, folder, lambda folder: pictures.sweep_pictures(study, sweep, folder)
         )
         return 0
 
@@ -214,13 +241,34 @@ class ValidateCommand(Command):
 
         study = load_study(args.study)
         problem = study.problem()
-        print(
-            f"{study.source}: valid. {study.model.name}, {problem.size:,} designs "
-            f"({', '.join(f'{a.name}[{len(a)}]' for a in problem.design_space.axes)}) x "
-            f"{problem.workspace.size:,} poses, method {study.method}"
-        )
+        axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes)
+        poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
+        print(f"{study.source}: valid")
+        print(f"  model        {study.model.name}")
         if ":" in study.model_spec:
             module = study.model_spec.partition(":")[0]
             origin = getattr(sys.modules.get(module), "__file__", None) or "built in"
-            print(f"  model        {study.model_spec}: imports module {module} ({origin})")
+            print(f"  imports      module {module} ({origin}) for {study.model_spec}")
+        print(f"  units        {study.units_read()}")
+        print(f"  designs      {problem.size:,} ({axes})")
+        print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
+        print(f"  method       {study.method}")
+        pairs = problem.brute_force_evaluations
+        rate = _COMPILED_PAIRS_PER_SECOND if study.model.compiled() is not None else _NUMPY_PAIRS_PER_SECOND
+        estimate = f"exhaustive search {pairs:,} matrix evaluations, {_duration(pairs / rate)} here"
+        if study.method == "culling":
+            low, high = _duration(pairs / rate / 1000), _duration(pairs / rate / 100)
+            estimate += "; Culling usually needs 0.1 to 1 % of them: " + (
+                low if low == high else f"{low} to {high}"
+            )
+        print(f"  run time     {estimate}")
         return 0
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 1:
+        return "under a second"
+    for unit, size in (("days", 86400), ("hours", 3600), ("minutes", 60)):
+        if seconds >= 2 * size:
+            return f"about {seconds / size:.0f} {unit}"
+    return f"about {seconds:.0f} s"

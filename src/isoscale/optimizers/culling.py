@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .evaluator import PairEvaluator, bound_ratio, may_beat
+from .infeasible import InfeasibleDesigns
 from .progress import Progress
 from .result import OptimizeResult, best_design_result
 
@@ -231,7 +232,9 @@ class Culling:
             allowed = designs[problem.satisfies_constraints(designs)]
             if allowed.size:
                 return int(allowed[0]), []
-        raise NoAllowedDesign("no design satisfies the constraints")
+        raise NoAllowedDesign(
+            f"no feasible design: no design satisfies the constraints ({InfeasibleDesigns(problem.size, 0, 0, 0)})"
+        )
 
     def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
         fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations

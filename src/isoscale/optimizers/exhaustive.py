@@ -9,6 +9,7 @@ import numpy as np
 from ..problem import DesignProblem
 from .culling import NoAllowedDesign
 from .evaluator import PairEvaluator
+from .infeasible import InfeasibleDesigns
 from .progress import Progress
 from .result import OptimizeResult, best_design_result
 
@@ -64,7 +65,9 @@ def exhaustive_search(
     finally:
         display.close()
     if best_index < 0:
-        raise NoAllowedDesign("no design satisfies the constraints")
+        raise NoAllowedDesign(
+            f"no feasible design: no design satisfies the constraints ({InfeasibleDesigns(problem.size, 0, 0, 0)})"
+        )
     evaluations = evaluator.evaluations
     return best_design_result(
         problem,

@@ -5,7 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..evaluation import RatedDesign
+from .infeasible import InfeasibleDesigns, infeasible_designs
 
 if TYPE_CHECKING:
     from ..numerics.isotropy import GlobalIsotropy
@@ -45,6 +48,11 @@ class OptimizeResult:
     seconds : float
         Wall time.
     method : str
+    infeasible : InfeasibleDesigns or None
+        When no design is feasible: the designs counted by reason.
+    on_boundary : list of str
+        Design-space parameters whose best value is the first or last of its
+        axis: the optimum may lie beyond the range searched.
     """
 
     best: RatedDesign
@@ -60,6 +68,8 @@ class OptimizeResult:
     survivors: list[int] = field(default_factory=list)
     seconds: float = 0.0
     method: str = ""
+    infeasible: InfeasibleDesigns | None = None
+    on_boundary: list[str] = field(default_factory=list)
 
     @property
     def x(self) -> dict[str, float]:
@@ -89,11 +99,17 @@ class OptimizeResult:
             "candidates": self.candidates,
             "survivors": list(self.survivors),
             "seconds": self.seconds,
+            "infeasible": self.infeasible.to_dict() if self.infeasible is not None else None,
         }
 
     def to_dict(self) -> dict[str, Any]:
         """``{"best": ..., "stats": ...}``, the keys of result files."""
-        best = self.best.to_dict() | {"index": self.index, "success": self.success, "message": self.message}
+        best = self.best.to_dict() | {
+            "index": self.index,
+            "success": self.success,
+            "message": self.message,
+            "on_boundary": list(self.on_boundary),
+        }
         return {"best": best, "stats": self.stats()}
 
     def __str__(self) -> str:
@@ -104,6 +120,16 @@ class OptimizeResult:
             f"({100 * self.evaluation_fraction:.3f} %), {self.nit} iterations, "
             f"{self.seconds:.2f} s; {self.message}"
         )
+
+
+def on_boundary(problem: DesignProblem, index: int) -> list[str]:
+    """The design-space axes (of more than one value) on whose first or last value design ``index`` lies."""
+    position = np.unravel_index(index, problem.design_space.shape)
+    return [
+        axis.name
+        for axis, k in zip(problem.design_space.axes, position, strict=True)
+        if len(axis) > 1 and k in (0, len(axis) - 1)
+    ]
 
 
 def best_design_result(
@@ -117,11 +143,14 @@ def best_design_result(
     best = RatedDesign(
         problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses, problem.model.pose_names)
     )
+    infeasible = None if best.gii > 0 else infeasible_designs(problem)
     return OptimizeResult(
         best=best,
         index=int(index),
         success=best.gii > 0,
-        message="optimum found" if best.gii > 0 else "no feasible design: " + best.status,
+        message="optimum found" if infeasible is None else f"no feasible design: {infeasible}",
+        infeasible=infeasible,
+        on_boundary=on_boundary(problem, index) if infeasible is None else [],
         brute_force_evaluations=problem.brute_force_evaluations,
         n_designs=problem.size,
         n_poses=problem.workspace.size,

@@ -3,8 +3,10 @@
 from .runner import (
     SweepResult,
     Variation,
+    design_warnings,
     evaluate_study,
     optimize_study,
+    parse_design_values,
     parse_variation,
     sweep_study,
 )
@@ -15,9 +17,11 @@ __all__ = [
     "StudyError",
     "SweepResult",
     "Variation",
+    "design_warnings",
     "evaluate_study",
     "load_study",
     "optimize_study",
+    "parse_design_values",
     "parse_study",
     "parse_variation",
     "sweep_study",

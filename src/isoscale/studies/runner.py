@@ -14,14 +14,18 @@ from typing import Any
 import numpy as np
 
 from ..evaluation import DesignEvaluation, evaluate_design
+from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, cull, exhaustive_search
 from .study import Study, StudyError, parse_study
+from .units import convert_quantity, parse_quantity
 
 __all__ = [
     "SweepResult",
     "Variation",
+    "design_warnings",
     "evaluate_study",
     "optimize_study",
+    "parse_design_values",
     "parse_variation",
     "set_path",
     "sweep_study",
@@ -65,7 +69,45 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
     )
 
 
+def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:
+    """``["l1=4.75", "t2=1 N*m"]`` as [design] values in the study's units (for ``--set``)."""
+    values = {}
+    for item in items:
+        name, sep, text = (part.strip() for part in item.partition("="))
+        if not sep or not name or not text:
+            raise StudyError(f"--set {item!r}: expected NAME=VALUE, e.g. --set l1=4.75 or --set 't2=1 N*m'")
+        try:
+            check_name(name, study.design, "design parameter (a [design] key)")
+            values[name] = study.units.convert(
+                text if parse_quantity(text)[1] else float(text), study.kind_of(name)
+            )
+        except ValueError as error:
+            raise StudyError(f"--set {item!r}: {error}") from None
+    return values
+
+
+def design_warnings(study: Study, values: Mapping[str, float]) -> list[str]:
+    """What a designer should know of a design given by hand: off its axes, or breaking a constraint."""
+    warnings = []
+    for name, value in values.items():
+        axis, unit = study.design[name], study.unit_of(name)
+        low, high = float(axis.values[0]), float(axis.values[-1])
+        slack = 1e-9 * max(abs(low), abs(high), 1e-300)
+        if not low - slack <= value <= high + slack:
+            warnings.append(
+                f"{name} = {value:g} {unit} is outside its [design] axis, {low:g} to {high:g} {unit}"
+            )
+    problem = study.problem(values)
+    params = problem.params(0)
+    warnings += [f"the design breaks the constraint {c.text!r}" for c in problem.constraints if not c(params)]
+    return warnings
+
+
 _STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")
+
+
+#: The most values one sweep may have (each is a whole optimisation).
+MAX_SWEEP_VALUES = 10_000
 
 
 @dataclass(frozen=True)
@@ -77,17 +119,36 @@ class Variation:
     path : str
         For example ``"task.max[2]"`` or ``"design.l1.max"``.
     values : ndarray, shape (k,)
+        In ``unit``.
     log : bool
         Whether the values are logarithmically spaced (for plotting).
+    unit : str
+        The unit the values were given in (``""``: plain numbers, in the study's units).
     """
 
     path: str
     values: np.ndarray = field(repr=False)
     log: bool = False
+    unit: str = ""
+
+    def entry(self, k: int) -> float | str:
+        """Value ``k`` as a study-file entry: a number, or a quantity string."""
+        value = float(self.values[k])
+        return f"{value:.15g} {self.unit}" if self.unit else value
+
+    @property
+    def label(self) -> str:
+        """``"task.max[2] [N*m]"``: the path with the unit of the values."""
+        return f"{self.path} [{self.unit}]" if self.unit else self.path
 
 
 def parse_variation(text: str) -> Variation:
-    """Parse ``PATH=START:STOP:NUM[:log]`` or ``PATH=V1,V2,...``."""
+    """Parse ``PATH=START:STOP:NUM[:log]`` or ``PATH=V1,V2,...``.
+
+    The values may be quantities (``"task.max[2]=0.5 N*m:5 N*m:3"``): they
+    are converted into the unit of the first one and set as quantity strings,
+    which the study checks against the entry's kind.
+    """
     path, sep, spec = text.partition("=")
     path, spec = path.strip(), spec.strip()
     if not sep or not path or not spec:
@@ -98,18 +159,41 @@ def parse_variation(text: str) -> Variation:
             parts = spec.split(":")
             if len(parts) not in (3, 4) or (len(parts) == 4 and parts[3] not in ("log", "lin")):
                 raise ValueError("expected START:STOP:NUM or START:STOP:NUM:log")
-            start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
+            (start, stop), unit = _in_one_unit(parts[:2])
+            try:
+                num = int(parts[2])
+            except ValueError:
+                raise ValueError(f"NUM must be a whole number, got {parts[2]!r}") from None
             log = len(parts) == 4 and parts[3] == "log"
-            if num < 1:
-                raise ValueError(f"NUM must be at least 1, got {num}")
+            if not 1 <= num <= MAX_SWEEP_VALUES:
+                raise ValueError(f"NUM must be from 1 to {MAX_SWEEP_VALUES:,}, got {num:,}")
             if log and (start <= 0 or stop <= 0):
                 raise ValueError("log spacing needs positive START and STOP")
             values = np.geomspace(start, stop, num) if log else np.linspace(start, stop, num)
-            return Variation(path, values, log)
-        values = np.array([float(v) for v in spec.split(",")])
+            return Variation(path, values, log, unit)
+        items = spec.split(",")
+        if len(items) > MAX_SWEEP_VALUES:
+            raise ValueError(f"at most {MAX_SWEEP_VALUES:,} values, got {len(items):,}")
+        numbers, unit = _in_one_unit(items)
     except ValueError as error:
         raise StudyError(f"--vary {text!r}: {error}") from None
-    return Variation(path, values, False)
+    return Variation(path, np.array(numbers), False, unit)
+
+
+def _in_one_unit(texts: Sequence[str]) -> tuple[list[float], str]:
+    """Numbers or quantities as magnitudes in the unit of the first; all or none with units."""
+    parsed = [parse_quantity(t.strip()) for t in texts]
+    unit = parsed[0][1]
+    if not unit:
+        if any(u for _, u in parsed):
+            raise ValueError("give every value with a unit, or none")
+        return [m for m, _ in parsed], ""
+    magnitudes = []
+    for text, (magnitude, other) in zip(texts, parsed, strict=True):
+        if not other:
+            raise ValueError(f"give every value with a unit, or none (got {text.strip()!r})")
+        magnitudes.append(convert_quantity(magnitude, other, unit))
+    return magnitudes, unit
 
 
 def _split_path(path: str) -> list[str | int]:
@@ -177,7 +261,7 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
     for k in range(count):
         data = copy.deepcopy(study.data)
         for variation in variations:
-            set_path(data, variation.path, float(variation.values[k]))
-        label = f"{study.source} with " + ", ".join(f"{v.path} = {v.values[k]:g}" for v in variations)
+            set_path(data, variation.path, variation.entry(k))
+        label = f"{study.source} with " + ", ".join(f"{v.path} = {v.entry(k)}" for v in variations)
         results.append(optimize_study(parse_study(data, label, study.folder), progress=progress))
     return SweepResult(list(variations), results)

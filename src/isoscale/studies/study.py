@@ -142,6 +142,41 @@ class Study:
         except ValueError as error:
             raise StudyError(f"{self.source}: {error}") from None
 
+    def kind_of(self, name: str) -> str:
+        """The physical kind of a named value: a design parameter, free actuator size or pose coordinate."""
+        for coordinate in (*self.model.design_parameters, *self.model.pose_coordinates):
+            if coordinate.name == name:
+                return coordinate.kind
+        for entry, coordinate in zip(self.actuator_max, self.model.actuator_coordinates, strict=True):
+            if entry == name:
+                return coordinate.kind
+        raise ValueError(f"unknown value {name!r} of study {self.source}")
+
+    def unit_of(self, name: str) -> str:
+        """The unit of a named value in this study (``""`` for a dimensionless one)."""
+        unit = self.units.unit_of(self.kind_of(name))
+        return "" if unit == "dimensionless" else unit
+
+    def format_values(self, values: Mapping[str, float], spec: str = ".6g") -> str:
+        """``"l1 = 4.75 cm, theta0 = 77 deg"``: named values with their units in this study."""
+        parts = []
+        for name, value in values.items():
+            unit = self.unit_of(name)
+            parts.append(f"{name} = {value:{spec}}" + (f" {unit}" if unit else ""))
+        return ", ".join(parts)
+
+    def units_read(self) -> str:
+        """The units plain numbers of this study are read in, kind by kind: ``"length cm, torque N*cm, ..."``."""
+        model = self.model
+        coordinates = (
+            *model.design_parameters,
+            *model.pose_coordinates,
+            *model.task_coordinates,
+            *model.actuator_coordinates,
+        )
+        kinds = dict.fromkeys(c.kind for c in coordinates if c.kind != "dimensionless")
+        return ", ".join(f"{kind.replace('_', ' ')} {self.units.unit_of(kind)}" for kind in kinds)
+
     def workspace_grid(self) -> Grid:
         """The workspace as a :class:`~isoscale.grids.Grid` in the model's pose order."""
         return Grid([self.workspace[name] for name in self.model.pose_names])

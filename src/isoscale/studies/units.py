@@ -11,11 +11,13 @@ units.
 from __future__ import annotations
 
 import functools
+import math
+import re
 from collections.abc import Mapping
 
 from ..numerics.validation import check_name
 
-__all__ = ["BASE_UNITS", "StudyUnits"]
+__all__ = ["BASE_UNITS", "StudyUnits", "convert_quantity", "parse_quantity"]
 
 #: The quantities a study may set the unit of, with their SI defaults.
 BASE_UNITS = {"length": "m", "mass": "kg", "time": "s", "force": "N"}
@@ -38,6 +40,40 @@ def _registry():
     import pint
 
     return pint.UnitRegistry()
+
+
+def parse_quantity(text: str) -> tuple[float, str]:
+    """``"0.5 N*m"`` as ``(0.5, "N*m")``; a plain number has the unit ``""``.
+
+    Raises
+    ------
+    ValueError
+        ``text`` is neither a number nor a quantity.
+    """
+    try:
+        return _finite(float(text)), ""
+    except ValueError:
+        pass
+    try:
+        quantity = _registry().Quantity(text)
+    except Exception as error:  # Pint raises several kinds
+        raise ValueError(f"cannot read {text!r} as a number or quantity ({error})") from None
+    written = re.fullmatch(r"\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(.+?)\s*", text)
+    return _finite(float(quantity.magnitude)), written.group(1) if written else f"{quantity.units:~C}"
+
+
+def convert_quantity(magnitude: float, unit: str, target: str) -> float:
+    """``magnitude`` in ``unit`` expressed in ``target``; a ValueError if they do not convert."""
+    try:
+        return float(_registry().Quantity(magnitude, unit).to(target).magnitude)
+    except Exception as error:  # Pint's DimensionalityError and others
+        raise ValueError(f"{magnitude:g} {unit} cannot be converted to {target!r} ({error})") from None
+
+
+def _finite(value: float) -> float:
+    if not math.isfinite(value):
+        raise ValueError(f"must be a finite number, got {value!r}")
+    return value
 
 
 class StudyUnits:
@@ -107,7 +143,10 @@ class StudyUnits:
         if isinstance(value, bool):
             raise ValueError(f"must be a number or a quantity, got {value!r}")
         if isinstance(value, (int, float)):
-            return float(value)
+            try:
+                return _finite(float(value))
+            except OverflowError:
+                raise ValueError(f"is too large for a floating-point number: {str(value)[:20]}...") from None
         if not isinstance(value, str):
             raise ValueError(f"must be a number or a quantity string, got {value!r}")
         registry = _registry()

@@ -1,0 +1,161 @@
+"""What the study commands tell a designer: units, the edge of the range, no feasible design, exit codes."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from isoscale.cli.main import main
+from isoscale.reproduction import study_path
+
+HERE = Path(__file__).parent
+SMALL = HERE / "studies" / "small.toml"
+SMALL_TEXT = SMALL.read_text(encoding="utf-8")
+
+
+def write_study(tmp_path, text, name="study.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_optimize_prints_units_and_flags_the_edge_of_the_range(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["optimize", str(SMALL), "--quiet", "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    best = json.loads(out.read_text())["best"]
+    assert "units        length cm, angle deg, force N, torque N*cm" in printed
+    assert "optimum      l1 = " in printed and " cm, theta0 = " in printed and " deg" in printed
+    # the small grid puts the optimum on its edges; each is named in the JSON and the warning
+    axes = {"l1": [1, 10], "l2": [1, 10], "l3": [2, 8], "theta0": [0, 150]}
+    edges = sorted(name for name, ends in axes.items() if best["params"][name] in ends)
+    assert edges and sorted(best["on_boundary"]) == edges
+    assert f"warning      {', '.join(best['on_boundary'])} at the end of the [design] range" in printed
+
+
+def test_an_optimum_inside_the_range_has_no_boundary_warning(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["optimize", "examples/fig5a.toml", "--quiet", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["best"]["on_boundary"] == []
+    assert "warning" not in capsys.readouterr().out
+
+
+def test_no_feasible_design_exits_3_with_counts_and_no_optimum(tmp_path, capsys):
+    # links too short to reach the workspace's far corner
+    study = write_study(
+        tmp_path,
+        SMALL_TEXT.replace("l1 = { min = 1, max = 10, step = 3 }", "l1 = 0")
+        .replace("l2 = { min = 1, max = 10, step = 3 }", "l2 = 0")
+        .replace("l3 = [2, 5, 8]", "l3 = [0]"),
+    )
+    out = tmp_path / "r.json"
+    assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 3
+    printed = capsys.readouterr().out
+    assert "optimum" not in printed
+    assert "no feasible design: of 6 designs, 0 cannot reach every workspace pose, 6 are singular" in printed
+    document = json.loads(out.read_text())
+    assert document["best"]["success"] is False and document["best"]["gii"] == 0.0
+    assert document["stats"]["infeasible"] == {
+        "constraint": 0,
+        "unreachable": 0,
+        "singular": 6,
+        "feasible": 0,
+    }
+
+
+def test_unreachable_designs_are_counted(tmp_path, capsys):
+    text = SMALL_TEXT.replace(
+        '[mechanism]\nmodel = "planar-3rpr"\nfixed = { l4 = 20 }', '[mechanism]\nmodel = "planar-rrr"'
+    )
+    text = (
+        text.replace("l1 = { min = 1, max = 10, step = 3 }", "l1 = [1, 2]")
+        .replace("l2 = { min = 1, max = 10, step = 3 }", "l2 = 1")
+        .replace("l3 = [2, 5, 8]", "l3 = 1")
+    )
+    text = text.replace("theta0 = { min = 0, max = 150, step = 30 }\n", "").replace("rotation = 30\n", "")
+    study = write_study(tmp_path, text)
+    assert main(["optimize", str(study), "--quiet"]) == 3
+    assert "of 2 designs, 2 cannot reach every workspace pose" in capsys.readouterr().out
+
+
+def test_every_design_breaking_a_constraint_exits_3(tmp_path, capsys):
+    study = write_study(tmp_path, SMALL_TEXT + '\n[constraints]\nwhere = ["l1 + l2 <= 1"]\n')
+    out = tmp_path / "r.json"
+    assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 3
+    assert "no design satisfies the constraints (of 288 designs" in capsys.readouterr().out
+    document = json.loads(out.read_text())
+    assert document["best"]["success"] is False
+    assert document["stats"]["infeasible"]["constraint"] == 288
+
+
+def test_evaluate_reports_free_actuator_sizes_with_units_and_warns(tmp_path, capsys):
+    out = tmp_path / "e.json"
+    args = ["evaluate", study_path("fig5d"), "--json", str(out)]
+    for item in ("l1=4.5", "l2=10 mm", "l3=14.5", "theta0=64", "f2=0.9", "f3=3"):
+        args += ["--set", item]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    params = json.loads(out.read_text())["design"]["params"]
+    assert params == {"l1": 4.5, "l2": 1.0, "l3": 14.5, "theta0": 64.0, "f2": 0.9, "f3": 3.0, "l4": 20.0}
+    assert (
+        "design       l1 = 4.5 cm, l2 = 1 cm, l3 = 14.5 cm, theta0 = 64 deg, f2 = 0.9 N, f3 = 3 N" in printed
+    )
+    assert "warning      f3 = 3 N is outside its [design] axis, 0.1 to 1.5 N" in printed
+
+
+def test_evaluate_warns_about_a_broken_constraint(tmp_path, capsys):
+    study = write_study(tmp_path, SMALL_TEXT + '\n[constraints]\nwhere = ["l1 + l2 <= 5"]\n')
+    args = ["evaluate", str(study)]
+    for item in ("l1=4", "l2=4", "l3=5", "theta0=30"):
+        args += ["--set", item]
+    assert main(args) == 0
+    assert "warning      the design breaks the constraint 'l1 + l2 <= 5'" in capsys.readouterr().out
+
+
+def test_sweep_takes_quantities(tmp_path, capsys):
+    out = tmp_path / "s.json"
+    plain = ["sweep", str(SMALL), "--vary", "task.max[2]=10:20:2", "--quiet", "--json", str(out)]
+    assert main(plain) == 0
+    expected = [r["gii"] for r in json.loads(out.read_text())["results"]]
+    # 0.1 N*m and 0.2 N*m are 10 and 20 N*cm in this cm study
+    assert main([*plain[:3], "task.max[2]=0.1 N*m:20 N*cm:2", *plain[4:]]) == 0
+    document = json.loads(out.read_text())
+    assert [r["gii"] for r in document["results"]] == pytest.approx(expected, rel=1e-12)
+    assert document["variations"][0]["unit"] == "N*m"
+    assert "sweep of task.max[2] [N*m]" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "vary, message",
+    [
+        ("task.max[2]=0.1 N*m:20:2", "give every value with a unit, or none"),
+        ("task.max[2]=0.1 N*m:2 kg:2", "cannot be converted to 'N*m'"),
+        ("task.max[2]=1:2:1000000000", "NUM must be from 1 to 10,000"),
+        ("task.max[2]=1 m:2 m:2", "is not a torque"),
+    ],
+)
+def test_sweep_quantity_errors_exit_2(vary, message, capsys):
+    assert main(["sweep", str(SMALL), "--vary", vary, "--quiet"]) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option", ["--json", "--plot"])
+def test_an_output_that_cannot_be_written_is_refused_before_the_work(option, capsys):
+    # /proc refuses new files even to root, for whom permission bits do not count
+    target = "/proc/isoscale-result.json" if option == "--json" else "/proc/isoscale-pictures"
+    assert main(["optimize", str(SMALL), "--quiet", option, target]) == 2
+    err = capsys.readouterr().err
+    assert option in err and "/proc" in err
+
+
+def test_reproduce_output_folder_is_checked_first(capsys):
+    assert main(["reproduce", "fig5a", "--out", "/proc/isoscale-reproduction"]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+def test_help_documents_the_exit_codes(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for code in ("0 ", "1 ", "2 ", "3 ", "130"):
+        assert f"\n  {code}" in out
