@@ -159,3 +159,32 @@ def test_help_documents_the_exit_codes(capsys):
     out = capsys.readouterr().out
     for code in ("0 ", "1 ", "2 ", "3 ", "130"):
         assert f"\n  {code}" in out
+
+
+@pytest.mark.parametrize(
+    "where, message",
+    [
+        ("l1 <= 1" + " + l1" * 200_000, "has 1,000,007 characters; at most 2,000"),
+        ("l1 <= " + "-" * 100_000 + "1", "has 100,007 characters; at most 2,000"),
+        ("l1 <= " + "(" * 900 + "1" + ")" * 900, "is not a valid expression"),  # the parser's own limit
+    ],
+)
+def test_monstrous_constraints_are_refused_cleanly(where, message, tmp_path, capsys):
+    study = write_study(tmp_path, SMALL_TEXT + f'\n[constraints]\nwhere = ["{where}"]\n')
+    assert main(["validate", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert "constraints.where[0]" in err and message in err and "Traceback" not in err
+
+
+def test_a_utf16_study_file_is_named_with_its_encoding(tmp_path, capsys):
+    study = tmp_path / "utf16.toml"
+    study.write_text(SMALL_TEXT, encoding="utf-16")
+    assert main(["validate", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert str(study) in err and "UTF-16 byte-order mark: save it as UTF-8" in err
+
+
+def test_a_model_module_that_exits_on_import_is_an_error_not_success(capsys):
+    study = HERE / "studies" / "bad" / "56-module-exits-on-import.toml"
+    assert main(["optimize", str(study), "--quiet"]) == 2
+    assert "SystemExit" in capsys.readouterr().err

@@ -17,6 +17,7 @@ metres, centimetres or millimetres.
 from __future__ import annotations
 
 import ast
+import math
 import operator
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any
@@ -30,6 +31,10 @@ __all__ = ["RELATIVE_TOLERANCE", "Constraint"]
 
 #: Comparisons hold within this fraction of the magnitude of the numbers compared.
 RELATIVE_TOLERANCE = 1e-9
+#: The longest constraint text and the deepest nesting of its expression: far beyond any real
+#: constraint, and short of what exhausts the parser's stack or memory.
+MAX_LENGTH = 2000
+MAX_DEPTH = 50
 
 _BINARY = {
     ast.Add: operator.add,
@@ -75,18 +80,25 @@ class Constraint:
     def __init__(self, text: str, names: Iterable[str] | None = None) -> None:
         if not isinstance(text, str) or not text.strip():
             raise ValueError(f"constraint must be a non-empty string, got {text!r}")
+        if len(text) > MAX_LENGTH:
+            raise ValueError(
+                f"constraint {text[:40]!r}... has {len(text):,} characters; at most {MAX_LENGTH:,}"
+            )
         self.text = text
         try:
             tree = ast.parse(text.strip(), mode="eval").body
         except SyntaxError as error:
-            raise ValueError(f"constraint {text!r} is not a valid expression: {error.msg}") from None
+            shown = repr(text) if len(text) <= 80 else repr(text[:80]) + "..."
+            raise ValueError(f"constraint {shown} is not a valid expression: {error.msg}") from None
+        except (RecursionError, MemoryError):
+            raise ValueError(f"constraint {text[:40]!r}... is nested too deeply") from None
         if not isinstance(tree, ast.Compare) or not all(type(op) in _COMPARE for op in tree.ops):
             raise ValueError(
                 f"constraint {text!r} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
             )
         self._tree = tree
         used: set[str] = set()
-        self._check(tree, used)
+        self._check(tree, used, 0)
         self.names = frozenset(used)
         if names is not None:
             known = list(names)
@@ -96,19 +108,33 @@ class Constraint:
     def __repr__(self) -> str:
         return f"Constraint({self.text!r})"
 
-    def _check(self, node: ast.AST, used: set[str]) -> None:
+    def _check(self, node: ast.AST, used: set[str], depth: int) -> None:
+        if depth > MAX_DEPTH:
+            raise ValueError(f"constraint {self.text[:40]!r}: nested more than {MAX_DEPTH} deep")
+        depth += 1
         if isinstance(node, ast.Compare):
             for child in [node.left, *node.comparators]:
-                self._check(child, used)
+                self._check(child, used, depth)
         elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-            self._check(node.left, used)
-            self._check(node.right, used)
+            self._check(node.left, used, depth)
+            self._check(node.right, used, depth)
         elif isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
-            self._check(node.operand, used)
+            self._check(node.operand, used, depth)
         elif isinstance(node, ast.Name):
             used.add(node.id)
-        elif isinstance(node, ast.Constant) and type(node.value) in (int, float):
-            pass
+        elif (
+            isinstance(node, ast.Constant)
+            and isinstance(node.value, int | float)
+            and not isinstance(node.value, bool)
+        ):
+            try:
+                finite = math.isfinite(float(node.value))
+            except OverflowError:
+                finite = False
+            if not finite:
+                raise ValueError(
+                    f"constraint {self.text[:40]!r}: the number {str(node.value)[:20]}... is too large"
+                )
         elif (
             isinstance(node, ast.Call)
             and isinstance(node.func, ast.Name)
@@ -117,7 +143,7 @@ class Constraint:
             and len(node.args) == (1 if node.func.id in ("abs", "sqrt") else 2)
         ):
             for argument in node.args:
-                self._check(argument, used)
+                self._check(argument, used, depth)
         else:
             piece = ast.unparse(node) if isinstance(node, ast.expr) else type(node).__name__
             raise ValueError(

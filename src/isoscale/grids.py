@@ -58,8 +58,9 @@ class Axis:
         if not math.isfinite(step) or step <= 0:
             raise ValueError(f"axis {name!r}: step must be positive and finite, got {step!r}")
         _check_order(name, low, high)
-        _check_resolution(name, step, low, high)
         count = math.floor((high - low) / step + _ON_GRID) + 1
+        _check_count(name, count, f"from {low:g} to {high:g} in steps of {step:g}")
+        _check_resolution(name, step, low, high)
         values = low + step * np.arange(count, dtype=np.float64)
         if abs(values[-1] - high) <= _ON_GRID * step:
             values[-1] = high
@@ -73,14 +74,13 @@ class Axis:
         :func:`numpy.geomspace` (``min`` must then be positive).
         """
         low, high = _bounds(name, min, max)
-        if (
-            isinstance(num, bool)
-            or not isinstance(num, (int, float, np.integer, np.floating))
-            or not float(num).is_integer()
-            or num < 1
-        ):
+        whole = isinstance(num, (int, np.integer)) or (
+            isinstance(num, (float, np.floating)) and float(num).is_integer()  # no float(): ints may be huge
+        )
+        if isinstance(num, bool) or not whole or num < 1:
             raise ValueError(f"axis {name!r}: num must be a positive integer, got {num!r}")
         num = int(num)
+        _check_count(name, num, "(num)")
         _check_order(name, low, high)
         if num > 1 and low == high:
             raise ValueError(f"axis {name!r}: num = {num} points need min < max, got min = max = {low!r}")
@@ -128,6 +128,13 @@ class Axis:
 
 
 _MIN_RELATIVE_STEP = 1e-9
+#: The most values one axis may have: its values are held in memory (80 MB at this size).
+MAX_AXIS_VALUES = 10_000_000
+
+
+def _check_count(name: str, count: int, how: str) -> None:
+    if count > MAX_AXIS_VALUES:
+        raise ValueError(f"axis {name!r}: {count:,} values {how}; an axis has at most {MAX_AXIS_VALUES:,}")
 
 
 def _scale(*numbers: float) -> float:

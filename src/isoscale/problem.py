@@ -19,7 +19,18 @@ from .models.base import Model
 from .numerics.scaling import joint_scaling, task_scaling
 from .numerics.validation import check_finite, check_name, check_positive
 
-__all__ = ["DesignProblem"]
+__all__ = ["MAX_DESIGNS", "MAX_WORKSPACE_POSES", "DesignProblem"]
+
+#: The workspace is held in memory as an (n_poses, n_pose) array: at most this many poses.
+MAX_WORKSPACE_POSES = 10_000_000
+#: Designs are streamed, never held: only their 64-bit flat index bounds them.
+MAX_DESIGNS = 2**62
+
+
+def _check_size(grid: Grid, what: str, limit: int, why: str) -> None:
+    if grid.size > limit:
+        axes = " x ".join(f"{axis.name}[{len(axis)}]" for axis in grid)
+        raise ValueError(f"the {what} has {grid.size:,} points ({axes}); at most {limit:,} ({why})")
 
 
 def _as_grid(axes: Grid | Mapping[str, Axis | ArrayLike], what: str) -> Grid:
@@ -137,6 +148,8 @@ class DesignProblem:
                 f"got {list(workspace.names)}"
             )
         self.workspace = Grid([workspace[name] for name in model.pose_names])
+        _check_size(self.workspace, "workspace", MAX_WORKSPACE_POSES, "poses are held in memory")
+        _check_size(self.design_space, "design space", MAX_DESIGNS, "designs are numbered by 64-bit index")
         self.poses = self.workspace.points()
 
         task_max = check_positive(task_max, "task_max")

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
-from .base import BAD_INPUT, ERROR, EXIT_CODES, INTERRUPTED, Command
+from .base import BAD_INPUT, ERROR, EXIT_CODES, INTERRUPTED, OK, Command
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
 from .reproduce_command import ReproduceCommand
@@ -57,6 +58,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("isoscale: interrupted", file=sys.stderr)
         return INTERRUPTED
+    except BrokenPipeError:  # the reader (e.g. `| head`) has gone: stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return OK
     except Exception as error:
         if args.debug:
             raise

@@ -213,9 +213,29 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: no such study file") from None
     except tomllib.TOMLDecodeError as error:
         raise StudyError(f"{path}: not valid TOML: {error}") from None
+    except UnicodeDecodeError as error:
+        raise StudyError(
+            f"{path}: not UTF-8 text ({_encoding_hint(path)}); TOML files are UTF-8: {error}"
+        ) from None
+    except (RecursionError, MemoryError):
+        raise StudyError(f"{path}: arrays or tables nested too deeply to read") from None
     except OSError as error:
         raise StudyError(f"{path}: cannot read the study file: {error}") from None
     return parse_study(data, str(path), path.parent)
+
+
+# Control characters from a file's keys or values, escaped: a message stays one line.
+_CONTROL = {code: repr(chr(code))[1:-1] for code in range(32)}
+
+
+def _encoding_hint(path: Path) -> str:
+    """What a file's first bytes say about its encoding."""
+    with path.open("rb") as handle:
+        start = handle.read(4)
+    for mark, name in ((b"\xff\xfe\x00\x00", "UTF-32"), (b"\xfe\xff", "UTF-16"), (b"\xff\xfe", "UTF-16")):
+        if start.startswith(mark):
+            return f"it starts with a {name} byte-order mark: save it as UTF-8"
+    return "save it as UTF-8"
 
 
 def parse_study(data: Mapping[str, Any], source: str = "<study>", folder: str | Path | None = None) -> Study:
@@ -228,7 +248,7 @@ def parse_study(data: Mapping[str, Any], source: str = "<study>", folder: str | 
     try:
         return _parse(dict(data), source, folder)
     except StudyError as error:
-        raise StudyError(f"{source}: {error}") from None
+        raise StudyError(f"{source}: {str(error).translate(_CONTROL)}") from None
 
 
 def _table(data: Mapping[str, Any], key: str, *, required: bool = True) -> dict[str, Any]:
