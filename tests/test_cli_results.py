@@ -188,3 +188,46 @@ def test_a_model_module_that_exits_on_import_is_an_error_not_success(capsys):
     study = HERE / "studies" / "bad" / "56-module-exits-on-import.toml"
     assert main(["optimize", str(study), "--quiet"]) == 2
     assert "SystemExit" in capsys.readouterr().err
+
+
+def test_a_model_without_geometry_skips_only_the_mechanism_picture(tmp_path, capsys, monkeypatch):
+    monkeypatch.syspath_prepend(str(HERE))  # tests/user_models.py: a point mass without geometry()
+    study = write_study(
+        tmp_path,
+        """
+[mechanism]
+model = "user_models:make"
+[design]
+k1 = [1, 2]
+k2 = 2
+[workspace]
+x = [0, 1]
+y = [0, 1]
+[task]
+max = [1, 1]
+""",
+    )
+    folder = tmp_path / "pictures"
+    assert main(["optimize", str(study), "--quiet", "--plot", str(folder)]) == 0
+    assert "has no geometry(): no mechanism picture" in capsys.readouterr().out
+    assert sorted(p.name for p in folder.iterdir()) == ["ellipses.png", "isotropy.png"]
+
+
+def test_models_of_a_study_are_listed_in_its_units(capsys):
+    assert main(["models", "examples/fig5a.toml"]) == 0
+    out = capsys.readouterr().out
+    assert "l1 (length, cm)" in out and "tau_k (torque, N*cm)" in out and "theta0 (angle, deg)" in out
+    assert main(["models", "planar-3rpr"]) == 0
+    assert "tau_k (torque, N*m)" in capsys.readouterr().out  # SI without a study
+
+
+def test_progress_shows_during_the_coarse_pre_pass(capsys):
+    assert main(["optimize", study_path("fig5a")]) == 0
+    assert "pre-pass on " in capsys.readouterr().err
+
+
+def test_a_result_never_replaces_a_device_or_other_special_file(capsys):
+    # write_atomic replaces the target with a new file: never a device such as /dev/null
+    assert main(["optimize", str(SMALL), "--quiet", "--json", "/dev/null"]) == 2
+    assert "is not a regular file" in capsys.readouterr().err
+    assert Path("/dev/null").is_char_device()

@@ -283,3 +283,36 @@ def test_plot_force_ellipses_serial_and_unreachable():
     assert len(_lines(ax, "ellipse")) == 1
     assert ax.get_xlabel().startswith("Δf_i ")  # no rotation: unprimed
     assert any("1 pose(s) unreachable" in t.get_text() for t in ax.texts)
+
+
+# -- units and what a designer reads -----------------------------------------------------------
+def test_axis_labels_carry_the_units_given():
+    model = isoscale.get_model("planar-rrr")
+    ax = plot_mechanism(model, {"l1": 9.6, "l2": 6.6, "l3": 0}, units={"x": "cm", "y": "cm"})
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [cm]", "y [cm]")
+
+
+def test_isotropy_map_says_which_slices_it_shows():
+    _, _, workspace, _, _, evaluation = _evaluated("fig5a", {"x": 3, "y": 3, "theta": 7})
+    axes = plot_isotropy_map(evaluation, workspace, units={"x": "cm", "y": "cm", "theta": "deg"})
+    title = axes[0].figure.get_suptitle()
+    assert f"{len(axes)} of 7 θ slices shown" in title and len(axes) == 5
+    assert axes[0].get_xlabel() == "x [cm]" and axes[0].get_title() == "θ = -30 deg"
+    all_slices = plot_isotropy_map(evaluation, workspace, slices="all")
+    assert "shown" not in all_slices[0].figure.get_suptitle()
+
+
+def test_sweep_puts_actuator_sizes_on_their_own_axis():
+    r = np.geomspace(0.1, 10, 4)
+    results = [
+        SimpleNamespace(fun=0.2, x={"l1": 1.0 + k, "l2": 2.0, "l3": 0.5, "t1": 10.0**k, "t2": 0.01 * (k + 1)})
+        for k in range(4)
+    ]
+    units = {"l1": "cm", "l2": "cm", "l3": "cm", "t1": "N*cm", "t2": "N*cm"}
+    _, par_ax = plot_sweep(r, results, name="tau_k/f [cm]", log=True, model="planar-rrr", units=units)
+    sizes = par_ax._isoscale_size_axis
+    assert {line.get_gid() for line in par_ax.get_lines()} == {f"sweep-param:{p}" for p in ("l1", "l2", "l3")}
+    assert {line.get_gid() for line in sizes.get_lines()} == {"sweep-param:t1", "sweep-param:t2"}
+    assert par_ax.get_ylabel() == "optimal l1, l2, l3 [cm]"
+    assert sizes.get_ylabel() == "optimal t1, t2 [N*cm]" and sizes.get_yscale() == "log"  # spans 1e5
+    assert not hasattr(par_ax, "_isoscale_angle_axis")

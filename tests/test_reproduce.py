@@ -80,6 +80,9 @@ def test_report_files(report):
     markdown = (folder / "REPORT.md").read_text()
     page = (folder / "report.html").read_text()
     assert "**48 of 48 checks within tolerance**" in markdown
+    # the Fig. 4 peak is reported, not counted, and differs from the paper: amber, not green
+    (peak,) = [line for line in markdown.splitlines() if line.startswith("| where the GII peaks")]
+    assert "⚠ reported, not counted; differs from the paper" in peak and "✅" not in peak
     for example in document["examples"]:
         assert f"## {example['name']}" in markdown
         for figure in example["figures"]:

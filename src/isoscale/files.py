@@ -21,6 +21,8 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
     interruption leaves the old file or none, never a partial one.
     """
     path = Path(path)
+    if path.exists() and not path.is_file():  # os.replace would put a file in place of a device
+        raise ValueError(f"cannot write {str(path)!r}: it exists and is not a regular file")
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise ValueError(f"cannot write {str(path)!r}: folder {str(directory)!r} does not exist")

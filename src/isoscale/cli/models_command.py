@@ -1,8 +1,10 @@
-"""``isoscale models``: the built-in models and what they expect."""
+"""``isoscale models``: the built-in models and what they expect, in SI or in a study's units."""
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from .base import Command
 
@@ -11,22 +13,37 @@ __all__ = ["ModelsCommand"]
 
 class ModelsCommand(Command):
     name = "models"
-    help = "list the built-in models with their parameters, poses, task and actuator coordinates"
+    help = "list the models with their parameters, poses, task and actuator coordinates and units"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument("name", nargs="?", help="show one model only")
+        parser.add_argument(
+            "name", nargs="?", help="one model only: a model name, or a study file (its model, in its units)"
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from ..models import KINDS, get_model, model_names
 
-        names = [args.name] if args.name else list(model_names())
-        for name in names:
-            model = get_model(name)
+        unit_of: Callable[[str], str] = KINDS.__getitem__
+        if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
+            from ..studies import load_study
 
-            def show(coordinates):
+            study = load_study(args.name)
+            models = [study.model]
+
+            def unit_of(kind: str) -> str:
+                unit = study.units.unit_of(kind)
+                return "" if unit == "dimensionless" else unit
+
+            print(f"{study.model.name} as {study.source} uses it (units: {study.units_read()})")
+        else:
+            models = [get_model(name) for name in ([args.name] if args.name else model_names())]
+
+        for model in models:
+
+            def show(coordinates: Sequence) -> str:
                 parts = []
                 for c in coordinates:
-                    unit = KINDS[c.kind]
+                    unit = unit_of(c.kind)
                     default = (
                         ""
                         if c.default is None

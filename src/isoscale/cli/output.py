@@ -72,6 +72,10 @@ def check_writable_file(path: Path, option: str) -> Path:
     """Check, before any work, that a result file can be written at ``path``."""
     if path.is_dir():
         raise ValueError(f"{option}: {str(path)!r} is a folder; give a file name such as result.json")
+    if path.exists() and not path.is_file():
+        raise ValueError(
+            f"{option}: {str(path)!r} is not a regular file (a result replaces the file it names)"
+        )
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise ValueError(f"{option}: folder {str(parent)!r} does not exist")

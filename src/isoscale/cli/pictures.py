@@ -29,17 +29,32 @@ def _save(draw: Callable[[], Any], path: Path) -> Path:
     return plots.save_figure(_figure_of(axes), path)
 
 
+def _units(study: Study) -> dict[str, str]:
+    """The unit of every design parameter and pose coordinate of ``study``, for axis labels."""
+    names = [*study.design, *study.model.design_names, *study.model.pose_names]
+    return {name: study.unit_of(name) for name in names}
+
+
+def _has_geometry(study: Study, params: dict[str, float]) -> bool:
+    try:
+        study.model.geometry(study.model.single_design(params), np.zeros(len(study.model.pose_names)))
+    except NotImplementedError:
+        return False
+    return True
+
+
 def evaluation_pictures(
     study: Study, evaluation: DesignEvaluation, folder: Path, prefix: str = ""
 ) -> list[Path]:
     """Mechanism, local-isotropy map and force ellipses of one evaluated design of ``study``.
 
     The force ellipses are drawn at the poses of sigma_min and sigma_max and at
-    the workspace centre.
+    the workspace centre. A model without :meth:`~isoscale.Model.geometry`
+    gets no mechanism picture (with a warning); the others are drawn all the same.
     """
     from .. import plots
 
-    model, workspace = study.model, study.workspace_grid()
+    model, workspace, units = study.model, study.workspace_grid(), _units(study)
     problem = study.problem({name: evaluation.params[name] for name in study.design})
     params = {name: evaluation.params[name] for name in model.design_names}
     centre = {
@@ -48,12 +63,22 @@ def evaluation_pictures(
     }
     poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], centre]
     title = f"{study.title}: GII {evaluation.gii:.4f}"
+    paths = []
+    if _has_geometry(study, params):
+        paths.append(
+            _save(
+                lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title, units=units),
+                folder / f"{prefix}mechanism.png",
+            )
+        )
+    else:
+        print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
     return [
+        *paths,
         _save(
-            lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title),
-            folder / f"{prefix}mechanism.png",
+            lambda: plots.plot_isotropy_map(evaluation, workspace, units=units),
+            folder / f"{prefix}isotropy.png",
         ),
-        _save(lambda: plots.plot_isotropy_map(evaluation, workspace), folder / f"{prefix}isotropy.png"),
         _save(
             lambda: plots.plot_force_ellipses(model, params, poses, *problem.scalings(0)),
             folder / f"{prefix}ellipses.png",
@@ -80,10 +105,11 @@ def sweep_pictures(
             lambda: plots.plot_sweep(
                 variation.values,
                 sweep.results,
-                name=variation.path,
+                name=variation.label,
                 log=variation.log,
                 params=names,
                 model=study.model,
+                units=_units(study),
             ),
             folder / f"{prefix}sweep.png",
         )

@@ -134,7 +134,7 @@ class Culling:
     def _run(self, evaluator: PairEvaluator, display: Progress):
         problem = self.problem
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
-        first, probes = self._first_candidate(stats)
+        first, probes = self._first_candidate(stats, display)
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
         best = (float(isotropy.gii[0]), int(first))
@@ -205,7 +205,7 @@ class Culling:
         """Candidates per round: more while evaluating them is cheap next to a survivors' pass."""
         return int(np.clip(survivors // (8 * self.problem.workspace.size), 1, self.max_candidates))
 
-    def _first_candidate(self, stats: dict[str, Any]) -> tuple[int, list[int]]:
+    def _first_candidate(self, stats: dict[str, Any], display: Progress) -> tuple[int, list[int]]:
         """The first candidate and probe poses: from a coarse pre-pass, or the first design."""
         problem = self.problem
         if self.prepass and problem.size >= _PREPASS_MIN_DESIGNS:
@@ -215,7 +215,8 @@ class Culling:
                 solver.problem, solver.progress = coarse, False
                 evaluator = PairEvaluator(coarse, compiled=self.compiled)
                 try:
-                    best, applied, inner = solver._run(evaluator, Progress(False))
+                    with display.stage(f"pre-pass on {coarse.size:,} designs"):
+                        best, applied, inner = solver._run(evaluator, display)
                 except NoAllowedDesign:  # the sub-grid misses every allowed design
                     best = None
                 stats["prepass_evaluations"] += evaluator.evaluations

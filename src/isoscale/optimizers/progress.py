@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
+from collections.abc import Iterator
 from typing import TextIO
 
 __all__ = ["Progress"]
@@ -26,6 +28,17 @@ class Progress:
         self.interval = interval
         self._last = 0.0
         self._shown = False
+        self._prefix = ""
+
+    @contextlib.contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        """Lines shown inside start with ``name`` (e.g. the pre-pass of Culling)."""
+        previous = self._prefix
+        self._prefix = f"{previous}{name}: "
+        try:
+            yield
+        finally:
+            self._prefix = previous
 
     def update(self, text: str) -> None:
         """Show ``text`` unless the line was rewritten less than ``interval`` seconds ago."""
@@ -33,7 +46,7 @@ class Progress:
             return
         now = time.perf_counter()
         if now - self._last >= self.interval:
-            self.stream.write("\r" + text.ljust(79)[:200])
+            self.stream.write("\r" + (self._prefix + text).ljust(79)[:200])
             self.stream.flush()
             self._last, self._shown = now, True
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import io
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -90,17 +90,19 @@ def is_angle_name(name: str) -> bool:
     return name.startswith(("theta", "alpha", "phi"))
 
 
-def coordinate_label(coordinate: Coordinate | str) -> str:
-    """An axis label: the coordinate's name, with "[deg]" for angles.
+def coordinate_label(coordinate: Coordinate | str, units: Mapping[str, str] | None = None) -> str:
+    """An axis label: the coordinate's name with its unit, ``"x [cm]"``.
 
-    Lengths carry no unit assumption (the models work in any length unit), so
-    a length is labelled by its name alone.
+    The unit comes from ``units`` (by name, e.g. a study's units); without
+    one an angle is labelled "[deg]" and a length by its name alone, since
+    the models work in any length unit.
     """
     if isinstance(coordinate, Coordinate):
         name, angle = coordinate.name, coordinate.kind == "angle"
     else:
         name, angle = coordinate, is_angle_name(coordinate)
-    return f"{display_name(name)} [deg]" if angle else display_name(name)
+    unit = (units or {}).get(name) or ("deg" if angle else "")
+    return f"{display_name(name)} [{unit}]" if unit else display_name(name)
 
 
 def format_pose(names, values) -> str:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -44,6 +44,7 @@ def plot_isotropy_map(
     *,
     axes: Axes | Sequence[Axes] | None = None,
     slices: Sequence[int] | str | None = None,
+    units: Mapping[str, str] | None = None,
 ) -> Axes | np.ndarray:
     """Draw the local isotropy of an evaluated design over the x-y workspace.
 
@@ -60,6 +61,8 @@ def plot_isotropy_map(
         For a 3-coordinate workspace, the indices of the third axis to draw.
         Default: at most 5 evenly spread, always including the slices that hold
         the poses of sigma_min and sigma_max. Ignored for a 2-D workspace.
+    units : mapping of str to str, optional
+        The unit of each pose coordinate for the axis labels (``{"x": "cm"}``).
 
     Returns
     -------
@@ -131,11 +134,12 @@ def plot_isotropy_map(
                 )
                 handles[label] = line
         ax.set_aspect("equal")
-        ax.set_xlabel(coordinate_label(data.x_name))
-        ax.set_ylabel(coordinate_label(data.y_name))
+        ax.set_xlabel(coordinate_label(data.x_name, units))
+        ax.set_ylabel(coordinate_label(data.y_name, units))
         if three:
             assert data.slice_name is not None and data.slice_values is not None  # three coordinates
-            unit = " deg" if is_angle_name(data.slice_name) else ""
+            unit = (units or {}).get(data.slice_name) or ("deg" if is_angle_name(data.slice_name) else "")
+            unit = f" {unit}" if unit else ""
             ax.set_title(
                 f"{display_name(data.slice_name)} = {data.slice_values[k]:g}{unit}", fontsize="medium"
             )
@@ -161,5 +165,12 @@ def plot_isotropy_map(
             axes_list[0].legend(handles=list(handles.values()), fontsize="x-small", loc="best")
     if created:
         status = "" if evaluation.feasible else f" ({evaluation.status})"
-        fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}", fontsize="medium")
+        shown = ""
+        if three and len(chosen) < data.n_slices:
+            assert data.slice_name is not None
+            shown = (
+                f"\n{len(chosen)} of {data.n_slices} {display_name(data.slice_name)} slices shown, "
+                f"those of the extremes among them"
+            )
+        fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}{shown}", fontsize="medium")
     return axes_list[0] if not three else np.array(axes_list, dtype=object)

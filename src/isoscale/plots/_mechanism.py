@@ -49,6 +49,7 @@ def plot_mechanism(
     workspace: Grid | Mapping[str, tuple[float, float]] | None = None,
     ax: Axes | None = None,
     title: str | None = None,
+    units: Mapping[str, str] | None = None,
 ) -> Axes:
     """Draw a mechanism at one pose, as the paper's Fig. 5 and 6 show it.
 
@@ -70,6 +71,8 @@ def plot_mechanism(
         Where to draw; a new figure when None.
     title : str, optional
         Default: the model name and the design.
+    units : mapping of str to str, optional
+        The unit of each pose coordinate for the axis labels (``{"x": "cm"}``).
 
     Returns
     -------
@@ -229,8 +232,8 @@ def plot_mechanism(
     ax.legend(handles=handles, fontsize="x-small", loc="best", framealpha=0.85)
 
     x_coordinate, y_coordinate = model.pose_coordinates[:2]
-    ax.set_xlabel(coordinate_label(x_coordinate))
-    ax.set_ylabel(coordinate_label(y_coordinate))
+    ax.set_xlabel(coordinate_label(x_coordinate, units))
+    ax.set_ylabel(coordinate_label(y_coordinate, units))
     ax.set_aspect("equal", adjustable="datalim")
     ax.margins(0.08)
     ax.grid(True, lw=0.4, alpha=0.4)

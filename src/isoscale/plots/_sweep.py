@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
 
 from ..models import Model
 from ..numerics.validation import check_finite
-from ._common import as_model, coordinate_label, display_name, is_angle_name, subplots
+from ._common import as_model, display_name, is_angle_name, subplots
 
 __all__ = ["plot_sweep"]
 
@@ -17,20 +17,39 @@ _STYLES = ("-", "--", ":", "-.")
 _GII_GID = "sweep-gii"
 _PARAM_GID = "sweep-param:"
 _TWIN = "_isoscale_angle_axis"
+_SIZES = "_isoscale_size_axis"
 
 
-def _is_angle(name: str, model: Model | None) -> bool:
+def _group(name: str, model: Model | None) -> str:
+    """``"angle"``, ``"size"`` (a free actuator size: not a model parameter) or ``"geometry"``."""
     if model is not None:
         for coordinate in model.design_parameters:
             if coordinate.name == name:
-                return coordinate.kind == "angle"
-        return False  # a free actuator size: a ratio
-    return is_angle_name(name)
+                return "angle" if coordinate.kind == "angle" else "geometry"
+        return "size"
+    return "angle" if is_angle_name(name) else "geometry"
+
+
+def _twin(par_ax: Axes, attribute: str, offset: bool) -> Axes:
+    """The twin y axis of ``par_ax`` stored under ``attribute``, made on first use."""
+    twin = getattr(par_ax, attribute, None)
+    if twin is None:
+        twin = par_ax.twinx()
+        if offset:  # a second right-hand axis, moved out beside the first
+            twin.spines["right"].set_position(("axes", 1.14))
+        setattr(par_ax, attribute, twin)
+    return twin
 
 
 def _param_lines(ax: Axes):
-    axes = [ax] + ([getattr(ax, _TWIN)] if hasattr(ax, _TWIN) else [])
+    axes = [ax] + [getattr(ax, a) for a in (_TWIN, _SIZES) if hasattr(ax, a)]
     return [line for a in axes for line in a.get_lines() if (line.get_gid() or "").startswith(_PARAM_GID)]
+
+
+def _axis_label(names: Sequence[str], units: Mapping[str, str], default_unit: str = "") -> str:
+    found = {units.get(n, default_unit) for n in names}
+    unit = found.pop() if len(found) == 1 else ""
+    return "optimal " + ", ".join(display_name(n) for n in names) + (f" [{unit}]" if unit else "")
 
 
 def _colour_of(ax: Axes, name: str) -> str:
@@ -53,13 +72,16 @@ def plot_sweep(
     ax: Axes | Sequence[Axes] | None = None,
     label: str | None = None,
     model: Model | str | None = None,
+    units: Mapping[str, str] | None = None,
 ) -> Axes | tuple[Axes, Axes]:
     """Draw the optimum's GII and design parameters against a swept value.
 
     Two panels sharing the x axis (the layout of the paper's Fig. 4): the GII
-    of the optimum on top, the optimal design parameters below. Angle
-    parameters (e.g. theta0) go on a twin y axis of the lower panel, in degrees,
-    when lengths or ratios are drawn there too.
+    of the optimum on top, the optimal design parameters below. Lengths use
+    the lower panel's own y axis; angle parameters (e.g. theta0, in degrees)
+    and free actuator sizes (parameters that are not the model's, on a log
+    axis when they span more than a factor of 100) each get a y axis of their
+    own on the right when drawn with others.
 
     Parameters
     ----------
@@ -84,15 +106,21 @@ def plot_sweep(
         "free actuators"); successive calls on the same axes get solid, dashed,
         dotted and dash-dot lines (the GII always black), a parameter keeps its colour.
     model : Model or str, optional
-        To tell angle parameters (kind "angle") from lengths; without it, names
-        starting with "theta", "alpha" or "phi" are angles.
+        To tell angle parameters (kind "angle") and free actuator sizes (not
+        the model's parameters) from lengths; without it, names starting with
+        "theta", "alpha" or "phi" are angles and the rest lengths.
+    units : mapping of str to str, optional
+        The unit of each parameter and of the swept value, for the axis labels
+        (e.g. ``{"l1": "cm", "t1": "N*cm"}``, from :meth:`isoscale.Study.unit_of`).
 
     Returns
     -------
     Axes or (Axes, Axes)
         The GII Axes alone when no parameters are drawn, else both. The twin
-        Axes of angle parameters, when made, is ``params_axes._isoscale_angle_axis``.
+        Axes, when made, are ``params_axes._isoscale_angle_axis`` (angles) and
+        ``params_axes._isoscale_size_axis`` (actuator sizes).
     """
+    units = dict(units or {})
     x = check_finite(values, "values")
     if x.ndim != 1 or x.size == 0:
         raise ValueError(f"values must be a non-empty 1-D array, got shape {x.shape}")
@@ -150,19 +178,25 @@ def plot_sweep(
     bottom = gii_ax
 
     if par_ax is not None and params:
-        angles = [p for p in params if _is_angle(p, model)]
-        others = [p for p in params if p not in angles]
-        twin = None
-        if angles and others:
-            twin = getattr(par_ax, _TWIN, None)
-            if twin is None:
-                twin = par_ax.twinx()
-                setattr(par_ax, _TWIN, twin)
+        groups = {
+            group: [p for p in params if _group(p, model) == group] for group in ("geometry", "angle", "size")
+        }
+        axis_of: dict[str, Axes] = {}
+        main = "geometry" if groups["geometry"] else ("angle" if groups["angle"] else "size")
+        right = 0
+        for group in ("geometry", "angle", "size"):
+            if not groups[group]:
+                continue
+            if group == main:
+                axis_of[group] = par_ax
+            else:
+                axis_of[group] = _twin(par_ax, _TWIN if group == "angle" else _SIZES, offset=right > 0)
+                right += 1
         for p in params:
-            target = twin if (twin is not None and p in angles) else par_ax
+            group = _group(p, model)
             y = np.array([float(r.x[p]) for r in results])
-            text = coordinate_label(p) if p in angles else display_name(p)
-            target.plot(
+            text = display_name(p)
+            axis_of[group].plot(
                 x,
                 y,
                 linestyle=style,
@@ -171,14 +205,14 @@ def plot_sweep(
                 label=f"{text}, {label}" if label else text,
                 gid=_PARAM_GID + p,
             )
-        if others:
-            par_ax.set_ylabel("optimal " + ", ".join(display_name(p) for p in others))
-        if angles:
-            (twin or par_ax).set_ylabel("optimal " + ", ".join(display_name(p) for p in angles) + " [deg]")
+        for group, target in axis_of.items():
+            target.set_ylabel(_axis_label(groups[group], units, "deg" if group == "angle" else ""))
+        sizes = [float(r.x[p]) for r in results for p in groups["size"]]
+        if sizes and min(sizes) > 0 and max(sizes) > 100 * min(sizes):
+            axis_of["size"].set_yscale("log")
         par_ax.grid(True, which="both", lw=0.4, alpha=0.4)
         lines = _param_lines(par_ax)
-        legend_ax = twin if twin is not None else par_ax
-        # Below the panel: with a twin axis, "best" cannot see the other axis's lines.
+        legend_ax = list(axis_of.values())[-1]  # the top one: "best" cannot see a twin's lines
         legend_ax.legend(
             handles=lines,
             fontsize="x-small",

@@ -97,19 +97,27 @@ class ReportWriter:
         )
 
     # -- content ---------------------------------------------------------------------
-    def _rows(self, result: ExampleResult) -> list[tuple[str, str, str, str, bool, str]]:
+    def _rows(self, result: ExampleResult) -> list[tuple[str, str, str, str, str, str]]:
+        """Each check as (what, published, reproduced, difference, status, note).
+
+        The status is ``"ok"``, ``"differs"`` (a counted check outside its
+        tolerance) or ``"reported"`` (a check reported but not counted, that
+        disagrees with the paper: shown in amber, never in green).
+        """
         rows = []
         for check in result.checks:
             difference = ""
             with contextlib.suppress(ValueError):
                 difference = f"{float(check.reproduced) - float(check.published):+.4g}"
-            if check.informational:
-                note = f"reported, not counted: {check.note}"
+            if check.informational and not check.agrees:
+                status, note = "reported", f"reported, not counted; differs from the paper: {check.note}"
+            elif check.informational:
+                status, note = "ok", f"reported, not counted: {check.note}"
             elif check.passed:
-                note = check.note
+                status, note = "ok", check.note
             else:
-                note = f"{check.note}. Likely reason: {_reason(check)}"
-            rows.append((check.what, check.published, check.reproduced, difference, check.passed, note))
+                status, note = "differs", f"{check.note}. Likely reason: {_reason(check)}"
+            rows.append((check.what, check.published, check.reproduced, difference, status, note))
         return rows
 
     def _summary(self) -> tuple[int, int, float]:
@@ -146,9 +154,13 @@ class ReportWriter:
         for result in self.results:
             lines += ["", f"## {result.name}", "", f"{result.title} ({result.source}).", ""]
             lines += ["| quantity | published | reproduced | difference | status |", "|---|---|---|---|---|"]
-            for what, published, reproduced, difference, ok, note in self._rows(result):
-                status = f"✅ {note}" if ok else f'<span style="color:red">❌ differs: {note}</span>'
-                lines.append(f"| {what} | {published} | {reproduced} | {difference} | {status} |")
+            for what, published, reproduced, difference, status, note in self._rows(result):
+                shown = {
+                    "ok": f"✅ {note}",
+                    "differs": f'<span style="color:red">❌ differs: {note}</span>',
+                    "reported": f'<span style="color:#b36b00">⚠ {note}</span>',
+                }[status]
+                lines.append(f"| {what} | {published} | {reproduced} | {difference} | {shown} |")
             lines += ["", *self._grids_markdown(result)]
             for figure in result.figures:
                 lines += ["", f"![{result.name}]({figure})"]
@@ -199,7 +211,7 @@ class ReportWriter:
             "<title>isoscale: reproduction of Stocco, Salcudean and Sassani (1999)</title>",
             "<style>body{font-family:sans-serif;max-width:70em;margin:2em auto;padding:0 1em}"
             "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:.3em .6em;"
-            "text-align:left}.bad{color:#c00;font-weight:bold}.ok{color:#070}img{max-width:100%}</style>",
+            "text-align:left}.bad{color:#c00;font-weight:bold}.ok{color:#070}.warn{color:#b36b00}img{max-width:100%}</style>",
             "</head><body>",
             "<h1>Reproduction of Stocco, Salcudean and Sassani (1999)</h1>",
             f"<p>Run: <code>isoscale reproduce{' --quick' if self.quick else ''}</code> on "
@@ -215,12 +227,12 @@ class ReportWriter:
                 "<table><tr><th>quantity</th><th>published</th><th>reproduced</th>"
                 "<th>difference</th><th>status</th></tr>"
             )
-            for what, published, reproduced, difference, ok, note in self._rows(result):
-                status = (
-                    f"<span class='ok'>within tolerance: {html.escape(note)}</span>"
-                    if ok
-                    else f"<span class='bad'>differs: {html.escape(note)}</span>"
-                )
+            for what, published, reproduced, difference, kind, note in self._rows(result):
+                status = {
+                    "ok": f"<span class='ok'>within tolerance: {html.escape(note)}</span>",
+                    "differs": f"<span class='bad'>differs: {html.escape(note)}</span>",
+                    "reported": f"<span class='warn'>{html.escape(note)}</span>",
+                }[kind]
                 parts.append(
                     f"<tr><td>{html.escape(what)}</td><td>{html.escape(published)}</td>"
                     f"<td>{html.escape(reproduced)}</td><td>{difference}</td><td>{status}</td></tr>"

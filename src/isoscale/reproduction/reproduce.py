@@ -110,6 +110,7 @@ class Check:
     passed: bool
     note: str = ""
     informational: bool = False  # reported only, not counted as a check
+    agrees: bool = True  # for an informational check: whether it matches the paper
 
 
 @dataclass
@@ -406,8 +407,10 @@ def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
             f"tau_k/f about {paper['peak_value']:g} cm",
             f"{peak:g} cm",
             True,
-            "reported, not checked: the curve is flat and sampled at the sweep values",
+            "the curve is flat and sampled at the sweep values",
             informational=True,
+            # within one step of the (log-spaced) sweep of the published peak
+            agrees=abs(math.log(peak / paper["peak_value"])) <= math.log(r[1] / r[0]) * (1 + 1e-9),
         ),
     ]
 
