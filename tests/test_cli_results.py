@@ -231,3 +231,13 @@ def test_a_result_never_replaces_a_device_or_other_special_file(capsys):
     assert main(["optimize", str(SMALL), "--quiet", "--json", "/dev/null"]) == 2
     assert "is not a regular file" in capsys.readouterr().err
     assert Path("/dev/null").is_char_device()
+
+
+def test_a_sweep_checks_every_step_before_the_first_optimisation(capsys, monkeypatch):
+    import isoscale.studies.runner as runner
+
+    calls = []
+    monkeypatch.setattr(runner, "optimize_study", lambda *a, **k: calls.append(a))
+    # the third value makes the l1 axis reversed (min 1 > max -2)
+    assert main(["sweep", str(SMALL), "--vary", "design.l1.max=10,5,-2", "--quiet"]) == 2
+    assert "design.l1.max = -2" in capsys.readouterr().err and calls == []

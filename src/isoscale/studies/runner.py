@@ -257,11 +257,12 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
         raise StudyError(
             f"--vary options must have the same number of values, got {[len(v.values) for v in variations]}"
         )
-    results = []
+    # Every step is checked before the first optimisation: a bad value fails at once, not midway.
+    steps = []
     for k in range(count):
         data = copy.deepcopy(study.data)
         for variation in variations:
             set_path(data, variation.path, variation.entry(k))
         label = f"{study.source} with " + ", ".join(f"{v.path} = {v.entry(k)}" for v in variations)
-        results.append(optimize_study(parse_study(data, label, study.folder), progress=progress))
-    return SweepResult(list(variations), results)
+        steps.append(parse_study(data, label, study.folder))
+    return SweepResult(list(variations), [optimize_study(step, progress=progress) for step in steps])
