@@ -23,7 +23,7 @@ def test_paper_design_with_free_actuator_sizes_names_them(capsys):
     assert main(["paper-design", "rpr"]) == 0
     out = capsys.readouterr().out
     assert f"GII        0.2026   (published {published_designs()['rpr'].gii:g})" in out
-    assert "design     l=0 t1=3.6 f2=0.9" in out
+    assert "design     l = 0 cm, t1 = 3.6 N*cm, f2 = 0.9 N" in out
     assert "x[21] x y[21] x theta[37] = 16317 poses" in out
 
 

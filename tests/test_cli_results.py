@@ -52,7 +52,10 @@ def test_no_feasible_design_exits_3_with_counts_and_no_optimum(tmp_path, capsys)
     assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 3
     printed = capsys.readouterr().out
     assert "optimum" not in printed
-    assert "no feasible design: of 6 designs, 0 cannot reach every workspace pose, 6 are singular" in printed
+    assert (
+        "no feasible design: of 6 designs, 0 first fail at an unreachable pose, 6 at a singular one"
+        in printed
+    )
     document = json.loads(out.read_text())
     assert document["best"]["success"] is False and document["best"]["gii"] == 0.0
     assert document["stats"]["infeasible"] == {
@@ -75,7 +78,7 @@ def test_unreachable_designs_are_counted(tmp_path, capsys):
     text = text.replace("theta0 = { min = 0, max = 150, step = 30 }\n", "").replace("rotation = 30\n", "")
     study = write_study(tmp_path, text)
     assert main(["optimize", str(study), "--quiet"]) == 3
-    assert "of 2 designs, 2 cannot reach every workspace pose" in capsys.readouterr().out
+    assert "of 2 designs, 2 first fail at an unreachable pose, 0 at a singular one" in capsys.readouterr().out
 
 
 def test_every_design_breaking_a_constraint_exits_3(tmp_path, capsys):
@@ -84,8 +87,14 @@ def test_every_design_breaking_a_constraint_exits_3(tmp_path, capsys):
     assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 3
     assert "no design satisfies the constraints (of 288 designs" in capsys.readouterr().out
     document = json.loads(out.read_text())
-    assert document["best"]["success"] is False
-    assert document["stats"]["infeasible"]["constraint"] == 288
+    assert document["best"]["success"] is False and document["best"]["params"] == {}
+    assert document["stats"]["infeasible"] == {
+        "constraint": 288,
+        "unreachable": 0,
+        "singular": 0,
+        "feasible": 0,
+    }
+    assert document["stats"]["evaluations"] == 0
 
 
 def test_evaluate_reports_free_actuator_sizes_with_units_and_warns(tmp_path, capsys):
@@ -231,6 +240,16 @@ def test_a_result_never_replaces_a_device_or_other_special_file(capsys):
     assert main(["optimize", str(SMALL), "--quiet", "--json", "/dev/null"]) == 2
     assert "is not a regular file" in capsys.readouterr().err
     assert Path("/dev/null").is_char_device()
+
+
+def test_a_sweep_with_a_step_without_allowed_designs_goes_on(tmp_path, capsys):
+    study = write_study(tmp_path, SMALL_TEXT + '\n[constraints]\nwhere = ["l1 <= 4"]\n')
+    out = tmp_path / "s.json"
+    # at l1.min = 7 no design satisfies l1 <= 4; the other steps are still optimised
+    assert main(["sweep", str(study), "--vary", "design.l1.min=1,7", "--quiet", "--json", str(out)]) == 0
+    first, second = json.loads(out.read_text())["results"]
+    assert first["success"] is True and second["success"] is False
+    assert "no design satisfies the constraints" in capsys.readouterr().out
 
 
 def test_a_sweep_checks_every_step_before_the_first_optimisation(capsys, monkeypatch):

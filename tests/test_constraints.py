@@ -22,7 +22,7 @@ def test_the_sum_that_floating_point_gets_wrong_is_allowed():
         ("l1 + l2 < 0.30", {"l1": 0.165, "l2": 0.135}, False),  # strict: equal is not less
         ("l1 + l2 >= 0.30", {"l1": 0.165, "l2": 0.135}, True),
         ("l1 + l2 > 0.30", {"l1": 0.165, "l2": 0.135}, False),
-        ("l1 - l2 <= 0.1", {"l1": 0.3, "l2": 0.2}, True),  # 0.09999999999999998 or 0.1 alike
+        ("l1 - l2 >= 0.2", {"l1": 0.3, "l2": 0.1}, True),  # 0.19999999999999998: the scale is 0.3
         ("abs(l2 - l1) >= 0.1", {"l1": 0.3, "l2": 0.2}, True),
         (
             "1 <= l1 / l2 <= 2",

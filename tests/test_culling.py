@@ -87,14 +87,13 @@ def assert_same_optimum(reference, result):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(problems(), st.booleans())
 def test_culling_matches_exhaustive_search(problem, paper):
-    try:
-        reference = exhaustive_search(problem)
-    except ValueError as error:  # every design violates the constraints
-        assert "constraints" in str(error)
-        with pytest.raises(ValueError, match="constraints"):
-            cull(problem)
-        return
+    reference = exhaustive_search(problem)
     result = cull(problem, paper=paper)
+    if reference.index < 0:  # every design violates the constraints: a result that says so
+        for found in (reference, result):
+            assert not found.success and found.nfev == 0 and found.infeasible.constraint == problem.size
+            assert "no design satisfies the constraints" in found.message
+        return
     assert_same_optimum(reference, result)
     assert result.nfev <= reference.nfev + result.candidates * problem.workspace.size
 

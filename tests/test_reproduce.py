@@ -80,9 +80,14 @@ def test_report_files(report):
     markdown = (folder / "REPORT.md").read_text()
     page = (folder / "report.html").read_text()
     assert "**48 of 48 checks within tolerance**" in markdown
-    # the Fig. 4 peak is reported, not counted, and differs from the paper: amber, not green
+    # a check reported but not counted is amber when it disagrees with the paper, never green
+    (fig4,) = [e for e in document["examples"] if e["name"] == "fig4"]
+    (check,) = [c for c in fig4["checks"] if c["informational"]]
     (peak,) = [line for line in markdown.splitlines() if line.startswith("| where the GII peaks")]
-    assert "⚠ reported, not counted; differs from the paper" in peak and "✅" not in peak
+    if check["agrees"]:
+        assert "✅ reported, not counted" in peak
+    else:
+        assert "⚠ reported, not counted; differs from the paper" in peak and "✅" not in peak
     for example in document["examples"]:
         assert f"## {example['name']}" in markdown
         for figure in example["figures"]:

@@ -75,7 +75,26 @@ scalars = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([1e-300, 1e300, 1e-10, 0.1, 5e7]),
     st.text(max_size=20),
-    st.sampled_from(["5 N", "50 N*cm", "1e999 m", "cm", "os:system", "planar-rrr", "log", "x", "l1 <= 1"]),
+    st.sampled_from(
+        [
+            "5 N",
+            "50 N*cm",
+            "1e999 m",
+            "cm",
+            "os:system",
+            "planar-rrr",
+            "log",
+            "x",
+            "l1 <= 1",
+            "10**10**8 cm",
+            "2**2000 cm",
+            "5 N*cm**(10**10)",
+            "1e308 km",
+            "1.7e308",
+            "-1.7e308",
+        ]
+    ),
+    st.sampled_from([1.7e308, -1.7e308, 5e-324]),
     st.booleans(),
 )
 values = st.recursive(

@@ -128,8 +128,9 @@ class Axis:
 
 
 _MIN_RELATIVE_STEP = 1e-9
-#: The most values one axis may have: its values are held in memory (80 MB at this size).
-MAX_AXIS_VALUES = 10_000_000
+#: The most values one axis may have: its values are held in memory (8 MB at this size), and
+#: a study's axes are all built before their product is checked.
+MAX_AXIS_VALUES = 1_000_000
 
 
 def _check_count(name: str, count: int, how: str) -> None:
@@ -179,6 +180,8 @@ def _bounds(name: str, low: float, high: float) -> tuple[float, float]:
 def _check_order(name: str, low: float, high: float) -> None:
     if high < low:
         raise ValueError(f"axis {name!r}: reversed, min = {low!r} > max = {high!r}")
+    if not math.isfinite(high - low):
+        raise ValueError(f"axis {name!r}: the range {low:g} to {high:g} is too wide for floating point")
 
 
 class Grid:

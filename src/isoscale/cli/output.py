@@ -15,7 +15,6 @@ __all__ = [
     "check_writable_file",
     "check_writable_folder",
     "evaluation_json",
-    "no_design_json",
     "result_json",
     "write_json",
 ]
@@ -24,34 +23,6 @@ __all__ = [
 def result_json(result: OptimizeResult, study: Study) -> dict[str, Any]:
     """The JSON document of an optimisation (the keys are a contract)."""
     return result.to_dict() | {"study": study.as_dict()}
-
-
-def no_design_json(study: Study, message: str) -> dict[str, Any]:
-    """The JSON document of an optimisation in which no design satisfies the constraints."""
-    problem = study.problem()
-    return {
-        "best": {
-            "params": None,
-            "gii": 0.0,
-            "sigma_min": None,
-            "sigma_max": None,
-            "worst_poses": None,
-            "feasible": False,
-            "status": message,
-            "success": False,
-            "message": message,
-            "on_boundary": [],
-        },
-        "stats": {
-            "designs": problem.size,
-            "poses": problem.workspace.size,
-            "evaluations": 0,
-            "brute_force_evaluations": problem.brute_force_evaluations,
-            "seconds": 0.0,
-            "infeasible": {"constraint": problem.size, "unreachable": 0, "singular": 0, "feasible": 0},
-        },
-        "study": study.as_dict(),
-    }
 
 
 def evaluation_json(evaluation: DesignEvaluation, study: Study) -> dict[str, Any]:

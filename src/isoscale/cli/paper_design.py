@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..formatting import format_values
 from .base import Command
 
 __all__ = ["PaperDesignCommand"]
@@ -34,14 +33,17 @@ class PaperDesignCommand(Command):
         workspace = case.workspace()
         grid = " x ".join(f"{axis.name}[{len(axis)}]" for axis in workspace)
         print(f"{published.name}: {case.study.title}")
-        print(f"  published  {published.source}: {format_values(published.params)}, GII {published.gii:g}")
+        study = case.study
+        print(
+            f"  published  {published.source}: {study.format_values(published.params, 'g')}, GII {published.gii:g}"
+        )
         print(f"  study      {case.study.source}")
         print(f"  model      {case.model.name}")
-        print(f"  design     {format_values(result.params)}")
+        print(f"  design     {study.format_values(result.params)}")
         print(f"  workspace  {grid} = {workspace.size} poses")
         print(f"  GII        {result.gii:.4f}   (published {published.gii:g})")
         for key in ("sigma_min", "sigma_max"):
-            print(f"  {key:<10} {getattr(result, key):.5g} at {format_values(result.worst_poses[key])}")
+            print(f"  {key:<10} {getattr(result, key):.5g} at {study.format_values(result.worst_poses[key])}")
         if not result.feasible:
             print(f"  status     {result.status}")
         return 0

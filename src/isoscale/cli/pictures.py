@@ -9,15 +9,11 @@ from typing import Any
 import numpy as np
 
 from ..evaluation import DesignEvaluation
+from ..models import Model
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
 
 __all__ = ["evaluation_pictures", "optimum_pictures", "sweep_pictures"]
-
-
-def _figure_of(axes: Any) -> Any:
-    first = axes[0] if isinstance(axes, tuple) else np.ravel(axes)[0]
-    return first.figure
 
 
 def _save(draw: Callable[[], Any], path: Path) -> Path:
@@ -26,21 +22,11 @@ def _save(draw: Callable[[], Any], path: Path) -> Path:
 
     with plots.offscreen():
         axes = draw()
-    return plots.save_figure(_figure_of(axes), path)
+    return plots.save_figure(axes, path)
 
 
-def _units(study: Study) -> dict[str, str]:
-    """The unit of every design parameter and pose coordinate of ``study``, for axis labels."""
-    names = [*study.design, *study.model.design_names, *study.model.pose_names]
-    return {name: study.unit_of(name) for name in names}
-
-
-def _has_geometry(study: Study, params: dict[str, float]) -> bool:
-    try:
-        study.model.geometry(study.model.single_design(params), np.zeros(len(study.model.pose_names)))
-    except NotImplementedError:
-        return False
-    return True
+def _has_geometry(model: Model) -> bool:
+    return type(model).geometry is not Model.geometry
 
 
 def evaluation_pictures(
@@ -54,7 +40,7 @@ def evaluation_pictures(
     """
     from .. import plots
 
-    model, workspace, units = study.model, study.workspace_grid(), _units(study)
+    model, workspace, units = study.model, study.workspace_grid(), study.units_by_name()
     problem = study.problem({name: evaluation.params[name] for name in study.design})
     params = {name: evaluation.params[name] for name in model.design_names}
     centre = {
@@ -64,7 +50,7 @@ def evaluation_pictures(
     poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], centre]
     title = f"{study.title}: GII {evaluation.gii:.4f}"
     paths = []
-    if _has_geometry(study, params):
+    if _has_geometry(model):
         paths.append(
             _save(
                 lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title, units=units),
@@ -109,7 +95,7 @@ def sweep_pictures(
                 log=variation.log,
                 params=names,
                 model=study.model,
-                units=_units(study),
+                units=study.units_by_name(),
             ),
             folder / f"{prefix}sweep.png",
         )

@@ -14,7 +14,6 @@ from .output import (
     check_writable_file,
     check_writable_folder,
     evaluation_json,
-    no_design_json,
     result_json,
     write_json,
 )
@@ -101,19 +100,11 @@ class OptimizeCommand(Command):
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..optimizers.culling import NoAllowedDesign
         from ..studies import load_study, optimize_study
 
         study = load_study(args.study)
         json_path, folder = _outputs(args)
-        try:
-            result = optimize_study(study, progress=not args.quiet)
-        except NoAllowedDesign as error:
-            message = str(error)
-            _header(study)
-            print(f"  result       {message}")
-            _write_outputs(json_path, lambda: no_design_json(study, message), None, lambda _: ())
-            return NO_FEASIBLE_DESIGN
+        result = optimize_study(study, progress=not args.quiet)
         _header(study)
         if not result.success:
             print(f"  result       {result.message}")
@@ -237,6 +228,7 @@ class ValidateCommand(Command):
         _study_argument(parser)
 
     def run(self, args: argparse.Namespace) -> int:
+        from ..models import Model
         from ..studies import load_study
 
         study = load_study(args.study)
@@ -254,7 +246,9 @@ class ValidateCommand(Command):
         print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
         print(f"  method       {study.method}")
         pairs = problem.brute_force_evaluations
-        rate = _COMPILED_PAIRS_PER_SECOND if study.model.compiled() is not None else _NUMPY_PAIRS_PER_SECOND
+        # (whether the model overrides compiled(), not a call: that would load Numba)
+        compiled = type(study.model).compiled is not Model.compiled
+        rate = _COMPILED_PAIRS_PER_SECOND if compiled else _NUMPY_PAIRS_PER_SECOND
         estimate = f"exhaustive search {pairs:,} matrix evaluations, {_duration(pairs / rate)} here"
         if study.method == "culling":
             low, high = _duration(pairs / rate / 1000), _duration(pairs / rate / 100)

@@ -40,9 +40,8 @@ from numpy.typing import NDArray
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .evaluator import PairEvaluator, bound_ratio, may_beat
-from .infeasible import InfeasibleDesigns
 from .progress import Progress
-from .result import OptimizeResult, best_design_result
+from .result import OptimizeResult, best_design_result, no_allowed_design_result
 
 __all__ = ["Culling", "NoAllowedDesign", "cull"]
 
@@ -115,6 +114,11 @@ class Culling:
         display = Progress(self.progress)
         try:
             best, _applied, stats = self._run(evaluator, display)
+        except NoAllowedDesign:
+            method = "culling (paper)" if self.paper else "culling"
+            return no_allowed_design_result(
+                self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=method
+            )
         finally:
             display.close()
         evaluations = evaluator.evaluations + stats["prepass_evaluations"]
@@ -233,9 +237,7 @@ class Culling:
             allowed = designs[problem.satisfies_constraints(designs)]
             if allowed.size:
                 return int(allowed[0]), []
-        raise NoAllowedDesign(
-            f"no feasible design: no design satisfies the constraints ({InfeasibleDesigns(problem.size, 0, 0, 0)})"
-        )
+        raise NoAllowedDesign("no design satisfies the constraints")
 
     def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
         fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations

@@ -7,11 +7,9 @@ import time
 import numpy as np
 
 from ..problem import DesignProblem
-from .culling import NoAllowedDesign
 from .evaluator import PairEvaluator
-from .infeasible import InfeasibleDesigns
 from .progress import Progress
-from .result import OptimizeResult, best_design_result
+from .result import OptimizeResult, best_design_result, no_allowed_design_result
 
 __all__ = ["exhaustive_search"]
 
@@ -65,8 +63,13 @@ def exhaustive_search(
     finally:
         display.close()
     if best_index < 0:
-        raise NoAllowedDesign(
-            f"no feasible design: no design satisfies the constraints ({InfeasibleDesigns(problem.size, 0, 0, 0)})"
+        return no_allowed_design_result(
+            problem,
+            nfev=0,
+            nit=iterations,
+            candidates=0,
+            seconds=time.perf_counter() - start,
+            method="exhaustive",
         )
     evaluations = evaluator.evaluations
     return best_design_result(

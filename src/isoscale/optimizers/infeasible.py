@@ -26,9 +26,9 @@ class InfeasibleDesigns:
     constraint : int
         Designs that break a constraint (never evaluated).
     unreachable : int
-        Designs that cannot reach some workspace pose.
+        Designs whose first failing pose (in workspace order) is unreachable.
     singular : int
-        Designs that reach every pose but are singular at one.
+        Designs whose first failing pose is singular.
     feasible : int
         The others (0 when the problem has no feasible design).
     """
@@ -44,38 +44,40 @@ class InfeasibleDesigns:
     def __str__(self) -> str:
         total = self.constraint + self.unreachable + self.singular + self.feasible
         parts = [
-            f"{self.unreachable:,} cannot reach every workspace pose",
-            f"{self.singular:,} are singular at a pose",
+            f"{self.unreachable:,} first fail at an unreachable pose",
+            f"{self.singular:,} at a singular one",
             f"{self.constraint:,} break a constraint",
         ]
         return f"of {total:,} designs, " + ", ".join(parts)
 
 
 def infeasible_designs(problem: DesignProblem) -> InfeasibleDesigns:
-    """Count the designs of ``problem`` by why they are infeasible (the GII's status, eq. 4).
+    """Count the designs of ``problem`` by why they are infeasible.
 
-    Each allowed design is evaluated pose block by pose block until it is
-    shown unreachable (which decides, as in the GII's status); a design
-    singular at a pose is followed to the end, since a later unreachable pose
-    takes precedence. Exact, and cheap when designs fail early.
+    Each allowed design is evaluated pose block by pose block and classed by
+    the first pose (in workspace order) where it fails: unreachable there, or
+    singular (sigma_min <= 1e-12 sigma_max, as for the GII's status). Exact and
+    cheap: an infeasible design costs the poses up to its first failure.
     """
     evaluator = PairEvaluator(problem)
     n_poses = problem.workspace.size
-    constraint = unreachable = singular = feasible = 0
+    constraint = unreachable = singular = 0
+    feasible = 0
     for start in range(0, problem.size, _DESIGN_CHUNK):
         indices = np.arange(start, min(start + _DESIGN_CHUNK, problem.size), dtype=np.int64)
         allowed = problem.satisfies_constraints(indices)
         constraint += int(np.count_nonzero(~allowed))
         live = indices[allowed]
-        seen_singular = np.zeros(live.size, dtype=bool)
         for first in range(0, n_poses, _POSE_BLOCK):
             if live.size == 0:
                 break
             smin, smax, valid = evaluator.at_poses(live, np.arange(first, min(first + _POSE_BLOCK, n_poses)))
-            out = ~np.all(valid, axis=1)
-            seen_singular |= np.any(smin <= SINGULAR_RTOL * smax, axis=1)
-            unreachable += int(np.count_nonzero(out))
-            live, seen_singular = live[~out], seen_singular[~out]
-        singular += int(np.count_nonzero(seen_singular))
-        feasible += int(np.count_nonzero(~seen_singular))
+            failing = ~valid | (smin <= SINGULAR_RTOL * smax)
+            failed = np.any(failing, axis=1)
+            first_failure = np.argmax(failing, axis=1)[failed]
+            unreachable_first = ~valid[failed, first_failure] if failed.any() else np.zeros(0, dtype=bool)
+            unreachable += int(np.count_nonzero(unreachable_first))
+            singular += int(np.count_nonzero(~unreachable_first))
+            live = live[~failed]
+        feasible += live.size
     return InfeasibleDesigns(constraint, unreachable, singular, feasible)

@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from ..numerics.isotropy import GlobalIsotropy
     from ..problem import DesignProblem
 
-__all__ = ["OptimizeResult", "best_design_result"]
+__all__ = ["OptimizeResult", "best_design_result", "no_allowed_design_result"]
 
 
 @dataclass
@@ -120,6 +120,23 @@ class OptimizeResult:
             f"({100 * self.evaluation_fraction:.3f} %), {self.nit} iterations, "
             f"{self.seconds:.2f} s; {self.message}"
         )
+
+
+def no_allowed_design_result(problem: DesignProblem, **stats: Any) -> OptimizeResult:
+    """The result when no design of ``problem`` satisfies its constraints: nothing was evaluated."""
+    infeasible = InfeasibleDesigns(problem.size, 0, 0, 0)
+    message = f"no feasible design: no design satisfies the constraints ({infeasible})"
+    return OptimizeResult(
+        best=RatedDesign({}, 0.0, 0.0, 0.0, {}, message),
+        index=-1,
+        success=False,
+        message=message,
+        brute_force_evaluations=problem.brute_force_evaluations,
+        n_designs=problem.size,
+        n_poses=problem.workspace.size,
+        infeasible=infeasible,
+        **stats,
+    )
 
 
 def on_boundary(problem: DesignProblem, index: int) -> list[str]:

@@ -18,19 +18,20 @@ pyplot state) and save with :func:`save_figure` (atomic PNG)::
 
     with isoscale.plots.offscreen():
         ax = isoscale.plots.plot_mechanism(model, design)
-    isoscale.plots.save_figure(ax.figure, "mechanism.png")
+    isoscale.plots.save_figure(ax, "mechanism.png")
 
 ``import isoscale`` does not import matplotlib; ``import isoscale.plots`` does,
 and leaves the backend as the user has it.
 """
 
-from ._common import offscreen, save_figure, subplots
+from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_map
 from ._mechanism import plot_mechanism
 from ._sweep import plot_sweep
 
 __all__ = [
+    "figure_of",
     "offscreen",
     "plot_force_ellipses",
     "plot_isotropy_map",

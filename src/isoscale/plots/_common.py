@@ -9,7 +9,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -58,16 +58,31 @@ def subplots(
     if _OFFSCREEN.get():
         figure = Figure(figsize=figsize, layout="constrained")
         return figure, figure.subplots(nrows, ncols, **kwargs)
+    import matplotlib.pyplot as plt  # only for figures a user shows: pyplot picks a backend
+
     return plt.subplots(nrows, ncols, figsize=figsize, layout="constrained", **kwargs)
 
 
-def save_figure(figure: Figure, path: str | Path, dpi: int = 120) -> Path:
-    """Save ``figure`` as PNG atomically (never half a file), then close it in pyplot."""
+def figure_of(drawn: Figure | Axes | Any) -> Figure:
+    """The figure of what a plotting function returned: an Axes, a tuple or array of them."""
+    if isinstance(drawn, Figure):
+        return drawn
+    first = drawn if isinstance(drawn, Axes) else np.ravel(np.asarray(drawn, dtype=object))[0]
+    figure = first.figure
+    return figure.figure if not isinstance(figure, Figure) else figure  # a subfigure's parent
+
+
+def save_figure(figure: Figure | Axes | Any, path: str | Path, dpi: int = 120) -> Path:
+    """Save a figure (or the figure of returned Axes) as PNG atomically, then close it in pyplot."""
+    figure = figure_of(figure)
     buffer = io.BytesIO()
     try:
         figure.savefig(buffer, format="png", dpi=dpi)
     finally:
-        plt.close(figure)  # a no-op for an offscreen figure
+        if getattr(figure.canvas, "manager", None) is not None:  # a pyplot figure: release it
+            import matplotlib.pyplot as plt
+
+            plt.close(figure)
     return write_atomic(path, buffer.getvalue())
 
 

@@ -46,8 +46,8 @@ def plot_force_ellipses(
     params : mapping of str to float
         The design by parameter name.
     poses : mapping, sequence of mappings, Grid or array_like, shape (k, n_pose)
-        See :func:`isoscale.visuals.pose_array`; e.g.
-        ``[evaluation.pose_of_sigma_min, evaluation.pose_of_sigma_max]``.
+        See :func:`isoscale.evaluation.pose_array`; e.g.
+        ``[evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"]]``.
     task_scaling : array_like, shape (n, n)
         ``S_T`` (e.g. :func:`isoscale.task_scaling`).
     joint_scaling : array_like, shape (m, m)

@@ -276,6 +276,7 @@ class ReportWriter:
                 workspace=study.workspace_grid(),
                 ax=ax,
                 title=f"{label}: {_format(row['reproduced']['params'])}, GII {row['reproduced']['gii']:.4f}",
+                units=study.units_by_name(),
             )
         return figure
 
@@ -292,7 +293,10 @@ class ReportWriter:
             ]
 
         values, results = curve(result.sweep)
-        axis: dict[str, Any] = {"name": "tau_k / f [cm]", "log": True}
+        plan = EXAMPLES[result.name].sweep
+        assert plan is not None
+        study = parse_study(study_data(plan.study), plan.study)
+        axis: dict[str, Any] = {"name": "tau_k / f [cm]", "log": True, "units": study.units_by_name()}
         fig7 = next((r for r in self.results if r.name == "fig7"), None)
         if result.name == "fig4":
             axes = plots.plot_sweep(
@@ -309,8 +313,7 @@ class ReportWriter:
         else:
             label = "free actuators (Fig. 8)" if result.name == "fig8" else "homogeneous actuators (Fig. 7)"
             axes = plots.plot_sweep(values, results, params=["l1", "l2", "l3"], label=label, **axis)
-        first = axes[0] if isinstance(axes, tuple) else axes
-        return name, first.figure
+        return name, plots.figure_of(axes)
 
 
 def _model_params(study, row) -> dict[str, float]:

@@ -397,7 +397,7 @@ def _fig4_checks(sweep: dict[str, Any]) -> list[Check]:
         ),
         Check(
             "GII curve nearly flat",
-            "flat (0.4 cm and 5.3 cm platforms: same GII)",
+            f"flat ({paper['flat_from']:g} cm and {paper['flat_to']:g} cm platforms: same GII)",
             f"{gii.min():.4f} to {gii.max():.4f}",
             gii.min() >= 0.8 * gii.max(),
             "smallest at least 80 % of the largest",

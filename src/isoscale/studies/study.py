@@ -24,7 +24,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, cast
 
 from ..constraints import Constraint
 from ..grids import Axis, Grid
@@ -156,6 +156,11 @@ class Study:
         """The unit of a named value in this study (``""`` for a dimensionless one)."""
         unit = self.units.unit_of(self.kind_of(name))
         return "" if unit == "dimensionless" else unit
+
+    def units_by_name(self) -> dict[str, str]:
+        """The unit of every design parameter (free actuator sizes included) and pose coordinate."""
+        names = [*self.design, *self.model.design_names, *self.model.pose_names]
+        return {name: self.unit_of(name) for name in names}
 
     def format_values(self, values: Mapping[str, float], spec: str = ".6g") -> str:
         """``"l1 = 4.75 cm, theta0 = 77 deg"``: named values with their units in this study."""
@@ -398,54 +403,63 @@ def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None) -> M
     module_name, _, attribute = spec.partition(":")
     if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
         raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")
-    module = _import_model_module(module_name, folder)
-    if not hasattr(module, attribute):
-        raise StudyError(f"mechanism.model: module {module_name!r} has no {attribute!r}")
-    target = getattr(module, attribute)
-    # Checked before anything is called: only a Model subclass or a marked factory may be named.
-    if isinstance(target, type) and issubclass(target, Model):
-        allowed = list(target.options)
-    elif is_model_factory(target):
-        allowed = [
-            name
-            for name, parameter in inspect.signature(target).parameters.items()
-            if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
-        ]
-    else:
-        raise StudyError(
-            f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
-            f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
-        )
-    for key in options:
-        with _at(f"mechanism.{key}"):
-            check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
-    try:
-        model = target(**options)
-    except Exception as error:
-        raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
+    with _searched_first(folder):  # also while the model is made: it may import lazily from there
+        module = _import_model_module(module_name)
+        if not hasattr(module, attribute):
+            raise StudyError(f"mechanism.model: module {module_name!r} has no {attribute!r}")
+        target = getattr(module, attribute)
+        # Checked before anything is called: only a Model subclass or a marked factory may be named.
+        # (Model in __mro__, not issubclass: an abstract base class accepts registered look-alikes.)
+        if isinstance(target, type) and Model in target.__mro__:
+            allowed = list(cast(type[Model], target).options)
+        elif is_model_factory(target):
+            allowed = [
+                name
+                for name, parameter in inspect.signature(target).parameters.items()
+                if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
+            ]
+        else:
+            raise StudyError(
+                f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
+                f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
+            )
+        for key in options:
+            with _at(f"mechanism.{key}"):
+                check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+        try:
+            model = target(**options)
+        except (Exception, SystemExit) as error:
+            raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
     if not isinstance(model, Model):
         raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
     return model
 
 
+@contextlib.contextmanager
+def _searched_first(folder: Path | None) -> Iterator[None]:
+    """``folder`` at the front of the module search path, for the duration."""
+    entries = [str(folder)] if folder is not None else []
+    sys.path[:0] = entries
+    try:
+        yield
+    finally:
+        for entry in entries:
+            sys.path.remove(entry)
+
+
 _MODULE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
 
-def _import_model_module(name: str, folder: Path | None) -> ModuleType:
-    """Import the module of a user's model; the study file's folder is searched first."""
-    path = [str(folder)] if folder is not None else []
-    sys.path[:0] = path
+def _import_model_module(name: str) -> ModuleType:
+    """Import the module of a user's model; whatever its code raises is the study's error."""
     try:
         return importlib.import_module(name)
-    # The module's own code runs here: whatever it raises, even SystemExit, is the study's error.
+    # The module's own code runs here: even SystemExit and KeyboardInterrupt are the study's error.
     except (Exception, SystemExit, KeyboardInterrupt) as error:
         what = "cannot be found" if isinstance(error, ModuleNotFoundError) else "failed to import"
         raise StudyError(
             f"mechanism.model: module {name!r} {what}: {type(error).__name__}: {error}"
         ) from None
-    finally:
-        for entry in path:
-            sys.path.remove(entry)
 
 
 def _convert(units: StudyUnits, value: Any, kind: str, key: str) -> float:

@@ -42,30 +42,60 @@ def _registry():
     return pint.UnitRegistry()
 
 
+# A quantity as a study may write it: a number, then a unit made of names, `*`, `/` and
+# exponents of at most two digits. Pint would evaluate any arithmetic in the text ("10**10**8 cm"
+# takes forever), so only this form reaches it.
+_NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_UNIT_NAME = r"[A-Za-z_°µΩ][A-Za-z0-9_°µΩ]*(?:\s*(?:\*\*|\^)\s*-?\d{1,2})?"
+_UNIT = rf"{_UNIT_NAME}(?:\s*[*/·]\s*{_UNIT_NAME})*"
+_QUANTITY = re.compile(rf"\s*({_NUMBER})\s*({_UNIT})?\s*")
+_MAX_TEXT = 80
+
+
+def _read(text: str) -> tuple[float, str]:
+    """``"0.5 N*m"`` as ``(0.5, "N*m")`` without evaluating anything; ValueError if not of that form."""
+    match = _QUANTITY.fullmatch(text) if len(text) <= _MAX_TEXT else None
+    if match is None:
+        raise ValueError(
+            f"cannot read {text[:_MAX_TEXT]!r} as a number or quantity (write a number and a unit, "
+            f"e.g. '50 N*cm' or '9.81 m/s**2')"
+        )
+    try:
+        return _finite(float(match.group(1))), match.group(2) or ""
+    except OverflowError:
+        raise ValueError(f"{text!r} is too large for a floating-point number") from None
+
+
+def _check_unit(unit: str) -> str:
+    """A unit expression of the safe form (names, `*`, `/`, small exponents)."""
+    if len(unit) > _MAX_TEXT or not re.fullmatch(rf"\s*{_UNIT}\s*", unit):
+        raise ValueError(f"{unit[:_MAX_TEXT]!r} is not a unit expression such as 'cm' or 'N*cm'")
+    return unit
+
+
 def parse_quantity(text: str) -> tuple[float, str]:
     """``"0.5 N*m"`` as ``(0.5, "N*m")``; a plain number has the unit ``""``.
 
     Raises
     ------
     ValueError
-        ``text`` is neither a number nor a quantity.
+        ``text`` is neither a number nor a quantity, or names an unknown unit.
     """
-    try:
-        return _finite(float(text)), ""
-    except ValueError:
-        pass
-    try:
-        quantity = _registry().Quantity(text)
-    except Exception as error:  # Pint raises several kinds
-        raise ValueError(f"cannot read {text!r} as a number or quantity ({error})") from None
-    written = re.fullmatch(r"\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(.+?)\s*", text)
-    return _finite(float(quantity.magnitude)), written.group(1) if written else f"{quantity.units:~C}"
+    magnitude, unit = _read(text)
+    if unit:
+        try:
+            _registry().parse_units(unit)
+        except Exception as error:  # Pint raises several kinds
+            raise ValueError(f"cannot read {text!r}: {unit!r} is not a unit ({error})") from None
+    return magnitude, unit
 
 
 def convert_quantity(magnitude: float, unit: str, target: str) -> float:
     """``magnitude`` in ``unit`` expressed in ``target``; a ValueError if they do not convert."""
     try:
-        return float(_registry().Quantity(magnitude, unit).to(target).magnitude)
+        return _finite(
+            float(_registry().Quantity(magnitude, _check_unit(unit)).to(_check_unit(target)).magnitude)
+        )
     except Exception as error:  # Pint's DimensionalityError and others
         raise ValueError(f"{magnitude:g} {unit} cannot be converted to {target!r} ({error})") from None
 
@@ -99,7 +129,7 @@ class StudyUnits:
             registry = _registry()
             for name, unit in units.items():
                 try:
-                    parsed = registry.Quantity(1, unit)
+                    parsed = registry.Quantity(1, _check_unit(unit))
                 except Exception as error:  # Pint raises several kinds
                     raise ValueError(f"{key}.{name}: {unit!r} is not a unit ({error})") from None
                 expected = registry.Quantity(1, BASE_UNITS[name]).dimensionality
@@ -149,13 +179,11 @@ class StudyUnits:
                 raise ValueError(f"is too large for a floating-point number: {str(value)[:20]}...") from None
         if not isinstance(value, str):
             raise ValueError(f"must be a number or a quantity string, got {value!r}")
+        magnitude, unit = parse_quantity(value)
+        if kind == "angle" and not unit:
+            return magnitude  # a bare number in a string: degrees
         registry = _registry()
-        try:
-            quantity = registry.Quantity(value)
-        except Exception as error:
-            raise ValueError(f"cannot read {value!r} as a quantity ({error})") from None
-        if kind == "angle" and quantity.unitless:
-            return float(quantity.magnitude)  # a bare number in a string: degrees
+        quantity = registry.Quantity(magnitude, unit or "dimensionless")
         target = registry.Quantity(1, self.unit_of(kind))
         if not hasattr(quantity, "dimensionality") or quantity.dimensionality != target.dimensionality:
             dimension = getattr(quantity, "dimensionality", "none")
@@ -163,4 +191,7 @@ class StudyUnits:
                 f"{value!r} is not a {kind.replace('_', ' ')} (expected units like "
                 f"{self.unit_of(kind)!r}, got dimension {dimension})"
             )
-        return float(quantity.to(self.unit_of(kind)).magnitude)
+        try:
+            return _finite(float(quantity.to(self.unit_of(kind)).magnitude))
+        except OverflowError:
+            raise ValueError(f"{value!r} is too large in {self.unit_of(kind)!r}") from None
