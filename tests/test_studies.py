@@ -230,20 +230,7 @@ def test_json_target_is_checked_before_the_work(tmp_path, capsys):
 
 def test_a_users_model_by_import_path(tmp_path, capsys):
     study = tmp_path / "mine.toml"
-    study.write_text("""
-[mechanism]
-model = "user_models:make"
-[design]
-k1 = [1, 2, 3]
-k2 = [2, 4]
-[workspace]
-x = [0, 1]
-y = [0, 1]
-[task]
-max = [1, 1]
-[constraints]
-where = ["k1 <= k2"]
-""")
+    study.write_text(SMALL_USER_STUDY + '[constraints]\nwhere = ["k1 <= k2"]\n')
     out = tmp_path / "mine.json"
     assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 0
     best = json.loads(out.read_text())["best"]
