@@ -25,7 +25,15 @@ from .numerics.scaling import (
     task_scaling,
 )
 from .numerics.singular_values import extreme_singular_values
-from .optimizers import Culling, OptimizeResult, cull, exhaustive_search
+from .optimizers import (
+    Culling,
+    ExhaustiveSearch,
+    IntermediateResult,
+    OptimizeResult,
+    cull,
+    exhaustive_search,
+    optimize,
+)
 from .problem import DesignProblem
 from .studies import Study, StudyError, load_study
 
@@ -38,8 +46,10 @@ __all__ = [
     "Culling",
     "DesignEvaluation",
     "DesignProblem",
+    "ExhaustiveSearch",
     "GlobalIsotropy",
     "Grid",
+    "IntermediateResult",
     "MechanismGeometry",
     "Model",
     "OptimizeResult",
@@ -60,6 +70,7 @@ __all__ = [
     "model_factory",
     "model_names",
     "normalized_matrix",
+    "optimize",
     "planar_rotation",
     "register_model",
     "task_rotation",

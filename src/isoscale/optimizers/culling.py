@@ -39,9 +39,10 @@ from numpy.typing import NDArray
 
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
+from .base import Callback, IntermediateResult, Stopped, notify
 from .evaluator import PairEvaluator, bound_ratio, may_beat
 from .progress import Progress
-from .result import OptimizeResult, best_design_result, no_allowed_design_result
+from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
 __all__ = ["Culling", "NoAllowedDesign", "cull"]
 
@@ -80,6 +81,11 @@ class Culling:
         Run the algorithm exactly as the paper writes it: the first design as
         the first candidate, one candidate per round, every survivor bounded
         at that candidate's two extreme poses each round. For comparison.
+    callback : callable, optional
+        ``callback(intermediate_result)`` after the first pass and after every
+        round (an :class:`~isoscale.optimizers.base.IntermediateResult`);
+        raising ``StopIteration`` ends the run with the best design so far and
+        ``success=False``.
     """
 
     def __init__(
@@ -92,6 +98,7 @@ class Culling:
         progress: bool = False,
         compiled: bool | None = None,
         paper: bool = False,
+        callback: Callback | None = None,
     ) -> None:
         if not isinstance(problem, DesignProblem):
             raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
@@ -106,42 +113,59 @@ class Culling:
         self.progress = progress
         self.compiled = compiled
         self.paper = paper
+        self.callback = callback
 
     def solve(self) -> OptimizeResult:
-        """Run to the end and return the optimum."""
+        """Run to the end (or until the callback stops it) and return the optimum."""
         start = time.perf_counter()
         evaluator = PairEvaluator(self.problem, compiled=self.compiled)
         display = Progress(self.progress)
+        method = "culling (paper)" if self.paper else "culling"
+        stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+        stopped = False
         try:
-            best, _applied, stats = self._run(evaluator, display)
+            self._run(evaluator, display, stats)
         except NoAllowedDesign:
-            method = "culling (paper)" if self.paper else "culling"
             return no_allowed_design_result(
                 self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=method
             )
+        except Stopped:
+            stopped = True
         finally:
             display.close()
-        evaluations = evaluator.evaluations + stats["prepass_evaluations"]
-        return best_design_result(
+        best = stats["best"]
+        result = best_design_result(
             self.problem,
             evaluator.global_isotropy(np.array([best[1]])),
             best[1],
-            nfev=evaluations,
+            nfev=evaluator.evaluations + stats["prepass_evaluations"],
             nit=stats["iterations"],
             candidates=stats["candidates"],
             survivors=stats["survivors"],
             seconds=time.perf_counter() - start,
-            method="culling (paper)" if self.paper else "culling",
+            method=method,
         )
+        return stopped_by_callback(result) if stopped else result
+
+    def _notify(self, stats: dict[str, Any], evaluator: PairEvaluator) -> None:
+        if self.callback is None:
+            return
+        gii, index = stats["best"]
+        nfev = evaluator.evaluations + stats["prepass_evaluations"]
+        state = IntermediateResult(
+            self.problem.params(index), gii, index, stats["iterations"], nfev, stats["survivors"][-1]
+        )
+        notify(self.callback, state)
 
     # -- the algorithm ---------------------------------------------------------------
-    def _run(self, evaluator: PairEvaluator, display: Progress):
+    def _run(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> list[int]:
+        """Culling into ``stats`` (its ``"best"`` is the incumbent (GII, index) throughout);
+        returns the poses applied, in order."""
         problem = self.problem
-        stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         first, probes = self._first_candidate(stats, display)
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
-        best = (float(isotropy.gii[0]), int(first))
+        best = stats["best"] = (float(isotropy.gii[0]), int(first))
         probes = _unique(
             [int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes]
         )
@@ -161,6 +185,7 @@ class Culling:
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept, strict=True))
         stats["survivors"].append(int(designs.size))
         applied = dict.fromkeys(probes)  # in order of application: the best bounds first
+        self._notify(stats, evaluator)
 
         while designs.size:
             stats["iterations"] += 1
@@ -178,7 +203,7 @@ class Culling:
             for k, index in enumerate(candidates.tolist()):
                 gii = float(isotropy.gii[k])
                 if gii > best[0] or (gii == best[0] and index < best[1]):
-                    best = (gii, index)
+                    best = stats["best"] = (gii, index)
             keep = np.ones(designs.size, dtype=bool)
             keep[chosen] = False
             designs, upper, lower = designs[keep], upper[keep], lower[keep]
@@ -195,7 +220,8 @@ class Culling:
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
             display.update(self._status(problem.size, designs.size, best, evaluator))
-        return best, applied, stats
+            self._notify(stats, evaluator)
+        return list(applied)
 
     def _early_exit(self, best: tuple[float, int]) -> tuple[float, int]:
         """What a design must beat to be evaluated at further poses of a pass.
@@ -216,11 +242,18 @@ class Culling:
             coarse, strides = _coarse_problem(problem)
             if coarse is not None:
                 solver = copy.copy(self)
-                solver.problem, solver.progress = coarse, False
+                solver.problem, solver.progress, solver.callback = coarse, False, None
                 evaluator = PairEvaluator(coarse, compiled=self.compiled)
+                inner: dict[str, Any] = {
+                    "iterations": 0,
+                    "candidates": 0,
+                    "survivors": [],
+                    "prepass_evaluations": 0,
+                }
                 try:
                     with display.stage(f"pre-pass on {coarse.size:,} designs"):
-                        best, applied, inner = solver._run(evaluator, display)
+                        applied = solver._run(evaluator, display, inner)
+                    best = inner["best"]
                 except NoAllowedDesign:  # the sub-grid misses every allowed design
                     best = None
                 stats["prepass_evaluations"] += evaluator.evaluations

@@ -3,32 +3,30 @@
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
 from ..problem import DesignProblem
+from .base import Callback, IntermediateResult, Stopped, notify
 from .evaluator import PairEvaluator
 from .progress import Progress
-from .result import OptimizeResult, best_design_result, no_allowed_design_result
+from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
-__all__ = ["exhaustive_search"]
+__all__ = ["ExhaustiveSearch", "exhaustive_search"]
 
 
-def exhaustive_search(
-    problem: DesignProblem,
-    *,
-    chunk_size: int = 1024,
-    progress: bool = False,
-    compiled: bool | None = None,
-    stop_after: int | None = None,
-) -> OptimizeResult:
-    """Evaluate every design at every pose and return the one of greatest GII (eq. 5).
+class ExhaustiveSearch:
+    """Evaluate every design at every pose; the one of greatest GII wins (eq. 5).
+
+    The reference every other optimiser must agree with: ties go to the lowest
+    flat index, designs that violate a constraint are skipped, never evaluated.
 
     Parameters
     ----------
     problem : DesignProblem
     chunk_size : int
-        Designs per pass (memory: about 90 bytes x chunk_size x |W|).
+        Designs per iteration (memory: about 90 bytes x chunk_size x |W|).
     progress : bool
         Show a progress line on stderr.
     compiled : bool, optional
@@ -36,6 +34,84 @@ def exhaustive_search(
         when the model has one.
     stop_after : int, optional
         Search only the first ``stop_after`` designs (for timing a slice).
+    callback : callable, optional
+        ``callback(intermediate_result)`` after every chunk of designs (an
+        :class:`~isoscale.optimizers.base.IntermediateResult`); raising
+        ``StopIteration`` ends the run with the best design so far and
+        ``success=False``.
+    """
+
+    def __init__(
+        self,
+        problem: DesignProblem,
+        *,
+        chunk_size: int = 1024,
+        progress: bool = False,
+        compiled: bool | None = None,
+        stop_after: int | None = None,
+        callback: Callback | None = None,
+    ) -> None:
+        if not isinstance(problem, DesignProblem):
+            raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
+        if int(chunk_size) < 1:
+            raise ValueError(f"chunk_size must be at least 1, got {chunk_size!r}")
+        self.problem = problem
+        self.chunk_size = int(chunk_size)
+        self.progress = progress
+        self.compiled = compiled
+        self.stop_after = stop_after
+        self.callback = callback
+
+    def solve(self) -> OptimizeResult:
+        """Run to the end (or until the callback stops it) and return the optimum."""
+        problem = self.problem
+        start = time.perf_counter()
+        evaluator = PairEvaluator(problem, compiled=self.compiled)
+        display = Progress(self.progress)
+        size = problem.size if self.stop_after is None else min(problem.size, int(self.stop_after))
+        best_index, best_gii, iterations, stopped = -1, -np.inf, 0, False
+        try:
+            for first in range(0, size, self.chunk_size):
+                indices = np.arange(first, min(first + self.chunk_size, size), dtype=np.int64)
+                indices = indices[problem.satisfies_constraints(indices)]
+                iterations += 1
+                if indices.size:
+                    gii = evaluator.global_isotropy(indices).gii
+                    k = int(np.argmax(gii))  # first of equal maxima: the lowest index
+                    if gii[k] > best_gii:
+                        best_index, best_gii = int(indices[k]), float(gii[k])
+                    display.update(
+                        f"exhaustive: {first + indices.size:,}/{size:,} designs, best GII {best_gii:.4f}"
+                    )
+                if self.callback is not None and best_index >= 0:
+                    state = IntermediateResult(
+                        problem.params(best_index), best_gii, best_index, iterations, evaluator.evaluations
+                    )
+                    notify(self.callback, state)
+        except Stopped:
+            stopped = True
+        finally:
+            display.close()
+        stats = {
+            "nfev": evaluator.evaluations,
+            "nit": iterations,
+            "candidates": evaluator.evaluations // problem.workspace.size,
+            "survivors": [],
+            "seconds": time.perf_counter() - start,
+            "method": "exhaustive",
+        }
+        if best_index < 0:
+            return no_allowed_design_result(problem, **stats)
+        result = best_design_result(
+            problem, evaluator.global_isotropy(np.array([best_index])), best_index, **stats
+        )
+        return stopped_by_callback(result) if stopped else result
+
+
+def exhaustive_search(problem: DesignProblem, **options: Any) -> OptimizeResult:
+    """Evaluate every design at every pose and return the one of greatest GII (eq. 5).
+
+    A thin function over :class:`ExhaustiveSearch`, which documents the options.
 
     Returns
     -------
@@ -43,43 +119,4 @@ def exhaustive_search(
         Ties in GII go to the lowest flat index. Designs that violate a
         constraint are skipped, never evaluated.
     """
-    start = time.perf_counter()
-    evaluator = PairEvaluator(problem, compiled=compiled)
-    display = Progress(progress)
-    size = problem.size if stop_after is None else min(problem.size, int(stop_after))
-    best_index, best_gii, iterations = -1, -np.inf, 0
-    try:
-        for first in range(0, size, chunk_size):
-            indices = np.arange(first, min(first + chunk_size, size), dtype=np.int64)
-            indices = indices[problem.satisfies_constraints(indices)]
-            iterations += 1
-            if indices.size == 0:
-                continue
-            gii = evaluator.global_isotropy(indices).gii
-            k = int(np.argmax(gii))  # first of equal maxima: the lowest index
-            if gii[k] > best_gii:
-                best_index, best_gii = int(indices[k]), float(gii[k])
-            display.update(f"exhaustive: {first + indices.size:,}/{size:,} designs, best GII {best_gii:.4f}")
-    finally:
-        display.close()
-    if best_index < 0:
-        return no_allowed_design_result(
-            problem,
-            nfev=0,
-            nit=iterations,
-            candidates=0,
-            seconds=time.perf_counter() - start,
-            method="exhaustive",
-        )
-    evaluations = evaluator.evaluations
-    return best_design_result(
-        problem,
-        evaluator.global_isotropy(np.array([best_index])),
-        best_index,
-        nfev=evaluations,
-        nit=iterations,
-        candidates=evaluations // problem.workspace.size,
-        survivors=[],
-        seconds=time.perf_counter() - start,
-        method="exhaustive",
-    )
+    return ExhaustiveSearch(problem, **options).solve()

@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from ..numerics.isotropy import GlobalIsotropy
     from ..problem import DesignProblem
 
-__all__ = ["OptimizeResult", "best_design_result", "no_allowed_design_result"]
+__all__ = ["OptimizeResult", "best_design_result", "no_allowed_design_result", "stopped_by_callback"]
 
 
 @dataclass
@@ -137,6 +137,13 @@ def no_allowed_design_result(problem: DesignProblem, **stats: Any) -> OptimizeRe
         infeasible=infeasible,
         **stats,
     )
+
+
+def stopped_by_callback(result: OptimizeResult) -> OptimizeResult:
+    """``result`` (the best design found so far) marked as not an optimum: the callback stopped the run."""
+    result.success = False
+    result.message = f"stopped by the callback after {result.nit} iterations: the best design found so far"
+    return result
 
 
 def on_boundary(problem: DesignProblem, index: int) -> list[str]:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..numerics.validation import check_name
-from ..optimizers import OptimizeResult, cull, exhaustive_search
+from ..optimizers import OptimizeResult, optimize
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
 
@@ -34,10 +34,7 @@ __all__ = [
 
 def optimize_study(study: Study, *, progress: bool = False) -> OptimizeResult:
     """The optimum of a study with its ``optimizer.method``."""
-    problem = study.problem()
-    if study.method == "exhaustive":
-        return exhaustive_search(problem, progress=progress)
-    return cull(problem, progress=progress)
+    return optimize(study.problem(), study.method, progress=progress)
 
 
 def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> DesignEvaluation:
@@ -60,7 +57,7 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
     if several:
         raise StudyError(
             f"{study.source}: evaluate needs one value for each design parameter; "
-            f"{several} have several in [design] (give them with --set NAME=VALUE)"
+            f"{several} have several in [design] (give each one value)"
         )
     design, _ = problem.designs(np.array([0]))
     params = dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
@@ -75,14 +72,14 @@ def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:
     for item in items:
         name, sep, text = (part.strip() for part in item.partition("="))
         if not sep or not name or not text:
-            raise StudyError(f"--set {item!r}: expected NAME=VALUE, e.g. --set l1=4.75 or --set 't2=1 N*m'")
+            raise StudyError(f"design value {item!r}: expected NAME=VALUE, e.g. 'l1=4.75' or 't2=1 N*m'")
         try:
             check_name(name, study.design, "design parameter (a [design] key)")
             values[name] = study.units.convert(
                 text if parse_quantity(text)[1] else float(text), study.kind_of(name)
             )
         except ValueError as error:
-            raise StudyError(f"--set {item!r}: {error}") from None
+            raise StudyError(f"design value {item!r}: {error}") from None
     return values
 
 
@@ -152,7 +149,7 @@ def parse_variation(text: str) -> Variation:
     path, sep, spec = text.partition("=")
     path, spec = path.strip(), spec.strip()
     if not sep or not path or not spec:
-        raise StudyError(f"--vary {text!r}: expected PATH=START:STOP:NUM[:log] or PATH=V1,V2,...")
+        raise StudyError(f"variation {text!r}: expected PATH=START:STOP:NUM[:log] or PATH=V1,V2,...")
     _split_path(path)
     try:
         if ":" in spec:
@@ -176,7 +173,7 @@ def parse_variation(text: str) -> Variation:
             raise ValueError(f"at most {MAX_SWEEP_VALUES:,} values, got {len(items):,}")
         numbers, unit = _in_one_unit(items)
     except ValueError as error:
-        raise StudyError(f"--vary {text!r}: {error}") from None
+        raise StudyError(f"variation {text!r}: {error}") from None
     return Variation(path, np.array(numbers), False, unit)
 
 
@@ -202,7 +199,7 @@ def _split_path(path: str) -> list[str | int]:
         match = _STEP.match(part)
         if not match:
             raise StudyError(
-                f"--vary path {path!r}: cannot read {part!r} (use keys and [index], e.g. task.max[2])"
+                f"study path {path!r}: cannot read {part!r} (use keys and [index], e.g. task.max[2])"
             )
         steps.append(match.group(1))
         steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
@@ -218,9 +215,9 @@ def set_path(data: dict[str, Any], path: str, value: Any) -> None:
         where = path if last else ".".join(str(s) for s in steps[: k + 1])
         if isinstance(step, int):
             if not isinstance(node, list) or step >= len(node):
-                raise StudyError(f"--vary path {path!r}: {where!r} is not in the study file")
+                raise StudyError(f"study path {path!r}: {where!r} is not in the study file")
         elif not isinstance(node, dict) or step not in node:
-            raise StudyError(f"--vary path {path!r}: {where!r} is not in the study file")
+            raise StudyError(f"study path {path!r}: {where!r} is not in the study file")
         if last:
             node[step] = value
         else:
@@ -251,11 +248,11 @@ class SweepResult:
 def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool = False) -> SweepResult:
     """Re-optimise a study along study values, as the paper does in Fig. 4, 7 and 8."""
     if not variations:
-        raise StudyError("sweep needs at least one --vary")
+        raise StudyError("a sweep needs at least one variation")
     count = len(variations[0].values)
     if any(len(v.values) != count for v in variations):
         raise StudyError(
-            f"--vary options must have the same number of values, got {[len(v.values) for v in variations]}"
+            f"variations swept together need the same number of values, got {[len(v.values) for v in variations]}"
         )
     # Every step is checked before the first optimisation: a bad value fails at once, not midway.
     steps = []

@@ -31,6 +31,7 @@ from ..grids import Axis, Grid
 from ..models import Model, get_model, is_model_factory
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
+from ..optimizers import METHODS
 from ..problem import DesignProblem
 from .units import StudyUnits
 
@@ -48,7 +49,6 @@ SECTIONS = (
     "constraints",
     "optimizer",
 )
-METHODS = ("culling", "exhaustive")
 
 
 class StudyError(ValueError):

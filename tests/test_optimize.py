@@ -1,0 +1,74 @@
+"""The optimiser protocol: isoscale.optimize by method name, callbacks, stopping early."""
+
+import ast
+from pathlib import Path
+
+import pytest
+from test_culling import fig5a_problem
+
+import isoscale
+from isoscale import IntermediateResult, optimize
+from isoscale.optimizers import METHODS
+
+SRC = Path(isoscale.__file__).parent
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return fig5a_problem(step=1.0, theta_step=10.0)
+
+
+def test_every_method_by_name_gives_the_same_optimum(problem):
+    results = {name: optimize(problem, name) for name in METHODS}
+    assert set(results) == {"culling", "exhaustive"}
+    reference = isoscale.exhaustive_search(problem)
+    for result in results.values():
+        assert result.index == reference.index and result.fun == pytest.approx(reference.fun, rel=1e-12)
+        assert result.success
+    assert isoscale.cull(problem).index == reference.index
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_the_callback_sees_every_iteration(problem, method):
+    seen = []
+    result = optimize(problem, method, callback=seen.append)
+    assert seen and all(isinstance(state, IntermediateResult) for state in seen)
+    assert [s.nit for s in seen] == sorted(s.nit for s in seen) and seen[-1].nit == result.nit
+    assert seen[-1].fun == pytest.approx(result.fun) and seen[-1].x == result.x
+    assert all(0 < s.nfev <= result.nfev for s in seen)
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_a_callback_that_stops_after_the_first_iteration_returns_the_incumbent(problem, method):
+    seen = []
+
+    def stop(state):
+        seen.append(state)
+        raise StopIteration
+
+    result = optimize(
+        problem, method, callback=stop, **({"chunk_size": 64} if method == "exhaustive" else {})
+    )
+    (state,) = seen
+    assert not result.success and "stopped by the callback" in result.message
+    assert result.x == state.x and result.fun == pytest.approx(state.fun) and result.index == state.index
+    if method == "exhaustive":  # only the first chunk was searched
+        assert result.nfev == 64 * problem.workspace.size
+
+
+def test_unknown_method_and_options_are_clear_errors(problem):
+    with pytest.raises(ValueError, match="unknown optimisation method 'cullin'; did you mean 'culling'"):
+        optimize(problem, "cullin")
+    with pytest.raises(TypeError, match="max_candidates"):
+        optimize(problem, "exhaustive", max_candidates=3)
+
+
+def test_library_errors_name_no_command_line_flag():
+    # messages of the library (everything but the command line) never tell the user of a flag
+    for path in SRC.rglob("*.py"):
+        if "cli" in path.parts:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Raise) and node.exc is not None:
+                source = ast.unparse(node.exc)
+                assert "--" not in source.replace("'--'", ""), f"{path}: {source}"
