@@ -1,5 +1,6 @@
 """Culling agrees with exhaustive search: same design, same GII, far fewer evaluations."""
 
+from pathlib import Path
 from unittest import mock
 
 import numpy as np
@@ -206,7 +207,7 @@ def test_bad_options(options, message):
         Culling(fig5a_problem(step=3), **options)
 
 
-def test_a_users_compiled_model_takes_the_uncached_kernel():
+def test_a_compiled_kernel_defined_inside_a_function_takes_the_uncached_entry():
     from numba import njit
 
     from isoscale.models import PlanarRRR, _kernels
@@ -231,7 +232,10 @@ def test_a_users_compiled_model_takes_the_uncached_kernel():
         actuator_max=[4, 2, 1],
     )
     evaluator = PairEvaluator(problem)
-    assert evaluator.compiled and evaluator._kernel is _fused.normalized_pairs_uncached
+    # not importable by name: compiled in each process, with the same results
+    assert (
+        evaluator.compiled and not evaluator.cached and evaluator._kernel is _fused.normalized_pairs_uncached
+    )
     assert_same_optimum(exhaustive_search(problem, compiled=False), cull(problem))
 
 
@@ -245,3 +249,36 @@ def test_prepass_whose_sub_grid_misses_every_allowed_design():
         constraints=["l >= 19999"],
     )
     assert cull(problem).index == exhaustive_search(problem).index == 19999
+
+
+CACHED_KERNEL_PROBE = """
+import numpy as np
+from isoscale import DesignProblem
+from isoscale.optimizers import cull, exhaustive_search
+from isoscale.optimizers.evaluator import PairEvaluator
+from user_models import CompiledPointMass
+
+problem = DesignProblem(CompiledPointMass(), {"k1": np.linspace(0.5, 2, 16), "k2": [1.0, 1.5]},
+                        {"x": [0.0, 1.0], "y": [0.0, 1.0]}, [1, 1])
+evaluator = PairEvaluator(problem)
+result, reference = cull(problem), exhaustive_search(problem, compiled=False)
+assert result.index == reference.index and abs(result.fun - reference.fun) < 1e-12, (result, reference)
+print(evaluator.cached, sum(evaluator._kernel.stats.cache_hits.values()))
+"""
+
+
+def test_a_users_kernel_importable_by_name_is_cached_on_disk_across_processes(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "PYTHONPATH": str(Path(__file__).parent)}
+    runs = [
+        subprocess.run([sys.executable, "-c", CACHED_KERNEL_PROBE], capture_output=True, text=True, env=env)
+        for _ in range(2)
+    ]
+    assert all(run.returncode == 0 for run in runs), [run.stderr[-2000:] for run in runs]
+    first, second = (run.stdout.split() for run in runs)
+    assert first[0] == second[0] == "True"  # the same fused path as the built-in models
+    assert int(first[1]) == 0 and int(second[1]) >= 1  # compiled once, then loaded from the cache
+    assert list((tmp_path / "isoscale" / "fused").glob("isoscale_fused_point_mass_kernel_*.py"))

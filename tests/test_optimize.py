@@ -72,3 +72,17 @@ def test_library_errors_name_no_command_line_flag():
             if isinstance(node, ast.Raise) and node.exc is not None:
                 source = ast.unparse(node.exc)
                 assert "--" not in source.replace("'--'", ""), f"{path}: {source}"
+
+
+def test_the_optimisers_name_no_model():
+    names = set()
+    for cls in isoscale.models._REGISTRY.values():
+        names |= {cls.name, cls.__name__}
+        function = cls().compiled()
+        if function is not None:
+            names.add(function[0].py_func.__name__)
+    assert len(names) >= 12
+    for path in (SRC / "optimizers").glob("*.py"):
+        text = path.read_text(encoding="utf-8")
+        found = sorted(name for name in names if name in text)
+        assert not found and "_kernels" not in text, (path.name, found)

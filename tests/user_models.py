@@ -1,6 +1,7 @@
 """A user's own model, defined outside isoscale, for the study-file import path."""
 
 import numpy as np
+from numba import njit
 
 from isoscale import Coordinate, Model, Relation, model_factory
 
@@ -29,3 +30,19 @@ class PlanarPointMass(Model):
 @model_factory
 def make():
     return PlanarPointMass()
+
+
+@njit(cache=True)
+def point_mass_kernel(design, pose, options, out):
+    """The compiled per-pair matrix of PlanarPointMass: ``diag(k1, k2)``, valid everywhere."""
+    out[0, 0], out[0, 1], out[1, 0], out[1, 1] = design[0], 0.0, 0.0, design[1]
+    return True
+
+
+class CompiledPointMass(PlanarPointMass):
+    """The point mass with its own compiled kernel, importable by name: the cached fused path."""
+
+    name = "compiled-point-mass"
+
+    def compiled(self):
+        return point_mass_kernel, np.zeros(1)

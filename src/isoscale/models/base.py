@@ -313,6 +313,15 @@ class Model(abc.ABC):
             ``out`` of shape :attr:`matrix_shape`. Optimisers use it to fuse the
             matrix with its singular values; a model without one (None, the
             default) is evaluated through :meth:`design_matrix` in NumPy.
+
+        Notes
+        -----
+        Built-in and user kernels take the same fused pass. A kernel defined
+        at the top level of an importable module (``@njit(cache=True)``) is
+        cached on disk across processes: the optimisers generate a small entry
+        module for it (under ``$NUMBA_CACHE_DIR`` or ``~/.cache/isoscale``),
+        rebuilt when the kernel's source changes. A kernel defined in
+        ``__main__`` or inside a function is compiled in each process.
         """
         return None
 

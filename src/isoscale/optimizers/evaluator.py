@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -34,6 +36,8 @@ class PairEvaluator:
         Matrix evaluations made so far (one per design-pose pair).
     compiled : bool
         Whether the fused compiled pass is used.
+    cached : bool
+        Whether that pass is cached on disk (every kernel importable by name).
     """
 
     def __init__(self, problem: DesignProblem, *, compiled: bool | None = None) -> None:
@@ -52,12 +56,10 @@ class PairEvaluator:
             values, offsets, sizes = _fused.grid_arrays(problem.design_space)
             task = np.ascontiguousarray(problem.task_scaling)
             self._fused = _fused
-            code = _fused.BUILTIN_CODES.get(kernel[0])
-            self._kernel = _fused.normalized_pairs if code is not None else _fused.normalized_pairs_uncached
-            self._arguments = (
-                code if code is not None else kernel[0],
-                np.asarray(kernel[1], dtype=np.float64),
-            )
+            # The generated entry point binds the kernel itself; the uncached one takes it first.
+            self._kernel, self.cached = _fused.kernel_for(kernel[0])
+            options = np.asarray(kernel[1], dtype=np.float64)
+            self._arguments: tuple[Any, ...] = (options,) if self.cached else (kernel[0], options)
             self._normalized_shape = (n, n)
             self._grid = (
                 values,
