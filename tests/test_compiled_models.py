@@ -45,3 +45,68 @@ def test_compiled_matrix_matches_numpy(name, options, rng):
         assert ok == valid[k]
         if ok:
             np.testing.assert_allclose(out, expected[k], rtol=1e-10, atol=1e-10 * np.abs(expected[k]).max())
+
+
+@pytest.mark.parametrize(
+    "name, options",
+    [
+        ("planar-3rpr", {}),
+        ("planar-rrr", {"branch": "down"}),
+        ("planar-rpr", {}),
+        ("planar-rr", {"branch": "up"}),
+    ],
+)
+def test_every_built_in_model_passes_check_model(name, options, rng):
+    from isoscale.testing import check_model
+
+    model = get_model(name, **options)
+    design, poses = random_cases(model, rng, 12)
+    check_model(model, design, poses)
+
+
+def test_check_model_names_the_first_entry_a_wrong_kernel_gets_wrong(rng):
+    from numba import njit
+
+    from isoscale.models import PlanarRRR, _kernels
+    from isoscale.testing import check_model
+
+    @njit
+    def transposed(design, pose, options, out):  # a kernel with a bug: J^T in place of J
+        ok = _kernels.planar_rrr(design, pose, options, out)
+        out[0, 1], out[1, 0] = out[1, 0], out[0, 1]
+        return ok
+
+    class Wrong(PlanarRRR):
+        name = "wrong-rrr"
+
+        def compiled(self):
+            return transposed, np.array([-1.0])
+
+    design, poses = random_cases(Wrong(), rng, 8)
+    with pytest.raises(
+        AssertionError,
+        match=r"the compiled kernel differs from design_matrix at design \d+ .*"
+        r"entry \[(0, 1|1, 0)\] is",
+    ):
+        check_model(Wrong(), design, poses)
+
+
+def test_check_model_catches_a_batch_that_disagrees_with_one_pair(rng):
+    from isoscale.models import PlanarRPR
+    from isoscale.testing import check_model
+
+    class Inconsistent(PlanarRPR):
+        name = "inconsistent-rpr"
+
+        def compiled(self):
+            return None
+
+        def _design_matrix(self, design, poses):
+            matrix, valid = super()._design_matrix(design, poses)
+            if matrix.ndim > 2:  # only in batches: a bug a test of one pair would miss
+                matrix = matrix * 1.001
+            return matrix, valid
+
+    design, poses = random_cases(Inconsistent(), rng, 6)
+    with pytest.raises(AssertionError, match="design_matrix of one pair differs from its batch"):
+        check_model(Inconsistent(), design, poses)
