@@ -246,7 +246,20 @@ def test_a_sweep_with_a_step_without_allowed_designs_goes_on(tmp_path, capsys):
     study = write_study(tmp_path, SMALL_TEXT + '\n[constraints]\nwhere = ["l1 <= 4"]\n')
     out = tmp_path / "s.json"
     # at l1.min = 7 no design satisfies l1 <= 4; the other steps are still optimised
-    assert main(["sweep", str(study), "--vary", "design.l1.min=1,7", "--quiet", "--json", str(out)]) == 0
+    folder = tmp_path / "pictures"
+    args = [
+        "sweep",
+        str(study),
+        "--vary",
+        "design.l1.min=1,7",
+        "--quiet",
+        "--json",
+        str(out),
+        "--plot",
+        str(folder),
+    ]
+    assert main(args) == 0
+    assert [p.name for p in folder.iterdir()] == ["sweep.png"]  # drawn from the steps with an optimum
     first, second = json.loads(out.read_text())["results"]
     assert first["success"] is True and second["success"] is False
     assert "no design satisfies the constraints" in capsys.readouterr().out

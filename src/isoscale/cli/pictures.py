@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -29,9 +29,7 @@ def _has_geometry(model: Model) -> bool:
     return type(model).geometry is not Model.geometry
 
 
-def evaluation_pictures(
-    study: Study, evaluation: DesignEvaluation, folder: Path, prefix: str = ""
-) -> list[Path]:
+def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path) -> list[Path]:
     """Mechanism, local-isotropy map and force ellipses of one evaluated design of ``study``.
 
     The force ellipses are drawn at the poses of sigma_min and sigma_max and at
@@ -54,7 +52,7 @@ def evaluation_pictures(
         paths.append(
             _save(
                 lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title, units=units),
-                folder / f"{prefix}mechanism.png",
+                folder / "mechanism.png",
             )
         )
     else:
@@ -63,40 +61,42 @@ def evaluation_pictures(
         *paths,
         _save(
             lambda: plots.plot_isotropy_map(evaluation, workspace, units=units),
-            folder / f"{prefix}isotropy.png",
+            folder / "isotropy.png",
         ),
         _save(
             lambda: plots.plot_force_ellipses(model, params, poses, *problem.scalings(0)),
-            folder / f"{prefix}ellipses.png",
+            folder / "ellipses.png",
         ),
     ]
 
 
-def optimum_pictures(study: Study, result: OptimizeResult, folder: Path, prefix: str = "") -> list[Path]:
+def optimum_pictures(study: Study, result: OptimizeResult, folder: Path) -> list[Path]:
     """The pictures of :func:`evaluation_pictures` for an optimum."""
     evaluation = evaluate_study(study, {name: result.x[name] for name in study.design})
-    return evaluation_pictures(study, evaluation, folder, prefix)
+    return evaluation_pictures(study, evaluation, folder)
 
 
-def sweep_pictures(
-    study: Study, sweep: SweepResult, folder: Path, prefix: str = "", params: Sequence[str] | None = None
-) -> list[Path]:
-    """GII and optimal design parameters against the swept value."""
+def sweep_pictures(study: Study, sweep: SweepResult, folder: Path) -> list[Path]:
+    """GII and optimal design parameters against the swept value (steps with an optimum only)."""
     from .. import plots
 
     variation = sweep.variations[0]
-    names = list(params) if params is not None else list(study.design)
+    found = [k for k, result in enumerate(sweep.results) if result.success]
+    if not found:
+        print("  pictures     none: no step of the sweep has a feasible design")
+        return []
+    names = list(study.design)
     return [
         _save(
             lambda: plots.plot_sweep(
-                variation.values,
-                sweep.results,
+                variation.values[found],
+                [sweep.results[k] for k in found],
                 name=variation.label,
                 log=variation.log,
                 params=names,
                 model=study.model,
                 units=study.units_by_name(),
             ),
-            folder / f"{prefix}sweep.png",
+            folder / "sweep.png",
         )
     ]
