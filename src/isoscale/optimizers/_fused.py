@@ -20,7 +20,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit, prange, types
@@ -116,23 +116,66 @@ def _call_matrix_overload(matrix_fn, design, pose, options, raw):
     return call
 
 
+class FusedProblem(NamedTuple):
+    """What the fused pass reads of a design problem, as one typed record (see :func:`fused_problem`).
+
+    Attributes
+    ----------
+    values, offsets, sizes : ndarray
+        The design grid's axes, concatenated (see :func:`grid_arrays`).
+    parameter_axis, parameter_value, actuator_axis, actuator_value : ndarray
+        Where each model parameter and actuator size comes from: the axis, or
+        the constant when the axis is -1 (see ``DesignProblem``).
+    relation : int
+        PARALLEL, SERIAL or MASS.
+    task, task_inverse : ndarray, shape (k, k)
+        ``S_T`` and its inverse.
+    raw_shape : ndarray of int64, shape (2,)
+        Shape of the model's own matrix.
+    poses : ndarray, shape (n_workspace, n_pose)
+        The workspace points.
+    """
+
+    values: np.ndarray
+    offsets: np.ndarray
+    sizes: np.ndarray
+    parameter_axis: np.ndarray
+    parameter_value: np.ndarray
+    actuator_axis: np.ndarray
+    actuator_value: np.ndarray
+    relation: int
+    task: np.ndarray
+    task_inverse: np.ndarray
+    raw_shape: np.ndarray
+    poses: np.ndarray
+
+
+def fused_problem(problem: Any) -> FusedProblem:
+    """The :class:`FusedProblem` of a :class:`~isoscale.problem.DesignProblem`."""
+    values, offsets, sizes = grid_arrays(problem.design_space)
+    task = np.ascontiguousarray(problem.task_scaling)
+    return FusedProblem(
+        values,
+        offsets,
+        sizes,
+        problem.parameter_axis,
+        problem.parameter_value,
+        problem.actuator_axis,
+        problem.actuator_value,
+        RELATION_CODES[problem.model.relation.value],
+        task,
+        np.ascontiguousarray(np.linalg.inv(task)),
+        np.array(problem.model.matrix_shape, dtype=np.int64),
+        np.ascontiguousarray(problem.poses),
+    )
+
+
 def _normalized_pairs(
     matrix_fn,
     options,
+    problem,
     design_indices,
     pose_indices,
-    poses,
-    values,
-    offsets,
-    sizes,
-    parameter_axis,
-    parameter_value,
-    actuator_axis,
-    actuator_value,
-    relation,
-    task,
-    task_inverse,
-    raw_shape,
     out,
     valid,
 ):
@@ -144,28 +187,23 @@ def _normalized_pairs(
         The model's compiled matrix function (:meth:`isoscale.Model.compiled`).
     options : ndarray, shape (n_options,)
         The model's encoded options.
+    problem : FusedProblem
+        The design grid, where parameters come from, the scalings and the poses.
     design_indices : ndarray of int64, shape (designs,)
         Flat indices into the design grid.
     pose_indices : ndarray of int64, shape (poses,)
-        Rows of ``poses``.
-    poses : ndarray, shape (n_workspace, n_pose)
-    values, offsets, sizes : ndarray
-        The design grid's axes (see :func:`grid_arrays`).
-    parameter_axis, parameter_value, actuator_axis, actuator_value : ndarray
-        Where each model parameter and actuator size comes from: the axis, or
-        the constant when the axis is -1 (see ``DesignProblem``).
-    relation : int
-        PARALLEL, SERIAL or MASS.
-    task, task_inverse : ndarray, shape (k, k)
-        ``S_T`` and its inverse.
-    raw_shape : ndarray of int64, shape (2,)
-        Shape of the model's own matrix.
+        Rows of ``problem.poses``.
     out : ndarray, shape (designs * poses * k * k,)
         Row-major k x k matrices (k = 2 or 3: square problems only), design-major
         then pose: the flat layout the batch singular-value kernels vectorise over.
     valid : ndarray of bool, shape (designs * poses,)
         False where the model says a pair is invalid (its matrix is zero).
     """
+    values, offsets, sizes = problem.values, problem.offsets, problem.sizes
+    parameter_axis, parameter_value = problem.parameter_axis, problem.parameter_value
+    actuator_axis, actuator_value = problem.actuator_axis, problem.actuator_value
+    relation, task, task_inverse = problem.relation, problem.task, problem.task_inverse
+    raw_shape, poses = problem.raw_shape, problem.poses
     n_designs, n_poses = design_indices.size, pose_indices.size
     k = task.shape[0]  # the caller ensures k x k with k = 2 or 3
     n_chunks = min(n_designs, 256)

@@ -53,27 +53,13 @@ class PairEvaluator:
             assert kernel is not None  # self.compiled implies a kernel
             from . import _fused
 
-            values, offsets, sizes = _fused.grid_arrays(problem.design_space)
-            task = np.ascontiguousarray(problem.task_scaling)
             self._fused = _fused
             # The generated entry point binds the kernel itself; the uncached one takes it first.
             self._kernel, self.cached = _fused.kernel_for(kernel[0])
             options = np.asarray(kernel[1], dtype=np.float64)
             self._arguments: tuple[Any, ...] = (options,) if self.cached else (kernel[0], options)
+            self._arguments += (_fused.fused_problem(problem),)
             self._normalized_shape = (n, n)
-            self._grid = (
-                values,
-                offsets,
-                sizes,
-                problem.parameter_axis,
-                problem.parameter_value,
-                problem.actuator_axis,
-                problem.actuator_value,
-                _fused.RELATION_CODES[model.relation.value],
-                task,
-                np.ascontiguousarray(np.linalg.inv(task)),
-                np.array(model.matrix_shape, dtype=np.int64),
-            )
         self._poses = np.ascontiguousarray(problem.poses)
 
     def at_poses(
@@ -109,15 +95,7 @@ class PairEvaluator:
             block = design_indices[start : start + step]
             pairs = block.size * pose_indices.size
             out = buffer[: pairs * rows * cols]
-            self._kernel(
-                *self._arguments,
-                block,
-                pose_indices,
-                self._poses,
-                *self._grid,
-                out,
-                valid[start : start + step].reshape(-1),
-            )
+            self._kernel(*self._arguments, block, pose_indices, out, valid[start : start + step].reshape(-1))
             low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
             smin[start : start + step] = low.reshape(-1, pose_indices.size)
             smax[start : start + step] = high.reshape(-1, pose_indices.size)
