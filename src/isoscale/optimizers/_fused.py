@@ -290,6 +290,9 @@ def _entry_body() -> str:
 
 
 _ENTRIES: dict[str, Callable[..., Any]] = {}
+# This module's source: the entry's body and the helpers it inlines (_decode, _normalize, the
+# kernel call) all live here.
+_TEMPLATE_SOURCE = inspect.getsource(sys.modules[__name__])
 
 
 def kernel_for(matrix_fn: Callable[..., Any]) -> tuple[Callable[..., Any], bool]:
@@ -310,7 +313,11 @@ def kernel_for(matrix_fn: Callable[..., Any]) -> tuple[Callable[..., Any], bool]
         if getattr(importlib.import_module(module), name, None) is not matrix_fn:
             return normalized_pairs_uncached, False
         body = _entry_body()
-        digest = hashlib.sha256((inspect.getsource(py_func) + body + _ENTRY).encode()).hexdigest()[:16]
+        # Numba keys a cached entry on its own file only: the hash covers everything it inlines
+        # (this module's compiled helpers and the kernel), so any change there names a new file.
+        digest = hashlib.sha256(
+            (inspect.getsource(py_func) + _TEMPLATE_SOURCE + _ENTRY).encode()
+        ).hexdigest()[:16]
     except (ImportError, OSError, TypeError):
         return normalized_pairs_uncached, False
     key = f"isoscale_fused_{name}_{digest}"
