@@ -110,3 +110,37 @@ def test_check_model_catches_a_batch_that_disagrees_with_one_pair(rng):
     design, poses = random_cases(Inconsistent(), rng, 6)
     with pytest.raises(AssertionError, match="design_matrix of one pair differs from its batch"):
         check_model(Inconsistent(), design, poses)
+
+
+def test_check_model_catches_a_kernel_that_leaves_entries_unwritten(rng):
+    from numba import njit
+
+    from isoscale.models import PlanarRRMass as PlanarRR
+    from isoscale.testing import check_model
+
+    @njit
+    def diagonal_only(design, pose, options, out):  # forgets the off-diagonal entries
+        full = np.empty((2, 2))
+        ok = _kernels.planar_rr_mass(design, pose, options, full)
+        out[0, 0], out[1, 1] = full[0, 0], full[1, 1]
+        return ok
+
+    from isoscale.models import _kernels
+
+    class Partial(PlanarRR):
+        name = "partial-rr"
+
+        def compiled(self):
+            return diagonal_only, super().compiled()[1]
+
+    design, poses = random_cases(Partial(), rng, 6)
+    with pytest.raises(AssertionError, match=r"the compiled kernel differs .* is nan"):
+        check_model(Partial(), design, poses)
+
+
+def test_check_model_needs_a_valid_pair():
+    from isoscale.testing import check_model
+
+    model = get_model("planar-rrr")
+    with pytest.raises(AssertionError, match=r"no \(design, pose\) pair is valid"):
+        check_model(model, [[1.0, 1.0, 1.0]], [[50.0, 50.0, 0.0]])  # far out of reach

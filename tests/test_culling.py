@@ -281,4 +281,4 @@ def test_a_users_kernel_importable_by_name_is_cached_on_disk_across_processes(tm
     first, second = (run.stdout.split() for run in runs)
     assert first[0] == second[0] == "True"  # the same fused path as the built-in models
     assert int(first[1]) == 0 and int(second[1]) >= 1  # compiled once, then loaded from the cache
-    assert list((tmp_path / "isoscale" / "fused").glob("isoscale_fused_point_mass_kernel_*.py"))
+    assert list((tmp_path / "isoscale" / "fused").glob("isoscale_fused_user_models_point_mass_kernel_*.py"))

@@ -86,3 +86,17 @@ def test_the_optimisers_name_no_model():
         text = path.read_text(encoding="utf-8")
         found = sorted(name for name in names if name in text)
         assert not found and "_kernels" not in text, (path.name, found)
+
+
+def test_culling_counts_its_evaluations_as_the_callback_last_saw_them(problem):
+    seen = []
+    result = optimize(problem, "culling", callback=seen.append)
+    assert seen[-1].nfev == result.nfev  # the result's own record pass is not counted
+
+
+def test_a_stop_at_an_infeasible_incumbent_does_not_analyse_the_whole_space(problem):
+    def stop(state):
+        raise StopIteration
+
+    result = optimize(problem, "culling", prepass=False, callback=stop)
+    assert not result.success and result.infeasible is None

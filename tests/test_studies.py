@@ -130,7 +130,7 @@ def test_evaluate_one_design(tmp_path, capsys):
 @pytest.mark.parametrize(
     "sets, message",
     [
-        (["l1=4.75"], "have several in [design]"),
+        (["l1=4.75"], "have several values in [design]; give each with --set NAME=VALUE"),
         (["l9=1"], "l9"),
         (["l1"], "expected NAME=VALUE"),
         (["l1=4.75 N"], "'4.75 N' is not a length"),

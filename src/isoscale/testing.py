@@ -48,7 +48,7 @@ def _compare(
     if not close.all():
         entry = tuple(int(k) for k in np.argwhere(~close)[0])
         raise AssertionError(
-            f"{what} at {where}: entry {list(entry)} is {got[entry]!r}, expected {expected[entry]!r} "
+            f"{what} at {where}: entry {list(entry)} is {float(got[entry])!r}, expected {float(expected[entry])!r} "
             f"(rtol {rtol:g}, atol {atol:g})"
         )
 
@@ -70,7 +70,8 @@ def check_model(
       shape ``(n_designs, n_poses)``, finite wherever valid, and what its
       batch gives equals what each pair gives alone (up to 200 pairs);
     - the compiled kernel (:meth:`~isoscale.Model.compiled`), when the model
-      has one, gives the same validity and, where valid, the same matrix;
+      has one, gives the same validity and, where valid, the same matrix,
+      every entry of it written (``out`` is filled with NaN before each call);
     - :meth:`~isoscale.Model.geometry`, when the model draws itself, returns a
       :class:`~isoscale.MechanismGeometry` at the first valid pair.
 
@@ -104,12 +105,15 @@ def check_model(
         )
     if np.asarray(valid).dtype != bool:
         raise AssertionError(f"design_matrix's validity mask must be boolean, got {np.asarray(valid).dtype}")
+    if not np.any(valid):
+        raise AssertionError("no (design, pose) pair is valid: choose designs and poses within reach")
     pairs = [(i, j) for i in range(expected[0]) for j in range(expected[1])]
-    for i, j in pairs:
-        if valid[i, j] and not np.all(np.isfinite(matrix[i, j])):
-            raise AssertionError(
-                f"design_matrix is not finite at a valid pair, {_where(model, designs[i], points[j], i, j)}"
-            )
+    bad = np.argwhere(valid & ~np.isfinite(matrix).all(axis=(-2, -1)))
+    if bad.size:
+        i, j = (int(k) for k in bad[0])
+        raise AssertionError(
+            f"design_matrix is not finite at a valid pair, {_where(model, designs[i], points[j], i, j)}"
+        )
     for i, j in pairs[:: max(1, len(pairs) // _MAX_SINGLE_PAIRS)]:
         single, single_valid = model.design_matrix(designs[i], points[j])
         where = _where(model, designs[i], points[j], i, j)
@@ -128,6 +132,7 @@ def check_model(
         out = np.empty(shape)
         for i, j in pairs:
             where = _where(model, designs[i], points[j], i, j)
+            out.fill(np.nan)  # an entry the kernel does not write shows as NaN, not as stale memory
             ok = bool(
                 function(np.ascontiguousarray(designs[i]), np.ascontiguousarray(points[j]), options, out)
             )

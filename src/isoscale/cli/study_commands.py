@@ -153,6 +153,11 @@ class EvaluateCommand(Command):
         study = load_study(args.study)
         json_path, folder = _outputs(args)
         values = parse_design_values(study, args.set)
+        missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
+        if missing:
+            raise ValueError(
+                f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
+            )
         evaluation = evaluate_study(study, values)
         _header(study)
         print(f"  design       {study.format_values(evaluation.params)}")

@@ -319,9 +319,11 @@ class Model(abc.ABC):
         Built-in and user kernels take the same fused pass. A kernel defined
         at the top level of an importable module (``@njit(cache=True)``) is
         cached on disk across processes: the optimisers generate a small entry
-        module for it (under ``$NUMBA_CACHE_DIR`` or ``~/.cache/isoscale``),
-        rebuilt when the kernel's source changes. A kernel defined in
-        ``__main__`` or inside a function is compiled in each process.
+        module for it (in ``isoscale/fused`` under ``$NUMBA_CACHE_DIR``,
+        ``$XDG_CACHE_HOME`` or ``~/.cache``, the first writable), named by a
+        hash of its module's source and of the modules of the helpers and
+        constants it uses, so an edit there compiles a new one. A kernel
+        defined in ``__main__`` or inside a function is compiled in each process.
         """
         return None
 

@@ -48,10 +48,12 @@ def optimize(
         or ``"exhaustive"`` (:class:`ExhaustiveSearch`); both give the same
         design and GII.
     callback : callable, optional
-        ``callback(intermediate_result)`` after every iteration with an
-        :class:`IntermediateResult` (the best design so far, its GII, the
-        iterations and evaluations so far); raising ``StopIteration`` ends the
-        run with that design and ``success=False``.
+        ``callback(intermediate_result)`` after every iteration once there is a
+        best design (Culling: after its first pass, ``nit = 0``, and each round;
+        exhaustive search: after each chunk) with an :class:`IntermediateResult`
+        (the best design so far, its GII, the iterations and evaluations so
+        far); raising ``StopIteration`` ends the run with that design and
+        ``success=False``.
     **options
         The method's options (see its class).
 

@@ -12,6 +12,7 @@ This module imports Numba; it is loaded only when an optimiser runs.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import importlib.util
@@ -285,14 +286,29 @@ normalized_pairs = njit(cache=True, parallel=True)(_normalized_pairs)
 def _entry_body() -> str:
     source = inspect.getsource(_normalized_pairs)
     head = "def _normalized_pairs(\n    matrix_fn,\n"
-    assert source.startswith(head), "the entry template expects matrix_fn as the first parameter"
+    if not source.startswith(head):
+        raise RuntimeError("the entry template expects matrix_fn as the first parameter")
     return "def _normalized_pairs(\n" + source[len(head) :]
 
 
 _ENTRIES: dict[str, Callable[..., Any]] = {}
-# This module's source: the entry's body and the helpers it inlines (_decode, _normalize, the
-# kernel call) all live here.
-_TEMPLATE_SOURCE = inspect.getsource(sys.modules[__name__])
+
+
+def _sources(py_func: Callable[..., Any]) -> str:
+    """The source of everything a generated entry compiles in, for its name's hash.
+
+    Numba keys a cached entry on its own file only, so the hash must change whenever any of it
+    does: this module (the entry's body and the helpers it inlines), the kernel's module, and
+    the modules of the globals the kernel names (its helpers and constants), one step deep.
+    """
+    modules = {sys.modules[__name__], inspect.getmodule(py_func)}
+    for name in py_func.__code__.co_names:
+        value = py_func.__globals__.get(name)
+        owner = value if inspect.ismodule(value) else inspect.getmodule(getattr(value, "py_func", value))
+        if owner is not None and getattr(owner, "__file__", None):
+            modules.add(owner)
+    texts = sorted(inspect.getsource(m) for m in modules if m is not None)
+    return "\n".join(texts) + _ENTRY
 
 
 def kernel_for(matrix_fn: Callable[..., Any]) -> tuple[Callable[..., Any], bool]:
@@ -301,53 +317,63 @@ def kernel_for(matrix_fn: Callable[..., Any]) -> tuple[Callable[..., Any], bool]
     Every kernel, built in or a user's, takes the same route: a small module is
     generated (once, in the cache folder) that imports the kernel by name and
     binds it as a global, so its entry point has no function-typed argument and
-    Numba caches it across processes. The module's name carries a hash of the
-    kernel's and this module's source, so an edited kernel is compiled afresh.
-    A kernel that cannot be imported by name gets the uncached entry point.
+    Numba caches it across processes. The module's name carries the kernel's
+    module and name and a hash of every source compiled into it (see
+    :func:`_sources`), so an edit anywhere there compiles a new entry. A kernel
+    that cannot be imported by name, or any failure to generate or load the
+    entry, falls back to the uncached entry point.
     """
     py_func = getattr(matrix_fn, "py_func", None)
+    if py_func is None:
+        raise ValueError(
+            f"a model's compiled kernel must be a Numba @njit function, got {type(matrix_fn).__name__}"
+        )
     module, name = getattr(py_func, "__module__", None), getattr(py_func, "__qualname__", "")
-    if py_func is None or module in (None, "__main__") or not name.isidentifier():
+    if module in (None, "__main__") or not name.isidentifier():
         return normalized_pairs_uncached, False
+    key = ""
     try:
         if getattr(importlib.import_module(module), name, None) is not matrix_fn:
             return normalized_pairs_uncached, False
-        body = _entry_body()
-        # Numba keys a cached entry on its own file only: the hash covers everything it inlines
-        # (this module's compiled helpers and the kernel), so any change there names a new file.
-        digest = hashlib.sha256(
-            (inspect.getsource(py_func) + _TEMPLATE_SOURCE + _ENTRY).encode()
-        ).hexdigest()[:16]
-    except (ImportError, OSError, TypeError):
+        digest = hashlib.sha256(_sources(py_func).encode()).hexdigest()[:16]
+        key = f"isoscale_fused_{module.replace('.', '_')}_{name}_{digest}"
+        if key not in _ENTRIES:
+            folder = _generated_folder()
+            if folder is None:
+                return normalized_pairs_uncached, False
+            path = folder / f"{key}.py"
+            if not path.exists():  # (two processes may both write it: the same text, atomically)
+                text = _ENTRY.format(module=module, name=name, digest=digest, body=_entry_body())
+                write_atomic(path, text.encode())
+            spec = importlib.util.spec_from_file_location(key, path)
+            if spec is None or spec.loader is None:
+                return normalized_pairs_uncached, False
+            entry = importlib.util.module_from_spec(spec)
+            sys.modules[key] = entry
+            spec.loader.exec_module(entry)
+            _ENTRIES[key] = entry.normalized_pairs
+    except Exception:
+        sys.modules.pop(key, None)
         return normalized_pairs_uncached, False
-    key = f"isoscale_fused_{name}_{digest}"
-    if key not in _ENTRIES:
-        folder = _generated_folder()
-        if folder is None:
-            return normalized_pairs_uncached, False
-        path = folder / f"{key}.py"
-        if not path.exists():
-            write_atomic(path, _ENTRY.format(module=module, name=name, digest=digest, body=body).encode())
-        spec = importlib.util.spec_from_file_location(key, path)
-        assert spec is not None and spec.loader is not None
-        entry = importlib.util.module_from_spec(spec)
-        sys.modules[key] = entry
-        spec.loader.exec_module(entry)
-        _ENTRIES[key] = entry.normalized_pairs
     return _ENTRIES[key], True
 
 
 def _generated_folder() -> Path | None:
-    """Where the generated entry modules live: the Numba cache folder, or the user's cache folder."""
-    base = (
-        os.environ.get("NUMBA_CACHE_DIR") or os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    )
-    folder = Path(base) / "isoscale" / "fused"
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:
-        return None
-    return folder if os.access(folder, os.W_OK) else None
+    """The first writable folder for generated entry modules: in NUMBA_CACHE_DIR, the user's cache folder."""
+    candidates = [os.environ.get("NUMBA_CACHE_DIR"), os.environ.get("XDG_CACHE_HOME")]
+    with contextlib.suppress(RuntimeError):  # no home folder
+        candidates.append(str(Path.home() / ".cache"))
+    for base in candidates:
+        if not base or not os.path.isabs(base):
+            continue
+        folder = Path(base) / "isoscale" / "fused"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(folder, os.W_OK):
+            return folder
+    return None
 
 
 def grid_arrays(grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

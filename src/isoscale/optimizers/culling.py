@@ -134,11 +134,13 @@ class Culling:
         finally:
             display.close()
         best = stats["best"]
+        nfev = evaluator.evaluations + stats["prepass_evaluations"]  # before the record's own pass
         result = best_design_result(
             self.problem,
             evaluator.global_isotropy(np.array([best[1]])),
             best[1],
-            nfev=evaluator.evaluations + stats["prepass_evaluations"],
+            analyse_infeasible=not stopped,
+            nfev=nfev,
             nit=stats["iterations"],
             candidates=stats["candidates"],
             survivors=stats["survivors"],
@@ -288,7 +290,7 @@ def cull(problem: DesignProblem, **options) -> OptimizeResult:
     problem : DesignProblem
     **options
         Passed to :class:`Culling` (``prepass``, ``max_candidates``,
-        ``chunk_size``, ``progress``, ``compiled``, ``paper``).
+        ``chunk_size``, ``progress``, ``compiled``, ``paper``, ``callback``).
 
     Returns
     -------

@@ -102,9 +102,8 @@ class ExhaustiveSearch:
         }
         if best_index < 0:
             return no_allowed_design_result(problem, **stats)
-        result = best_design_result(
-            problem, evaluator.global_isotropy(np.array([best_index])), best_index, **stats
-        )
+        isotropy = evaluator.global_isotropy(np.array([best_index]))
+        result = best_design_result(problem, isotropy, best_index, analyse_infeasible=not stopped, **stats)
         return stopped_by_callback(result) if stopped else result
 
 

@@ -157,24 +157,37 @@ def on_boundary(problem: DesignProblem, index: int) -> list[str]:
 
 
 def best_design_result(
-    problem: DesignProblem, isotropy: GlobalIsotropy, index: int, **stats: Any
+    problem: DesignProblem,
+    isotropy: GlobalIsotropy,
+    index: int,
+    *,
+    analyse_infeasible: bool = True,
+    **stats: Any,
 ) -> OptimizeResult:
     """An :class:`OptimizeResult` for design ``index`` of ``problem``.
 
     ``isotropy`` is the :class:`~isoscale.numerics.isotropy.GlobalIsotropy` of
     that one design (batch shape (1,)); ``stats`` fill the counting fields.
+    When that design is infeasible and ``analyse_infeasible`` (the search was
+    complete, so no design is feasible), the designs are counted by reason.
     """
     best = RatedDesign(
         problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses, problem.model.pose_names)
     )
-    infeasible = None if best.gii > 0 else infeasible_designs(problem)
+    infeasible = infeasible_designs(problem) if best.gii == 0 and analyse_infeasible else None
+    if best.gii > 0:
+        message = "optimum found"
+    else:
+        message = (
+            f"no feasible design: {infeasible}" if infeasible is not None else "no feasible design found"
+        )
     return OptimizeResult(
         best=best,
         index=int(index),
         success=best.gii > 0,
-        message="optimum found" if infeasible is None else f"no feasible design: {infeasible}",
+        message=message,
         infeasible=infeasible,
-        on_boundary=on_boundary(problem, index) if infeasible is None else [],
+        on_boundary=on_boundary(problem, index) if best.gii > 0 else [],
         brute_force_evaluations=problem.brute_force_evaluations,
         n_designs=problem.size,
         n_poses=problem.workspace.size,
