@@ -282,3 +282,30 @@ def test_a_users_kernel_importable_by_name_is_cached_on_disk_across_processes(tm
     assert first[0] == second[0] == "True"  # the same fused path as the built-in models
     assert int(first[1]) == 0 and int(second[1]) >= 1  # compiled once, then loaded from the cache
     assert list((tmp_path / "isoscale" / "fused").glob("isoscale_fused_user_models_point_mass_kernel_*.py"))
+
+
+def test_the_cached_entry_is_renamed_when_a_helper_of_the_kernel_changes(tmp_path, monkeypatch):
+    import importlib
+    import sys
+
+    from isoscale.optimizers import _fused
+
+    (tmp_path / "entry_helpers.py").write_text(
+        "from numba import njit\n\n@njit\ndef helper(x):\n    return x\n"
+    )
+    (tmp_path / "entry_kernel.py").write_text(
+        "from numba import njit\nfrom entry_helpers import helper\n\n"
+        "@njit\ndef kernel(design, pose, options, out):\n    out[0, 0] = helper(design[0])\n    return True\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    def digest():
+        for name in ("entry_kernel", "entry_helpers"):
+            sys.modules.pop(name, None)
+        return _fused._sources(importlib.import_module("entry_kernel").kernel.py_func)
+
+    before = digest()
+    (tmp_path / "entry_helpers.py").write_text(
+        "from numba import njit\n\n@njit\ndef helper(x):\n    return 2 * x\n"
+    )
+    assert digest() != before  # an edited helper names a new entry: no stale cached code
