@@ -75,9 +75,9 @@ def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:
             raise StudyError(f"design value {item!r}: expected NAME=VALUE, e.g. 'l1=4.75' or 't2=1 N*m'")
         try:
             check_name(name, study.design, "design parameter (a [design] key)")
-            values[name] = study.units.convert(
-                text if parse_quantity(text)[1] else float(text), study.kind_of(name)
-            )
+            magnitude, unit = parse_quantity(text)
+            # a plain number is in the study's unit; a quantity is converted into it
+            values[name] = study.units.convert(text, study.kind_of(name)) if unit else magnitude
         except ValueError as error:
             raise StudyError(f"design value {item!r}: {error}") from None
     return values
