@@ -309,3 +309,29 @@ def test_the_cached_entry_is_renamed_when_a_helper_of_the_kernel_changes(tmp_pat
         "from numba import njit\n\n@njit\ndef helper(x):\n    return 2 * x\n"
     )
     assert digest() != before  # an edited helper names a new entry: no stale cached code
+
+
+@pytest.mark.parametrize("name", ["ToyRedundantArm", "ToyRedundantDrive"])
+def test_the_fused_pass_serves_non_square_and_larger_matrices(name):
+    import user_models
+
+    from isoscale.optimizers.evaluator import PairEvaluator
+
+    model = getattr(user_models, name)()
+    problem = DesignProblem(
+        model,
+        {"a": Axis.from_num("a", 0.1, 2.0, 6), "b": Axis.from_num("b", -1.0, 1.0, 5)},
+        {"x": Axis.from_num("x", -1.0, 1.0, 4), "y": Axis.from_num("y", 0.0, 1.0, 3)},
+        [1.0] * len(model.task_coordinates),
+        actuator_max=[2.0] * len(model.actuator_coordinates),
+    )
+    compiled, numpy_path = PairEvaluator(problem, compiled=True), PairEvaluator(problem, compiled=False)
+    assert compiled.compiled and compiled.cached and not numpy_path.compiled
+    designs, poses = np.arange(problem.size), np.arange(problem.workspace.size)
+    got, expected = compiled.at_poses(designs, poses), numpy_path.at_poses(designs, poses)
+    np.testing.assert_array_equal(got[2], expected[2])
+    if name == "ToyRedundantArm":
+        assert 0 < expected[2].sum() < expected[2].size  # some pairs invalid
+    np.testing.assert_allclose(got[0], expected[0], rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(got[1], expected[1], rtol=1e-12)
+    assert_same_optimum(exhaustive_search(problem, compiled=False), cull(problem))

@@ -62,35 +62,45 @@ def _relative_errors(matrices):
 
 
 def _spectra(n, family, rng):
-    """Singular value sets (descending) of the hard families, n = 2 or 3."""
+    """Singular value sets (descending) of the hard families, for n singular values."""
+    inner = n - 2  # values between the largest and the smallest, when n > 2
     if family == "condition":
-        conds = np.logspace(0, 8, 17)
-        if n == 2:
-            return [(1.0, 1.0 / c) for c in conds]
-        return [(1.0, c ** -rng.uniform(), 1.0 / c) for c in conds]
-    if family == "close_small":
-        out = [(1.0, 1e-8 * (1 + 1e-6), 1e-8)]
+        return [
+            (1.0, *np.sort(c ** -rng.uniform(size=max(inner, 0)))[::-1], 1.0 / c)[-n:]
+            for c in np.logspace(0, 8, 17)
+        ]
+    if family == "close_small":  # the two smallest nearly equal
+        out = []
         for t in (1e-8, 1e-6, 1e-4, 1e-2):
             for d in (1e-12, 1e-9, 1e-6, 1e-3):
-                out.append((1.0, t * (1 + d), t))
-        return [s[-n:] for s in out]
-    if family == "close_large":
-        out = [(1.0, 1 - 1e-9, 1e-3)]
+                middle = np.sort(rng.uniform(t, 1.0, size=max(n - 3, 0)))[::-1]
+                out.append((1.0, *middle, t * (1 + d), t)[-n:])
+        return out
+    if family == "close_large":  # the two largest nearly equal
+        out = []
         for d in (1e-14, 1e-12, 1e-9, 1e-6, 1e-4, 1e-2):
             for t in (1e-8, 1e-3, 0.5):
-                out.append((1.0, 1 - d, t))
-        return [s[:n] for s in out]
-    if family == "triple_equal":
+                middle = np.sort(rng.uniform(t, 1 - d, size=max(n - 3, 0)))[::-1]
+                out.append((1.0, 1 - d, *middle, t)[:n])
+        return out
+    if family == "all_equal":
         return [(c,) * n for c in (1.0, 3.7, 1 + 1e-12)]
     raise ValueError(family)
 
 
-@pytest.mark.parametrize("n", [2, 3])
-@pytest.mark.parametrize("family", ["condition", "close_small", "close_large", "triple_equal"])
+# Every square size, and the non-square shapes of redundant and 6-DOF mechanisms.
+ACCURACY_SHAPES = [(n, n) for n in range(2, 8)] + [(7, 6), (6, 7), (6, 3), (3, 6), (5, 2), (2, 7), (7, 1)]
+
+
+@pytest.mark.parametrize("shape", ACCURACY_SHAPES)
+@pytest.mark.parametrize("family", ["condition", "close_small", "close_large", "all_equal"])
 @pytest.mark.parametrize("scale", [1.0, 1e150, 1e-150])
-def test_accuracy_against_mpmath(n, family, scale):
-    rng = np.random.default_rng([n, len(family), int(np.log10(scale)) + 200])
-    matrices = [scale * _constructed(rng, s) for s in _spectra(n, family, rng) for _ in range(3)]
+def test_accuracy_against_mpmath(shape, family, scale):
+    k = min(shape)
+    rng = np.random.default_rng([*shape, len(family), int(np.log10(scale)) + 200])
+    copies = 3 if max(shape) <= 3 else 1
+    spectra = _spectra(k, family, rng)
+    matrices = [scale * _constructed(rng, s, *shape) for s in spectra for _ in range(copies)]
     worst_min, worst_max = _relative_errors(matrices)
     assert worst_max <= SMAX_RTOL
     assert worst_min <= SMIN_RTOL
@@ -98,8 +108,8 @@ def test_accuracy_against_mpmath(n, family, scale):
 
 def test_accuracy_random_gaussian():
     rng = np.random.default_rng(2024)
-    for n in (2, 3):
-        matrices = list(rng.standard_normal((100, n, n)))
+    for n in range(2, 8):
+        matrices = list(rng.standard_normal((100 if n <= 3 else 30, n, n)))
         worst_min, worst_max = _relative_errors(matrices)
         assert worst_max <= SMAX_RTOL
         assert worst_min <= SMIN_RTOL
@@ -121,7 +131,7 @@ def test_accuracy_fallback_batch():
     assert worst_min <= SMIN_RTOL
 
 
-@pytest.mark.parametrize("shape", [(4, 4), (6, 6), (3, 6), (6, 3), (5, 2)])
+@pytest.mark.parametrize("shape", [(8, 8), (9, 4), (3, 8)])
 def test_accuracy_lapack_path(shape):
     rng = np.random.default_rng(list(shape))
     k = min(shape)
@@ -327,7 +337,7 @@ def test_import_does_not_import_numba():
 
 # --- property tests against LAPACK ------------------------------------------
 
-_matrix_dims = st.integers(1, 6)
+_matrix_dims = st.integers(1, 7)
 _batch_shapes = hnp.array_shapes(min_dims=0, max_dims=3, min_side=1, max_side=3)
 _entries = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 
@@ -379,9 +389,9 @@ def test_property_near_singular(a):
 def _exactly_singular(draw):
     """Integer matrices of rank < min(n, m); square ones with a repeated or zero row/column."""
     kind = draw(st.sampled_from(["low_rank", "repeated_row", "repeated_col", "zero_row"]))
-    n = draw(st.integers(2, 6))
+    n = draw(st.integers(2, 7))
     if kind == "low_rank":
-        m = draw(st.integers(2, 6))
+        m = draw(st.integers(2, 7))
         rank = draw(st.integers(0, min(n, m) - 1))
         small = st.integers(-9, 9)
         left = draw(hnp.arrays(np.int64, (n, rank), elements=small))
@@ -403,3 +413,43 @@ def test_property_exactly_singular(a):
     smin, smax = extreme_singular_values(a)
     assert np.isfinite(smin) and smin >= 0.0
     assert smin <= 1e-13 * smax or smax == 0.0
+
+
+# --- property tests against mpmath, every shape up to 7 x 7 -------------------
+
+
+@st.composite
+def _spectrum_stacks(draw):
+    """Stacks U diag(s) V^T of one shape: spread, clustered and (nearly) zero singular values."""
+    n, m = draw(_matrix_dims), draw(_matrix_dims)
+    k = min(n, m)
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    stack = []
+    for _ in range(draw(st.integers(1, 3))):
+        values = []
+        for _ in range(k):
+            kind = draw(st.sampled_from(["spread", "spread", "cluster", "zero"]))
+            if kind == "cluster" and values:
+                values.append(values[-1] * (1 + draw(st.sampled_from([0.0, 1e-14, 1e-10, 1e-6]))))
+            elif kind == "zero":
+                values.append(0.0)
+            else:
+                values.append(10.0 ** -draw(st.floats(0, 8)))
+        scale = 10.0 ** draw(st.sampled_from([0, 150, -150, 7]))
+        stack.append(scale * _constructed(rng, sorted(values, reverse=True), n, m))
+    return np.array(stack)
+
+
+@settings(deadline=None, max_examples=300)
+@given(_spectrum_stacks())
+def test_property_against_mpmath(a):
+    smin, smax = extreme_singular_values(a)
+    for matrix, low, high in zip(a, smin, smax, strict=True):
+        ref_low, ref_high = _exact_extremes(matrix)
+        assert high == pytest.approx(ref_high, rel=SMAX_RTOL, abs=0)
+        assert np.isfinite(low) and low >= 0.0
+        if ref_low >= 1e-8 * ref_high:
+            assert low == pytest.approx(ref_low, rel=SMIN_RTOL, abs=0)
+        else:  # beyond condition number 1e8: the backward-stable error, a few eps * sigma_max
+            assert abs(low - ref_low) <= 1e-13 * ref_high

@@ -1,9 +1,11 @@
 """Extreme singular values of stacks of small matrices.
 
-2x2 and 3x3 stacks go through compiled Numba kernels (see
-:mod:`isoscale.numerics._svd_kernels`, imported on first use so that
-importing this module does not import Numba), vectors through scaled norms
-and all other shapes through LAPACK (:func:`numpy.linalg.svd`).
+Every shape up to 7 x 7 goes through compiled Numba kernels, imported on
+first use so that importing this module does not import Numba: closed forms
+for 2 x 2 and 3 x 3 (:mod:`isoscale.numerics._svd_kernels`), bidiagonalisation
+and bisection for the others (:mod:`isoscale.numerics._svd_small`). Longer
+vectors go through scaled norms, larger matrices through LAPACK
+(:func:`numpy.linalg.svd`).
 """
 
 from __future__ import annotations
@@ -17,12 +19,24 @@ from numpy.typing import ArrayLike
 __all__ = ["extreme_singular_values"]
 
 
+# The largest matrix dimension of the compiled kernels (_svd_small.MAX_SIZE).
+COMPILED_MAX_SIZE = 7
+
+
 @functools.cache
 def _kernels() -> ModuleType:
-    """The Numba kernel module, imported (and JIT-loaded) on first use."""
+    """The closed-form 2 x 2 and 3 x 3 kernels, imported (and JIT-loaded) on first use."""
     from isoscale.numerics import _svd_kernels
 
     return _svd_kernels
+
+
+@functools.cache
+def _small_kernel() -> ModuleType:
+    """The kernel for every other shape up to 7 x 7, imported on first use."""
+    from isoscale.numerics import _svd_small
+
+    return _svd_small
 
 
 def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -31,9 +45,9 @@ def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray
     Parameters
     ----------
     matrices : array_like, shape (..., n, m)
-        Real matrices.  Any ``n, m >= 1`` works; 2x2 and 3x3 stacks use
-        compiled kernels (multithreaded), vectors (``n == 1`` or ``m == 1``)
-        their Euclidean norm, other shapes LAPACK.
+        Real matrices.  Any ``n, m >= 1`` works; stacks with ``n, m <= 7``
+        use compiled kernels (multithreaded), longer vectors their Euclidean
+        norm, larger matrices LAPACK.
 
     Returns
     -------
@@ -52,14 +66,15 @@ def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray
 
     Notes
     -----
-    For 2x2 and 3x3 matrices ``sigma_max`` is accurate to better than 1e-14
-    relative.  ``sigma_min`` is accurate to about ``eps * sigma_max``
-    absolute for 3x3 (relative error about ``0.2 * eps * cond``, below 1e-8
-    at condition number 1e8; LAPACK's is about ``eps * cond``), and to a few
-    ulps relative for 2x2.  Singular matrices give ``sigma_min`` 0 or a tiny
-    non-negative number.  Each matrix is scaled by a power of two first, so
-    intermediate results neither overflow nor underflow; only a
-    ``sigma_max`` beyond the float64 range (above 1.8e308) comes out as inf.
+    For every shape up to 7 x 7 ``sigma_max`` is accurate to better than
+    1e-13 relative.  ``sigma_min`` is accurate to a small multiple of
+    ``eps * sigma_max`` absolute, as with LAPACK (relative error about
+    ``eps * cond``, below 2e-8 at condition number 1e8; about ``0.2 * eps *
+    cond`` for 3x3), and to a few ulps relative for 2x2.  Singular matrices
+    give ``sigma_min`` 0 or a tiny non-negative number.  Each matrix is
+    scaled by a power of two first, so intermediate results neither overflow
+    nor underflow; only a ``sigma_max`` beyond the float64 range (above
+    1.8e308) comes out as inf.
 
     Examples
     --------
@@ -79,13 +94,16 @@ def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray
     if a.size == 0:
         return np.empty(batch_shape), np.empty(batch_shape)
 
-    if (n, m) in ((2, 2), (3, 3)):
-        kernels = _kernels()
-        kernel = kernels.batch_extremes_2x2 if n == 2 else kernels.batch_extremes_3x3
+    if max(n, m) <= COMPILED_MAX_SIZE:
         count = a.size // (n * m)
         smin = np.empty(count)
         smax = np.empty(count)
-        kernel(np.ascontiguousarray(a).reshape(-1), smin, smax)
+        flat = np.ascontiguousarray(a).reshape(-1)
+        if (n, m) in ((2, 2), (3, 3)):
+            kernels = _kernels()
+            (kernels.batch_extremes_2x2 if n == 2 else kernels.batch_extremes_3x3)(flat, smin, smax)
+        else:
+            _small_kernel().batch_extremes(flat, n, m, smin, smax)
         smin = smin.reshape(batch_shape)
         smax = smax.reshape(batch_shape)
     elif n == 1 or m == 1:

@@ -63,40 +63,41 @@ def _decode(
 
 @njit(cache=True, inline="always")
 def _normalize(
-    k, matrix_fn, options, design, pose, actuators, relation, task, task_inverse, raw, out, offset
+    n, m, matrix_fn, options, design, pose, actuators, relation, task, task_inverse, raw, out, offset
 ):
-    """Write the normalised k x k matrix of one pair to ``out[offset:offset + k * k]``.
+    """Write the normalised matrix of one pair (n task and m joint coordinates) to ``out[offset:]``.
 
-    ``k`` is passed as a literal 2 or 3 so that, once inlined, every loop has a
-    constant trip count and is unrolled. Returns False (and writes zeros) where
-    the model says the pair is invalid.
+    PARALLEL gives n x m entries, SERIAL m x n, MASS n x n (m == n), row-major.
+    ``n`` and ``m`` are passed as literals 2 or 3 for the square planar cases,
+    so that, once inlined, every loop has a constant trip count and is unrolled.
+    Returns False (and writes zeros) where the model says the pair is invalid.
     """
     if not _call_matrix(matrix_fn, design, pose, options, raw):
-        for e in range(k * k):
+        for e in range(n * m):
             out[offset + e] = 0.0
         return False
     # One loop nest per relation, so that no branch sits in the inner loops.
     if relation == PARALLEL:  # S_T^-1 J^T S_J
-        for a in range(k):
-            for b in range(k):
+        for a in range(n):
+            for b in range(m):
                 total = 0.0
-                for c in range(k):
+                for c in range(n):
                     total += task_inverse[a, c] * raw[b, c]
-                out[offset + a * k + b] = total * actuators[b]
+                out[offset + a * m + b] = total * actuators[b]
     elif relation == SERIAL:  # S_J^-1 J^T S_T
-        for a in range(k):
-            for b in range(k):
+        for a in range(m):
+            for b in range(n):
                 total = 0.0
-                for c in range(k):
+                for c in range(n):
                     total += raw[c, a] * task[c, b]
-                out[offset + a * k + b] = total / actuators[a]
+                out[offset + a * n + b] = total / actuators[a]
     else:  # MASS: S_J^-1 D S_T
-        for a in range(k):
-            for b in range(k):
+        for a in range(n):
+            for b in range(n):
                 total = 0.0
-                for c in range(k):
+                for c in range(n):
                     total += raw[a, c] * task[c, b]
-                out[offset + a * k + b] = total / actuators[a]
+                out[offset + a * n + b] = total / actuators[a]
     return True
 
 
@@ -194,8 +195,8 @@ def _normalized_pairs(
         Flat indices into the design grid.
     pose_indices : ndarray of int64, shape (poses,)
         Rows of ``problem.poses``.
-    out : ndarray, shape (designs * poses * k * k,)
-        Row-major k x k matrices (k = 2 or 3: square problems only), design-major
+    out : ndarray, shape (designs * poses * n * m,)
+        Row-major normalised matrices (n task, m joint coordinates), design-major
         then pose: the flat layout the batch singular-value kernels vectorise over.
     valid : ndarray of bool, shape (designs * poses,)
         False where the model says a pair is invalid (its matrix is zero).
@@ -206,12 +207,13 @@ def _normalized_pairs(
     relation, task, task_inverse = problem.relation, problem.task, problem.task_inverse
     raw_shape, poses = problem.raw_shape, problem.poses
     n_designs, n_poses = design_indices.size, pose_indices.size
-    k = task.shape[0]  # the caller ensures k x k with k = 2 or 3
+    n, m = task.shape[0], actuator_axis.size
+    size = n * m
     n_chunks = min(n_designs, 256)
     for chunk in prange(n_chunks):
         point = np.empty(sizes.size)
         design = np.empty(parameter_axis.size)
-        actuators = np.empty(k)
+        actuators = np.empty(m)
         raw = np.empty((raw_shape[0], raw_shape[1]))
         for i in range(chunk * n_designs // n_chunks, (chunk + 1) * n_designs // n_chunks):
             _decode(
@@ -230,8 +232,10 @@ def _normalized_pairs(
             for j in range(n_poses):
                 pair = i * n_poses + j
                 pose = poses[pose_indices[j]]
-                if k == 3:
+                # The planar square cases with literal sizes (unrolled), the others in general.
+                if n == 3 and m == 3:
                     valid[pair] = _normalize(
+                        3,
                         3,
                         matrix_fn,
                         options,
@@ -245,8 +249,9 @@ def _normalized_pairs(
                         out,
                         9 * pair,
                     )
-                else:
+                elif n == 2 and m == 2:
                     valid[pair] = _normalize(
+                        2,
                         2,
                         matrix_fn,
                         options,
@@ -259,6 +264,22 @@ def _normalized_pairs(
                         raw,
                         out,
                         4 * pair,
+                    )
+                else:
+                    valid[pair] = _normalize(
+                        n,
+                        m,
+                        matrix_fn,
+                        options,
+                        design,
+                        pose,
+                        actuators,
+                        relation,
+                        task,
+                        task_inverse,
+                        raw,
+                        out,
+                        size * pair,
                     )
 
 

@@ -9,23 +9,23 @@ from numpy.typing import NDArray
 
 from ..evaluation import pose_singular_values
 from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes
-from ..numerics.scaling import joint_scaling
-from ..numerics.singular_values import extreme_singular_values
+from ..numerics.scaling import Relation, joint_scaling
+from ..numerics.singular_values import COMPILED_MAX_SIZE, extreme_singular_values
 from ..problem import DesignProblem
 
 __all__ = ["PairEvaluator", "bound_ratio", "may_beat"]
 
 # Pairs per NumPy chunk: bounds the temporary (pairs, n, m) arrays of the fallback.
 _NUMPY_CHUNK = 1 << 16
-# Pairs per compiled block: their matrices (72 bytes each) stay in cache.
-_COMPILED_BLOCK = 1 << 15
+# Matrix entries per compiled block (2.4 MB): its matrices stay in cache between the two passes.
+_COMPILED_BLOCK_ENTRIES = 9 << 15
 
 
 class PairEvaluator:
     """Extreme singular values of a problem's normalised matrix at (design, pose) pairs.
 
     Uses the fused compiled pass of :mod:`._fused` when the model provides a
-    compiled matrix function and the normalised matrix is 2 x 2 or 3 x 3;
+    compiled matrix function and the normalised matrix is at most 7 x 7;
     otherwise the model's NumPy ``design_matrix`` in chunks. Both give the same
     values to rounding; one run uses one of them throughout, so exhaustive
     search and Culling compare exactly.
@@ -46,7 +46,7 @@ class PairEvaluator:
         model = problem.model
         n, m = len(model.task_coordinates), len(model.actuator_coordinates)
         kernel = model.compiled() if compiled is not False else None
-        self.compiled = kernel is not None and n == m and n in (2, 3)
+        self.compiled = kernel is not None and max(n, m) <= COMPILED_MAX_SIZE
         if compiled and not self.compiled:
             raise ValueError(f"model {model.name!r} has no compiled kernel for a {n} x {m} matrix")
         if self.compiled:
@@ -59,7 +59,7 @@ class PairEvaluator:
             options = np.asarray(kernel[1], dtype=np.float64)
             self._arguments: tuple[Any, ...] = (options,) if self.cached else (kernel[0], options)
             self._arguments += (_fused.fused_problem(problem),)
-            self._normalized_shape = (n, n)
+            self._normalized_shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
         self._poses = np.ascontiguousarray(problem.poses)
 
     def at_poses(
@@ -89,7 +89,7 @@ class PairEvaluator:
         smin, smax = np.empty(shape), np.empty(shape)
         valid = np.empty(shape, dtype=bool)
         # Blocks of designs whose matrices fit in cache between the two passes.
-        step = max(1, _COMPILED_BLOCK // max(pose_indices.size, 1))
+        step = max(1, _COMPILED_BLOCK_ENTRIES // (rows * cols) // max(pose_indices.size, 1))
         buffer = np.empty(min(step, design_indices.size) * pose_indices.size * rows * cols)
         for start in range(0, design_indices.size, step):
             block = design_indices[start : start + step]
