@@ -1,9 +1,9 @@
-"""Throughput of extreme_singular_values vs numpy.linalg.svd on stacks of 2x2/3x3.
+"""Throughput of extreme_singular_values vs numpy.linalg.svd on stacks of small matrices.
 
 Usage::
 
-    PYTHONPATH=src python benchmarks/bench_singular_values.py [--sizes 1e6 1e7]
-        [--repeat 5] [--cold]
+    PYTHONPATH=src python benchmarks/bench_singular_values.py [--shapes 3x3 6x6 7x6]
+        [--sizes 1e6 1e7] [--repeat 5] [--cold]
 
 Prints a Markdown table of matrices per second (best of ``--repeat`` runs for
 isoscale; one run of numpy, which is slow and steady) and the machine facts.
@@ -27,8 +27,12 @@ import numpy as np
 def _parse_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.split("\n", 1)[0])
     parser.add_argument(
-        "--sizes", nargs="+", type=float, default=[1e6, 1e7], help="stack sizes (default: 1e6 1e7)"
+        "--shapes",
+        nargs="+",
+        default=["3x3", "2x2", "4x4", "6x6", "7x6"],
+        help="matrix shapes ROWSxCOLS, each at most 7x7 (default: 3x3 2x2 4x4 6x6 7x6)",
     )
+    parser.add_argument("--sizes", nargs="+", type=float, default=[1e6], help="stack sizes (default: 1e6)")
     parser.add_argument(
         "--repeat", type=int, default=5, help="isoscale runs per size, best is reported (default: 5)"
     )
@@ -72,22 +76,26 @@ def main() -> None:
 
     extreme_singular_values = singular_values.extreme_singular_values
 
+    shapes = [tuple(int(k) for k in shape.split("x")) for shape in args.shapes]
     start = time.perf_counter()
-    for n in (2, 3):
-        extreme_singular_values(np.eye(n)[None])
+    for shape in shapes:
+        extreme_singular_values(np.ones((1, *shape)))
     first_call = time.perf_counter() - start
     kernels = singular_values._kernels()
-    hits = sum(
-        sum(k.stats.cache_hits.values()) for k in (kernels.batch_extremes_2x2, kernels.batch_extremes_3x3)
+    compiled = (
+        kernels.batch_extremes_2x2,
+        kernels.batch_extremes_3x3,
+        singular_values._small_kernel().batch_extremes,
     )
+    hits = sum(sum(k.stats.cache_hits.values()) for k in compiled)
     source = "loaded from cache" if hits else "compiled"
 
     rng = np.random.default_rng(args.seed)
     rows = []
     single_thread = {}
-    for n in (3, 2):
+    for n, m in shapes:
         for size in (int(s) for s in args.sizes):
-            a = rng.standard_normal((size, n, n))
+            a = rng.standard_normal((size, n, m))
             numpy_rate = size / _best_time(lambda x: np.linalg.svd(x, compute_uv=False), a, 1) / 1e6
             ours_rate = size / _best_time(extreme_singular_values, a, args.repeat) / 1e6
             # Sanity check on a sample against LAPACK.
@@ -95,10 +103,10 @@ def main() -> None:
             s = np.linalg.svd(sample, compute_uv=False)
             smin, smax = extreme_singular_values(sample)
             err = max(np.max(np.abs(smax - s[:, 0]) / s[:, 0]), np.max(np.abs(smin - s[:, -1]) / s[:, 0]))
-            rows.append((f"{n}x{n}", size, numpy_rate, ours_rate, err))
+            rows.append((f"{n}x{m}", size, numpy_rate, ours_rate, err))
         threads = numba.get_num_threads()
         numba.set_num_threads(1)
-        single_thread[f"{n}x{n}"] = (size, size / _best_time(extreme_singular_values, a, args.repeat) / 1e6)
+        single_thread[f"{n}x{m}"] = (size, size / _best_time(extreme_singular_values, a, args.repeat) / 1e6)
         numba.set_num_threads(threads)
         del a
 
@@ -111,7 +119,7 @@ def main() -> None:
     print()
     worst = max(r[4] for r in rows)
     print(f"- max deviation from numpy svd on samples (relative to sigma_max): {worst:.1e}")
-    print(f"- first call (2x2 + 3x3 kernels, {source}): {first_call:.2f} s, excluded above")
+    print(f"- first call (every kernel, {source}): {first_call:.2f} s, excluded above")
     print(f"- CPU: {_cpu_model()}; cores: {os.cpu_count()}")
     if load_start is not None:
         print(

@@ -316,7 +316,8 @@ class Model(abc.ABC):
 
         Notes
         -----
-        Built-in and user kernels take the same fused pass. A kernel defined
+        Built-in and user kernels take the same fused pass, for any normalised
+        matrix up to 7 x 7 (larger ones are evaluated in NumPy). A kernel defined
         at the top level of an importable module (``@njit(cache=True)``) is
         cached on disk across processes: the optimisers generate a small entry
         module for it (in ``isoscale/fused`` under ``$NUMBA_CACHE_DIR``,
