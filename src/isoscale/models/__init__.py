@@ -16,6 +16,7 @@ from .planar_3rpr import Planar3RPR
 from .planar_rpr import PlanarRPR
 from .planar_rr_mass import PlanarRRMass
 from .planar_rrr import PlanarRRR
+from .serial_chain import SerialChain
 
 __all__ = [
     "KINDS",
@@ -25,8 +26,10 @@ __all__ = [
     "PlanarRPR",
     "PlanarRRMass",
     "PlanarRRR",
+    "SerialChain",
     "get_model",
     "is_model_factory",
+    "model_class",
     "model_factory",
     "model_names",
     "register_model",
@@ -60,7 +63,7 @@ def is_model_factory(obj: object) -> bool:
 
 
 _REGISTRY: dict[str, type[Model]] = {
-    cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass)
+    cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain)
 }
 
 
@@ -77,6 +80,11 @@ def model_names() -> tuple[str, ...]:
     return tuple(_REGISTRY)
 
 
-def get_model(name: str, **options: str) -> Model:
+def model_class(name: str) -> type[Model]:
+    """The registered model class ``name``."""
+    return _REGISTRY[check_name(name, _REGISTRY, "model")]
+
+
+def get_model(name: str, **options: Any) -> Model:
     """An instance of the registered model ``name`` with ``options``."""
-    return _REGISTRY[check_name(name, _REGISTRY, "model")](**options)
+    return model_class(name)(**options)

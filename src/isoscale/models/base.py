@@ -16,7 +16,7 @@ from __future__ import annotations
 import abc
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -176,6 +176,23 @@ class Model(abc.ABC):
     task_coordinates: ClassVar[tuple[Coordinate, ...]]
     actuator_coordinates: ClassVar[tuple[Coordinate, ...]]
     options: ClassVar[dict[str, tuple[str, ...]]] = {}
+    #: ``[mechanism]`` keys of a study file beyond the string options (e.g. a joint table),
+    #: passed to :meth:`from_study`.
+    study_entries: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def from_study(cls, entries: Mapping[str, Any], units: Any) -> Model:
+        """The model a study's ``[mechanism]`` entries describe.
+
+        Parameters
+        ----------
+        entries : mapping
+            The ``[mechanism]`` keys other than ``model`` and ``fixed``, already
+            checked against :attr:`options` and :attr:`study_entries`.
+        units : StudyUnits
+            The study's units, to read lengths and angles given in the entries.
+        """
+        return cls(**entries)
 
     def __init__(self, **options: str) -> None:
         for key in options:

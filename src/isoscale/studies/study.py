@@ -28,7 +28,7 @@ from typing import Any, cast
 
 from ..constraints import Constraint
 from ..grids import Axis, Grid
-from ..models import Model, get_model, is_model_factory
+from ..models import Model, is_model_factory, model_class
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
 from ..optimizers import METHODS
@@ -289,7 +289,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     if not isinstance(spec, str):
         raise StudyError(f"mechanism.model must be a string, got {spec!r}")
     options = {k: v for k, v in mechanism.items() if k not in ("model", "fixed")}
-    model = _resolve_model(spec, options, folder)
+    model = _resolve_model(spec, options, folder, units)
     fixed_table = mechanism.get("fixed", {})
     if not isinstance(fixed_table, dict):
         raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
@@ -391,15 +391,16 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     return study
 
 
-def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None) -> Model:
+def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None, units: StudyUnits) -> Model:
     if ":" not in spec:
         with _at("mechanism.model"):
-            model = get_model(spec)
+            cls = model_class(spec)
+        allowed = [*cls.options, *cls.study_entries, "model", "fixed"]
         for key in options:
             with _at(f"mechanism.{key}"):
-                check_name(key, [*model.options, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+                check_name(key, allowed, f"key in [mechanism] for model {spec!r}:")
         with _at("mechanism"):
-            return get_model(spec, **options)
+            return cls.from_study(options, units)
     module_name, _, attribute = spec.partition(":")
     if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
         raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")

@@ -1,0 +1,363 @@
+"""Serial chains of any length from a Denavit-Hartenberg table (paper, section III, eq. 20-24).
+
+A chain is a list of joints, base to tip, each revolute ("R": the joint variable
+adds to ``theta``) or prismatic ("P": it adds to ``d``), with the entries ``a``,
+``alpha``, ``d``, ``theta`` of the standard (``"dh"``) or modified (``"mdh"``,
+Craig) convention, as in the Robotics Toolbox for Python. Any entry may name a
+design parameter instead of giving a number. The design matrix is the geometric
+Jacobian of the task point in the base frame, rows ``[v_x v_y v_z w_x w_y w_z]``
+(those the task keeps), one column per joint; the relation is serial (eq. 28-30).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..numerics.scaling import Relation
+from ..numerics.validation import check_choice
+from .base import Coordinate, Model
+
+__all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
+
+#: The entries of a joint, in the order of the encoded table: lengths a, d; angles alpha, theta (deg).
+JOINT_ENTRIES = ("a", "alpha", "d", "theta")
+_ENTRY_KINDS = {"a": "length", "alpha": "angle", "d": "length", "theta": "angle"}
+
+#: Task rows each task keeps of ``[v_x v_y v_z w_x w_y w_z]``, and their coordinates.
+TASKS: dict[str, tuple[tuple[int, ...], tuple[Coordinate, ...]]] = {
+    "spatial": (
+        (0, 1, 2, 3, 4, 5),
+        (
+            Coordinate("f_x", "force"),
+            Coordinate("f_y", "force"),
+            Coordinate("f_z", "force"),
+            Coordinate("tau_x", "torque"),
+            Coordinate("tau_y", "torque"),
+            Coordinate("tau_z", "torque"),
+        ),
+    ),
+    "position": ((0, 1, 2), (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("f_z", "force"))),
+    "planar": ((0, 1, 5), (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("tau_z", "torque"))),
+}
+CONVENTIONS = ("dh", "mdh")
+TASK_CODES = {name: code for code, name in enumerate(TASKS)}
+
+
+@dataclass(frozen=True)
+class ChainJoint:
+    """One joint of a chain: its type and its four entries (a number, or a design parameter's name)."""
+
+    type: str
+    a: float | str = 0.0
+    alpha: float | str = 0.0
+    d: float | str = 0.0
+    theta: float | str = 0.0
+
+
+def _joint(entry: Any, index: int) -> ChainJoint:
+    where = f"joints[{index}]"
+    if isinstance(entry, ChainJoint):
+        return entry
+    if not isinstance(entry, Mapping):
+        raise ValueError(f"{where} must be a table like {{ type = \"R\", a = 0.4 }}, got {entry!r}")
+    unknown = [key for key in entry if key not in ("type", *JOINT_ENTRIES)]
+    if unknown:
+        raise ValueError(f"{where}.{unknown[0]}: unknown entry (a joint has type, {', '.join(JOINT_ENTRIES)})")
+    if "type" not in entry:
+        raise ValueError(f"{where}.type: missing (\"R\" for revolute or \"P\" for prismatic)")
+    kind = entry["type"]
+    if kind not in ("R", "P"):
+        raise ValueError(f"{where}.type must be \"R\" (revolute) or \"P\" (prismatic), got {kind!r}")
+    values: dict[str, float | str] = {}
+    for key in JOINT_ENTRIES:
+        value = entry.get(key, 0.0)
+        if isinstance(value, str):
+            if not value.isidentifier():
+                raise ValueError(f"{where}.{key}: {value!r} is not a design parameter name")
+        elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(f"{where}.{key} must be a finite number or a design parameter name, got {value!r}")
+        values[key] = value if isinstance(value, str) else float(value)
+    return ChainJoint(kind, **values)  # type: ignore[arg-type]
+
+
+def _point(value: Any, name: str) -> NDArray[np.float64]:
+    array = np.asarray(value, dtype=float) if value is not None else np.zeros(3)
+    if array.shape != (3,) or not np.isfinite(array).all():
+        raise ValueError(f"{name} must be a point [x, y, z] in the last link frame, got {value!r}")
+    return array
+
+
+class SerialChain(Model):
+    """A serial arm from its Denavit-Hartenberg table, any number of R and P joints.
+
+    Parameters
+    ----------
+    joints : sequence of mapping or ChainJoint
+        Base to tip: ``{"type": "R" | "P", "a": ..., "alpha": ..., "d": ..., "theta": ...}``
+        (lengths in the study's unit, angles in degrees, missing entries 0; a
+        string names a design parameter).
+    convention : {"dh", "mdh"}
+        Standard DH, each joint ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` about the
+        previous frame's z; or modified DH (Craig), ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
+    task : {"spatial", "position", "planar"}
+        The task rows: ``f_x f_y f_z tau_x tau_y tau_z``; ``f_x f_y f_z``; ``f_x f_y tau_z``
+        (for a chain that moves in the base x-y plane: checked).
+    tool : array_like, shape (3,), optional
+        The task point in the last link frame (default: its origin).
+    torque_point : array_like, shape (3,), optional
+        A point in the last link frame about which the task's torques are
+        specified (default: the tool point). The task wrench ``(f, tau_c)`` at
+        ``c`` is ``(f, tau_c + (c - p) x f)`` at the tool point ``p``: the
+        off-diagonal block ``[c - p]_x R`` of ``S'_R`` (eq. 20), evaluated at
+        each pose. The design matrix is then the Jacobian of ``c``.
+
+    Notes
+    -----
+    Poses are joint values ``q1 ... qn`` (degrees for R, lengths for P). For a
+    revolute joint, a column is ``(z x (p - o), z)``, for a prismatic one
+    ``(z, 0)``, with ``z`` the joint axis and ``o`` a point on it in the base
+    frame and ``p`` the task point; velocities are per radian, so a torque
+    column carries force x length.
+    """
+
+    name = "serial-chain"
+    summary = "serial arm from a Denavit-Hartenberg table: any number of R and P joints"
+    relation = Relation.SERIAL
+    options = {"convention": CONVENTIONS, "task": tuple(TASKS)}
+    study_entries = ("joints", "tool", "torque_point")
+    # Per instance (set in __init__): the coordinates depend on the table.
+    design_parameters = ()
+    pose_coordinates = ()
+    task_coordinates = ()
+    actuator_coordinates = ()
+
+    def __init__(
+        self,
+        joints: Sequence[Mapping[str, Any] | ChainJoint] = (),
+        tool: ArrayLike | None = None,
+        torque_point: ArrayLike | None = None,
+        **options: str,
+    ) -> None:
+        super().__init__(**options)
+        if isinstance(joints, (str, Mapping)) or not isinstance(joints, Sequence) or not joints:
+            raise ValueError(f"joints must be a non-empty list of joint tables, got {joints!r}")
+        self.joints = tuple(_joint(entry, k) for k, entry in enumerate(joints))
+        self.tool = _point(tool, "tool")
+        task = self.option_values["task"]
+        if torque_point is not None and task == "position":
+            raise ValueError("torque_point needs a task with torques ('spatial' or 'planar')")
+        self.torque_point = None if torque_point is None else _point(torque_point, "torque_point")
+        names: dict[str, str] = {}
+        for k, joint in enumerate(self.joints):
+            for key in JOINT_ENTRIES:
+                value = getattr(joint, key)
+                if isinstance(value, str):
+                    kind = _ENTRY_KINDS[key]
+                    if names.setdefault(value, kind) != kind:
+                        raise ValueError(
+                            f"joints[{k}].{key}: design parameter {value!r} is used both as a length and an angle"
+                        )
+        self.design_parameters = tuple(Coordinate(n, kind) for n, kind in names.items())  # type: ignore[misc]
+        self.pose_coordinates = tuple(  # type: ignore[misc]
+            Coordinate(f"q{k + 1}", "angle" if j.type == "R" else "length") for k, j in enumerate(self.joints)
+        )
+        self.task_coordinates = TASKS[task][1]  # type: ignore[misc]
+        self.actuator_coordinates = tuple(  # type: ignore[misc]
+            Coordinate(f"tau{k + 1}", "torque") if j.type == "R" else Coordinate(f"f{k + 1}", "force")
+            for k, j in enumerate(self.joints)
+        )
+        self._table, self._sources = self._encode()
+        if task == "planar":
+            self._check_planar()
+
+    @classmethod
+    def from_study(cls, entries: Mapping[str, Any], units: Any) -> SerialChain:
+        """The chain of a study's ``[mechanism]``: quantities ("0.4 m", "90 deg") read in the study's units."""
+        entries = dict(entries)
+        joints = entries.pop("joints", None)
+        if not isinstance(joints, list) or not joints:
+            raise ValueError(f"joints must be a non-empty list of joint tables, got {joints!r}")
+        read = []
+        for k, joint in enumerate(joints):
+            if not isinstance(joint, Mapping):
+                raise ValueError(f"joints[{k}] must be a table like {{ type = \"R\", a = 0.4 }}, got {joint!r}")
+            converted = dict(joint)
+            for key in JOINT_ENTRIES:
+                value = joint.get(key)
+                if value is None or (isinstance(value, str) and value.isidentifier()):
+                    continue
+                try:
+                    converted[key] = units.convert(value, _ENTRY_KINDS[key])
+                except ValueError as error:
+                    raise ValueError(f"joints[{k}].{key}: {error}") from None
+            read.append(converted)
+        for key in ("tool", "torque_point"):
+            if key in entries:
+                value = entries[key]
+                if not isinstance(value, list) or len(value) != 3:
+                    raise ValueError(f"{key} must be a point [x, y, z] in the last link frame, got {value!r}")
+                try:
+                    entries[key] = [units.convert(v, "length") for v in value]
+                except ValueError as error:
+                    raise ValueError(f"{key}: {error}") from None
+        return cls(joints=read, **entries)
+
+    def __repr__(self) -> str:
+        kinds = "".join(j.type for j in self.joints)
+        return f"SerialChain({kinds}, convention={self.option_values['convention']!r}, task={self.option_values['task']!r})"
+
+    # -- the table -----------------------------------------------------------------
+    def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        """Constant entries (n, 4) (angles in radians) and the design column of each (-1: constant)."""
+        names = self.design_names
+        table = np.zeros((len(self.joints), 4))
+        sources = np.full((len(self.joints), 4), -1, dtype=np.int64)
+        for k, joint in enumerate(self.joints):
+            for e, key in enumerate(JOINT_ENTRIES):
+                value = getattr(joint, key)
+                if isinstance(value, str):
+                    sources[k, e] = names.index(value)
+                else:
+                    table[k, e] = math.radians(value) if _ENTRY_KINDS[key] == "angle" else value
+        return table, sources
+
+    def _entries(self, design: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The table at each design, shape (..., n, 4), angles in radians."""
+        table = np.broadcast_to(self._table, (*design.shape[:-1], *self._table.shape)).copy()
+        for k, e in zip(*np.nonzero(self._sources >= 0), strict=True):
+            value = design[..., self._sources[k, e]]
+            table[..., k, e] = np.deg2rad(value) if e in (1, 3) else value
+        return table
+
+    def _check_planar(self) -> None:
+        rng = np.random.default_rng(0)
+        design = rng.uniform(0.5, 2.0, (16, len(self.design_names)))
+        for k, name in enumerate(self.design_names):
+            if self.design_parameters[k].kind == "angle":
+                design[:, k] = rng.uniform(-180.0, 180.0, 16)
+        joints = rng.uniform(-180.0, 180.0, (16, len(self.joints)))
+        frames = self.frames(design, joints)
+        axes = frames["axes"]
+        kinds = np.array([j.type for j in self.joints])
+        revolute_ok = np.allclose(np.abs(axes[..., kinds == "R", 2]), 1.0, atol=1e-9)
+        prismatic_ok = np.allclose(axes[..., kinds == "P", 2], 0.0, atol=1e-9)
+        if not (revolute_ok and prismatic_ok):
+            raise ValueError(
+                "task 'planar' needs a chain that moves in the base x-y plane: every revolute axis "
+                "along the base z and every prismatic axis in the x-y plane (check the alpha entries)"
+            )
+
+    # -- kinematics ----------------------------------------------------------------
+    def frames(self, design: ArrayLike, joints: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """Joint axes, points on them and the end frame, for designs and joint values.
+
+        Parameters
+        ----------
+        design : array_like, shape (..., n_design)
+        joints : array_like, shape (..., n_joints)
+            Joint values: degrees for R, lengths for P.
+
+        Returns
+        -------
+        dict
+            ``axes`` and ``origins``: shape (..., n_joints, 3), each joint's axis
+            and a point on it; ``rotation``: shape (..., 3, 3) and ``position``:
+            shape (..., 3), the last link frame; ``links``: shape (..., n_joints + 1, 3),
+            the frame origins from the base to the tip (for drawing). All in the base frame.
+        """
+        design, joints = self.prepare(design, joints)
+        entries = self._entries(design)
+        batch = joints.shape[:-1]
+        rotation = np.broadcast_to(np.eye(3), (*batch, 3, 3)).copy()
+        position = np.zeros((*batch, 3))
+        axes, origins, links = [], [], [position.copy()]
+        modified = self.option_values["convention"] == "mdh"
+        for k, joint in enumerate(self.joints):
+            a, alpha, d, theta = np.moveaxis(entries[..., k, :], -1, 0)
+            q = joints[..., k]
+            if joint.type == "R":
+                theta = theta + np.deg2rad(q)
+            else:
+                d = d + q
+            if modified:  # Rx(alpha) Tx(a), then the joint acts along the new z
+                position = position + a[..., None] * rotation[..., :, 0]
+                rotation = rotation @ _rot_x(alpha)
+                axes.append(rotation[..., :, 2])
+                origins.append(position)
+                rotation = rotation @ _rot_z(theta)
+                position = position + d[..., None] * rotation[..., :, 2]
+            else:  # the joint acts along the previous z, then Rz(theta) Tz(d) Tx(a) Rx(alpha)
+                axes.append(rotation[..., :, 2])
+                origins.append(position)
+                position = position + d[..., None] * rotation[..., :, 2]
+                rotation = rotation @ _rot_z(theta)
+                position = position + a[..., None] * rotation[..., :, 0]
+                rotation = rotation @ _rot_x(alpha)
+            links.append(position)
+        return {
+            "axes": np.stack(axes, axis=-2),
+            "origins": np.stack(origins, axis=-2),
+            "rotation": rotation,
+            "position": position,
+            "links": np.stack(links, axis=-2),
+        }
+
+    def forward_kinematics(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
+        """The tool point in the base frame, shape (..., 3), for joint values shape (..., n_joints)."""
+        frames = self.frames(design, joints)
+        return frames["position"] + frames["rotation"] @ self.tool
+
+    def jacobian(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
+        """The geometric Jacobian ``[v; w]`` of the task point, shape (..., 6, n_joints), per radian."""
+        frames = self.frames(design, joints)
+        point = self.tool if self.torque_point is None else self.torque_point
+        reference = frames["position"] + frames["rotation"] @ point
+        axes, origins = frames["axes"], frames["origins"]
+        revolute = np.array([j.type == "R" for j in self.joints])
+        linear = np.where(revolute[:, None], np.cross(axes, reference[..., None, :] - origins), axes)
+        angular = np.where(revolute[:, None], axes, 0.0)
+        return np.swapaxes(np.concatenate([linear, angular], axis=-1), -1, -2)
+
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        rows = list(TASKS[self.option_values["task"]][0])
+        matrix = self.jacobian(design, poses)[..., rows, :]
+        return matrix, np.ones(matrix.shape[:-2], dtype=bool)
+
+    def compiled(self):
+        from ._chain_kernel import serial_chain
+
+        return serial_chain, self.encoded_options()
+
+    def encoded_options(self) -> NDArray[np.float64]:
+        """The chain as the flat array the compiled kernel reads (see :mod:`._chain_kernel`)."""
+        point = self.tool if self.torque_point is None else self.torque_point
+        head = [
+            len(self.joints),
+            CONVENTIONS.index(self.option_values["convention"]),
+            TASK_CODES[self.option_values["task"]],
+            *point,
+        ]
+        body = []
+        for k, joint in enumerate(self.joints):
+            body += [0.0 if joint.type == "R" else 1.0, *self._table[k], *self._sources[k]]
+        return np.array(head + body, dtype=np.float64)
+
+
+def _rot_x(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    c, s = np.cos(angle), np.sin(angle)
+    one, zero = np.ones_like(c), np.zeros_like(c)
+    return np.stack([np.stack([one, zero, zero], -1), np.stack([zero, c, -s], -1), np.stack([zero, s, c], -1)], -2)
+
+
+def _rot_z(angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    c, s = np.cos(angle), np.sin(angle)
+    one, zero = np.ones_like(c), np.zeros_like(c)
+    return np.stack([np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)], -2)

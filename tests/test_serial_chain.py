@@ -1,0 +1,191 @@
+"""Serial chains from DH tables: Jacobians against the Robotics Toolbox and finite differences."""
+
+import numpy as np
+import pytest
+
+from isoscale.models import SerialChain
+
+rtb = pytest.importorskip("roboticstoolbox")
+
+CONFIGURATIONS = 100
+
+
+def _rtb_robot_table(robot):
+    """Our joint table for a Robotics Toolbox DHRobot (angles in degrees, offsets into theta or d)."""
+    joints = []
+    for link in robot.links:
+        revolute = link.isrevolute
+        joint = {
+            "type": "R" if revolute else "P",
+            "a": link.a,
+            "alpha": np.rad2deg(link.alpha),
+            "d": link.d + (0.0 if revolute else link.offset),
+            "theta": np.rad2deg(link.offset) if revolute else np.rad2deg(link.theta),
+        }
+        joints.append(joint)
+    return joints
+
+
+def _ours(chain, robot, q):
+    """Our Jacobian (NumPy and compiled) at RTB joint values q (radians for R)."""
+    revolute = np.array([link.isrevolute for link in robot.links])
+    joints = np.where(revolute, np.rad2deg(q), q)
+    design = np.zeros(len(chain.design_names))
+    numpy_matrix, valid = chain.design_matrix(design, joints)
+    kernel, options = chain.compiled()
+    compiled = np.empty(chain.matrix_shape)
+    assert kernel(design, joints, options, compiled) and valid
+    return numpy_matrix, compiled
+
+
+def _rprprp():
+    """A chain with odd revolute and even prismatic joints (the paper's eq. 20-24 arm)."""
+    return rtb.DHRobot(
+        [
+            rtb.RevoluteDH(d=0.4, a=0.05, alpha=np.pi / 2),
+            rtb.PrismaticDH(theta=np.pi / 2, a=0.0, alpha=-np.pi / 2, offset=0.2),
+            rtb.RevoluteDH(d=0.0, a=0.3, alpha=np.pi / 2, offset=0.3),
+            rtb.PrismaticDH(theta=0.0, a=0.1, alpha=np.pi / 2),
+            rtb.RevoluteDH(d=0.15, a=0.0, alpha=-np.pi / 2),
+            rtb.PrismaticDH(theta=-np.pi / 4, a=0.02, alpha=0.0, offset=0.1),
+        ],
+        name="RPRPRP",
+    )
+
+
+ROBOTS = {
+    "puma560": (lambda: rtb.models.DH.Puma560(), "dh"),
+    "panda": (lambda: rtb.models.DH.Panda(), "mdh"),
+    "rprprp": (_rprprp, "dh"),
+}
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_jacobian_agrees_with_the_robotics_toolbox(name):
+    make, convention = ROBOTS[name]
+    robot = make()
+    tool = robot.tool.t  # the tool frame's origin in the last link frame
+    chain = SerialChain(_rtb_robot_table(robot), tool=tool, convention=convention)
+    rng = np.random.default_rng(len(name))
+    for _ in range(CONFIGURATIONS):
+        q = rng.uniform(-np.pi, np.pi, robot.n)
+        q[~np.array([link.isrevolute for link in robot.links])] = rng.uniform(-0.3, 0.5)
+        expected = robot.jacob0(q)
+        numpy_matrix, compiled = _ours(chain, robot, q)
+        np.testing.assert_allclose(numpy_matrix, expected, atol=1e-10, rtol=0)
+        np.testing.assert_allclose(compiled, expected, atol=1e-10, rtol=0)
+        np.testing.assert_allclose(chain.forward_kinematics(np.zeros(0), _degrees(robot, q)), robot.fkine(q).t, atol=1e-12)
+
+
+def _degrees(robot, q):
+    revolute = np.array([link.isrevolute for link in robot.links])
+    return np.where(revolute, np.rad2deg(q), q)
+
+
+@pytest.mark.parametrize("convention", ["dh", "mdh"])
+def test_jacobian_agrees_with_central_finite_differences(convention):
+    chain = SerialChain(
+        [
+            {"type": "R", "d": "d1", "alpha": 90},
+            {"type": "P", "theta": 90, "alpha": -90, "a": 0.05},
+            {"type": "R", "a": "a3", "alpha": 90, "theta": 10},
+            {"type": "P", "a": 0.1, "alpha": 90},
+            {"type": "R", "d": 0.15, "alpha": "twist"},
+            {"type": "R", "a": 0.02},
+            {"type": "R", "d": 0.1, "alpha": -90},
+        ],
+        tool=[0.01, -0.02, 0.12],
+        convention=convention,
+    )
+    rng = np.random.default_rng(7)
+    design = np.array([0.4, 0.3, 35.0])  # d1, a3, twist
+    revolute = np.array([j.type == "R" for j in chain.joints])
+    step = 1e-6
+    for _ in range(20):
+        q = np.where(revolute, rng.uniform(-180, 180, 7), rng.uniform(-0.2, 0.4, 7))
+        jacobian = chain.jacobian(design, q)
+        for k in range(7):
+            # A step of 1e-6 rad (in degrees for R) or 1e-6 length (P).
+            dq = np.zeros(7)
+            dq[k] = np.rad2deg(step) if revolute[k] else step
+            plus, minus = chain.frames(design, q + dq), chain.frames(design, q - dq)
+            p_plus = plus["position"] + plus["rotation"] @ chain.tool
+            p_minus = minus["position"] + minus["rotation"] @ chain.tool
+            np.testing.assert_allclose(jacobian[:3, k], (p_plus - p_minus) / (2 * step), atol=1e-8)
+            # Angular velocity: the skew part of dR/dq R^T.
+            skew = (plus["rotation"] - minus["rotation"]) / (2 * step) @ chain.frames(design, q)["rotation"].T
+            omega = np.array([skew[2, 1], skew[0, 2], skew[1, 0]])
+            np.testing.assert_allclose(jacobian[3:, k], omega, atol=1e-8)
+
+
+def test_task_rows_and_coordinates():
+    joints = [{"type": "R", "a": 1.0}, {"type": "P", "alpha": -90, "theta": 90}, {"type": "R", "alpha": 90}]
+    spatial = SerialChain(joints)
+    q = np.array([30.0, 0.4, -20.0])
+    full = spatial.jacobian(np.zeros(0), q)
+    for task, rows in (("spatial", [0, 1, 2, 3, 4, 5]), ("position", [0, 1, 2])):
+        chain = SerialChain(joints, task=task)
+        matrix, _ = chain.design_matrix(np.zeros(0), q)
+        np.testing.assert_array_equal(matrix, full[rows])
+        assert chain.matrix_shape == (len(rows), 3)
+    assert [c.name for c in spatial.actuator_coordinates] == ["tau1", "f2", "tau3"]
+    assert [c.kind for c in spatial.pose_coordinates] == ["angle", "length", "angle"]
+    assert [c.name for c in spatial.task_coordinates] == ["f_x", "f_y", "f_z", "tau_x", "tau_y", "tau_z"]
+
+
+def test_torque_point_gives_the_moments_about_it():
+    # Joint torques for a wrench given as a force f and the torque tau_c about the point c:
+    # directly, tau_p = tau_c + (c - p) x f at the tool point p, and J_p^T (f, tau_p).
+    joints = [
+        {"type": "R", "d": 0.3, "alpha": 90},
+        {"type": "R", "a": 0.4},
+        {"type": "R", "a": 0.3, "alpha": -90},
+        {"type": "R", "alpha": 90},
+    ]
+    tool, torque_point = np.array([0.0, 0.0, 0.1]), np.array([0.05, 0.02, 0.3])
+    at_tool = SerialChain(joints, tool=tool)
+    at_point = SerialChain(joints, tool=tool, torque_point=torque_point)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q = rng.uniform(-180, 180, 4)
+        f, tau_c = rng.standard_normal(3), rng.standard_normal(3)
+        frames = at_tool.frames(np.zeros(0), q)
+        p = frames["position"] + frames["rotation"] @ tool
+        c = frames["position"] + frames["rotation"] @ torque_point
+        tau_p = tau_c + np.cross(c - p, f)
+        direct = at_tool.jacobian(np.zeros(0), q).T @ np.concatenate([f, tau_p])
+        np.testing.assert_allclose(at_point.jacobian(np.zeros(0), q).T @ np.concatenate([f, tau_c]), direct, atol=1e-12)
+        # The same as the paper's S'_R with the off-diagonal block [c - p]_x R (eq. 20), R = I here.
+        skew = np.array([[0, -(c - p)[2], (c - p)[1]], [(c - p)[2], 0, -(c - p)[0]], [-(c - p)[1], (c - p)[0], 0]])
+        s_r = np.block([[np.eye(3), np.zeros((3, 3))], [skew, np.eye(3)]])
+        np.testing.assert_allclose(
+            at_point.jacobian(np.zeros(0), q).T, at_tool.jacobian(np.zeros(0), q).T @ s_r, atol=1e-12
+        )
+        kernel, options = at_point.compiled()
+        out = np.empty((6, 4))
+        kernel(np.zeros(0), q, options, out)
+        np.testing.assert_allclose(out, at_point.jacobian(np.zeros(0), q), atol=1e-14)
+
+
+def test_planar_task_needs_a_planar_chain():
+    planar = SerialChain([{"type": "R", "a": 1}, {"type": "R", "a": 1}, {"type": "R", "a": 0.5}], task="planar")
+    matrix, _ = planar.design_matrix(np.zeros(0), np.array([10.0, 20.0, 30.0]))
+    assert matrix.shape == (3, 3) and np.allclose(matrix[2], 1.0)
+    with pytest.raises(ValueError, match="x-y plane"):
+        SerialChain([{"type": "R", "alpha": 90}, {"type": "R", "a": 1}], task="planar")
+
+
+@pytest.mark.parametrize(
+    "joints, message",
+    [
+        ([{"type": "X"}], r"joints\[0\].type must be \"R\""),
+        ([{"type": "R"}, {"a": 1}], r"joints\[1\].type: missing"),
+        ([{"type": "R", "length": 1}], r"joints\[0\].length: unknown entry"),
+        ([{"type": "R", "a": float("nan")}], r"joints\[0\].a must be a finite number"),
+        ([{"type": "R", "a": "x", "alpha": "x"}], r"'x' is used both as a length and an angle"),
+        ([], "non-empty list"),
+    ],
+)
+def test_bad_joint_tables(joints, message):
+    with pytest.raises(ValueError, match=message):
+        SerialChain(joints)
