@@ -78,7 +78,8 @@ def test_the_optimisers_name_no_model():
     names = set()
     for cls in isoscale.models._REGISTRY.values():
         names |= {cls.name, cls.__name__}
-        function = cls().compiled()
+        model = cls(joints=[{"type": "R", "a": 1.0}]) if cls.study_entries else cls()
+        function = model.compiled()
         if function is not None:
             names.add(function[0].py_func.__name__)
     assert len(names) >= 12

@@ -74,7 +74,9 @@ def test_jacobian_agrees_with_the_robotics_toolbox(name):
         numpy_matrix, compiled = _ours(chain, robot, q)
         np.testing.assert_allclose(numpy_matrix, expected, atol=1e-10, rtol=0)
         np.testing.assert_allclose(compiled, expected, atol=1e-10, rtol=0)
-        np.testing.assert_allclose(chain.forward_kinematics(np.zeros(0), _degrees(robot, q)), robot.fkine(q).t, atol=1e-12)
+        np.testing.assert_allclose(
+            chain.forward_kinematics(np.zeros(0), _degrees(robot, q)), robot.fkine(q).t, atol=1e-12
+        )
 
 
 def _degrees(robot, q):
@@ -154,9 +156,13 @@ def test_torque_point_gives_the_moments_about_it():
         c = frames["position"] + frames["rotation"] @ torque_point
         tau_p = tau_c + np.cross(c - p, f)
         direct = at_tool.jacobian(np.zeros(0), q).T @ np.concatenate([f, tau_p])
-        np.testing.assert_allclose(at_point.jacobian(np.zeros(0), q).T @ np.concatenate([f, tau_c]), direct, atol=1e-12)
+        np.testing.assert_allclose(
+            at_point.jacobian(np.zeros(0), q).T @ np.concatenate([f, tau_c]), direct, atol=1e-12
+        )
         # The same as the paper's S'_R with the off-diagonal block [c - p]_x R (eq. 20), R = I here.
-        skew = np.array([[0, -(c - p)[2], (c - p)[1]], [(c - p)[2], 0, -(c - p)[0]], [-(c - p)[1], (c - p)[0], 0]])
+        skew = np.array(
+            [[0, -(c - p)[2], (c - p)[1]], [(c - p)[2], 0, -(c - p)[0]], [-(c - p)[1], (c - p)[0], 0]]
+        )
         s_r = np.block([[np.eye(3), np.zeros((3, 3))], [skew, np.eye(3)]])
         np.testing.assert_allclose(
             at_point.jacobian(np.zeros(0), q).T, at_tool.jacobian(np.zeros(0), q).T @ s_r, atol=1e-12
@@ -168,7 +174,9 @@ def test_torque_point_gives_the_moments_about_it():
 
 
 def test_planar_task_needs_a_planar_chain():
-    planar = SerialChain([{"type": "R", "a": 1}, {"type": "R", "a": 1}, {"type": "R", "a": 0.5}], task="planar")
+    planar = SerialChain(
+        [{"type": "R", "a": 1}, {"type": "R", "a": 1}, {"type": "R", "a": 0.5}], task="planar"
+    )
     matrix, _ = planar.design_matrix(np.zeros(0), np.array([10.0, 20.0, 30.0]))
     assert matrix.shape == (3, 3) and np.allclose(matrix[2], 1.0)
     with pytest.raises(ValueError, match="x-y plane"):

@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .evaluation import DesignEvaluation, normalized_design_matrices, pose_array
-from .grids import Grid
+from .grids import Axis, Grid
 from .models.base import MechanismGeometry, Model
 from .numerics.isotropy import SINGULAR_RTOL
 from .numerics.scaling import Relation
@@ -161,6 +161,8 @@ class IsotropySlices:
         Those poses by coordinate name.
     gii, sigma_min, sigma_max : float
         From the evaluation.
+    fixed : dict of str to float
+        The workspace axes held at one value (not mapped).
     """
 
     x_name: str
@@ -177,6 +179,7 @@ class IsotropySlices:
     gii: float
     sigma_min: float
     sigma_max: float
+    fixed: dict[str, float] = field(default_factory=dict)
 
     @property
     def n_slices(self) -> int:
@@ -233,6 +236,37 @@ def _grid_index(workspace: Grid, pose: Mapping[str, float], what: str) -> tuple[
     return tuple(index)
 
 
+def map_workspace(workspace: Grid, pose: Mapping[str, float], axes: Sequence[str] | None = None) -> Grid:
+    """The workspace cut to two mapped axes, every other one fixed at its value in ``pose``.
+
+    Parameters
+    ----------
+    workspace : Grid
+    pose : mapping of str to float
+        A pose on the grid (e.g. an evaluation's pose of sigma_min): the values of
+        the fixed axes.
+    axes : (str, str), optional
+        The mapped axes; default the two with the most values (the first ones on a tie).
+
+    Returns
+    -------
+    Grid
+        The same axes in the same order, the fixed ones with one value each.
+    """
+    names = list(workspace.names)
+    if axes is None:
+        order = sorted(range(len(names)), key=lambda k: (-len(workspace.axes[k]), k))
+        axes = [names[k] for k in sorted(order[:2])]
+    mapped = list(axes)
+    if len(mapped) != 2 or len(set(mapped)) != 2 or not set(mapped) <= set(names):
+        raise ValueError(f"axes must be two distinct workspace axes of {names}, got {axes!r}")
+    index = _grid_index(workspace, pose, "the fixed axes")
+    return Grid(
+        axis if axis.name in mapped else Axis.single(axis.name, float(axis.values[index[k]]))
+        for k, axis in enumerate(workspace.axes)
+    )
+
+
 def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySlices:
     """The local isotropy of an evaluated design as x-y maps on its workspace grid.
 
@@ -241,22 +275,25 @@ def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySl
     evaluation : DesignEvaluation
         From :func:`isoscale.evaluate_design` over ``workspace``.
     workspace : Grid
-        The grid the evaluation was made on, with 2 axes (x, y) or 3 (x, y and
-        an orientation, sliced); its points are the evaluation's poses in C order.
+        The grid the evaluation was made on, with 2 axes of several values
+        (mapped as x, y) or 3 (x, y and a third, sliced), in its order; axes with
+        one value are fixed (see :func:`map_workspace`). Its points are the
+        evaluation's poses in C order.
 
     Returns
     -------
     IsotropySlices
-        One map for a 2-D workspace, one per value of the third coordinate otherwise.
+        One map for two mapped axes, one per value of the third otherwise.
     """
     if not isinstance(evaluation, DesignEvaluation):
         raise ValueError(f"evaluation must be a DesignEvaluation, got {type(evaluation).__name__}")
     if not isinstance(workspace, Grid):
         raise ValueError(f"workspace must be a Grid, got {type(workspace).__name__}")
-    if len(workspace.shape) not in (2, 3):
+    varying = [k for k, axis in enumerate(workspace.axes) if len(axis) > 1]
+    if len(varying) not in (2, 3):
         raise ValueError(
-            f"workspace must have 2 or 3 axes to be mapped, got {len(workspace.shape)} "
-            f"({', '.join(workspace.names)})"
+            f"workspace must have 2 or 3 axes of several values to be mapped, got {len(varying)} "
+            f"({', '.join(workspace.names)}); cut it with map_workspace()"
         )
     poses = np.asarray(evaluation.poses)
     if poses.shape != (workspace.size, len(workspace.shape)) or not np.allclose(
@@ -272,22 +309,30 @@ def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySl
             f"workspace axes {list(workspace.names)} do not match the evaluation's pose "
             f"coordinates {list(worst['sigma_min'])}"
         )
-    grid = np.asarray(evaluation.local_isotropy, dtype=np.float64).reshape(workspace.shape)
+    shape = tuple(workspace.shape[k] for k in varying)
+    grid = np.asarray(evaluation.local_isotropy, dtype=np.float64).reshape(shape)
     if grid.ndim == 2:
         grid = grid[..., None]
     # (nx, ny, n_slices) -> (n_slices, ny, nx): image order.
     values = np.ascontiguousarray(np.transpose(grid, (2, 1, 0)))
-    third = workspace.axes[2] if len(workspace.axes) == 3 else None
+    x_axis, y_axis = workspace.axes[varying[0]], workspace.axes[varying[1]]
+    third = workspace.axes[varying[2]] if len(varying) == 3 else None
+
+    def index_of(pose: Mapping[str, float], what: str) -> tuple[int, ...]:
+        full = _grid_index(workspace, pose, what)
+        return tuple(full[k] for k in varying)
+
     return IsotropySlices(
-        x_name=workspace.axes[0].name,
-        y_name=workspace.axes[1].name,
-        x=np.array(workspace.axes[0].values),
-        y=np.array(workspace.axes[1].values),
+        x_name=x_axis.name,
+        y_name=y_axis.name,
+        x=np.array(x_axis.values),
+        y=np.array(y_axis.values),
         values=values,
         slice_name=third.name if third is not None else None,
         slice_values=np.array(third.values) if third is not None else None,
-        sigma_min_index=_grid_index(workspace, worst["sigma_min"], "sigma_min"),
-        sigma_max_index=_grid_index(workspace, worst["sigma_max"], "sigma_max"),
+        sigma_min_index=index_of(worst["sigma_min"], "sigma_min"),
+        sigma_max_index=index_of(worst["sigma_max"], "sigma_max"),
+        fixed={axis.name: float(axis.values[0]) for axis in workspace.axes if len(axis) == 1},
         sigma_min_pose=dict(worst["sigma_min"]),
         sigma_max_pose=dict(worst["sigma_max"]),
         gii=float(evaluation.gii),

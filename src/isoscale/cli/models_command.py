@@ -21,7 +21,7 @@ class ModelsCommand(Command):
         )
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..models import KINDS, get_model, model_names
+        from ..models import KINDS, get_model, model_class, model_names
 
         unit_of: Callable[[str], str] = KINDS.__getitem__
         if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
@@ -36,7 +36,14 @@ class ModelsCommand(Command):
 
             print(f"{study.model.name} as {study.source} uses it (units: {study.units_read()})")
         else:
-            models = [get_model(name) for name in ([args.name] if args.name else model_names())]
+            models = []
+            for name in [args.name] if args.name else model_names():
+                cls = model_class(name)
+                if cls.study_contract:  # built from a table in the study: explain the table
+                    print(f"{cls.name}: {cls.summary}\n  relation             {cls.relation.value}")
+                    print("  " + cls.study_contract.rstrip().replace("\n", "\n  ") + "\n")
+                else:
+                    models.append(get_model(name))
 
         for model in models:
 

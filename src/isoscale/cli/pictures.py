@@ -8,8 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from ..evaluation import DesignEvaluation
-from ..models import Model
+from .. import visuals
+from ..evaluation import DesignEvaluation, evaluate_design
+from ..models import Model, SerialChain
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
 
@@ -55,12 +56,33 @@ def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path
                 folder / "mechanism.png",
             )
         )
+    elif isinstance(model, SerialChain):
+        pose = evaluation.worst_poses["sigma_min"]
+        paths.append(
+            _save(
+                lambda: plots.plot_chain(
+                    model,
+                    params,
+                    pose,
+                    title=f"{title}\nat the pose of sigma_min",
+                    length_unit=study.units.unit_of("length"),
+                ),
+                folder / "mechanism.png",
+            )
+        )
     else:
         print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
+    mapped, mapped_evaluation = workspace, evaluation
+    if sum(len(axis) > 1 for axis in workspace.axes) > 3:
+        # Two axes mapped, the others held at the pose of sigma_min.
+        mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"])
+        mapped_evaluation = evaluate_design(model, params, mapped, *problem.scalings(0))
+        held = [axis.name for axis in mapped.axes if len(axis) == 1]
+        print(f"  pictures     isotropy map with {', '.join(held)} held at the pose of sigma_min")
     return [
         *paths,
         _save(
-            lambda: plots.plot_isotropy_map(evaluation, workspace, units=units),
+            lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
             folder / "isotropy.png",
         ),
         _save(

@@ -179,6 +179,8 @@ class Model(abc.ABC):
     #: ``[mechanism]`` keys of a study file beyond the string options (e.g. a joint table),
     #: passed to :meth:`from_study`.
     study_entries: ClassVar[tuple[str, ...]] = ()
+    #: For a model described by such entries: the text that explains them (``isoscale models NAME``).
+    study_contract: ClassVar[str] = ""
 
     @classmethod
     def from_study(cls, entries: Mapping[str, Any], units: Any) -> Model:

@@ -14,13 +14,12 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from ..numerics.validation import check_choice
 from .base import Coordinate, Model
 
 __all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
@@ -42,11 +41,46 @@ TASKS: dict[str, tuple[tuple[int, ...], tuple[Coordinate, ...]]] = {
             Coordinate("tau_z", "torque"),
         ),
     ),
-    "position": ((0, 1, 2), (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("f_z", "force"))),
-    "planar": ((0, 1, 5), (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("tau_z", "torque"))),
+    "position": (
+        (0, 1, 2),
+        (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("f_z", "force")),
+    ),
+    "planar": (
+        (0, 1, 5),
+        (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("tau_z", "torque")),
+    ),
 }
 CONVENTIONS = ("dh", "mdh")
 TASK_CODES = {name: code for code, name in enumerate(TASKS)}
+
+
+#: What ``isoscale models serial-chain`` prints: the study-file contract.
+STUDY_CONTRACT = """\
+[mechanism]
+model = "serial-chain"
+convention = "dh"        # "dh": standard Denavit-Hartenberg, Rz(theta) Tz(d) Tx(a) Rx(alpha);
+                         # "mdh": modified (Craig), Rx(alpha) Tx(a) Rz(theta) Tz(d)
+task = "spatial"         # rows kept of [v_x v_y v_z w_x w_y w_z] and the task coordinates:
+                         # "spatial": f_x f_y f_z tau_x tau_y tau_z; "position": f_x f_y f_z;
+                         # "planar": f_x f_y tau_z (every R axis along base z, every P axis in x-y)
+tool = [0, 0, 0.1]       # the task point in the last link frame (default: its origin)
+torque_point = [0, 0, 0.3]   # optional: torques are about this point of the last link frame;
+                             # S'_R gains the block [c - p]_x R (eq. 20), c - p at each pose
+joints = [               # base to tip
+  { type = "R", d = 0.6718, alpha = 90 },            # R: the joint variable adds to theta
+  { type = "R", a = "a2" },                          # a string names a [design] axis
+  { type = "P", theta = 90, a = 0.05, alpha = -90 }, # P: the joint variable adds to d
+]
+Joint entries: type ("R" or "P"), a and d (lengths), alpha and theta (degrees); missing ones are 0;
+numbers are in the study's units, quantities ("0.2 m", "90 deg") are converted.
+Design parameters: the names the joint entries use (a [design] axis that no entry uses is an error).
+Workspace: joint space, axes q1 ... qn (degrees for R, the length unit for P).
+Actuators (S_J order): tau_i (torque) for a revolute joint i, f_i (force) for a prismatic one.
+The design matrix is the geometric Jacobian of the task point (per radian), task rows x joints;
+the relation is serial (eq. 28-30): Jhat^T = S_J^-1 J^T S_T. For a redundant (more joints than task
+rows) or deficient chain Jhat is not square: the GII uses its min(n, m)-th singular value.
+[task] max: one entry per task row; rotation: a 3 x 3 rotation (both blocks, eq. 20) or a full matrix.
+"""
 
 
 @dataclass(frozen=True)
@@ -65,15 +99,17 @@ def _joint(entry: Any, index: int) -> ChainJoint:
     if isinstance(entry, ChainJoint):
         return entry
     if not isinstance(entry, Mapping):
-        raise ValueError(f"{where} must be a table like {{ type = \"R\", a = 0.4 }}, got {entry!r}")
+        raise ValueError(f'{where} must be a table like {{ type = "R", a = 0.4 }}, got {entry!r}')
     unknown = [key for key in entry if key not in ("type", *JOINT_ENTRIES)]
     if unknown:
-        raise ValueError(f"{where}.{unknown[0]}: unknown entry (a joint has type, {', '.join(JOINT_ENTRIES)})")
+        raise ValueError(
+            f"{where}.{unknown[0]}: unknown entry (a joint has type, {', '.join(JOINT_ENTRIES)})"
+        )
     if "type" not in entry:
-        raise ValueError(f"{where}.type: missing (\"R\" for revolute or \"P\" for prismatic)")
+        raise ValueError(f'{where}.type: missing ("R" for revolute or "P" for prismatic)')
     kind = entry["type"]
     if kind not in ("R", "P"):
-        raise ValueError(f"{where}.type must be \"R\" (revolute) or \"P\" (prismatic), got {kind!r}")
+        raise ValueError(f'{where}.type must be "R" (revolute) or "P" (prismatic), got {kind!r}')
     values: dict[str, float | str] = {}
     for key in JOINT_ENTRIES:
         value = entry.get(key, 0.0)
@@ -81,9 +117,11 @@ def _joint(entry: Any, index: int) -> ChainJoint:
             if not value.isidentifier():
                 raise ValueError(f"{where}.{key}: {value!r} is not a design parameter name")
         elif isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"{where}.{key} must be a finite number or a design parameter name, got {value!r}")
+            raise ValueError(
+                f"{where}.{key} must be a finite number or a design parameter name, got {value!r}"
+            )
         values[key] = value if isinstance(value, str) else float(value)
-    return ChainJoint(kind, **values)  # type: ignore[arg-type]
+    return ChainJoint(kind, **values)
 
 
 def _point(value: Any, name: str) -> NDArray[np.float64]:
@@ -129,13 +167,14 @@ class SerialChain(Model):
     name = "serial-chain"
     summary = "serial arm from a Denavit-Hartenberg table: any number of R and P joints"
     relation = Relation.SERIAL
-    options = {"convention": CONVENTIONS, "task": tuple(TASKS)}
+    options: ClassVar[dict[str, tuple[str, ...]]] = {"convention": CONVENTIONS, "task": tuple(TASKS)}
     study_entries = ("joints", "tool", "torque_point")
+    study_contract = STUDY_CONTRACT
     # Per instance (set in __init__): the coordinates depend on the table.
-    design_parameters = ()
-    pose_coordinates = ()
-    task_coordinates = ()
-    actuator_coordinates = ()
+    design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
+    pose_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+    task_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+    actuator_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
 
     def __init__(
         self,
@@ -186,7 +225,7 @@ class SerialChain(Model):
         read = []
         for k, joint in enumerate(joints):
             if not isinstance(joint, Mapping):
-                raise ValueError(f"joints[{k}] must be a table like {{ type = \"R\", a = 0.4 }}, got {joint!r}")
+                raise ValueError(f'joints[{k}] must be a table like {{ type = "R", a = 0.4 }}, got {joint!r}')
             converted = dict(joint)
             for key in JOINT_ENTRIES:
                 value = joint.get(key)
@@ -238,8 +277,8 @@ class SerialChain(Model):
     def _check_planar(self) -> None:
         rng = np.random.default_rng(0)
         design = rng.uniform(0.5, 2.0, (16, len(self.design_names)))
-        for k, name in enumerate(self.design_names):
-            if self.design_parameters[k].kind == "angle":
+        for k, coordinate in enumerate(self.design_parameters):
+            if coordinate.kind == "angle":
                 design[:, k] = rng.uniform(-180.0, 180.0, 16)
         joints = rng.uniform(-180.0, 180.0, (16, len(self.joints)))
         frames = self.frames(design, joints)
@@ -308,6 +347,31 @@ class SerialChain(Model):
             "links": np.stack(links, axis=-2),
         }
 
+    def chain_points(self, design: ArrayLike, joints: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """The chain at one pose, for drawing in 3-D (see :func:`isoscale.plots.plot_chain`).
+
+        Parameters
+        ----------
+        design : array_like, shape (n_design,)
+        joints : array_like, shape (n_joints,)
+
+        Returns
+        -------
+        dict
+            ``links``: shape (n_joints + 2, 3), the frame origins from the base to
+            the last link, then the tool point; ``joints``: shape (n_joints, 3),
+            points on the joint axes; ``axes``: shape (n_joints, 3), their
+            directions; ``revolute``: shape (n_joints,), bool.
+        """
+        frames = self.frames(np.asarray(design, float)[None], np.asarray(joints, float)[None])
+        tool = frames["position"][0] + frames["rotation"][0] @ self.tool
+        return {
+            "links": np.vstack([frames["links"][0], tool[None]]),
+            "joints": frames["origins"][0],
+            "axes": frames["axes"][0],
+            "revolute": np.array([j.type == "R" for j in self.joints]),
+        }
+
     def forward_kinematics(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
         """The tool point in the base frame, shape (..., 3), for joint values shape (..., n_joints)."""
         frames = self.frames(design, joints)
@@ -354,10 +418,14 @@ class SerialChain(Model):
 def _rot_x(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     c, s = np.cos(angle), np.sin(angle)
     one, zero = np.ones_like(c), np.zeros_like(c)
-    return np.stack([np.stack([one, zero, zero], -1), np.stack([zero, c, -s], -1), np.stack([zero, s, c], -1)], -2)
+    return np.stack(
+        [np.stack([one, zero, zero], -1), np.stack([zero, c, -s], -1), np.stack([zero, s, c], -1)], -2
+    )
 
 
 def _rot_z(angle: NDArray[np.float64]) -> NDArray[np.float64]:
     c, s = np.cos(angle), np.sin(angle)
     one, zero = np.ones_like(c), np.zeros_like(c)
-    return np.stack([np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)], -2)
+    return np.stack(
+        [np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)], -2
+    )

@@ -6,6 +6,7 @@ library's objects, computes what it draws with the plotting-free helpers of
 ``ax`` (a new figure when None) and returns the Axes.
 
 - :func:`plot_mechanism`: the mechanism at a pose (the paper's Fig. 5, 6, 9);
+- :func:`plot_chain`: a serial chain in 3-D at a pose;
 - :func:`plot_isotropy_map`: the local isotropy over the workspace, with the
   poses of the extreme singular values;
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
@@ -24,6 +25,7 @@ pyplot state) and save with :func:`save_figure` (atomic PNG)::
 and leaves the backend as the user has it.
 """
 
+from ._chain import plot_chain
 from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_map
@@ -33,6 +35,7 @@ from ._sweep import plot_sweep
 __all__ = [
     "figure_of",
     "offscreen",
+    "plot_chain",
     "plot_force_ellipses",
     "plot_isotropy_map",
     "plot_mechanism",

@@ -133,7 +133,8 @@ def plot_isotropy_map(
                     clip_on=False,
                 )
                 handles[label] = line
-        ax.set_aspect("equal")
+        if {data.x_name, data.y_name} == {"x", "y"}:  # a plane: true proportions
+            ax.set_aspect("equal")
         ax.set_xlabel(coordinate_label(data.x_name, units))
         ax.set_ylabel(coordinate_label(data.y_name, units))
         if three:
@@ -172,5 +173,11 @@ def plot_isotropy_map(
                 f"\n{len(chosen)} of {data.n_slices} {display_name(data.slice_name)} slices shown, "
                 f"those of the extremes among them"
             )
+        if data.fixed:
+            held = ", ".join(
+                f"{display_name(name)} = {value:g}{(' ' + (units or {}).get(name, '')).rstrip()}"
+                for name, value in data.fixed.items()
+            )
+            shown += f"\nat {held}"
         fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}{shown}", fontsize="medium")
     return axes_list[0] if not three else np.array(axes_list, dtype=object)
