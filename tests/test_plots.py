@@ -316,3 +316,67 @@ def test_sweep_puts_actuator_sizes_on_their_own_axis():
     assert par_ax.get_ylabel() == "optimal l1, l2, l3 [cm]"
     assert sizes.get_ylabel() == "optimal t1, t2 [N*cm]" and sizes.get_yscale() == "log"  # spans 1e5
     assert not hasattr(par_ax, "_isoscale_angle_axis")
+
+
+# -- serial chains: the 3-D picture and maps of two of many workspace axes -----------------------
+
+
+def _chain():
+    from isoscale.models import SerialChain
+
+    return SerialChain(
+        [
+            {"type": "R", "d": 0.4, "alpha": 90},
+            {"type": "P", "theta": 90, "alpha": 90},
+            {"type": "R", "a": "a3"},
+        ],
+        tool=[0.0, 0.0, 0.1],
+    )
+
+
+def test_plot_chain_draws_the_links_through_the_frames_to_the_tool():
+    chain = _chain()
+    pose = {"q1": 30.0, "q2": 0.2, "q3": -45.0}
+    ax = isoscale.plots.plot_chain(chain, {"a3": 0.3}, pose, length_unit="m")
+    links = ax.get_lines()[0]
+    x, y, z = (np.asarray(v) for v in links.get_data_3d())
+    expected = chain.chain_points(np.array([0.3]), np.array([30.0, 0.2, -45.0]))["links"]
+    np.testing.assert_allclose(np.column_stack([x, y, z]), expected)
+    np.testing.assert_allclose(
+        expected[-1], chain.forward_kinematics(np.array([0.3]), np.array([30.0, 0.2, -45.0]))
+    )
+    labels = {t.get_text() for t in ax.get_legend().get_texts()}
+    assert {"revolute joint", "prismatic joint", "tool point", "base"} <= labels
+    assert ax.get_xlabel() == "x [m]"
+    plt.close(ax.figure)
+    with pytest.raises(ValueError, match="3-D Axes"):
+        isoscale.plots.plot_chain(chain, {"a3": 0.3}, pose, ax=plt.figure().add_subplot())
+
+
+def test_an_isotropy_map_of_two_of_four_workspace_axes():
+    from isoscale.grids import Axis, Grid
+    from isoscale.models import SerialChain
+    from isoscale.visuals import map_workspace
+
+    workspace = Grid(
+        [Axis.from_num("q1", -30, 30, 3), Axis.from_num("q2", 0.1, 0.3, 4), Axis.from_num("q3", -60, -30, 5)]
+    )
+    position = SerialChain(_chain().joints, task="position")
+    s_t, s_j = isoscale.task_scaling([1, 1, 1]), isoscale.joint_scaling([1, 1, 1])
+    full = isoscale.evaluate_design(position, {"a3": 0.3}, workspace, s_t, s_j)
+    cut = map_workspace(workspace, full.worst_poses["sigma_min"], axes=("q2", "q3"))
+    assert cut.shape == (1, 4, 5)
+    assert cut.axes[0].values[0] == full.worst_poses["sigma_min"]["q1"]
+    evaluation = isoscale.evaluate_design(position, {"a3": 0.3}, cut, s_t, s_j)
+    ax = isoscale.plots.plot_isotropy_map(evaluation, cut)
+    mesh = next(c for c in ax.collections if isinstance(c, QuadMesh))
+    np.testing.assert_allclose(
+        np.asarray(mesh.get_array()).reshape(5, 4), np.reshape(evaluation.local_isotropy, (4, 5)).T
+    )
+    assert "at q1 = " in ax.figure.get_suptitle()
+    assert ax.get_xlabel().startswith("q2") and ax.get_ylabel().startswith("q3")
+    plt.close(ax.figure)
+    # By default the two axes with the most values.
+    assert [len(a) for a in map_workspace(workspace, full.worst_poses["sigma_min"]).axes] == [1, 4, 5]
+    with pytest.raises(ValueError, match="two distinct workspace axes"):
+        map_workspace(workspace, full.worst_poses["sigma_min"], axes=("q2", "q2"))

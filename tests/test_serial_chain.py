@@ -42,12 +42,12 @@ def _rprprp():
     """A chain with odd revolute and even prismatic joints (the paper's eq. 20-24 arm)."""
     return rtb.DHRobot(
         [
-            rtb.RevoluteDH(d=0.4, a=0.05, alpha=np.pi / 2),
-            rtb.PrismaticDH(theta=np.pi / 2, a=0.0, alpha=-np.pi / 2, offset=0.2),
-            rtb.RevoluteDH(d=0.0, a=0.3, alpha=np.pi / 2, offset=0.3),
-            rtb.PrismaticDH(theta=0.0, a=0.1, alpha=np.pi / 2),
-            rtb.RevoluteDH(d=0.15, a=0.0, alpha=-np.pi / 2),
-            rtb.PrismaticDH(theta=-np.pi / 4, a=0.02, alpha=0.0, offset=0.1),
+            rtb.RevoluteDH(d=0.4, alpha=np.pi / 2),
+            rtb.PrismaticDH(theta=np.pi / 2, alpha=np.pi / 2, offset=0.2),
+            rtb.RevoluteDH(a=0.3, alpha=-np.pi / 2, offset=0.3),
+            rtb.PrismaticDH(theta=np.pi / 2, alpha=np.pi / 2, offset=0.1),
+            rtb.RevoluteDH(d=0.15, alpha=np.pi / 2),
+            rtb.PrismaticDH(a=0.02, alpha=-np.pi / 2, offset=0.05),
         ],
         name="RPRPRP",
     )

@@ -1,0 +1,139 @@
+"""Serial chains in study files: the examples, units, and bad input named by its key."""
+
+import copy
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from isoscale.cli.main import main
+from isoscale.optimizers import cull, exhaustive_search
+from isoscale.studies import StudyError, parse_study
+from isoscale.studies.runner import evaluate_study
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+CHAIN_EXAMPLES = ["puma-6r", "rprprp", "redundant-7r"]
+
+
+def _data(name):
+    with open(EXAMPLES / f"{name}.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+@pytest.mark.parametrize("name", CHAIN_EXAMPLES)
+def test_culling_finds_the_exhaustive_optimum_of_each_example(name):
+    study = parse_study(_data(name))
+    problem = study.problem()
+    reference = exhaustive_search(problem)
+    result = cull(problem)
+    assert result.success and reference.success
+    assert result.index == reference.index and result.fun == reference.fun
+    # The NumPy path (NumPy Jacobians, LAPACK) at the optimum agrees to rounding.
+    numpy_path = evaluate_study(study, {name: result.x[name] for name in study.design})
+    assert numpy_path.gii == pytest.approx(reference.fun, rel=1e-10)
+
+
+def _scaled(value, factor):
+    """A study value in metres (a number, or a quantity string left as it is) in millimetres."""
+    return value * factor if isinstance(value, (int, float)) and not isinstance(value, bool) else value
+
+
+def test_millimetres_instead_of_metres_change_no_gii():
+    data = _data("puma-6r")
+    metres = evaluate_study(parse_study(data), {"a2": 0.5, "d4": 0.4})
+    mm = copy.deepcopy(data)
+    mm["units"] = {"length": "mm"}
+    mechanism = mm["mechanism"]
+    mechanism["tool"] = [1000 * v for v in mechanism["tool"]]
+    for joint in mechanism["joints"]:
+        for key in ("a", "d"):
+            joint[key] = _scaled(joint.get(key, 0.0), 1000)
+    for name in ("a2", "d4"):
+        axis = mm["design"][name]
+        mm["design"][name] = {k: v * 1000 for k, v in axis.items()}
+    # Torques (task and actuators) are now in N*mm.
+    mm["task"]["max"] = mm["task"]["max"][:3] + [1000 * v for v in mm["task"]["max"][3:]]
+    mm["actuators"]["max"] = [1000 * v for v in mm["actuators"]["max"]]
+    millimetres = evaluate_study(parse_study(mm), {"a2": 500.0, "d4": 400.0})
+    assert millimetres.gii == pytest.approx(metres.gii, rel=1e-12)
+    assert metres.gii > 0.05
+
+
+def test_quantities_in_the_joint_table_are_converted():
+    data = _data("puma-6r")
+    quantities = copy.deepcopy(data)
+    quantities["mechanism"]["joints"][0]["d"] = "671.8 mm"
+    quantities["mechanism"]["joints"][0]["alpha"] = "0.25 turn"
+    quantities["mechanism"]["tool"] = ["0 mm", "0 mm", "10 cm"]
+    expected = evaluate_study(parse_study(data), {"a2": 0.5, "d4": 0.4}).gii
+    assert evaluate_study(parse_study(quantities), {"a2": 0.5, "d4": 0.4}).gii == pytest.approx(
+        expected, rel=1e-12
+    )
+
+
+def _bad(edit):
+    data = _data("rprprp")
+    edit(data)
+    return data
+
+
+def _joint(k, key, value):
+    def edit(data):
+        data["mechanism"]["joints"][k][key] = value
+
+    return edit
+
+
+BAD = [
+    (_joint(1, "type", "X"), r"joints\[1\]\.type must be \"R\""),
+    (_joint(2, "length", 0.3), r"joints\[2\]\.length: unknown entry"),
+    (_joint(0, "d", "2 N"), r"joints\[0\]\.d:.*length"),
+    (lambda d: d["design"].update(unused={"min": 1, "max": 2, "step": 1}), r"design\.unused"),
+    (lambda d: d["design"].pop("a3"), r"a3"),
+    (lambda d: d["mechanism"].update(task="planar"), r"x-y plane"),
+    (lambda d: d["mechanism"].update(torque_point=[0, 0]), r"torque_point must be a point"),
+    (lambda d: d["mechanism"].update(joint=[]), r"mechanism\.joint"),
+    (lambda d: d["mechanism"].pop("joints"), r"joints must be a non-empty list"),
+    # Mixed joints: a prismatic joint's actuator is a force, a revolute one's a torque.
+    (lambda d: d["actuators"]["max"].__setitem__(5, "20 N*m"), r"actuators\.max\[5\].*force"),
+    (lambda d: d["actuators"]["max"].__setitem__(0, "50 N"), r"actuators\.max\[0\].*torque"),
+]
+
+
+@pytest.mark.parametrize("edit, message", BAD)
+def test_bad_chain_studies_name_the_key(edit, message):
+    with pytest.raises(StudyError, match=message):
+        parse_study(_bad(edit))
+
+
+def test_a_bad_chain_study_exits_2_on_the_command_line(tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    text = (
+        (EXAMPLES / "rprprp.toml")
+        .read_text()
+        .replace('{ type = "P", theta = 90, alpha = 90, d = 0.2 }', '{ type = "X" }')
+    )
+    path.write_text(text)
+    assert main(["optimize", str(path), "--quiet"]) == 2
+    assert "joints[1].type" in capsys.readouterr().err
+
+
+def test_the_models_command_explains_the_contract(capsys):
+    assert main(["models", "serial-chain"]) == 0
+    out = capsys.readouterr().out
+    for word in ("convention", "task", "tool", "torque_point", "joints", "q1 ... qn", "tau_i", "f_i"):
+        assert word in out
+
+
+def test_the_redundant_arm_uses_its_sixth_singular_value():
+    study = parse_study(_data("redundant-7r"))
+    evaluation = evaluate_study(study, {"upper": 0.3, "forearm": 0.4})
+    problem = study.problem({"upper": 0.3, "forearm": 0.4})
+    from isoscale.evaluation import normalized_design_matrices
+
+    design, _ = problem.designs(np.array([0]))
+    matrices, _ = normalized_design_matrices(study.model, design, problem.poses, *problem.scalings(0))
+    assert matrices.shape[-2:] == (7, 6)
+    s = np.linalg.svd(matrices, compute_uv=False)
+    assert evaluation.gii == pytest.approx(s[..., 5].min() / s[..., 0].max(), rel=1e-10)
