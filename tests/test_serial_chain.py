@@ -197,3 +197,168 @@ def test_planar_task_needs_a_planar_chain():
 def test_bad_joint_tables(joints, message):
     with pytest.raises(ValueError, match=message):
         SerialChain(joints)
+
+
+# -- task-space poses: inverse kinematics --------------------------------------------------------
+
+PUMA_JOINTS = [
+    {"type": "R", "d": 0.6718, "alpha": 90},
+    {"type": "R", "a": 0.4318},
+    {"type": "R", "a": 0.0203, "d": 0.15005, "alpha": -90},
+    {"type": "R", "d": 0.4318, "alpha": 90},
+    {"type": "R", "alpha": -90},
+    {"type": "R"},
+]
+PUMA_SEED = [0.0, 45.0, -180.0, 0.0, 45.0, 0.0]
+
+
+def _rotation(rpy):
+    roll, pitch, yaw = np.deg2rad(rpy)
+    rx = np.array([[1, 0, 0], [0, np.cos(roll), -np.sin(roll)], [0, np.sin(roll), np.cos(roll)]])
+    ry = np.array([[np.cos(pitch), 0, np.sin(pitch)], [0, 1, 0], [-np.sin(pitch), 0, np.cos(pitch)]])
+    rz = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def test_inverse_kinematics_round_trip_of_a_spatial_arm():
+    chain = SerialChain(PUMA_JOINTS, tool=[0, 0, 0.1], poses="task", seed=PUMA_SEED)
+    joints = SerialChain(PUMA_JOINTS, tool=[0, 0, 0.1])
+    rng = np.random.default_rng(11)
+    # Targets: the tool poses of joint values around the seed (the seed's branch).
+    q = np.array(PUMA_SEED) + rng.uniform(-25, 25, (200, 6))
+    targets = chain.tool_pose(np.zeros(0), q)
+    solved, reachable = chain.inverse_kinematics(np.zeros(0), targets)
+    assert reachable.all()
+    frames = joints.frames(np.zeros(0), solved)
+    np.testing.assert_allclose(
+        joints.forward_kinematics(np.zeros(0), solved), targets[:, :3], atol=1e-9, rtol=0
+    )
+    expected = np.array([_rotation(t[3:]) for t in targets])
+    np.testing.assert_allclose(frames["rotation"], expected, atol=1e-9, rtol=0)
+    # The compiled kernel, pose by pose, gives the Jacobian at that solution.
+    kernel, options = chain.compiled()
+    out = np.empty((6, 6))
+    for k in range(0, 200, 20):
+        assert kernel(np.zeros(0), targets[k], options, out)
+        np.testing.assert_allclose(out, joints.jacobian(np.zeros(0), solved[k]), atol=1e-9)
+
+
+def test_out_of_reach_poses_are_unreachable():
+    chain = SerialChain(PUMA_JOINTS, poses="task", seed=PUMA_SEED)
+    far = np.array([[3.0, 0.0, 0.5, 0, 0, 0], [0.0, 0.0, -2.0, 0, 90, 0]])
+    joints, reachable = chain.inverse_kinematics(np.zeros(0), far)
+    assert not reachable.any() and (joints == 0).all()
+    matrix, valid = chain.design_matrix(np.zeros(0), far)
+    assert not valid.any() and (matrix == 0).all()
+
+
+@pytest.mark.parametrize("seed, sign", [([60.0, -90.0, 0.0], -1), ([0.0, 90.0, 0.0], 1)])
+def test_the_branch_is_the_seeds(seed, sign):
+    chain = SerialChain(
+        [{"type": "R", "a": 9.6}, {"type": "R", "a": 6.6}, {"type": "R", "a": 1.0}],
+        task="planar",
+        poses="task",
+        seed=seed,
+    )
+    # Wrists within 4 to 15.9 of the base: inside the reach annulus [3, 16.2] of the arm.
+    xs, ys, thetas = np.meshgrid(np.linspace(-5, 5, 11), np.linspace(5, 14, 10), np.arange(-180, 180, 30))
+    targets = np.stack([xs.ravel(), ys.ravel(), thetas.ravel()], axis=-1)
+    joints, reachable = chain.inverse_kinematics(np.zeros(0), targets)
+    assert reachable.all()
+    assert (np.sign(joints[:, 1]) == sign).all()  # the elbow stays on the seed's side
+    np.testing.assert_allclose(chain.tool_pose(np.zeros(0), joints)[:, :2], targets[:, :2], atol=1e-9)
+
+
+def test_a_path_through_a_singularity_is_not_followed_to_the_other_branch():
+    # Two equal links: the straight path from the seed's wrist to the opposite side passes near
+    # the base, where the folded arm (q2 = 180 deg, det J = 0) separates the branches. Following
+    # it would end on the other elbow branch: the pose is reported unreachable instead.
+    chain = SerialChain(
+        [{"type": "R", "a": 1.0}, {"type": "R", "a": 1.0}, {"type": "R", "a": 0.0}],
+        task="planar",
+        poses="task",
+        seed=[10.0, -100.0, 0.0],
+    )
+    x, y, theta = chain.tool_pose(np.zeros(0), np.array([10.0, -100.0, 0.0]))
+    across = np.array([[-0.9 * x + 0.01, -0.9 * y, theta], [0.5 * x, 0.5 * y, theta]])
+    joints, reachable = chain.inverse_kinematics(np.zeros(0), across)
+    assert reachable.tolist() == [False, True]
+    assert joints[1, 1] < 0  # the reachable one stays elbow up, as the seed
+
+
+def test_task_space_needs_a_seed_and_enough_joints():
+    with pytest.raises(ValueError, match="seed"):
+        SerialChain(PUMA_JOINTS, poses="task")
+    with pytest.raises(ValueError, match="at least as many joints"):
+        SerialChain(PUMA_JOINTS[:4], poses="task", seed=[0, 0, 0, 0])
+    with pytest.raises(ValueError, match="one finite joint value per joint"):
+        SerialChain(PUMA_JOINTS, poses="task", seed=[0, 0])
+
+
+def test_a_redundant_arm_reaches_task_poses_with_the_minimum_norm_steps():
+    joints7 = [
+        {"type": "R", "d": 0.333},
+        {"type": "R", "alpha": -90},
+        {"type": "R", "d": 0.316, "alpha": 90},
+        {"type": "R", "a": 0.0825, "alpha": 90},
+        {"type": "R", "d": 0.384, "a": -0.0825, "alpha": -90},
+        {"type": "R", "alpha": 90},
+        {"type": "R", "d": 0.107, "a": 0.088, "alpha": 90},
+    ]
+    seed = [0.0, -20.0, 0.0, -120.0, 0.0, 100.0, 45.0]
+    chain = SerialChain(joints7, convention="mdh", poses="task", seed=seed)
+    rng = np.random.default_rng(5)
+    targets = chain.tool_pose(np.zeros(0), np.array(seed) + rng.uniform(-15, 15, (50, 7)))
+    solved, reachable = chain.inverse_kinematics(np.zeros(0), targets)
+    assert reachable.all()
+    np.testing.assert_allclose(chain.tool_pose(np.zeros(0), solved)[:, :3], targets[:, :3], atol=1e-9)
+    matrix, _ = chain.design_matrix(np.zeros(0), targets[:3])
+    assert matrix.shape == (3, 6, 7)
+
+
+def _planar_problem_gii(model, params, actuators):
+    from isoscale import evaluate_design, joint_scaling, task_scaling
+    from isoscale.grids import Axis, Grid
+
+    workspace = Grid(
+        [Axis.from_num("x", -5, 5, 21), Axis.from_num("y", 5, 15, 21), Axis.from_step("theta", -180, 180, 10)]
+    )
+    return evaluate_design(model, params, workspace, task_scaling([1, 3, 5]), joint_scaling(actuators)).gii
+
+
+def test_the_papers_rrr_as_a_serial_chain_gives_the_planar_rrr_gii():
+    from isoscale import get_model
+    from isoscale.reproduction import published_designs
+
+    params = published_designs()["eq42"].params
+    reference = _planar_problem_gii(get_model("planar-rrr", branch="up"), params, [4, 2, 1])
+    chain = SerialChain(
+        [{"type": "R", "a": "l1"}, {"type": "R", "a": "l2"}, {"type": "R", "a": "l3"}],
+        task="planar",
+        poses="task",
+        seed=[60.0, -90.0, 0.0],  # elbow up, as branch = "up"
+    )
+    assert _planar_problem_gii(chain, params, [4, 2, 1]) == pytest.approx(reference, rel=1e-10)
+    assert reference == pytest.approx(published_designs()["eq42"].gii, abs=1e-3)  # published to 3 digits
+
+
+def test_the_papers_rpr_as_a_serial_chain_gives_the_planar_rpr_gii():
+    from isoscale import get_model
+    from isoscale.reproduction import published_designs
+
+    design = published_designs()["rpr"].params  # l, t1 = tau1/tau3, f2 = f2/tau3
+    actuators = [design["t1"], design["f2"], 1.0]
+    reference = _planar_problem_gii(get_model("planar-rpr"), {"l": design["l"]}, actuators)
+    # Planar RPR in DH: the prismatic axis along link 1 needs alpha = 90 before and -90 after it.
+    chain = SerialChain(
+        [
+            {"type": "R", "theta": 90, "alpha": 90},
+            {"type": "P", "alpha": -90},
+            {"type": "R", "theta": -90, "a": "l"},
+        ],
+        task="planar",
+        poses="task",
+        seed=[60.0, 10.0, 0.0],  # a positive extension q2, as planar-rpr's q2 = |w|
+    )
+    assert _planar_problem_gii(chain, {"l": design["l"]}, actuators) == pytest.approx(reference, rel=1e-10)
+    assert reference == pytest.approx(published_designs()["rpr"].gii, abs=1e-3)

@@ -137,3 +137,25 @@ def test_the_redundant_arm_uses_its_sixth_singular_value():
     assert matrices.shape[-2:] == (7, 6)
     s = np.linalg.svd(matrices, compute_uv=False)
     assert evaluation.gii == pytest.approx(s[..., 5].min() / s[..., 0].max(), rel=1e-10)
+
+
+def test_the_rrr_chain_study_gives_the_planar_rrr_gii_of_eq42():
+    from isoscale.studies import load_study
+
+    chain = evaluate_study(load_study(EXAMPLES / "rrr-chain.toml"))
+    planar = copy.deepcopy(_data("rrr-chain"))
+    planar["mechanism"] = {"model": "planar-rrr", "branch": "up"}
+    assert chain.gii == pytest.approx(evaluate_study(parse_study(planar)).gii, rel=1e-10)
+    assert chain.feasible
+
+
+def test_task_space_studies_need_a_seed_in_joint_units():
+    data = _data("rrr-chain")
+    data["mechanism"].pop("seed")
+    with pytest.raises(StudyError, match="seed"):
+        parse_study(data)
+    data["mechanism"]["seed"] = ["60 deg", "-1.5708 rad", 0]
+    assert parse_study(data).model.seed[1] == pytest.approx(-90.0, abs=1e-3)
+    data["mechanism"]["seed"] = ["60 deg", "2 cm", 0]
+    with pytest.raises(StudyError, match=r"seed:.*angle"):
+        parse_study(data)

@@ -1,19 +1,29 @@
-"""The compiled per-pair Jacobian of :class:`~isoscale.models.serial_chain.SerialChain`.
+"""The compiled per-pair Jacobian and inverse kinematics of :class:`~isoscale.models.serial_chain.SerialChain`.
 
 The chain travels as the flat array of :meth:`SerialChain.encoded_options`:
-``[n, convention (0 dh, 1 mdh), task (0 spatial, 1 position, 2 planar), point x y z]``
-and then, per joint, ``[type (0 R, 1 P), a, alpha, d, theta, and the design
-column of each of the four (-1: the constant)]``, angles in radians. The kernel
-keeps every frame in scalars (no allocation per pair): a first pass finds the
-task point, a second builds the columns.
+``[n, convention (0 dh, 1 mdh), task (0 spatial, 1 position, 2 planar),
+reference point x y z (where the task's torques are taken), tool point x y z,
+poses (0 joint, 1 task)]``, then, per joint, ``[type (0 R, 1 P), a, alpha, d,
+theta, and the design column of each of the four (-1: the constant)]``
+(angles in radians), then the seed of the inverse kinematics (joint values).
+A joint-space pair keeps every frame in scalars (no allocation): a first pass
+finds the task point, a second builds the columns.
 """
 
 import math
 
+import numpy as np
 from numba import njit
 
-_HEAD = 6
+_HEAD = 10
 _PER_JOINT = 9
+# Inverse kinematics (see SerialChain): continuation steps from the seed's pose to the
+# target, Newton iterations per step, and the tolerances relative to the chain's size.
+IK_STEPS = 10
+_IK_ITERATIONS = 8
+_IK_FINAL_ITERATIONS = 30
+_IK_STEP_TOLERANCE = 1e-6
+_IK_TOLERANCE = 1e-12
 
 
 @njit(cache=True, inline="always")
@@ -68,39 +78,39 @@ def _step(options, design, pose, k, modified, r, p):
     return (r00, r01, r02, r10, r11, r12, r20, r21, r22), (px, py, pz), axis, origin
 
 
-@njit(cache=True)
-def serial_chain(design, pose, options, out):
-    """The task rows of the geometric Jacobian of a serial chain at one design and joint pose.
+@njit(cache=True, inline="always")
+def _end(options, design, q):
+    """The last link frame ``(r, p)`` at joint values ``q`` (degrees for R)."""
+    n = int(options[0])
+    modified = options[1] == 1.0
+    r, p = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+    for k in range(n):
+        r, p, _axis, _origin = _step(options, design, q, k, modified, r, p)
+    return r, p
 
-    Parameters
-    ----------
-    design : ndarray, shape (n_design,)
-    pose : ndarray, shape (n_joints,)
-        Joint values: degrees for R, lengths for P.
-    options : ndarray
-        :meth:`SerialChain.encoded_options`.
-    out : ndarray, shape (n_task, n_joints)
 
-    Returns
-    -------
-    bool
-        True: every joint pose is valid.
+@njit(cache=True, inline="always")
+def _point(r, p, tx, ty, tz):
+    """``p + R t``: a point of the last link frame in the base frame."""
+    return (
+        p[0] + r[0] * tx + r[1] * ty + r[2] * tz,
+        p[1] + r[3] * tx + r[4] * ty + r[5] * tz,
+        p[2] + r[6] * tx + r[7] * ty + r[8] * tz,
+    )
+
+
+@njit(cache=True, inline="always")
+def _columns(options, design, q, c, task, out):
+    """Write the task rows of the Jacobian of the point ``c`` (base frame) into ``out``.
+
+    ``task``: 0 spatial (6 rows), 1 position (v), 2 planar (v_x, v_y, w_z).
     """
     n = int(options[0])
     modified = options[1] == 1.0
-    task = int(options[2])
-    identity = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    r, p = identity, (0.0, 0.0, 0.0)
+    cx, cy, cz = c
+    r, p = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
     for k in range(n):
-        r, p, axis, origin = _step(options, design, pose, k, modified, r, p)
-    # The task point: p + R point.
-    tx, ty, tz = options[3], options[4], options[5]
-    cx = p[0] + r[0] * tx + r[1] * ty + r[2] * tz
-    cy = p[1] + r[3] * tx + r[4] * ty + r[5] * tz
-    cz = p[2] + r[6] * tx + r[7] * ty + r[8] * tz
-    r, p = identity, (0.0, 0.0, 0.0)
-    for k in range(n):
-        r, p, axis, origin = _step(options, design, pose, k, modified, r, p)
+        r, p, axis, origin = _step(options, design, q, k, modified, r, p)
         zx, zy, zz = axis
         if options[_HEAD + _PER_JOINT * k] == 0.0:  # revolute: (z x (c - o), z)
             ux, uy, uz = cx - origin[0], cy - origin[1], cz - origin[2]
@@ -116,4 +126,289 @@ def serial_chain(design, pose, options, out):
             out[2, k] = vz
         else:
             out[2, k] = wz
+
+
+@njit(cache=True, inline="always")
+def _rotation_rpy(roll, pitch, yaw):
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` (radians), row-major."""
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    return (
+        cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+        sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+        -sp, cp * sr, cp * cr,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _matmul(a, b):
+    return (
+        a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+        a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
+        a[3] * b[0] + a[4] * b[3] + a[5] * b[6], a[3] * b[1] + a[4] * b[4] + a[5] * b[7],
+        a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+        a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+        a[6] * b[2] + a[7] * b[5] + a[8] * b[8],
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _transpose(a):
+    return (a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8])
+
+
+@njit(cache=True, inline="always")
+def _log(r):
+    """The rotation vector (axis times angle) of a rotation matrix."""
+    cosine = min(1.0, max(-1.0, 0.5 * (r[0] + r[4] + r[8] - 1.0)))
+    angle = math.acos(cosine)
+    vx, vy, vz = r[7] - r[5], r[2] - r[6], r[3] - r[1]
+    if angle < 1e-6:  # near the identity: the skew part, to second order
+        return 0.5 * vx, 0.5 * vy, 0.5 * vz
+    if angle < math.pi - 1e-6:
+        f = angle / (2.0 * math.sin(angle))
+        return f * vx, f * vy, f * vz
+    # Near a half turn: the axis from the largest diagonal entry of R = 2 k k^T - I,
+    # its sign from the (small) skew part.
+    if r[0] >= r[4] and r[0] >= r[8]:
+        kx = math.sqrt(max(1e-300, 0.5 * (r[0] + 1.0)))
+        ky, kz = (r[1] + r[3]) / (4.0 * kx), (r[2] + r[6]) / (4.0 * kx)
+    elif r[4] >= r[8]:
+        ky = math.sqrt(max(1e-300, 0.5 * (r[4] + 1.0)))
+        kx, kz = (r[1] + r[3]) / (4.0 * ky), (r[5] + r[7]) / (4.0 * ky)
+    else:
+        kz = math.sqrt(max(1e-300, 0.5 * (r[8] + 1.0)))
+        kx, ky = (r[2] + r[6]) / (4.0 * kz), (r[5] + r[7]) / (4.0 * kz)
+    if kx * vx + ky * vy + kz * vz < 0.0:
+        kx, ky, kz = -kx, -ky, -kz
+    return angle * kx, angle * ky, angle * kz
+
+
+@njit(cache=True, inline="always")
+def _exp(vx, vy, vz):
+    """The rotation matrix of a rotation vector (Rodrigues)."""
+    angle = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if angle < 1e-12:
+        return (1.0, -vz, vy, vz, 1.0, -vx, -vy, vx, 1.0)
+    kx, ky, kz = vx / angle, vy / angle, vz / angle
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    return (
+        c + kx * kx * t, kx * ky * t - kz * s, kx * kz * t + ky * s,
+        ky * kx * t + kz * s, c + ky * ky * t, ky * kz * t - kx * s,
+        kz * kx * t - ky * s, kz * ky * t + kx * s, c + kz * kz * t,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _pose_error(options, design, q, task, target_p, target_r, error):
+    """Task-space error of the tool at ``q`` against the target, into ``error``; returns its two norms."""
+    r, p = _end(options, design, q)
+    tool = _point(r, p, options[6], options[7], options[8])
+    ex, ey, ez = target_p[0] - tool[0], target_p[1] - tool[1], target_p[2] - tool[2]
+    error[0], error[1] = ex, ey
+    if task == 1:
+        error[2] = ez
+        return math.sqrt(ex * ex + ey * ey + ez * ez), 0.0
+    # Orientation error: the rotation vector of R_target R^T, in the base frame.
+    wx, wy, wz = _log(_matmul(target_r, _transpose(r)))
+    if task == 0:
+        error[2], error[3], error[4], error[5] = ez, wx, wy, wz
+        return math.sqrt(ex * ex + ey * ey + ez * ez), math.sqrt(wx * wx + wy * wy + wz * wz)
+    error[2] = wz
+    return math.sqrt(ex * ex + ey * ey), abs(wz)
+
+
+@njit(cache=True, inline="always")
+def _solve(a, b, size):
+    """Solve ``a x = b`` (size x size, in place: x into b) by Gaussian elimination with partial
+    pivoting; returns the sign of det(a), 0 if it is singular."""
+    sign = 1.0
+    for k in range(size):
+        pivot = k
+        for i in range(k + 1, size):
+            if abs(a[i, k]) > abs(a[pivot, k]):
+                pivot = i
+        if a[pivot, k] == 0.0:
+            return 0.0
+        if pivot != k:
+            sign = -sign
+            for j in range(size):
+                a[k, j], a[pivot, j] = a[pivot, j], a[k, j]
+            b[k], b[pivot] = b[pivot], b[k]
+        if a[k, k] < 0.0:
+            sign = -sign
+        for i in range(k + 1, size):
+            f = a[i, k] / a[k, k]
+            for j in range(k, size):
+                a[i, j] -= f * a[k, j]
+            b[i] -= f * b[k]
+    for k in range(size - 1, -1, -1):
+        total = b[k]
+        for j in range(k + 1, size):
+            total -= a[k, j] * b[j]
+        b[k] = total / a[k, k]
+    return sign
+
+
+@njit(cache=True)
+def inverse_kinematics(options, design, target, q):
+    """Joint values reaching a task-space ``target``, by continuation from the seed.
+
+    Parameters
+    ----------
+    options : ndarray
+        :meth:`SerialChain.encoded_options`.
+    design : ndarray, shape (n_design,)
+    target : ndarray, shape (n_task,)
+        ``x y z roll pitch yaw``, ``x y z`` or ``x y theta`` (angles in degrees).
+    q : ndarray, shape (n_joints,)
+        Output: the joint values (degrees for R).
+
+    Returns
+    -------
+    bool
+        False where the target is unreachable by the rule: the straight path from
+        the seed's tool pose to the target (positions linearly, orientations along
+        the geodesic) is followed in IK_STEPS steps, Newton-corrected at each; it
+        fails if a step does not converge or, for a square chain, if det J changes
+        sign on the way (the path crossed a singularity to another branch).
+    """
+    n = int(options[0])
+    task = int(options[2])
+    rows = 6 if task == 0 else 3
+    seed = _HEAD + _PER_JOINT * n
+    for k in range(n):
+        q[k] = options[seed + k]
+    # The chain's size: the scale of the position tolerance.
+    scale = abs(options[6]) + abs(options[7]) + abs(options[8])
+    for k in range(n):
+        base = _HEAD + _PER_JOINT * k
+        scale += abs(_entry(options, design, base, 0)) + abs(_entry(options, design, base, 2))
+        if options[base] == 1.0:
+            scale += abs(q[k])
+    scale = max(scale, 1e-300)
+    # The path: from the seed's tool pose to the target.
+    r0, p0 = _end(options, design, q)
+    start = _point(r0, p0, options[6], options[7], options[8])
+    if task == 0:
+        goal_r = _rotation_rpy(math.radians(target[3]), math.radians(target[4]), math.radians(target[5]))
+        goal_p = (target[0], target[1], target[2])
+    elif task == 1:
+        goal_r = r0
+        goal_p = (target[0], target[1], target[2])
+    else:
+        goal_r = r0  # (the planar path turns about the base z, below)
+        goal_p = (target[0], target[1], start[2])  # in the plane of the chain's motion
+    turn = _log(_matmul(_transpose(r0), goal_r))
+    if task == 2:
+        angle = math.atan2(r0[3], r0[0])
+        delta = math.radians(target[2]) - angle
+        delta = math.atan2(math.sin(delta), math.cos(delta))
+        turn = (0.0, 0.0, delta)
+    jacobian = np.empty((rows, n))
+    normal = np.empty((rows, rows))
+    error = np.empty(rows)
+    step = np.empty(n)
+    sign0 = 0.0
+    for s in range(1, IK_STEPS + 1):
+        t = s / IK_STEPS
+        via_p = (
+            start[0] + t * (goal_p[0] - start[0]),
+            start[1] + t * (goal_p[1] - start[1]),
+            start[2] + t * (goal_p[2] - start[2]),
+        )
+        if task == 2:
+            via_r = _matmul(_rotation_rpy(0.0, 0.0, t * turn[2]), r0)
+        else:
+            via_r = _matmul(r0, _exp(t * turn[0], t * turn[1], t * turn[2]))
+        last = s == IK_STEPS
+        tolerance = _IK_TOLERANCE if last else _IK_STEP_TOLERANCE
+        converged = False
+        for _ in range(_IK_FINAL_ITERATIONS if last else _IK_ITERATIONS):
+            position_error, rotation_error = _pose_error(options, design, q, task, via_p, via_r, error)
+            if position_error <= tolerance * scale and rotation_error <= tolerance:
+                converged = True
+                break
+            r, p = _end(options, design, q)
+            _columns(options, design, q, _point(r, p, options[6], options[7], options[8]), task, jacobian)
+            if rows == n:  # square: Newton, and the sign of det J for the branch
+                for i in range(n):
+                    for j in range(n):
+                        normal[i, j] = jacobian[i, j]
+                    step[i] = error[i]
+                sign = _solve(normal, step, n)
+            else:  # redundant: the minimum-norm step J^T (J J^T)^-1 e
+                for i in range(rows):
+                    for j in range(rows):
+                        total = 0.0
+                        for k in range(n):
+                            total += jacobian[i, k] * jacobian[j, k]
+                        normal[i, j] = total
+                sign = _solve(normal, error, rows)
+                for k in range(n):
+                    total = 0.0
+                    for i in range(rows):
+                        total += jacobian[i, k] * error[i]
+                    step[k] = total
+                sign = 1.0 if sign != 0.0 else 0.0
+            if sign == 0.0:
+                return False
+            if sign0 == 0.0:
+                sign0 = sign
+            elif sign != sign0:
+                return False
+            for k in range(n):
+                revolute = options[_HEAD + _PER_JOINT * k] == 0.0
+                q[k] += math.degrees(step[k]) if revolute else step[k]
+        if not converged:
+            position_error, rotation_error = _pose_error(options, design, q, task, via_p, via_r, error)
+            if not (position_error <= tolerance * scale and rotation_error <= tolerance):
+                return False
     return True
+
+
+@njit(cache=True)
+def serial_chain(design, pose, options, out):
+    """The task rows of the geometric Jacobian of a serial chain at one design and pose.
+
+    Parameters
+    ----------
+    design : ndarray, shape (n_design,)
+    pose : ndarray, shape (n_joints,) or (n_task,)
+        Joint values (degrees for R, lengths for P), or a task-space pose
+        (see :func:`inverse_kinematics`).
+    options : ndarray
+        :meth:`SerialChain.encoded_options`.
+    out : ndarray, shape (n_task, n_joints)
+
+    Returns
+    -------
+    bool
+        False where a task-space pose is unreachable.
+    """
+    task = int(options[2])
+    if options[9] == 1.0:
+        q = np.empty(int(options[0]))
+        if not inverse_kinematics(options, design, pose, q):
+            return False
+        r, p = _end(options, design, q)
+        _columns(options, design, q, _point(r, p, options[3], options[4], options[5]), task, out)
+        return True
+    r, p = _end(options, design, pose)
+    _columns(options, design, pose, _point(r, p, options[3], options[4], options[5]), task, out)
+    return True
+
+
+@njit(cache=True)
+def batch_inverse_kinematics(options, designs, targets, q, valid):
+    """:func:`inverse_kinematics` for each row of ``designs`` (shape (k, n_design)) and
+    ``targets`` (shape (k, n_task)), into ``q`` (k, n_joints) and ``valid`` (k,)."""
+    for i in range(targets.shape[0]):
+        valid[i] = inverse_kinematics(options, designs[i], targets[i], q[i])

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
+from ..numerics.validation import check_finite
 from .base import Coordinate, Model
 
 __all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
@@ -49,6 +50,19 @@ TASKS: dict[str, tuple[tuple[int, ...], tuple[Coordinate, ...]]] = {
         (0, 1, 5),
         (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("tau_z", "torque")),
     ),
+}
+#: Task-space pose coordinates of each task (angles in degrees; spatial: R = Rz(yaw) Ry(pitch) Rx(roll)).
+TASK_POSES: dict[str, tuple[Coordinate, ...]] = {
+    "spatial": (
+        Coordinate("x", "length"),
+        Coordinate("y", "length"),
+        Coordinate("z", "length"),
+        Coordinate("roll", "angle"),
+        Coordinate("pitch", "angle"),
+        Coordinate("yaw", "angle"),
+    ),
+    "position": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("z", "length")),
+    "planar": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("theta", "angle")),
 }
 CONVENTIONS = ("dh", "mdh")
 TASK_CODES = {name: code for code, name in enumerate(TASKS)}
@@ -167,8 +181,12 @@ class SerialChain(Model):
     name = "serial-chain"
     summary = "serial arm from a Denavit-Hartenberg table: any number of R and P joints"
     relation = Relation.SERIAL
-    options: ClassVar[dict[str, tuple[str, ...]]] = {"convention": CONVENTIONS, "task": tuple(TASKS)}
-    study_entries = ("joints", "tool", "torque_point")
+    options: ClassVar[dict[str, tuple[str, ...]]] = {
+        "convention": CONVENTIONS,
+        "task": tuple(TASKS),
+        "poses": ("joint", "task"),
+    }
+    study_entries = ("joints", "tool", "torque_point", "seed")
     study_contract = STUDY_CONTRACT
     # Per instance (set in __init__): the coordinates depend on the table.
     design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
@@ -181,6 +199,7 @@ class SerialChain(Model):
         joints: Sequence[Mapping[str, Any] | ChainJoint] = (),
         tool: ArrayLike | None = None,
         torque_point: ArrayLike | None = None,
+        seed: ArrayLike | None = None,
         **options: str,
     ) -> None:
         super().__init__(**options)
@@ -203,9 +222,29 @@ class SerialChain(Model):
                             f"joints[{k}].{key}: design parameter {value!r} is used both as a length and an angle"
                         )
         self.design_parameters = tuple(Coordinate(n, kind) for n, kind in names.items())  # type: ignore[misc]
-        self.pose_coordinates = tuple(  # type: ignore[misc]
+        joint_coordinates = tuple(
             Coordinate(f"q{k + 1}", "angle" if j.type == "R" else "length") for k, j in enumerate(self.joints)
         )
+        self.task_space = self.option_values["poses"] == "task"
+        self.pose_coordinates = TASK_POSES[task] if self.task_space else joint_coordinates  # type: ignore[misc]
+        if self.task_space:
+            if len(self.joints) < len(TASKS[task][0]):
+                raise ValueError(
+                    f"task-space poses need at least as many joints as task coordinates: {len(self.joints)} "
+                    f"joints for the {len(TASKS[task][0])} of task {task!r}"
+                )
+            if seed is None:
+                raise ValueError(
+                    "task-space poses need seed = [q1, ..., qn]: the joint values (degrees for R) whose "
+                    "branch the inverse kinematics follows"
+                )
+        if seed is not None:
+            seed = np.asarray(seed, dtype=float)
+            if seed.shape != (len(self.joints),) or not np.isfinite(seed).all():
+                raise ValueError(
+                    f"seed must hold one finite joint value per joint ({len(self.joints)}), got {seed!r}"
+                )
+        self.seed = np.zeros(len(self.joints)) if seed is None else seed
         self.task_coordinates = TASKS[task][1]  # type: ignore[misc]
         self.actuator_coordinates = tuple(  # type: ignore[misc]
             Coordinate(f"tau{k + 1}", "torque") if j.type == "R" else Coordinate(f"f{k + 1}", "force")
@@ -236,6 +275,17 @@ class SerialChain(Model):
                 except ValueError as error:
                     raise ValueError(f"joints[{k}].{key}: {error}") from None
             read.append(converted)
+        if "seed" in entries:
+            value = entries["seed"]
+            if not isinstance(value, list) or len(value) != len(read):
+                raise ValueError(f"seed must hold one joint value per joint ({len(read)}), got {value!r}")
+            try:
+                entries["seed"] = [
+                    units.convert(v, "angle" if joint.get("type") == "R" else "length")
+                    for v, joint in zip(value, read, strict=True)
+                ]
+            except ValueError as error:
+                raise ValueError(f"seed: {error}") from None
         for key in ("tool", "torque_point"):
             if key in entries:
                 value = entries[key]
@@ -310,7 +360,7 @@ class SerialChain(Model):
             shape (..., 3), the last link frame; ``links``: shape (..., n_joints + 1, 3),
             the frame origins from the base to the tip (for drawing). All in the base frame.
         """
-        design, joints = self.prepare(design, joints)
+        design, joints = self._joint_values(design, joints)
         entries = self._entries(design)
         batch = joints.shape[:-1]
         rotation = np.broadcast_to(np.eye(3), (*batch, 3, 3)).copy()
@@ -372,6 +422,22 @@ class SerialChain(Model):
             "revolute": np.array([j.type == "R" for j in self.joints]),
         }
 
+    def _joint_values(
+        self, design: ArrayLike, joints: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``design`` and joint values (not poses: the two differ for task-space poses), broadcast."""
+        design = check_finite(design, "design", ndim=1)
+        joints = check_finite(joints, "joints", ndim=1)
+        if design.shape[-1] != len(self.design_names) or joints.shape[-1] != len(self.joints):
+            raise ValueError(
+                f"design must have {len(self.design_names)} columns and joints {len(self.joints)}, "
+                f"got shapes {design.shape} and {joints.shape}"
+            )
+        batch = np.broadcast_shapes(design.shape[:-1], joints.shape[:-1])
+        return np.broadcast_to(design, batch + design.shape[-1:]), np.broadcast_to(
+            joints, batch + joints.shape[-1:]
+        )
+
     def forward_kinematics(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
         """The tool point in the base frame, shape (..., 3), for joint values shape (..., n_joints)."""
         frames = self.frames(design, joints)
@@ -388,12 +454,85 @@ class SerialChain(Model):
         angular = np.where(revolute[:, None], axes, 0.0)
         return np.swapaxes(np.concatenate([linear, angular], axis=-1), -1, -2)
 
+    def inverse_kinematics(
+        self, design: ArrayLike, poses: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """Joint values reaching task-space poses, by continuation from :attr:`seed`.
+
+        Parameters
+        ----------
+        design : array_like, shape (..., n_design)
+        poses : array_like, shape (..., n_task)
+            ``x y z roll pitch yaw`` (spatial), ``x y z`` (position) or
+            ``x y theta`` (planar); angles in degrees.
+
+        Returns
+        -------
+        joints : ndarray, shape (..., n_joints)
+            Degrees for R, lengths for P; zeros where unreachable.
+        reachable : ndarray of bool, shape (...)
+
+        Notes
+        -----
+        The branch rule: from the seed's tool pose the straight path to the target
+        (positions linearly, orientations along the geodesic) is followed in
+        ``IK_STEPS`` (10) steps, each corrected by Newton's method (the minimum-norm
+        step for a redundant chain). A pose is unreachable if a step does not
+        converge (to 1e-12 of the chain's size, 1e-12 rad at the last step), or, for
+        a square chain, if det J changes sign on the way: the path crossed a
+        singularity, and the solution would be on another branch than the seed's.
+        """
+        from ._chain_kernel import batch_inverse_kinematics
+
+        design, poses = self._task_poses(design, poses)
+        batch = poses.shape[:-1]
+        count = int(np.prod(batch))  # (the design may have no columns: reshape(-1, 0) is ambiguous)
+        flat_design = np.ascontiguousarray(design).reshape(count, design.shape[-1])
+        flat_poses = np.ascontiguousarray(poses).reshape(count, poses.shape[-1])
+        joints = np.zeros((flat_poses.shape[0], len(self.joints)))
+        reachable = np.zeros(flat_poses.shape[0], dtype=bool)
+        batch_inverse_kinematics(self.encoded_options(), flat_design, flat_poses, joints, reachable)
+        joints[~reachable] = 0.0
+        return joints.reshape(*batch, len(self.joints)), reachable.reshape(batch)
+
+    def _task_poses(
+        self, design: ArrayLike, poses: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        if not self.task_space:
+            raise ValueError("inverse kinematics needs a chain with task-space poses (poses = 'task')")
+        return self.prepare(design, poses)
+
+    def tool_pose(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
+        """The task-space pose of the tool at joint values, as :meth:`inverse_kinematics` takes it.
+
+        Returns
+        -------
+        ndarray, shape (..., n_task)
+            ``x y z roll pitch yaw``, ``x y z`` or ``x y theta`` (degrees).
+        """
+        frames = self.frames(design, joints)
+        r = frames["rotation"]
+        point = frames["position"] + r @ self.tool
+        task = self.option_values["task"]
+        if task == "position":
+            return point
+        yaw = np.rad2deg(np.arctan2(r[..., 1, 0], r[..., 0, 0]))
+        if task == "planar":
+            return np.concatenate([point[..., :2], yaw[..., None]], axis=-1)
+        pitch = np.rad2deg(np.arcsin(np.clip(-r[..., 2, 0], -1.0, 1.0)))
+        roll = np.rad2deg(np.arctan2(r[..., 2, 1], r[..., 2, 2]))
+        return np.concatenate([point, np.stack([roll, pitch, yaw], axis=-1)], axis=-1)
+
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         rows = list(TASKS[self.option_values["task"]][0])
-        matrix = self.jacobian(design, poses)[..., rows, :]
-        return matrix, np.ones(matrix.shape[:-2], dtype=bool)
+        if not self.task_space:
+            matrix = self.jacobian(design, poses)[..., rows, :]
+            return matrix, np.ones(matrix.shape[:-2], dtype=bool)
+        joints, reachable = self.inverse_kinematics(design, poses)
+        matrix = self.jacobian(design, joints)[..., rows, :]
+        return matrix * reachable[..., None, None], reachable
 
     def compiled(self):
         from ._chain_kernel import serial_chain
@@ -408,11 +547,13 @@ class SerialChain(Model):
             CONVENTIONS.index(self.option_values["convention"]),
             TASK_CODES[self.option_values["task"]],
             *point,
+            *self.tool,
+            1.0 if self.task_space else 0.0,
         ]
         body = []
         for k, joint in enumerate(self.joints):
             body += [0.0 if joint.type == "R" else 1.0, *self._table[k], *self._sources[k]]
-        return np.array(head + body, dtype=np.float64)
+        return np.array(head + body + list(self.seed), dtype=np.float64)
 
 
 def _rot_x(angle: NDArray[np.float64]) -> NDArray[np.float64]:
