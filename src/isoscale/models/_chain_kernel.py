@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 _HEAD = 10
-_PER_JOINT = 9
+_PER_JOINT = 11
 # Inverse kinematics (see SerialChain): continuation steps from the seed's pose to the
 # target, Newton iterations per step, and the tolerances relative to the chain's size.
 IK_STEPS = 10
@@ -26,7 +26,9 @@ _IK_STEP_TOLERANCE = 1e-6
 _IK_TOLERANCE = 1e-12
 
 
-@njit(cache=True, inline="always")
+# Plain @njit, not inline="always": Numba's IR inlining of this small function costs ~25 ns a
+# call here, LLVM's inlining nothing.
+@njit(cache=True)
 def _entry(options, design, base, e):
     """Entry ``e`` (0 a, 1 alpha, 2 d, 3 theta) of the joint at ``base``; a design angle is in degrees."""
     source = options[base + 5 + e]
@@ -36,96 +38,81 @@ def _entry(options, design, base, e):
     return math.radians(value) if e == 1 or e == 3 else value
 
 
-@njit(cache=True, inline="always")
-def _step(options, design, pose, k, modified, r, p):
-    """Advance the frame ``(r, p)`` (9 + 3 scalars) over joint ``k``: the new frame, its axis and origin."""
-    base = _HEAD + _PER_JOINT * k
-    a = _entry(options, design, base, 0)
-    alpha = _entry(options, design, base, 1)
-    d = _entry(options, design, base, 2)
-    theta = _entry(options, design, base, 3)
-    if options[base] == 0.0:
-        theta += math.radians(pose[k])
-    else:
-        d += pose[k]
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    px, py, pz = p
-    ca, sa, ct, st = math.cos(alpha), math.sin(alpha), math.cos(theta), math.sin(theta)
-    if modified:
-        # Tx(a), Rx(alpha): the joint axis is the new z; then Rz(theta), Tz(d).
-        px, py, pz = px + a * r00, py + a * r10, pz + a * r20
-        r01, r02 = r01 * ca + r02 * sa, -r01 * sa + r02 * ca
-        r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
-        r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
-        axis = (r02, r12, r22)
-        origin = (px, py, pz)
-        r00, r01 = r00 * ct + r01 * st, -r00 * st + r01 * ct
-        r10, r11 = r10 * ct + r11 * st, -r10 * st + r11 * ct
-        r20, r21 = r20 * ct + r21 * st, -r20 * st + r21 * ct
-        px, py, pz = px + d * r02, py + d * r12, pz + d * r22
-    else:
-        # The joint acts along the current z; then Rz(theta), Tz(d), Tx(a), Rx(alpha).
-        axis = (r02, r12, r22)
-        origin = (px, py, pz)
-        px, py, pz = px + d * r02, py + d * r12, pz + d * r22
-        r00, r01 = r00 * ct + r01 * st, -r00 * st + r01 * ct
-        r10, r11 = r10 * ct + r11 * st, -r10 * st + r11 * ct
-        r20, r21 = r20 * ct + r21 * st, -r20 * st + r21 * ct
-        px, py, pz = px + a * r00, py + a * r10, pz + a * r20
-        r01, r02 = r01 * ca + r02 * sa, -r01 * sa + r02 * ca
-        r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
-        r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
-    return (r00, r01, r02, r10, r11, r12, r20, r21, r22), (px, py, pz), axis, origin
+@njit(cache=True)
+def _chain(options, design, q, tx, ty, tz, task, out, write):
+    """The last link frame at joint values ``q`` (degrees for R), and, if ``write``, the task rows
+    of the Jacobian of its point ``t`` into ``out``.
 
-
-@njit(cache=True, inline="always")
-def _end(options, design, q):
-    """The last link frame ``(r, p)`` at joint values ``q`` (degrees for R)."""
-    n = int(options[0])
-    modified = options[1] == 1.0
-    r, p = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
-    for k in range(n):
-        r, p, _axis, _origin = _step(options, design, q, k, modified, r, p)
-    return r, p
-
-
-@njit(cache=True, inline="always")
-def _point(r, p, tx, ty, tz):
-    """``p + R t``: a point of the last link frame in the base frame."""
-    return (
-        p[0] + r[0] * tx + r[1] * ty + r[2] * tz,
-        p[1] + r[3] * tx + r[4] * ty + r[5] * tz,
-        p[2] + r[6] * tx + r[7] * ty + r[8] * tz,
-    )
-
-
-@njit(cache=True, inline="always")
-def _columns(options, design, q, c, task, out):
-    """Write the task rows of the Jacobian of the point ``c`` (base frame) into ``out``.
-
-    ``task``: 0 spatial (6 rows), 1 position (v), 2 planar (v_x, v_y, w_z).
+    ``task``: 0 spatial (6 rows), 1 position (v), 2 planar (v_x, v_y, w_z). Returns the frame as
+    ``(r, p)`` (9 + 3 scalars) and the point ``p + R t``. One pass over the joints keeps the frame
+    in loop-carried scalars (tuples passed between functions are several times slower) and stores
+    each joint's axis and origin (in ``out`` itself for the spatial task); the columns follow once
+    the point is known.
     """
     n = int(options[0])
     modified = options[1] == 1.0
-    cx, cy, cz = c
-    r, p = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0)
+    work = out if (task == 0 or not write) else np.empty((6, n))
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
     for k in range(n):
-        r, p, axis, origin = _step(options, design, q, k, modified, r, p)
-        zx, zy, zz = axis
-        if options[_HEAD + _PER_JOINT * k] == 0.0:  # revolute: (z x (c - o), z)
-            ux, uy, uz = cx - origin[0], cy - origin[1], cz - origin[2]
-            vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
-            wx, wy, wz = zx, zy, zz
-        else:  # prismatic: (z, 0)
-            vx, vy, vz = zx, zy, zz
-            wx, wy, wz = 0.0, 0.0, 0.0
-        out[0, k], out[1, k] = vx, vy
-        if task == 0:
-            out[2, k], out[3, k], out[4, k], out[5, k] = vz, wx, wy, wz
-        elif task == 1:
-            out[2, k] = vz
+        base = _HEAD + _PER_JOINT * k
+        a = _entry(options, design, base, 0)
+        d = _entry(options, design, base, 2)
+        theta = _entry(options, design, base, 3)
+        if options[base + 6] < 0:  # a constant twist: its cosine and sine are in the table
+            ca, sa = options[base + 9], options[base + 10]
         else:
-            out[2, k] = wz
+            alpha = _entry(options, design, base, 1)
+            ca, sa = math.cos(alpha), math.sin(alpha)
+        if options[base] == 0.0:
+            theta += math.radians(q[k])
+        else:
+            d += q[k]
+        ct, st = math.cos(theta), math.sin(theta)
+        if modified:  # Tx(a), Rx(alpha): the joint axis is the new z; then Rz(theta), Tz(d)
+            px, py, pz = px + a * r00, py + a * r10, pz + a * r20
+            r01, r02 = r01 * ca + r02 * sa, -r01 * sa + r02 * ca
+            r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
+            r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
+        if write:
+            work[0, k], work[1, k], work[2, k] = px, py, pz
+            work[3, k], work[4, k], work[5, k] = r02, r12, r22
+        # The joint acts along the current z: Rz(theta), Tz(d) (and for DH then Tx(a), Rx(alpha)).
+        px, py, pz = px + d * r02, py + d * r12, pz + d * r22
+        r00, r01 = r00 * ct + r01 * st, -r00 * st + r01 * ct
+        r10, r11 = r10 * ct + r11 * st, -r10 * st + r11 * ct
+        r20, r21 = r20 * ct + r21 * st, -r20 * st + r21 * ct
+        if not modified:
+            px, py, pz = px + a * r00, py + a * r10, pz + a * r20
+            r01, r02 = r01 * ca + r02 * sa, -r01 * sa + r02 * ca
+            r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
+            r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
+    r = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    c = (
+        px + r00 * tx + r01 * ty + r02 * tz,
+        py + r10 * tx + r11 * ty + r12 * tz,
+        pz + r20 * tx + r21 * ty + r22 * tz,
+    )
+    if write:
+        cx, cy, cz = c
+        for k in range(n):
+            ox, oy, oz = work[0, k], work[1, k], work[2, k]
+            zx, zy, zz = work[3, k], work[4, k], work[5, k]
+            if options[_HEAD + _PER_JOINT * k] == 0.0:  # revolute: (z x (c - o), z)
+                ux, uy, uz = cx - ox, cy - oy, cz - oz
+                vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
+                wx, wy, wz = zx, zy, zz
+            else:  # prismatic: (z, 0)
+                vx, vy, vz = zx, zy, zz
+                wx, wy, wz = 0.0, 0.0, 0.0
+            out[0, k], out[1, k] = vx, vy
+            if task == 0:
+                out[2, k], out[3, k], out[4, k], out[5, k] = vz, wx, wy, wz
+            elif task == 1:
+                out[2, k] = vz
+            else:
+                out[2, k] = wz
+    return r, c
 
 
 @njit(cache=True, inline="always")
@@ -207,10 +194,12 @@ def _exp(vx, vy, vz):
 
 
 @njit(cache=True, inline="always")
-def _pose_error(options, design, q, task, target_p, target_r, error):
-    """Task-space error of the tool at ``q`` against the target, into ``error``; returns its two norms."""
-    r, p = _end(options, design, q)
-    tool = _point(r, p, options[6], options[7], options[8])
+def _pose_error(options, design, q, task, target_p, target_r, error, scratch):
+    """Task-space error of the tool at ``q`` against the target, into ``error``; returns its two norms.
+
+    ``scratch``: any 2-D array (unused: the frame only).
+    """
+    r, tool = _chain(options, design, q, options[6], options[7], options[8], task, scratch, False)
     ex, ey, ez = target_p[0] - tool[0], target_p[1] - tool[1], target_p[2] - tool[2]
     error[0], error[1] = ex, ey
     if task == 1:
@@ -295,8 +284,11 @@ def inverse_kinematics(options, design, target, q):
             scale += abs(q[k])
     scale = max(scale, 1e-300)
     # The path: from the seed's tool pose to the target.
-    r0, p0 = _end(options, design, q)
-    start = _point(r0, p0, options[6], options[7], options[8])
+    jacobian = np.empty((rows, n))
+    normal = np.empty((rows, rows))
+    error = np.empty(rows)
+    step = np.empty(n)
+    r0, start = _chain(options, design, q, options[6], options[7], options[8], task, jacobian, False)
     if task == 0:
         goal_r = _rotation_rpy(math.radians(target[3]), math.radians(target[4]), math.radians(target[5]))
         goal_p = (target[0], target[1], target[2])
@@ -312,10 +304,6 @@ def inverse_kinematics(options, design, target, q):
         delta = math.radians(target[2]) - angle
         delta = math.atan2(math.sin(delta), math.cos(delta))
         turn = (0.0, 0.0, delta)
-    jacobian = np.empty((rows, n))
-    normal = np.empty((rows, rows))
-    error = np.empty(rows)
-    step = np.empty(n)
     sign0 = 0.0
     for s in range(1, IK_STEPS + 1):
         t = s / IK_STEPS
@@ -332,12 +320,13 @@ def inverse_kinematics(options, design, target, q):
         tolerance = _IK_TOLERANCE if last else _IK_STEP_TOLERANCE
         converged = False
         for _ in range(_IK_FINAL_ITERATIONS if last else _IK_ITERATIONS):
-            position_error, rotation_error = _pose_error(options, design, q, task, via_p, via_r, error)
+            position_error, rotation_error = _pose_error(
+                options, design, q, task, via_p, via_r, error, jacobian
+            )
             if position_error <= tolerance * scale and rotation_error <= tolerance:
                 converged = True
                 break
-            r, p = _end(options, design, q)
-            _columns(options, design, q, _point(r, p, options[6], options[7], options[8]), task, jacobian)
+            _chain(options, design, q, options[6], options[7], options[8], task, jacobian, True)
             if rows == n:  # square: Newton, and the sign of det J for the branch
                 for i in range(n):
                     for j in range(n):
@@ -368,7 +357,9 @@ def inverse_kinematics(options, design, target, q):
                 revolute = options[_HEAD + _PER_JOINT * k] == 0.0
                 q[k] += math.degrees(step[k]) if revolute else step[k]
         if not converged:
-            position_error, rotation_error = _pose_error(options, design, q, task, via_p, via_r, error)
+            position_error, rotation_error = _pose_error(
+                options, design, q, task, via_p, via_r, error, jacobian
+            )
             if not (position_error <= tolerance * scale and rotation_error <= tolerance):
                 return False
     return True
@@ -398,11 +389,9 @@ def serial_chain(design, pose, options, out):
         q = np.empty(int(options[0]))
         if not inverse_kinematics(options, design, pose, q):
             return False
-        r, p = _end(options, design, q)
-        _columns(options, design, q, _point(r, p, options[3], options[4], options[5]), task, out)
+        _chain(options, design, q, options[3], options[4], options[5], task, out, True)
         return True
-    r, p = _end(options, design, pose)
-    _columns(options, design, pose, _point(r, p, options[3], options[4], options[5]), task, out)
+    _chain(options, design, pose, options[3], options[4], options[5], task, out, True)
     return True
 
 

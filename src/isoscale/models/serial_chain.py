@@ -552,7 +552,14 @@ class SerialChain(Model):
         ]
         body = []
         for k, joint in enumerate(self.joints):
-            body += [0.0 if joint.type == "R" else 1.0, *self._table[k], *self._sources[k]]
+            alpha = self._table[k, 1]  # (its cosine and sine, used when alpha is a constant)
+            body += [
+                0.0 if joint.type == "R" else 1.0,
+                *self._table[k],
+                *self._sources[k],
+                np.cos(alpha),
+                np.sin(alpha),
+            ]
         return np.array(head + body + list(self.seed), dtype=np.float64)
 
 

@@ -55,10 +55,10 @@ MAX_SIZE = 7
 # Bisection steps: the brackets are within a factor 3 (sigma_max**2) and
 # sqrt(7) (sigma_min), so 46 halvings leave less than 3 * 2**-46 = 4.3e-14.
 _STEPS = 46
-# Smallest magnitude of a pivot: keeps the Sturm recurrence finite.
-_PIVOT_MIN = 1e-290
-# The squared diagonal of the padding for sigma_min: far above any singular value
-# of a scaled matrix (entries below 2, at most 7 x 7), so it never counts.
+# The squared diagonal of the padding for sigma_min: far above any squared singular value of
+# a scaled matrix (at most (2 * 7)**2 = 196), so it never counts; its share of ||B^-1||_F^2
+# (1e-30 each) is far below rounding; and the leading minors of the padded 7 x 7 stay in
+# range (at most 1e30**5 for five padded rows).
 _PAD_LARGE = 1e30
 # Relative widening of the brackets against the rounding of their ends.
 _WIDEN = 64 * 2.0**-52
@@ -232,18 +232,20 @@ def _smallest(alpha, alpha2, beta2, q, low, high, t, out):
             x = 0.5 * (low[lane] + high[lane])
             # sigma_min < x iff B^T B - x^2 I has a negative pivot: the stationary qd
             # transform of B's factorisation L D L^T (d = alpha^2, d l^2 = beta^2), which
-            # is accurate relative to the small eigenvalues (Dhillon and Parlett).
+            # is accurate relative to the small eigenvalues (Dhillon and Parlett):
+            # D_k = alpha_k^2 + s_k, s_(k+1) = beta_k^2 s_k / D_k - x^2. Without its
+            # divisions (the bottleneck): s_k = N_k / M_k with M_(k+1) = D_k M_k, the
+            # leading minors, so the pivots are all positive iff every M_k is.
             shift = x * x
-            s = -shift
-            negative = 0.0
+            minor, numerator = 1.0, -shift
+            worst = 1.0
             for k in range(MAX_SIZE - 1):
-                d = alpha2[k, lane] + s
-                d = d if abs(d) >= _PIVOT_MIN else -_PIVOT_MIN
-                negative += 1.0 if d < 0.0 else 0.0
-                s = beta2[k, lane] * s / d - shift
-            d = alpha2[MAX_SIZE - 1, lane] + s
-            negative += 1.0 if d < 0.0 else 0.0
-            below = negative > 0.0
+                minor = alpha2[k, lane] * minor + numerator
+                numerator = beta2[k, lane] * numerator - shift * minor
+                worst = min(worst, minor)
+            minor = alpha2[MAX_SIZE - 1, lane] * minor + numerator
+            worst = min(worst, minor)
+            below = not worst > 0.0
             high[lane] = x if below else high[lane]
             low[lane] = low[lane] if below else x
     for lane in range(LANES):
