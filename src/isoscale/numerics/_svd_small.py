@@ -34,7 +34,7 @@ bisection steps, which leaves a relative bracket of about ``3 * 2**-46`` (4e-14)
 The batch kernel works on blocks of ``LANES`` matrices stored entry-major
 (``a[i, j, lane]``), so that every inner loop runs across the lanes of a
 block and vectorises, and the long dependent chains of the bisections
-(divisions above all) of different matrices overlap.
+of different matrices overlap.
 """
 
 import math
@@ -46,8 +46,10 @@ from ._svd_kernels import _FASTMATH, _pow2_scale
 
 __all__ = ["LANES", "MAX_SIZE", "batch_extremes"]
 
-# Matrices per block: two AVX-512 vectors, enough to hide the division latency.
-LANES = 16
+# Matrices per block: enough independent chains to keep the vector units busy through the
+# bisections' long dependent recurrences (10^6 6 x 6 here: 16 lanes 0.23 s, 32 0.18 s,
+# 64 0.15 s, 128 no faster).
+LANES = 64
 # The largest matrix dimension. Every bidiagonal is padded to this size, so that
 # the bisection loops have a constant trip count and unroll into straight-line
 # code that vectorises across the lanes.
