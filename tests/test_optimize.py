@@ -78,7 +78,10 @@ def test_the_optimisers_name_no_model():
     names = set()
     for cls in isoscale.models._REGISTRY.values():
         names |= {cls.name, cls.__name__}
-        model = cls(joints=[{"type": "R", "a": 1.0}]) if cls.study_entries else cls()
+        if cls.name == "urdf":
+            model = cls(SRC.parents[1] / "examples" / "arm.urdf", "base_link", "flange")
+        else:
+            model = cls(joints=[{"type": "R", "a": 1.0}]) if cls.study_entries else cls()
         function = model.compiled()
         if function is not None:
             names.add(function[0].py_func.__name__)

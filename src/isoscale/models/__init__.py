@@ -17,6 +17,7 @@ from .planar_rpr import PlanarRPR
 from .planar_rr_mass import PlanarRRMass
 from .planar_rrr import PlanarRRR
 from .serial_chain import SerialChain
+from .urdf_chain import UrdfChain
 
 __all__ = [
     "KINDS",
@@ -27,6 +28,7 @@ __all__ = [
     "PlanarRRMass",
     "PlanarRRR",
     "SerialChain",
+    "UrdfChain",
     "get_model",
     "is_model_factory",
     "model_class",
@@ -63,7 +65,7 @@ def is_model_factory(obj: object) -> bool:
 
 
 _REGISTRY: dict[str, type[Model]] = {
-    cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain)
+    cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain, UrdfChain)
 }
 
 

@@ -401,3 +401,113 @@ def batch_inverse_kinematics(options, designs, targets, q, valid):
     ``targets`` (shape (k, n_task)), into ``q`` (k, n_joints) and ``valid`` (k,)."""
     for i in range(targets.shape[0]):
         valid[i] = inverse_kinematics(options, designs[i], targets[i], q[i])
+
+
+# -- URDF chains ---------------------------------------------------------------------------------
+# UrdfChain.encoded_options: [n_records, task, reference point x y z], then per joint record
+# [type (0 R, 1 P, 2 fixed), origin x y z, the design column of each (-1: the constant),
+# origin rotation (9, row-major), axis (3, in the joint frame), lower and upper limit].
+_URDF_HEAD = 5
+_URDF_RECORD = 21
+
+
+@njit(cache=True)
+def _urdf_translation(options, design, base, e):
+    source = options[base + 4 + e]
+    return options[base + 1 + e] if source < 0 else design[int(source)]
+
+
+@njit(cache=True)
+def urdf_chain(design, pose, options, out):
+    """The task rows of the geometric Jacobian of a URDF chain at one design and joint pose.
+
+    Parameters are those of :func:`serial_chain` (the pose: joint values, degrees for R);
+    returns False where a joint value is outside its limits.
+    """
+    n = int(options[0])
+    task = int(options[1])
+    columns = out.shape[1]
+    work = out if task == 0 else np.empty((6, columns))
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    px, py, pz = 0.0, 0.0, 0.0
+    column = 0
+    for k in range(n):
+        base = _URDF_HEAD + _URDF_RECORD * k
+        x = _urdf_translation(options, design, base, 0)
+        y = _urdf_translation(options, design, base, 1)
+        z = _urdf_translation(options, design, base, 2)
+        px, py, pz = (
+            px + r00 * x + r01 * y + r02 * z,
+            py + r10 * x + r11 * y + r12 * z,
+            pz + r20 * x + r21 * y + r22 * z,
+        )
+        o = base + 7
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
+            r00 * options[o] + r01 * options[o + 3] + r02 * options[o + 6],
+            r00 * options[o + 1] + r01 * options[o + 4] + r02 * options[o + 7],
+            r00 * options[o + 2] + r01 * options[o + 5] + r02 * options[o + 8],
+            r10 * options[o] + r11 * options[o + 3] + r12 * options[o + 6],
+            r10 * options[o + 1] + r11 * options[o + 4] + r12 * options[o + 7],
+            r10 * options[o + 2] + r11 * options[o + 5] + r12 * options[o + 8],
+            r20 * options[o] + r21 * options[o + 3] + r22 * options[o + 6],
+            r20 * options[o + 1] + r21 * options[o + 4] + r22 * options[o + 7],
+            r20 * options[o + 2] + r21 * options[o + 5] + r22 * options[o + 8],
+        )
+        kind = options[base]
+        if kind == 2.0:  # fixed: the transform only
+            continue
+        q = pose[column]
+        if not (options[base + 19] <= q <= options[base + 20]):
+            return False
+        ux, uy, uz = options[base + 16], options[base + 17], options[base + 18]
+        zx, zy, zz = (
+            r00 * ux + r01 * uy + r02 * uz,
+            r10 * ux + r11 * uy + r12 * uz,
+            r20 * ux + r21 * uy + r22 * uz,
+        )
+        work[0, column], work[1, column], work[2, column] = px, py, pz
+        work[3, column], work[4, column], work[5, column] = zx, zy, zz
+        if kind == 0.0:  # R = R Rot(u, q) (Rodrigues)
+            angle = math.radians(q)
+            c, s = math.cos(angle), math.sin(angle)
+            t = 1.0 - c
+            m00, m01, m02 = c + ux * ux * t, ux * uy * t - uz * s, ux * uz * t + uy * s
+            m10, m11, m12 = uy * ux * t + uz * s, c + uy * uy * t, uy * uz * t - ux * s
+            m20, m21, m22 = uz * ux * t - uy * s, uz * uy * t + ux * s, c + uz * uz * t
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
+                r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22,
+                r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22,
+                r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22,
+            )  # fmt: skip
+        else:  # prismatic: along the axis
+            px, py, pz = px + q * zx, py + q * zy, pz + q * zz
+        column += 1
+    tx, ty, tz = options[2], options[3], options[4]
+    cx, cy, cz = (
+        px + r00 * tx + r01 * ty + r02 * tz,
+        py + r10 * tx + r11 * ty + r12 * tz,
+        pz + r20 * tx + r21 * ty + r22 * tz,
+    )
+    column = 0
+    for k in range(n):
+        kind = options[_URDF_HEAD + _URDF_RECORD * k]
+        if kind == 2.0:
+            continue
+        ox, oy, oz = work[0, column], work[1, column], work[2, column]
+        zx, zy, zz = work[3, column], work[4, column], work[5, column]
+        if kind == 0.0:  # revolute: (z x (c - o), z)
+            ux, uy, uz = cx - ox, cy - oy, cz - oz
+            vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
+            wx, wy, wz = zx, zy, zz
+        else:  # prismatic: (z, 0)
+            vx, vy, vz = zx, zy, zz
+            wx, wy, wz = 0.0, 0.0, 0.0
+        out[0, column], out[1, column] = vx, vy
+        if task == 0:
+            out[2, column], out[3, column], out[4, column], out[5, column] = vz, wx, wy, wz
+        elif task == 1:
+            out[2, column] = vz
+        else:
+            out[2, column] = wz
+        column += 1
+    return True

@@ -183,7 +183,7 @@ class Model(abc.ABC):
     study_contract: ClassVar[str] = ""
 
     @classmethod
-    def from_study(cls, entries: Mapping[str, Any], units: Any) -> Model:
+    def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Any = None) -> Model:
         """The model a study's ``[mechanism]`` entries describe.
 
         Parameters
@@ -193,6 +193,8 @@ class Model(abc.ABC):
             checked against :attr:`options` and :attr:`study_entries`.
         units : StudyUnits
             The study's units, to read lengths and angles given in the entries.
+        folder : Path or None
+            The study file's folder, for files the entries name.
         """
         return cls(**entries)
 

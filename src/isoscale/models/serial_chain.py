@@ -186,7 +186,7 @@ class SerialChain(Model):
         "task": tuple(TASKS),
         "poses": ("joint", "task"),
     }
-    study_entries = ("joints", "tool", "torque_point", "seed")
+    study_entries: ClassVar[tuple[str, ...]] = ("joints", "tool", "torque_point", "seed")
     study_contract = STUDY_CONTRACT
     # Per instance (set in __init__): the coordinates depend on the table.
     design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
@@ -225,7 +225,7 @@ class SerialChain(Model):
         joint_coordinates = tuple(
             Coordinate(f"q{k + 1}", "angle" if j.type == "R" else "length") for k, j in enumerate(self.joints)
         )
-        self.task_space = self.option_values["poses"] == "task"
+        self.task_space = self.option_values.get("poses") == "task"
         self.pose_coordinates = TASK_POSES[task] if self.task_space else joint_coordinates  # type: ignore[misc]
         if self.task_space:
             if len(self.joints) < len(TASKS[task][0]):
@@ -255,7 +255,7 @@ class SerialChain(Model):
             self._check_planar()
 
     @classmethod
-    def from_study(cls, entries: Mapping[str, Any], units: Any) -> SerialChain:
+    def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Any = None) -> SerialChain:
         """The chain of a study's ``[mechanism]``: quantities ("0.4 m", "90 deg") read in the study's units."""
         entries = dict(entries)
         joints = entries.pop("joints", None)
@@ -299,7 +299,7 @@ class SerialChain(Model):
 
     def __repr__(self) -> str:
         kinds = "".join(j.type for j in self.joints)
-        return f"SerialChain({kinds}, convention={self.option_values['convention']!r}, task={self.option_values['task']!r})"
+        return f"{type(self).__name__}({kinds}, task={self.option_values['task']!r})"
 
     # -- the table -----------------------------------------------------------------
     def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:

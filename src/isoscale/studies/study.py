@@ -400,7 +400,7 @@ def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None, unit
             with _at(f"mechanism.{key}"):
                 check_name(key, allowed, f"key in [mechanism] for model {spec!r}:")
         with _at("mechanism"):
-            return cls.from_study(options, units)
+            return cls.from_study(options, units, folder)
     module_name, _, attribute = spec.partition(":")
     if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
         raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")

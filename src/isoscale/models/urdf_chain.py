@@ -1,0 +1,310 @@
+"""Serial arms from URDF files: the chain from a base link to a tip link (parsed with yourdfpy).
+
+Each joint of the chain is a fixed transform (its ``<origin>``) followed by the motion about or
+along its ``<axis>``: revolute and continuous joints turn, prismatic ones slide, fixed ones only
+carry their transform. ``origins = { joint = [x, y, z] }`` replaces the translation of a joint's
+origin, and any of its entries may name a design parameter (the link lengths a designer varies).
+URDF lengths are metres and angles radians; here poses are in degrees and the study's length unit.
+Joint limits make the poses outside them unreachable. The design matrix, its task rows and
+``tool``/``torque_point`` are those of :class:`~isoscale.models.serial_chain.SerialChain`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .base import Coordinate
+from .serial_chain import TASK_CODES, TASKS, ChainJoint, SerialChain
+
+__all__ = ["UrdfChain"]
+
+#: What ``isoscale models urdf`` prints: the study-file contract.
+STUDY_CONTRACT = """\
+[mechanism]
+model = "urdf"
+file = "arm.urdf"            # relative to the study file; parsed with yourdfpy (pip install "isoscale[urdf]")
+base = "base_link"           # the chain runs from this link ...
+tip = "flange"               # ... to this one (every joint between them, in order)
+origins = { elbow = [0, -0.05, "upper"] }   # replace joint origins' translations; a string names a [design] axis
+task = "spatial"             # as serial-chain: "spatial", "position" or "planar"
+tool = [0, 0, 0.1]           # the task point in the tip link frame (default: its origin)
+torque_point = [0, 0, 0.2]   # optional, as serial-chain
+Joints: revolute and continuous (R), prismatic (P), fixed (no column); other types are refused.
+URDF lengths are metres and angles radians: they are converted to the study's length unit and to
+degrees. Workspace: joint space, one axis per movable joint, named as in the URDF (degrees for R,
+the length unit for P); poses outside a joint's <limit> are unreachable.
+Actuators (S_J order): tau_<joint> (torque) for R, f_<joint> (force) for P.
+"""
+
+_KINDS = {"revolute": "R", "continuous": "R", "prismatic": "P", "fixed": "F"}
+
+
+def _load(path: Path) -> Any:
+    try:
+        import yourdfpy
+    except ImportError:  # an optional extra
+        raise ValueError('a URDF model needs yourdfpy: pip install "isoscale[urdf]"') from None
+    if not path.is_file():
+        raise ValueError(f"file: no such file {str(path)!r}")
+    try:
+        return yourdfpy.URDF.load(
+            str(path), build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False
+        )
+    except Exception as error:  # yourdfpy raises several kinds for malformed files
+        raise ValueError(
+            f"file: {path.name!r} is not a readable URDF ({type(error).__name__}: {error})"
+        ) from None
+
+
+class UrdfChain(SerialChain):
+    """A serial arm read from a URDF file, from ``base`` to ``tip``.
+
+    Parameters
+    ----------
+    file : str or Path
+        The URDF file.
+    base, tip : str
+        Link names: the chain is every joint from ``base`` down to ``tip``.
+    origins : mapping of str to sequence of 3, optional
+        New translations of joint origins (the study's length unit); a string
+        entry names a design parameter.
+    length_scale : float
+        The study's length units per metre (URDF lengths are metres).
+    tool, torque_point : array_like, shape (3,), optional
+        In the tip link frame, the study's length unit; see :class:`SerialChain`.
+    task : {"spatial", "position", "planar"}
+    """
+
+    name = "urdf"
+    summary = "serial arm from a URDF file: the joints from a base link to a tip link"
+    options: ClassVar[dict[str, tuple[str, ...]]] = {"task": tuple(TASKS)}
+    study_entries = ("file", "base", "tip", "origins", "tool", "torque_point")
+    study_contract = STUDY_CONTRACT
+
+    def __init__(
+        self,
+        file: str | Path,
+        base: str,
+        tip: str,
+        origins: Mapping[str, Any] | None = None,
+        length_scale: float = 1.0,
+        tool: ArrayLike | None = None,
+        torque_point: ArrayLike | None = None,
+        **options: str,
+    ) -> None:
+        urdf = _load(Path(file))
+        self.file = Path(file)
+        self.records = self._chain(urdf, base, tip, dict(origins or {}), float(length_scale))
+        movable = [r for r in self.records if r["type"] != "F"]
+        if not movable:
+            raise ValueError(f"the chain from {base!r} to {tip!r} has no movable joint")
+        joints = [{"type": r["type"]} for r in movable]
+        super().__init__(joints, tool=tool, torque_point=torque_point, **options)
+        self.joints = tuple(ChainJoint(r["type"]) for r in movable)
+        self.joint_names = tuple(r["name"] for r in movable)
+        names = list(dict.fromkeys(v for r in self.records for v in r["xyz"] if isinstance(v, str)))
+        self.design_parameters = tuple(Coordinate(n, "length") for n in names)  # type: ignore[misc]
+        self.pose_coordinates = tuple(  # type: ignore[misc]
+            Coordinate(r["name"], "angle" if r["type"] == "R" else "length") for r in movable
+        )
+        self.actuator_coordinates = tuple(  # type: ignore[misc]
+            Coordinate(
+                f"tau_{r['name']}" if r["type"] == "R" else f"f_{r['name']}",
+                "torque" if r["type"] == "R" else "force",
+            )
+            for r in movable
+        )
+        if self.option_values["task"] == "planar":
+            self._check_planar()
+
+    @classmethod
+    def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Path | None = None) -> UrdfChain:
+        """The arm of a study's ``[mechanism]``: the file relative to the study, lengths in its units."""
+        entries = dict(entries)
+        for key in ("file", "base", "tip"):
+            if not isinstance(entries.get(key), str):
+                raise ValueError(
+                    f"{key} must be a string (a {'file name' if key == 'file' else 'link name'}), got {entries.get(key)!r}"
+                )
+        path = Path(entries.pop("file"))
+        if not path.is_absolute() and folder is not None:
+            path = Path(folder) / path
+        origins = entries.pop("origins", {})
+        if not isinstance(origins, Mapping):
+            raise ValueError(f"origins must be a table of joint = [x, y, z], got {origins!r}")
+        read = {}
+        for joint, xyz in origins.items():
+            if not isinstance(xyz, list) or len(xyz) != 3:
+                raise ValueError(f"origins.{joint} must be [x, y, z], got {xyz!r}")
+            try:
+                read[joint] = [
+                    v if isinstance(v, str) and v.isidentifier() else units.convert(v, "length") for v in xyz
+                ]
+            except ValueError as error:
+                raise ValueError(f"origins.{joint}: {error}") from None
+        for key in ("tool", "torque_point"):
+            if key in entries:
+                value = entries[key]
+                if not isinstance(value, list) or len(value) != 3:
+                    raise ValueError(f"{key} must be a point [x, y, z] in the tip link frame, got {value!r}")
+                entries[key] = [units.convert(v, "length") for v in value]
+        scale = units.convert("1 m", "length")
+        return cls(file=path, origins=read, length_scale=scale, **entries)
+
+    def _chain(
+        self, urdf: Any, base: str, tip: str, origins: dict[str, Any], scale: float
+    ) -> list[dict[str, Any]]:
+        """The joint records from ``base`` to ``tip``: type, origin translation (numbers or names),
+        origin rotation, axis and limits (degrees for R, the length unit for P)."""
+        links = {link.name for link in urdf.robot.links}
+        for key, link in (("base", base), ("tip", tip)):
+            if link not in links:
+                raise ValueError(
+                    f"{key}: no link {link!r} in {self.file.name!r} (links: {', '.join(sorted(links))})"
+                )
+        parent_joint: dict[str, Any] = {}
+        for joint in urdf.robot.joints:
+            if joint.child in parent_joint:
+                raise ValueError(
+                    f"file: link {joint.child!r} has two parent joints, {parent_joint[joint.child].name!r} and "
+                    f"{joint.name!r}: a closed loop, not a serial chain"
+                )
+            parent_joint[joint.child] = joint
+        chain, link = [], tip
+        while link != base:
+            if link not in parent_joint:
+                raise ValueError(f"tip: link {tip!r} is not below base link {base!r} in {self.file.name!r}")
+            joint = parent_joint[link]
+            chain.append(joint)
+            link = joint.parent
+            if len(chain) > len(urdf.robot.joints):
+                raise ValueError(f"file: the joints above {tip!r} form a loop")
+        chain.reverse()
+        names = {j.name for j in chain}
+        for joint in origins:
+            if joint not in names:
+                raise ValueError(f"origins.{joint}: no joint {joint!r} between {base!r} and {tip!r}")
+        records = []
+        for joint in chain:
+            if joint.type not in _KINDS:
+                raise ValueError(
+                    f"file: joint {joint.name!r} is {joint.type!r}: only revolute, continuous, prismatic and fixed joints"
+                )
+            kind = _KINDS[joint.type]
+            origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            xyz: list[float | str] = [float(v) * scale for v in origin[:3, 3]]
+            if joint.name in origins:
+                xyz = list(origins[joint.name])
+            axis = np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], dtype=float)
+            if kind != "F" and not np.linalg.norm(axis) > 0:
+                raise ValueError(f"file: joint {joint.name!r} has a zero axis")
+            lower, upper = -math.inf, math.inf
+            if joint.type in ("revolute", "prismatic") and joint.limit is not None:
+                to = math.degrees if kind == "R" else (lambda v: v * scale)
+                if (
+                    joint.limit.lower is not None
+                    and joint.limit.upper is not None
+                    and joint.limit.lower < joint.limit.upper
+                ):
+                    lower, upper = to(joint.limit.lower), to(joint.limit.upper)
+            records.append(
+                {
+                    "name": joint.name,
+                    "type": kind,
+                    "xyz": xyz,
+                    "rotation": origin[:3, :3],
+                    "axis": axis / (np.linalg.norm(axis) or 1.0),
+                    "limits": (lower, upper),
+                }
+            )
+        return records
+
+    # -- kinematics ----------------------------------------------------------------
+    def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
+        # (the DH table of the base class is unused: the records are the chain)
+        return np.zeros((0, 4)), np.zeros((0, 4), dtype=np.int64)
+
+    def _translation(self, record: dict[str, Any], design: NDArray[np.float64]) -> NDArray[np.float64]:
+        names = self.design_names
+        parts = [
+            design[..., names.index(v)] if isinstance(v, str) else np.full(design.shape[:-1], v)
+            for v in record["xyz"]
+        ]
+        return np.stack(parts, axis=-1)
+
+    def frames(self, design: ArrayLike, joints: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """As :meth:`SerialChain.frames`, through the URDF transforms (``links``: the origin of
+        every joint's child link, fixed joints included)."""
+        design, joints = self._joint_values(design, joints)
+        batch = joints.shape[:-1]
+        rotation = np.broadcast_to(np.eye(3), (*batch, 3, 3)).copy()
+        position = np.zeros((*batch, 3))
+        axes, origins, links = [], [], [position.copy()]
+        column = 0
+        for record in self.records:
+            position = position + np.einsum("...ij,...j->...i", rotation, self._translation(record, design))
+            rotation = rotation @ record["rotation"]
+            if record["type"] != "F":
+                axis = rotation @ record["axis"]
+                axes.append(axis)
+                origins.append(position)
+                q = joints[..., column]
+                if record["type"] == "R":
+                    rotation = rotation @ _axis_rotation(record["axis"], np.deg2rad(q))
+                else:
+                    position = position + q[..., None] * axis
+                column += 1
+            links.append(position)
+        return {
+            "axes": np.stack(axes, axis=-2),
+            "origins": np.stack(origins, axis=-2),
+            "rotation": rotation,
+            "position": position,
+            "links": np.stack(links, axis=-2),
+        }
+
+    def _within_limits(self, joints: NDArray[np.float64]) -> NDArray[np.bool_]:
+        movable = [r for r in self.records if r["type"] != "F"]
+        lower = np.array([r["limits"][0] for r in movable])
+        upper = np.array([r["limits"][1] for r in movable])
+        return np.all((joints >= lower) & (joints <= upper), axis=-1)
+
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        rows = list(TASKS[self.option_values["task"]][0])
+        valid = self._within_limits(poses)
+        matrix = self.jacobian(design, poses)[..., rows, :]
+        return matrix * valid[..., None, None], valid
+
+    def compiled(self):
+        from ._chain_kernel import urdf_chain
+
+        return urdf_chain, self.encoded_options()
+
+    def encoded_options(self) -> NDArray[np.float64]:
+        """The chain as the flat array :func:`._chain_kernel.urdf_chain` reads."""
+        point = self.tool if self.torque_point is None else self.torque_point
+        head = [len(self.records), TASK_CODES[self.option_values["task"]], *point]
+        body: list[float] = []
+        names = self.design_names
+        for record in self.records:
+            xyz = [0.0 if isinstance(v, str) else v for v in record["xyz"]]
+            sources = [names.index(v) if isinstance(v, str) else -1 for v in record["xyz"]]
+            body += [{"R": 0.0, "P": 1.0, "F": 2.0}[record["type"]], *xyz, *sources]
+            body += [*np.ravel(record["rotation"]), *record["axis"], *record["limits"]]
+        return np.array(head + body, dtype=np.float64)
+
+
+def _axis_rotation(axis: NDArray[np.float64], angle: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotations by ``angle`` (radians, shape (...)) about the unit ``axis``: shape (..., 3, 3)."""
+    kx, ky, kz = axis
+    c, s = np.cos(angle)[..., None, None], np.sin(angle)[..., None, None]
+    k = np.array([[0.0, -kz, ky], [kz, 0.0, -kx], [-ky, kx, 0.0]])
+    return np.eye(3) + s * k + (1.0 - c) * (k @ k)

@@ -1,0 +1,152 @@
+"""Serial arms from URDF files: Jacobians against the Robotics Toolbox's own URDF reader."""
+
+import copy
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("yourdfpy")
+rtb = pytest.importorskip("roboticstoolbox")
+
+from isoscale.models import UrdfChain  # noqa: E402
+from isoscale.optimizers import cull, exhaustive_search  # noqa: E402
+from isoscale.studies import StudyError, load_study, parse_study  # noqa: E402
+from isoscale.studies.runner import evaluate_study  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+MIXED = HERE / "data" / "mixed_joints.urdf"
+EXAMPLES = HERE.parent / "examples"
+
+
+def _rtb_robot(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return rtb.Robot.URDF(str(path))
+
+
+@pytest.mark.parametrize("path, tip", [(MIXED, "flange"), (EXAMPLES / "arm.urdf", "flange")])
+def test_jacobian_agrees_with_the_robotics_toolbox(path, tip):
+    chain = UrdfChain(path, "base_link", tip)
+    robot = _rtb_robot(path)
+    kernel, options = chain.compiled()
+    out = np.empty(chain.matrix_shape)
+    revolute = np.array([j.type == "R" for j in chain.joints])
+    rng = np.random.default_rng(2)
+    for _ in range(100):
+        q = np.where(revolute, rng.uniform(-1.5, 1.5, revolute.size), rng.uniform(0.0, 0.1, revolute.size))
+        expected = robot.jacob0(q, end=tip)
+        ours = np.where(revolute, np.rad2deg(q), q)
+        matrix, valid = chain.design_matrix(np.zeros(0), ours)
+        assert valid and kernel(np.zeros(0), ours, options, out)
+        np.testing.assert_allclose(matrix, expected, atol=1e-10, rtol=0)
+        np.testing.assert_allclose(out, expected, atol=1e-10, rtol=0)
+        np.testing.assert_allclose(
+            chain.forward_kinematics(np.zeros(0), ours), robot.fkine(q, end=tip).t, atol=1e-12
+        )
+
+
+def test_joint_types_names_and_limits():
+    chain = UrdfChain(MIXED, "base_link", "flange")
+    assert chain.pose_names == ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "tool_slide")
+    assert "".join(j.type for j in chain.joints) == "RRRRRP"  # continuous is R, the fixed joint no column
+    assert [c.name for c in chain.actuator_coordinates][-2:] == ["tau_wrist_2", "f_tool_slide"]
+    inside = np.array([0.0, 10.0, 20.0, 400.0, 30.0, 0.05])  # wrist_1 is continuous: no limit
+    outside = inside.copy()
+    outside[5] = 0.2  # the slide's upper limit is 0.1 m
+    matrix, valid = chain.design_matrix(np.zeros(0), np.stack([inside, outside]))
+    assert valid.tolist() == [True, False] and (matrix[1] == 0).all()
+    kernel, options = chain.compiled()
+    assert not kernel(np.zeros(0), outside, options, np.empty((6, 6)))
+
+
+def test_origins_name_design_parameters():
+    fixed = UrdfChain(MIXED, "base_link", "flange")
+    free = UrdfChain(MIXED, "base_link", "flange", origins={"elbow": [0.0, -0.05, "upper"]})
+    assert free.design_names == ("upper",)
+    q = np.array([10.0, 20.0, 30.0, 40.0, 50.0, 0.05])
+    np.testing.assert_allclose(free.jacobian([0.45], q), fixed.jacobian(np.zeros(0), q), atol=1e-15)
+    kernel, options = free.compiled()
+    out = np.empty((6, 6))
+    kernel(np.array([0.6]), q, options, out)
+    np.testing.assert_allclose(out, free.jacobian([0.6], q), atol=1e-14)
+    # The elbow moves up by the change of the upper arm.
+    base = free.frames([0.45], np.zeros(6))["origins"][2]
+    longer = free.frames([0.6], np.zeros(6))["origins"][2]
+    np.testing.assert_allclose(longer - base, [0.0, 0.0, 0.15], atol=1e-14)
+
+
+def _example():
+    with open(EXAMPLES / "urdf-arm.toml", "rb") as f:
+        return tomllib.load(f)
+
+
+def _parse(data):
+    return parse_study(data, source=str(EXAMPLES / "urdf-arm.toml"), folder=EXAMPLES)
+
+
+def test_culling_finds_the_exhaustive_optimum_of_the_example():
+    problem = load_study(EXAMPLES / "urdf-arm.toml").problem()
+    reference, result = exhaustive_search(problem), cull(problem)
+    assert result.success and result.index == reference.index and result.fun == reference.fun
+
+
+def test_millimetres_change_no_gii():
+    data = _example()
+    metres = evaluate_study(_parse(data), {"upper": 0.5, "forearm": 0.6}).gii
+    mm = copy.deepcopy(data)
+    mm["units"] = {"length": "mm"}
+    mm["mechanism"]["tool"] = [1000 * v for v in mm["mechanism"]["tool"]]
+    mm["mechanism"]["origins"] = {"elbow": [0, -50, "upper"], "wrist_roll": [0, 0, "forearm"]}
+    for name in ("upper", "forearm"):
+        mm["design"][name] = {k: 1000 * v for k, v in mm["design"][name].items()}
+    mm["task"]["max"] = mm["task"]["max"][:3] + [1000 * v for v in mm["task"]["max"][3:]]
+    mm["actuators"]["max"] = [1000 * v for v in mm["actuators"]["max"]]
+    assert evaluate_study(_parse(mm), {"upper": 500.0, "forearm": 600.0}).gii == pytest.approx(
+        metres, rel=1e-12
+    )
+
+
+CLOSED_LOOP = """<?xml version="1.0"?>
+<robot name="loop">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="a"/><child link="c"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda d: d["mechanism"].update(tip="hand"), r"mechanism: tip: no link 'hand'"),
+        (
+            lambda d: d["mechanism"].update(base="forearm_link", tip="shoulder_link"),
+            r"tip: link 'shoulder_link' is not below",
+        ),
+        (lambda d: d["mechanism"].update(file="missing.urdf"), r"file: no such file"),
+        (lambda d: d["mechanism"]["origins"].update(knee=[0, 0, 1]), r"origins\.knee: no joint 'knee'"),
+        (lambda d: d["mechanism"].update(origins={"elbow": [0, 0]}), r"origins\.elbow must be \[x, y, z\]"),
+        (lambda d: d["mechanism"].pop("tip"), r"tip must be a string"),
+        (lambda d: d["mechanism"].update(convention="dh"), r"mechanism\.convention"),
+        (lambda d: d["design"].update(hand={"min": 0, "max": 1, "step": 1}), r"design\.hand"),
+    ],
+)
+def test_bad_urdf_studies_name_the_key(edit, message):
+    data = _example()
+    edit(data)
+    with pytest.raises(StudyError, match=message):
+        _parse(data)
+
+
+def test_a_closed_loop_is_refused(tmp_path):
+    path = tmp_path / "loop.urdf"
+    path.write_text(CLOSED_LOOP)
+    with pytest.raises(ValueError, match=r"two parent joints.*a closed loop"):
+        UrdfChain(path, "a", "c")
