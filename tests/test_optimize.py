@@ -79,7 +79,7 @@ def test_the_optimisers_name_no_model():
     for cls in isoscale.models._REGISTRY.values():
         names |= {cls.name, cls.__name__}
         if cls.name == "urdf":
-            model = cls(SRC.parents[1] / "examples" / "arm.urdf", "base_link", "flange")
+            model = cls(Path(__file__).resolve().parents[1] / "examples" / "arm.urdf", "base_link", "flange")
         else:
             model = cls(joints=[{"type": "R", "a": 1.0}]) if cls.study_entries else cls()
         function = model.compiled()

@@ -159,3 +159,64 @@ def test_task_space_studies_need_a_seed_in_joint_units():
     data["mechanism"]["seed"] = ["60 deg", "2 cm", 0]
     with pytest.raises(StudyError, match=r"seed:.*angle"):
         parse_study(data)
+
+
+# -- the velocity relation (eq. 1): maximum task velocities and joint rates ----------------------
+
+
+def _velocity_study():
+    data = _data("puma-6r")
+    data["mechanism"]["relation"] = "velocity"
+    data["task"] = {"max": ["0.5 m/s", "0.5 m/s", "0.5 m/s", "90 deg/s", "90 deg/s", "90 deg/s"]}
+    data["actuators"] = {
+        "max": ["120 deg/s", "120 deg/s", "150 deg/s", "300 deg/s", "300 deg/s", "300 deg/s"]
+    }
+    return data
+
+
+def test_velocity_studies_read_rates_and_normalise_with_s_t_inverse_j_s_j():
+    from isoscale.evaluation import normalized_design_matrices
+
+    study = parse_study(_velocity_study())
+    assert [c.name for c in study.model.actuator_coordinates][:2] == ["qd1", "qd2"]
+    assert study.task_max[3] == pytest.approx(np.pi / 2)  # rad/s, the Jacobian's own unit
+    values = {"a2": 0.5, "d4": 0.4}
+    problem = study.problem(values)
+    design, _ = problem.designs(np.array([0]))
+    s_t, s_j = problem.scalings(0)
+    matrices, _ = normalized_design_matrices(study.model, design, problem.poses, s_t, s_j)
+    jacobian = study.model.jacobian(design, problem.poses)
+    expected = np.linalg.solve(s_t, jacobian) @ s_j  # eq. 1: Jhat = S_T^-1 J S_J
+    np.testing.assert_allclose(matrices[0], expected, atol=1e-12)
+    # The same rates as plain numbers (rad/s) give the same GII.
+    plain = _velocity_study()
+    plain["task"]["max"] = [0.5, 0.5, 0.5, np.pi / 2, np.pi / 2, np.pi / 2]
+    plain["actuators"]["max"] = [np.deg2rad(v) for v in (120, 120, 150, 300, 300, 300)]
+    gii = evaluate_study(study, values).gii
+    assert evaluate_study(parse_study(plain), values).gii == pytest.approx(gii, rel=1e-12)
+    # Culling on the compiled velocity pass finds the exhaustive optimum; NumPy agrees there.
+    result, reference = cull(study.problem()), exhaustive_search(study.problem())
+    assert result.index == reference.index and result.fun == reference.fun
+    numpy_gii = evaluate_study(study, {name: result.x[name] for name in study.design}).gii
+    assert numpy_gii == pytest.approx(result.fun, rel=1e-10)
+
+
+def test_velocity_and_force_are_dual_with_unit_scalings():
+    # With S_T = S_J = I the velocity matrix is J and the force one J^T: the same singular values.
+    data = _data("puma-6r")
+    data["task"] = {"max": [1, 1, 1, 1, 1, 1]}
+    data["actuators"] = {"max": [1, 1, 1, 1, 1, 1]}
+    force = evaluate_study(parse_study(data), {"a2": 0.5, "d4": 0.4}).gii
+    data["mechanism"]["relation"] = "velocity"
+    assert evaluate_study(parse_study(data), {"a2": 0.5, "d4": 0.4}).gii == pytest.approx(force, rel=1e-12)
+
+
+def test_velocity_units_are_checked():
+    data = _velocity_study()
+    data["actuators"]["max"][0] = "10 N*m"
+    with pytest.raises(StudyError, match=r"actuators\.max\[0\].*angular velocity"):
+        parse_study(data)
+    data = _velocity_study()
+    data["task"]["max"][0] = "90 deg/s"
+    with pytest.raises(StudyError, match=r"task\.max\[0\].*velocity"):
+        parse_study(data)

@@ -453,3 +453,18 @@ def test_property_against_mpmath(a):
             assert low == pytest.approx(ref_low, rel=SMIN_RTOL, abs=0)
         else:  # beyond condition number 1e8: the backward-stable error, a few eps * sigma_max
             assert abs(low - ref_low) <= 1e-13 * ref_high
+
+
+@pytest.mark.parametrize("exponent", range(130, 200, 5))
+def test_columns_far_below_the_largest_entry(exponent):
+    # Columns of norm ~1e-150 next to entries of 1: a Householder reflector of such a column
+    # divides by a subnormal v^T v. These once came out as NaN (found by Hypothesis).
+    rng = np.random.default_rng(exponent)
+    a = rng.standard_normal((40, 5, 5))
+    a[..., 1:] *= 10.0**-exponent * rng.uniform(0.5, 2.0, (40, 5, 4))
+    a[rng.random(a.shape) < 0.3] = 0.0
+    smin, smax = extreme_singular_values(a)
+    assert np.isfinite(smin).all() and np.isfinite(smax).all() and (smin >= 0).all()
+    reference = np.linalg.svd(a, compute_uv=False)
+    np.testing.assert_allclose(smax, reference[:, 0], rtol=SMAX_RTOL)
+    assert np.all(np.abs(smin - reference[:, -1]) <= 1e-13 * reference[:, 0])

@@ -357,8 +357,13 @@ def _unit_circle(num: int) -> NDArray[np.float64]:
     return np.stack([np.cos(t), np.sin(t)])  # (2, num)
 
 
+# Relations whose normalised matrix maps actuator percentages to task percentages (the ellipse
+# is the image of the unit ball); the others map task percentages to actuator percentages.
+_IMAGE_RELATIONS = (Relation.PARALLEL, Relation.VELOCITY)
+
+
 def _task_size(matrix: NDArray[np.float64], relation: Relation) -> int:
-    return matrix.shape[0] if relation is Relation.PARALLEL else matrix.shape[1]
+    return matrix.shape[0] if relation in _IMAGE_RELATIONS else matrix.shape[1]
 
 
 def force_ellipse(
@@ -429,7 +434,7 @@ def force_ellipse(
             f"{matrix.shape} ({relation.value}), got {coordinates!r}"
         )
     circle = _unit_circle(num)
-    if relation is Relation.PARALLEL:
+    if relation in _IMAGE_RELATIONS:
         others = [k for k in range(n) if k not in (a, b)]
         if others:
             # Null space of the other task rows: actuator percentages that leave them at zero.
@@ -516,7 +521,7 @@ def isotropy_circles(
     smallest, largest = float(low.min()), float(high.max())
     if smallest > largest:
         raise ValueError(f"sigma_min ({smallest:g}) exceeds sigma_max ({largest:g})")
-    if relation is Relation.PARALLEL:
+    if relation in _IMAGE_RELATIONS:
         inner, outer = smallest, largest
     else:
         inner, outer = 1.0 / largest, 1.0 / smallest

@@ -37,6 +37,8 @@ KINDS = {
     "torque": "N*m",
     "acceleration": "m/s**2",
     "angular_acceleration": "rad/s**2",
+    "velocity": "m/s",
+    "angular_velocity": "rad/s",
     "dimensionless": "",
 }
 
@@ -264,6 +266,8 @@ class Model(abc.ABC):
                 columns.append(np.float64(coordinate.default))
             else:
                 raise ValueError(f"model {self.name!r} needs {what} {coordinate.name!r}")
+        if not columns:  # a model without parameters: one empty design
+            return np.zeros(0)
         return np.stack(np.broadcast_arrays(*columns), axis=-1)
 
     # -- the matrix --------------------------------------------------------------

@@ -64,7 +64,25 @@ TASK_POSES: dict[str, tuple[Coordinate, ...]] = {
     "position": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("z", "length")),
     "planar": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("theta", "angle")),
 }
+#: The task coordinates of each task rated by velocities (``relation = "velocity"``, eq. 1).
+VELOCITY_TASKS: dict[str, tuple[Coordinate, ...]] = {
+    "spatial": tuple(
+        Coordinate(name, kind)
+        for name, kind in zip(
+            ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z"),
+            ("velocity",) * 3 + ("angular_velocity",) * 3,
+            strict=True,
+        )
+    ),
+    "position": (Coordinate("v_x", "velocity"), Coordinate("v_y", "velocity"), Coordinate("v_z", "velocity")),
+    "planar": (
+        Coordinate("v_x", "velocity"),
+        Coordinate("v_y", "velocity"),
+        Coordinate("w_z", "angular_velocity"),
+    ),
+}
 CONVENTIONS = ("dh", "mdh")
+RELATIONS = {"force": Relation.SERIAL, "velocity": Relation.VELOCITY}
 TASK_CODES = {name: code for code, name in enumerate(TASKS)}
 
 
@@ -94,6 +112,10 @@ The design matrix is the geometric Jacobian of the task point (per radian), task
 the relation is serial (eq. 28-30): Jhat^T = S_J^-1 J^T S_T. For a redundant (more joints than task
 rows) or deficient chain Jhat is not square: the GII uses its min(n, m)-th singular value.
 [task] max: one entry per task row; rotation: a 3 x 3 rotation (both blocks, eq. 20) or a full matrix.
+relation = "velocity" (default "force") rates velocities instead (eq. 1): Jhat = S_T^-1 J S_J with
+task coordinates v_x v_y v_z w_x w_y w_z (m/s, rad/s: quantities such as "90 deg/s" convert) and
+actuators qd_i, the maximum joint rates.
+Poses in task space: poses = "task" and seed = [q1, ..., qn]; see the README for the branch rule.
 """
 
 
@@ -185,6 +207,7 @@ class SerialChain(Model):
         "convention": CONVENTIONS,
         "task": tuple(TASKS),
         "poses": ("joint", "task"),
+        "relation": tuple(RELATIONS),
     }
     study_entries: ClassVar[tuple[str, ...]] = ("joints", "tool", "torque_point", "seed")
     study_contract = STUDY_CONTRACT
@@ -245,10 +268,11 @@ class SerialChain(Model):
                     f"seed must hold one finite joint value per joint ({len(self.joints)}), got {seed!r}"
                 )
         self.seed = np.zeros(len(self.joints)) if seed is None else seed
-        self.task_coordinates = TASKS[task][1]  # type: ignore[misc]
+        self.relation = RELATIONS[self.option_values.get("relation", "force")]  # type: ignore[misc]
+        velocity = self.relation is Relation.VELOCITY
+        self.task_coordinates = (VELOCITY_TASKS if velocity else {t: c for t, (_, c) in TASKS.items()})[task]  # type: ignore[misc]
         self.actuator_coordinates = tuple(  # type: ignore[misc]
-            Coordinate(f"tau{k + 1}", "torque") if j.type == "R" else Coordinate(f"f{k + 1}", "force")
-            for k, j in enumerate(self.joints)
+            self._actuator(f"{k + 1}", j.type, velocity) for k, j in enumerate(self.joints)
         )
         self._table, self._sources = self._encode()
         if task == "planar":
@@ -296,6 +320,13 @@ class SerialChain(Model):
                 except ValueError as error:
                     raise ValueError(f"{key}: {error}") from None
         return cls(joints=read, **entries)
+
+    @staticmethod
+    def _actuator(suffix: str, kind: str, velocity: bool) -> Coordinate:
+        """The S_J coordinate of a joint: its torque or force, or its rate (``qd``) for velocities."""
+        if velocity:
+            return Coordinate(f"qd{suffix}", "angular_velocity" if kind == "R" else "velocity")
+        return Coordinate(f"tau{suffix}", "torque") if kind == "R" else Coordinate(f"f{suffix}", "force")
 
     def __repr__(self) -> str:
         kinds = "".join(j.type for j in self.joints)

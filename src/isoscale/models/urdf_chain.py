@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .base import Coordinate
-from .serial_chain import TASK_CODES, TASKS, ChainJoint, SerialChain
+from .serial_chain import RELATIONS, TASK_CODES, TASKS, ChainJoint, SerialChain
 
 __all__ = ["UrdfChain"]
 
@@ -35,6 +35,7 @@ origins = { elbow = [0, -0.05, "upper"] }   # replace joint origins' translation
 task = "spatial"             # as serial-chain: "spatial", "position" or "planar"
 tool = [0, 0, 0.1]           # the task point in the tip link frame (default: its origin)
 torque_point = [0, 0, 0.2]   # optional, as serial-chain
+relation = "force"           # or "velocity", as serial-chain
 Joints: revolute and continuous (R), prismatic (P), fixed (no column); other types are refused.
 URDF lengths are metres and angles radians: they are converted to the study's length unit and to
 degrees. Workspace: joint space, one axis per movable joint, named as in the URDF (degrees for R,
@@ -83,7 +84,7 @@ class UrdfChain(SerialChain):
 
     name = "urdf"
     summary = "serial arm from a URDF file: the joints from a base link to a tip link"
-    options: ClassVar[dict[str, tuple[str, ...]]] = {"task": tuple(TASKS)}
+    options: ClassVar[dict[str, tuple[str, ...]]] = {"task": tuple(TASKS), "relation": tuple(RELATIONS)}
     study_entries = ("file", "base", "tip", "origins", "tool", "torque_point")
     study_contract = STUDY_CONTRACT
 
@@ -113,12 +114,9 @@ class UrdfChain(SerialChain):
         self.pose_coordinates = tuple(  # type: ignore[misc]
             Coordinate(r["name"], "angle" if r["type"] == "R" else "length") for r in movable
         )
+        velocity = self.relation is not RELATIONS["force"]
         self.actuator_coordinates = tuple(  # type: ignore[misc]
-            Coordinate(
-                f"tau_{r['name']}" if r["type"] == "R" else f"f_{r['name']}",
-                "torque" if r["type"] == "R" else "force",
-            )
-            for r in movable
+            self._actuator(f"_{r['name']}", r["type"], velocity) for r in movable
         )
         if self.option_values["task"] == "planar":
             self._check_planar()

@@ -62,6 +62,8 @@ _STEPS = 46
 # (1e-30 each) is far below rounding; and the leading minors of the padded 7 x 7 stay in
 # range (at most 1e30**5 for five padded rows).
 _PAD_LARGE = 1e30
+# The smallest v^T v of a Householder reflector: 2 * (1e-140)**2.
+_REFLECT_MIN = 2e-280
 # Relative widening of the brackets against the rounding of their ends.
 _WIDEN = 64 * 2.0**-52
 
@@ -98,13 +100,16 @@ def _load(flat, first, last, rows, cols, a, scale, inverse, poison):
 @njit(fastmath=_FASTMATH, error_model="numpy", inline="always", cache=True)
 def _reflect(x0, total):
     """A Householder reflector for a vector with first entry ``x0`` and squared norm ``total``:
-    the new first entry, the reflector's first entry, and ``2 / (v^T v)`` (0 for a zero vector)."""
+    the new first entry, the reflector's first entry, and ``2 / (v^T v)`` (0: no reflection)."""
     norm = math.sqrt(total)
-    new = -math.copysign(norm, x0)
-    v0 = x0 - new
     vtv = 2.0 * norm * (norm + abs(x0))
-    factor = 2.0 / vtv if vtv > 0.0 else 0.0
-    return new, v0, factor
+    if not vtv > _REFLECT_MIN:
+        # A vector of norm below 1e-140 (the matrix's largest entry is at least 1): left as it
+        # is, its entries below the first dropped (a backward error far below eps); reflecting
+        # it would divide by a subnormal v^T v and overflow.
+        return x0, 0.0, 0.0
+    new = -math.copysign(norm, x0)
+    return new, x0 - new, 2.0 / vtv
 
 
 @njit(fastmath=_FASTMATH, error_model="numpy", cache=True)

@@ -43,11 +43,17 @@ class Relation(enum.Enum):
         force. The model returns ``D`` with shape (..., n, n); ``S_J`` holds the
         maximum forces, ``S_T`` the maximum accelerations.
         Normalised: ``Dhat = S_J^-1 D S_T`` (eq. 26-27).
+    VELOCITY
+        ``xdot = J qdot`` (eq. 1) rated by velocities: ``S_T`` holds the maximum
+        task velocities, ``S_J`` the maximum joint rates. The model returns ``J``
+        with shape (..., n, m). Normalised: ``Jhat = S_T^-1 J S_J``, task
+        velocity percentages per joint rate percentage.
     """
 
     PARALLEL = "parallel"
     SERIAL = "serial"
     MASS = "mass"
+    VELOCITY = "velocity"
 
 
 def planar_rotation(alpha: float) -> NDArray[np.float64]:
@@ -172,7 +178,7 @@ def normalized_matrix(
     ----------
     matrix : array_like
         The design matrix as the model defines it (see :class:`Relation`):
-        shape (..., m, n) for PARALLEL, (..., n, m) for SERIAL, (..., n, n) for MASS.
+        shape (..., m, n) for PARALLEL, (..., n, m) for SERIAL and VELOCITY, (..., n, n) for MASS.
     task_scaling : array_like, shape (..., n, n)
         ``S_T`` (eq. 11), non-singular.
     joint_scaling : array_like, shape (..., m, m)
@@ -184,7 +190,8 @@ def normalized_matrix(
     ndarray
         PARALLEL: ``S_T^-1 J^T S_J``, shape (..., n, m) (eq. 10 with ``S'_R`` kept);
         SERIAL: ``S_J^-1 J^T S_T``, shape (..., m, n) (eq. 29-30);
-        MASS: ``S_J^-1 D S_T``, shape (..., n, n) (eq. 27).
+        MASS: ``S_J^-1 D S_T``, shape (..., n, n) (eq. 27);
+        VELOCITY: ``S_T^-1 J S_J``, shape (..., n, m) (eq. 1).
         Its singular values are those of the paper's ``Jhat`` or ``Dhat``.
     """
     relation = Relation(relation)
@@ -193,7 +200,12 @@ def normalized_matrix(
     s_j = check_square_matrix(joint_scaling, "joint_scaling", invertible=True)
     rows, cols = matrix.shape[-2:]
     n, m = s_t.shape[-1], s_j.shape[-1]
-    expected = {Relation.PARALLEL: (m, n), Relation.SERIAL: (n, m), Relation.MASS: (n, m)}[relation]
+    expected = {
+        Relation.PARALLEL: (m, n),
+        Relation.SERIAL: (n, m),
+        Relation.MASS: (n, m),
+        Relation.VELOCITY: (n, m),
+    }[relation]
     if (rows, cols) != expected:
         raise ValueError(
             f"matrix has shape {matrix.shape[-2:]} but task_scaling is {n} x {n} and "
@@ -205,4 +217,6 @@ def normalized_matrix(
         return np.linalg.solve(s_t, transposed) @ s_j
     if relation is Relation.SERIAL:
         return np.linalg.solve(s_j, transposed) @ s_t
+    if relation is Relation.VELOCITY:
+        return np.linalg.solve(s_t, matrix) @ s_j
     return np.linalg.solve(s_j, matrix) @ s_t

@@ -29,8 +29,8 @@ from numba.extending import overload
 
 from ..files import write_atomic
 
-PARALLEL, SERIAL, MASS = 0, 1, 2
-RELATION_CODES = {"parallel": PARALLEL, "serial": SERIAL, "mass": MASS}
+PARALLEL, SERIAL, MASS, VELOCITY = 0, 1, 2, 3
+RELATION_CODES = {"parallel": PARALLEL, "serial": SERIAL, "mass": MASS, "velocity": VELOCITY}
 
 
 @njit(cache=True, inline="always")
@@ -67,7 +67,7 @@ def _normalize(
 ):
     """Write the normalised matrix of one pair (n task and m joint coordinates) to ``out[offset:]``.
 
-    PARALLEL gives n x m entries, SERIAL m x n, MASS n x n (m == n), row-major.
+    PARALLEL and VELOCITY give n x m entries, SERIAL m x n, MASS n x n (m == n), row-major.
     ``n`` and ``m`` are passed as literals 2 or 3 for the square planar cases,
     so that, once inlined, every loop has a constant trip count and is unrolled.
     Returns False (and writes zeros) where the model says the pair is invalid.
@@ -83,6 +83,13 @@ def _normalize(
                 total = 0.0
                 for c in range(n):
                     total += task_inverse[a, c] * raw[b, c]
+                out[offset + a * m + b] = total * actuators[b]
+    elif relation == VELOCITY:  # S_T^-1 J S_J
+        for a in range(n):
+            for b in range(m):
+                total = 0.0
+                for c in range(n):
+                    total += task_inverse[a, c] * raw[c, b]
                 out[offset + a * m + b] = total * actuators[b]
     elif relation == SERIAL:  # S_J^-1 J^T S_T
         for a in range(m):

@@ -30,6 +30,8 @@ _KIND_UNITS = {
     "torque": {"force": 1, "length": 1},
     "acceleration": {"length": 1, "time": -2},
     "angular_acceleration": {"time": -2},
+    "velocity": {"length": 1, "time": -1},
+    "angular_velocity": {"time": -1},
     "linear_density": {"mass": 1, "length": -1},
     "dimensionless": {},
 }
