@@ -362,3 +362,17 @@ def test_the_papers_rpr_as_a_serial_chain_gives_the_planar_rpr_gii():
     )
     assert _planar_problem_gii(chain, {"l": design["l"]}, actuators) == pytest.approx(reference, rel=1e-10)
     assert reference == pytest.approx(published_designs()["rpr"].gii, abs=1e-3)
+
+
+def test_check_model_checks_the_kinematics_by_finite_differences(monkeypatch):
+    from isoscale.testing import check_model
+
+    chain = SerialChain(PUMA_JOINTS, tool=[0.0, 0.0, 0.1])
+    rng = np.random.default_rng(9)
+    poses = rng.uniform(-170, 170, (6, 6))
+    check_model(chain, np.zeros((1, 0)), poses)
+    # A forward kinematics that disagrees with the Jacobian (a tool point 1 cm off along x).
+    right = chain.forward_kinematics
+    monkeypatch.setattr(chain, "forward_kinematics", lambda d, q: right(d, q) + 0.01 * np.asarray(q)[..., :1])
+    with pytest.raises(AssertionError, match="finite differences of forward_kinematics"):
+        check_model(chain, np.zeros((1, 0)), poses)

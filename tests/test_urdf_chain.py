@@ -150,3 +150,12 @@ def test_a_closed_loop_is_refused(tmp_path):
     path.write_text(CLOSED_LOOP)
     with pytest.raises(ValueError, match=r"two parent joints.*a closed loop"):
         UrdfChain(path, "a", "c")
+
+
+def test_urdf_chains_pass_check_model():
+    from isoscale.testing import check_model
+
+    chain = UrdfChain(MIXED, "base_link", "flange", origins={"elbow": [0.0, -0.05, "upper"]})
+    rng = np.random.default_rng(4)
+    poses = np.column_stack([rng.uniform(-60, 60, (8, 5)), rng.uniform(0.0, 0.1, 8)])
+    check_model(chain, np.array([[0.3], [0.5]]), poses)

@@ -73,7 +73,12 @@ def check_model(
       has one, gives the same validity and, where valid, the same matrix,
       every entry of it written (``out`` is filled with NaN before each call);
     - :meth:`~isoscale.Model.geometry`, when the model draws itself, returns a
-      :class:`~isoscale.MechanismGeometry` at the first valid pair.
+      :class:`~isoscale.MechanismGeometry` at the first valid pair;
+    - for a model with kinematics, ``forward_kinematics(design, joints)`` (the
+      tool point, shape (..., 3)) and ``jacobian(design, joints)`` (rows
+      ``[v; w]``, per radian) on joint-space poses, as the serial chains have:
+      the linear rows against central finite differences of the forward
+      kinematics, at up to 20 valid pairs.
 
     Parameters
     ----------
@@ -152,3 +157,46 @@ def check_model(
             geometry = model.geometry(designs[i], points[j])
             if not isinstance(geometry, MechanismGeometry):
                 raise AssertionError(f"geometry returned {type(geometry).__name__}, not a MechanismGeometry")
+
+    if _has_kinematics(model):
+        _check_finite_differences(model, designs, points, valid)
+
+
+# Pairs and step of the finite-difference check: 1e-6 rad (or length) and a tolerance of 1e-7
+# relative to the chain's size, far above the O(h^2) truncation and the O(eps / h) rounding.
+_FD_PAIRS = 20
+_FD_STEP = 1e-6
+_FD_RTOL = 1e-7
+
+
+def _has_kinematics(model: Model) -> bool:
+    joint_space = not getattr(model, "task_space", False) and getattr(model, "torque_point", None) is None
+    return (
+        joint_space
+        and callable(getattr(model, "forward_kinematics", None))
+        and callable(getattr(model, "jacobian", None))
+    )
+
+
+def _check_finite_differences(
+    model: Any, designs: NDArray[np.float64], points: NDArray[np.float64], valid: NDArray[np.bool_]
+) -> None:
+    angle = np.array([c.kind == "angle" for c in model.pose_coordinates])
+    for i, j in np.argwhere(valid)[:_FD_PAIRS]:
+        design, q = designs[i], points[j]
+        jacobian = np.asarray(model.jacobian(design, q))[:3]
+        size = max(1.0, float(np.abs(model.forward_kinematics(design, q)).max()))
+        for k in range(q.size):
+            step = np.zeros(q.size)
+            step[k] = np.rad2deg(_FD_STEP) if angle[k] else _FD_STEP
+            numeric = (
+                model.forward_kinematics(design, q + step) - model.forward_kinematics(design, q - step)
+            ) / (2 * _FD_STEP)
+            _compare(
+                f"the Jacobian's linear rows differ from finite differences of forward_kinematics (column {k})",
+                jacobian[:, k],
+                numeric,
+                _where(model, design, q, int(i), int(j)),
+                0.0,
+                _FD_RTOL * size,
+            )
