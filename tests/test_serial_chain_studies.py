@@ -220,3 +220,28 @@ def test_velocity_units_are_checked():
     data["task"]["max"][0] = "90 deg/s"
     with pytest.raises(StudyError, match=r"task\.max\[0\].*velocity"):
         parse_study(data)
+
+
+def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeypatch):
+    from isoscale.cli import pictures
+
+    seen = {}
+    real_map = pictures.visuals.map_workspace
+
+    def spy_map(workspace, pose, axes=None):
+        seen["axes"] = axes
+        return real_map(workspace, pose, axes)
+
+    monkeypatch.setattr(pictures.visuals, "map_workspace", spy_map)
+    args = ["evaluate", str(EXAMPLES / "puma-6r.toml"), "--set", "a2=0.5", "--set", "d4=0.4"]
+    out = tmp_path / "pictures"
+    assert main([*args, "--plot", str(out), "--map", "q3", "q5", "--plane", "f_x", "tau_z"]) == 0
+    assert seen["axes"] == ("q3", "q5")
+    assert sorted(p.name for p in out.iterdir()) == ["ellipses.png", "isotropy.png", "mechanism.png"]
+    assert "q1, q2, q4, q6 held at the pose of sigma_min" in capsys.readouterr().out
+    for bad, message in (
+        (["--map", "q3", "x"], "--map needs two distinct workspace axes"),
+        (["--plane", "f_x", "f_x"], "--plane needs two distinct task coordinates"),
+    ):
+        assert main([*args, *bad]) == 2
+        assert message in capsys.readouterr().err

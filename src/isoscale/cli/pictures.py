@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -14,7 +14,23 @@ from ..models import Model, SerialChain
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
 
-__all__ = ["evaluation_pictures", "optimum_pictures", "sweep_pictures"]
+__all__ = ["PictureOptions", "evaluation_pictures", "optimum_pictures", "sweep_pictures"]
+
+
+class PictureOptions(NamedTuple):
+    """What the pictures of one design show: ``--map`` and ``--plane``.
+
+    Attributes
+    ----------
+    map_axes : (str, str) or None
+        The workspace axes of the isotropy map; None: all of a 2- or 3-axis
+        workspace, else the two with the most values.
+    plane : (str, str) or None
+        The task coordinates of the force ellipses' plane; None: the first two.
+    """
+
+    map_axes: tuple[str, str] | None = None
+    plane: tuple[str, str] | None = None
 
 
 def _save(draw: Callable[[], Any], path: Path) -> Path:
@@ -30,7 +46,9 @@ def _has_geometry(model: Model) -> bool:
     return type(model).geometry is not Model.geometry
 
 
-def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path) -> list[Path]:
+def evaluation_pictures(
+    study: Study, evaluation: DesignEvaluation, folder: Path, options: PictureOptions | None = None
+) -> list[Path]:
     """Mechanism, local-isotropy map and force ellipses of one evaluated design of ``study``.
 
     The force ellipses are drawn at the poses of sigma_min and sigma_max and at
@@ -72,10 +90,11 @@ def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path
         )
     else:
         print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
+    options = options or PictureOptions()
     mapped, mapped_evaluation = workspace, evaluation
-    if sum(len(axis) > 1 for axis in workspace.axes) > 3:
+    if options.map_axes is not None or sum(len(axis) > 1 for axis in workspace.axes) > 3:
         # Two axes mapped, the others held at the pose of sigma_min.
-        mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"])
+        mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"], options.map_axes)
         mapped_evaluation = evaluate_design(model, params, mapped, *problem.scalings(0))
         held = [axis.name for axis in mapped.axes if len(axis) == 1]
         print(f"  pictures     isotropy map with {', '.join(held)} held at the pose of sigma_min")
@@ -86,16 +105,20 @@ def evaluation_pictures(study: Study, evaluation: DesignEvaluation, folder: Path
             folder / "isotropy.png",
         ),
         _save(
-            lambda: plots.plot_force_ellipses(model, params, poses, *problem.scalings(0)),
+            lambda: plots.plot_force_ellipses(
+                model, params, poses, *problem.scalings(0), coordinates=options.plane
+            ),
             folder / "ellipses.png",
         ),
     ]
 
 
-def optimum_pictures(study: Study, result: OptimizeResult, folder: Path) -> list[Path]:
+def optimum_pictures(
+    study: Study, result: OptimizeResult, folder: Path, options: PictureOptions | None = None
+) -> list[Path]:
     """The pictures of :func:`evaluation_pictures` for an optimum."""
     evaluation = evaluate_study(study, {name: result.x[name] for name in study.design})
-    return evaluation_pictures(study, evaluation, folder)
+    return evaluation_pictures(study, evaluation, folder, options)
 
 
 def sweep_pictures(study: Study, sweep: SweepResult, folder: Path) -> list[Path]:

@@ -40,6 +40,37 @@ def _output_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--plot", type=Path, metavar="DIR", help="write pictures (PNG) to DIR")
 
 
+def _picture_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--map",
+        nargs=2,
+        metavar=("AXIS", "AXIS"),
+        help="the two workspace axes of the isotropy map (the others held at the pose of sigma_min)",
+    )
+    parser.add_argument(
+        "--plane",
+        nargs=2,
+        metavar=("COORD", "COORD"),
+        help="the two task coordinates whose plane cuts the force ellipses (default: the first two)",
+    )
+
+
+def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions:
+    """``--map`` and ``--plane``, checked against the study before any work."""
+    options = pictures.PictureOptions()
+    if args.map is not None:
+        names = list(study.workspace)
+        if len(set(args.map)) != 2 or not set(args.map) <= set(names):
+            raise ValueError(f"--map needs two distinct workspace axes of {names}, got {args.map}")
+        options = options._replace(map_axes=tuple(args.map))
+    if args.plane is not None:
+        names = [c.name for c in study.model.task_coordinates]
+        if len(set(args.plane)) != 2 or not set(args.plane) <= set(names):
+            raise ValueError(f"--plane needs two distinct task coordinates of {names}, got {args.plane}")
+        options = options._replace(plane=tuple(args.plane))
+    return options
+
+
 def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
     """Check, before any work, that the JSON file and the picture folder can be written."""
     json_path = check_writable_file(args.json, "--json") if args.json is not None else None
@@ -97,6 +128,7 @@ class OptimizeCommand(Command):
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
         _output_arguments(parser)
+        _picture_arguments(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
@@ -104,6 +136,7 @@ class OptimizeCommand(Command):
 
         study = load_study(args.study)
         json_path, folder = _outputs(args)
+        drawing = _picture_options(args, study)
         result = optimize_study(study, progress=not args.quiet)
         _header(study)
         if not result.success:
@@ -126,7 +159,7 @@ class OptimizeCommand(Command):
             json_path,
             lambda: result_json(result, study),
             folder,
-            lambda folder: pictures.optimum_pictures(study, result, folder),
+            lambda folder: pictures.optimum_pictures(study, result, folder, drawing),
         )
         return 0
 
@@ -146,12 +179,14 @@ class EvaluateCommand(Command):
             "('t2=1 N*m'); repeat for each",
         )
         _output_arguments(parser)
+        _picture_arguments(parser)
 
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
 
         study = load_study(args.study)
         json_path, folder = _outputs(args)
+        drawing = _picture_options(args, study)
         values = parse_design_values(study, args.set)
         missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
         if missing:
@@ -172,7 +207,7 @@ class EvaluateCommand(Command):
             json_path,
             lambda: evaluation_json(evaluation, study),
             folder,
-            lambda folder: pictures.evaluation_pictures(study, evaluation, folder),
+            lambda folder: pictures.evaluation_pictures(study, evaluation, folder, drawing),
         )
         return 0
 
