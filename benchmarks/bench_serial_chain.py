@@ -23,11 +23,10 @@ import platform
 import timeit
 
 import numpy as np
+from bench_culling import numpy_pass  # the same plain NumPy pass (this script's folder is on the path)
 
-from isoscale.evaluation import normalized_design_matrices
 from isoscale.grids import Axis
 from isoscale.models import SerialChain
-from isoscale.numerics.scaling import joint_scaling
 from isoscale.optimizers import cull, exhaustive_search
 from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
@@ -66,16 +65,6 @@ def problem(per_axis: int) -> DesignProblem:
         rotation=[[0.866025403784, -0.5, 0], [0.5, 0.866025403784, 0], [0, 0, 1]],
         actuator_max=[150, 150, 100, 20, 20, 20],
     )
-
-
-def numpy_pass(problem: DesignProblem, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The plain NumPy pass: the chain's NumPy Jacobians, normalisation, numpy.linalg.svd."""
-    design, actuators = problem.designs(designs)
-    normalized, _ = normalized_design_matrices(
-        problem.model, design, problem.poses, problem.task_scaling, joint_scaling(actuators)
-    )
-    values = np.linalg.svd(normalized, compute_uv=False)
-    return values[..., -1], values[..., 0]
 
 
 def main() -> None:

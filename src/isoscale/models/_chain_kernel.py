@@ -96,23 +96,31 @@ def _chain(options, design, q, tx, ty, tz, task, out, write):
     if write:
         cx, cy, cz = c
         for k in range(n):
-            ox, oy, oz = work[0, k], work[1, k], work[2, k]
-            zx, zy, zz = work[3, k], work[4, k], work[5, k]
-            if options[_HEAD + _PER_JOINT * k] == 0.0:  # revolute: (z x (c - o), z)
-                ux, uy, uz = cx - ox, cy - oy, cz - oz
-                vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
-                wx, wy, wz = zx, zy, zz
-            else:  # prismatic: (z, 0)
-                vx, vy, vz = zx, zy, zz
-                wx, wy, wz = 0.0, 0.0, 0.0
-            out[0, k], out[1, k] = vx, vy
-            if task == 0:
-                out[2, k], out[3, k], out[4, k], out[5, k] = vz, wx, wy, wz
-            elif task == 1:
-                out[2, k] = vz
-            else:
-                out[2, k] = wz
+            _column(work, k, options[_HEAD + _PER_JOINT * k] == 0.0, cx, cy, cz, task, out)
     return r, c
+
+
+@njit(cache=True)
+def _column(work, k, revolute, cx, cy, cz, task, out):
+    """Column ``k`` of the Jacobian of the point ``c`` from the joint's origin and axis in
+    ``work[:, k]``: ``(z x (c - o), z)`` for a revolute joint, ``(z, 0)`` for a prismatic one,
+    the task's rows (0 spatial, 1 position, 2 planar) written into ``out[:, k]``."""
+    ox, oy, oz = work[0, k], work[1, k], work[2, k]
+    zx, zy, zz = work[3, k], work[4, k], work[5, k]
+    if revolute:
+        ux, uy, uz = cx - ox, cy - oy, cz - oz
+        vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
+        wx, wy, wz = zx, zy, zz
+    else:
+        vx, vy, vz = zx, zy, zz
+        wx, wy, wz = 0.0, 0.0, 0.0
+    out[0, k], out[1, k] = vx, vy
+    if task == 0:
+        out[2, k], out[3, k], out[4, k], out[5, k] = vz, wx, wy, wz
+    elif task == 1:
+        out[2, k] = vz
+    else:
+        out[2, k] = wz
 
 
 @njit(cache=True, inline="always")
@@ -493,21 +501,6 @@ def urdf_chain(design, pose, options, out):
         kind = options[_URDF_HEAD + _URDF_RECORD * k]
         if kind == 2.0:
             continue
-        ox, oy, oz = work[0, column], work[1, column], work[2, column]
-        zx, zy, zz = work[3, column], work[4, column], work[5, column]
-        if kind == 0.0:  # revolute: (z x (c - o), z)
-            ux, uy, uz = cx - ox, cy - oy, cz - oz
-            vx, vy, vz = zy * uz - zz * uy, zz * ux - zx * uz, zx * uy - zy * ux
-            wx, wy, wz = zx, zy, zz
-        else:  # prismatic: (z, 0)
-            vx, vy, vz = zx, zy, zz
-            wx, wy, wz = 0.0, 0.0, 0.0
-        out[0, column], out[1, column] = vx, vy
-        if task == 0:
-            out[2, column], out[3, column], out[4, column], out[5, column] = vz, wx, wy, wz
-        elif task == 1:
-            out[2, column] = vz
-        else:
-            out[2, column] = wz
+        _column(work, column, kind == 0.0, cx, cy, cz, task, out)
         column += 1
     return True

@@ -167,6 +167,19 @@ def _point(value: Any, name: str) -> NDArray[np.float64]:
     return array
 
 
+def read_points(entries: dict[str, Any], units: Any, frame: str) -> None:
+    """Read a study's ``tool`` and ``torque_point`` (in ``frame``) in its length unit, in place."""
+    for key in ("tool", "torque_point"):
+        if key in entries:
+            value = entries[key]
+            if not isinstance(value, list) or len(value) != 3:
+                raise ValueError(f"{key} must be a point [x, y, z] in {frame}, got {value!r}")
+            try:
+                entries[key] = [units.convert(v, "length") for v in value]
+            except ValueError as error:
+                raise ValueError(f"{key}: {error}") from None
+
+
 class SerialChain(Model):
     """A serial arm from its Denavit-Hartenberg table, any number of R and P joints.
 
@@ -310,15 +323,7 @@ class SerialChain(Model):
                 ]
             except ValueError as error:
                 raise ValueError(f"seed: {error}") from None
-        for key in ("tool", "torque_point"):
-            if key in entries:
-                value = entries[key]
-                if not isinstance(value, list) or len(value) != 3:
-                    raise ValueError(f"{key} must be a point [x, y, z] in the last link frame, got {value!r}")
-                try:
-                    entries[key] = [units.convert(v, "length") for v in value]
-                except ValueError as error:
-                    raise ValueError(f"{key}: {error}") from None
+        read_points(entries, units, "the last link frame")
         return cls(joints=read, **entries)
 
     @staticmethod

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .base import Coordinate
-from .serial_chain import RELATIONS, TASK_CODES, TASKS, ChainJoint, SerialChain
+from .serial_chain import RELATIONS, TASK_CODES, TASKS, ChainJoint, SerialChain, read_points
 
 __all__ = ["UrdfChain"]
 
@@ -146,12 +146,7 @@ class UrdfChain(SerialChain):
                 ]
             except ValueError as error:
                 raise ValueError(f"origins.{joint}: {error}") from None
-        for key in ("tool", "torque_point"):
-            if key in entries:
-                value = entries[key]
-                if not isinstance(value, list) or len(value) != 3:
-                    raise ValueError(f"{key} must be a point [x, y, z] in the tip link frame, got {value!r}")
-                entries[key] = [units.convert(v, "length") for v in value]
+        read_points(entries, units, "the tip link frame")
         scale = units.convert("1 m", "length")
         return cls(file=path, origins=read, length_scale=scale, **entries)
 
