@@ -245,3 +245,22 @@ def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeyp
     ):
         assert main([*args, *bad]) == 2
         assert message in capsys.readouterr().err
+
+
+def test_the_readme_table_of_chain_examples_is_what_they_give():
+    import re
+
+    from isoscale.studies import load_study, optimize_study
+
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    for name in ("puma-6r", "rprprp", "redundant-7r"):
+        row = next(line for line in readme.splitlines() if f"(examples/{name}.toml)" in line)
+        published = float(re.split(r"\s*\|\s*", row)[4])  # | example | space | optimum | GII | ...
+        result = optimize_study(load_study(EXAMPLES / f"{name}.toml"))
+        assert round(result.fun, 4) == published, name
+    urdf = re.search(r"finds GII (\d\.\d+) at upper = ([\d.]+) m, forearm = ([\d.]+) m", readme)
+    assert urdf is not None
+    result = optimize_study(load_study(EXAMPLES / "urdf-arm.toml"))
+    assert (round(result.fun, 4), result.x["upper"], result.x["forearm"]) == tuple(
+        float(g) for g in urdf.groups()
+    )
