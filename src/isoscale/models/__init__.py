@@ -12,6 +12,7 @@ from typing import Any, TypeVar
 
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
+from .gough_stewart import GoughStewart
 from .planar_3rpr import Planar3RPR
 from .planar_rpr import PlanarRPR
 from .planar_rr_mass import PlanarRRMass
@@ -22,6 +23,7 @@ from .urdf_chain import UrdfChain
 __all__ = [
     "KINDS",
     "Coordinate",
+    "GoughStewart",
     "Model",
     "Planar3RPR",
     "PlanarRPR",
@@ -65,7 +67,8 @@ def is_model_factory(obj: object) -> bool:
 
 
 _REGISTRY: dict[str, type[Model]] = {
-    cls.name: cls for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain, UrdfChain)
+    cls.name: cls
+    for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain, UrdfChain, GoughStewart)
 }
 
 

@@ -14,6 +14,7 @@ implement :meth:`Model._design_matrix`.
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
@@ -58,6 +59,10 @@ class Coordinate:
     default_unit : str or None
         The unit ``default`` is in (a Pint expression), so that a study in any
         units gets the same physical default; None: plain number in any units.
+    minimum, maximum : float or None
+        The values a design parameter may take (in the study's units, degrees
+        for angles; only signs matter for other kinds): a study whose design
+        space leaves them is refused, naming the parameter.
     """
 
     name: str
@@ -65,9 +70,21 @@ class Coordinate:
     description: str = ""
     default: float | None = None
     default_unit: str | None = None
+    minimum: float | None = None
+    maximum: float | None = None
 
     def __post_init__(self) -> None:
         check_name(self.kind, KINDS, "coordinate kind")
+
+    def check_values(self, values: ArrayLike) -> None:
+        """Raise ValueError if a value lies outside ``[minimum, maximum]``."""
+        array = np.asarray(values, dtype=float)
+        low = -math.inf if self.minimum is None else self.minimum
+        high = math.inf if self.maximum is None else self.maximum
+        outside = array[(array < low) | (array > high)]
+        if outside.size:
+            bounds = f"[{low:g}, {high:g}]"
+            raise ValueError(f"{self.name} must lie in {bounds}, got {outside.flat[0]:g}")
 
 
 def _points(value: ArrayLike, name: str, rows: int | None = None) -> NDArray[np.float64]:

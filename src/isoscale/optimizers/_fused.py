@@ -333,7 +333,8 @@ def _sources(py_func: Callable[..., Any]) -> str:
     for name in py_func.__code__.co_names:
         value = py_func.__globals__.get(name)
         owner = value if inspect.ismodule(value) else inspect.getmodule(getattr(value, "py_func", value))
-        if owner is not None and getattr(owner, "__file__", None):
+        # Only modules with Python source (an extension module such as math has none to hash).
+        if owner is not None and str(getattr(owner, "__file__", None)).endswith(".py"):
             modules.add(owner)
     texts = sorted(inspect.getsource(m) for m in modules if m is not None)
     return "\n".join(texts) + _ENTRY

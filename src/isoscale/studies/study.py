@@ -294,11 +294,13 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     if not isinstance(fixed_table, dict):
         raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
     kinds = {c.name: c.kind for c in model.design_parameters}
+    coordinates = {c.name: c for c in model.design_parameters}
     fixed = {}
     for name, value in fixed_table.items():
         with _at(f"mechanism.fixed.{name}"):
             check_name(name, kinds, f"parameter of model {model.name!r}:")
             fixed[name] = units.convert(value, kinds[name])
+            coordinates[name].check_values(fixed[name])
 
     design_table = _table(data, "design")
     if not design_table:
@@ -326,6 +328,8 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
             design[name] = _axis(
                 name, spec_value, kinds.get(name) or free_kinds[name], units, f"design.{name}"
             )
+            if name in coordinates:
+                coordinates[name].check_values(design[name].values)
 
     workspace_table = _table(data, "workspace")
     pose_kinds = {c.name: c.kind for c in model.pose_coordinates}

@@ -1,0 +1,117 @@
+"""The Gough-Stewart platform: a hexapod of six prismatic UPS legs (parallel relation, eq. 9-12).
+
+Legs k = 0, 1, 2 come in pairs: leg 2k joins the base point at angle ``120 k - base_spread / 2`` to
+the platform point at ``120 k - 60 + platform_spread / 2``, leg 2k+1 the base point at
+``120 k + base_spread / 2`` to the platform point at ``120 k + 60 - platform_spread / 2`` (degrees
+about the vertical axis; base points ``b_i = base_radius (cos, sin, 0)``, platform points
+``p_i = platform_radius (cos, sin, 0)`` in the platform frame). At the pose ``t = (x, y, z)``,
+``R = Rz(yaw) Ry(pitch) Rx(roll)``, leg i is ``L_i = t + R p_i - b_i`` with direction
+``u_i = L_i / |L_i|``, and row i of the inverse Jacobian (leg rates from the platform twist
+``[v; w]`` at its origin) is ``[u_i^T, ((R p_i) x u_i)^T]``. A pose where a leg length leaves
+``[leg_min, leg_max]`` is unreachable.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..numerics.scaling import Relation
+from .base import Coordinate, Model, columns
+from .serial_chain import TASK_POSES, TASKS
+
+__all__ = ["NO_LIMIT", "GoughStewart", "leg_angles"]
+
+#: The default ``leg_max``: no upper limit.
+NO_LIMIT = 1e30
+
+
+def leg_angles(base_spread: NDArray[np.float64], platform_spread: NDArray[np.float64]):
+    """The base and platform joint angles (radians) of the six legs, each shape (..., 6)."""
+    k = np.arange(3) * 120.0
+    base = np.stack([k - base_spread[..., None] / 2, k + base_spread[..., None] / 2], axis=-1)
+    platform = np.stack(
+        [k - 60 + platform_spread[..., None] / 2, k + 60 - platform_spread[..., None] / 2], axis=-1
+    )
+    shape = (*base.shape[:-2], 6)
+    return np.deg2rad(base.reshape(shape)), np.deg2rad(platform.reshape(shape))
+
+
+def _rotation(roll, pitch, yaw):
+    """``Rz(yaw) Ry(pitch) Rx(roll)`` of angles in radians, shape (..., 3, 3)."""
+    cr, sr, cp, sp, cy, sy = (
+        np.cos(roll),
+        np.sin(roll),
+        np.cos(pitch),
+        np.sin(pitch),
+        np.cos(yaw),
+        np.sin(yaw),
+    )
+    return np.stack(
+        [
+            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+            np.stack([-sp, cp * sr, cp * cr], -1),
+        ],
+        -2,
+    )
+
+
+class GoughStewart(Model):
+    """A 6-UPS hexapod with its joints in pairs on a base circle and a platform circle."""
+
+    name = "gough-stewart"
+    summary = "Gough-Stewart platform: six prismatic UPS legs in pairs (hexapod)"
+    relation = Relation.PARALLEL
+    design_parameters = (
+        Coordinate("base_radius", "length", "radius of the base joint circle", minimum=0.0),
+        Coordinate("platform_radius", "length", "radius of the platform joint circle", minimum=0.0),
+        Coordinate(
+            "base_spread", "angle", "angle between the two base joints of a pair", minimum=0.0, maximum=120.0
+        ),
+        Coordinate(
+            "platform_spread",
+            "angle",
+            "angle between the two platform joints of a pair",
+            minimum=0.0,
+            maximum=120.0,
+        ),
+        Coordinate("leg_min", "length", "shortest leg", default=0.0, minimum=0.0),
+        # No upper limit by default: 1e30 in any length unit (design values are finite numbers).
+        Coordinate("leg_max", "length", "longest leg (default: no limit)", default=NO_LIMIT, minimum=0.0),
+    )
+    pose_coordinates = TASK_POSES["spatial"]
+    task_coordinates = TASKS["spatial"][1]
+    actuator_coordinates = tuple(Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(6))
+
+    def legs(self, design: NDArray[np.float64], poses: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
+        """Base points, platform points (base frame) and leg vectors at each pose, each (..., 6, 3)."""
+        design, poses = self.prepare(design, poses)
+        rb, rp, sb, sp, _, _ = columns(design)
+        x, y, z, roll, pitch, yaw = columns(poses)
+        base_angle, platform_angle = leg_angles(sb, sp)
+        zeros = np.zeros_like(base_angle)
+        base = rb[..., None, None] * np.stack([np.cos(base_angle), np.sin(base_angle), zeros], -1)
+        local = rp[..., None, None] * np.stack([np.cos(platform_angle), np.sin(platform_angle), zeros], -1)
+        rotation = _rotation(*np.deg2rad([roll, pitch, yaw]))
+        arm = np.einsum("...ij,...kj->...ki", rotation, local)  # R p_i
+        origin = np.stack([x, y, z], -1)[..., None, :]
+        return {"base": base, "platform": origin + arm, "arm": arm, "legs": origin + arm - base}
+
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        parts = self.legs(design, poses)
+        legs, arm = parts["legs"], parts["arm"]
+        length = np.linalg.norm(legs, axis=-1)
+        leg_min, leg_max = design[..., 4, None], design[..., 5, None]
+        valid = np.all((length >= leg_min) & (length <= leg_max) & (length > 0), axis=-1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            u = legs / length[..., None]
+        matrix = np.concatenate([u, np.cross(arm, u)], axis=-1)
+        return np.where(valid[..., None, None], matrix, 0.0), valid
+
+    def compiled(self):
+        from ._parallel_kernels import gough_stewart
+
+        return gough_stewart, np.zeros(1)
