@@ -159,3 +159,18 @@ def test_urdf_chains_pass_check_model():
     rng = np.random.default_rng(4)
     poses = np.column_stack([rng.uniform(-60, 60, (8, 5)), rng.uniform(0.0, 0.1, 8)])
     check_model(chain, np.array([[0.3], [0.5]]), poses)
+
+
+def test_a_planar_urdf_arm_with_a_named_origin():
+    # The planar check runs once the URDF's own coordinates are in place: a design parameter
+    # named in `origins` once made it fail with a bare "tuple.index(x): x not in tuple".
+    chain = UrdfChain(
+        HERE / "data" / "planar_rrr.urdf", "base", "tip", task="planar", origins={"j2": ["l1", 0, 0]}
+    )
+    assert chain.design_names == ("l1",) and chain.pose_names == ("j1", "j2", "j3")
+    assert [c.name for c in chain.actuator_coordinates] == ["tau_j1", "tau_j2", "tau_j3"]
+    matrix, valid = chain.design_matrix([0.5], np.array([30.0, -60.0, 20.0]))
+    fixed, _ = UrdfChain(HERE / "data" / "planar_rrr.urdf", "base", "tip", task="planar").design_matrix(
+        np.zeros(0), np.array([30.0, -60.0, 20.0])
+    )
+    assert valid and np.allclose(matrix, fixed, atol=1e-15) and np.allclose(matrix[2], 1.0)

@@ -4,6 +4,8 @@ import math
 
 from numba import njit
 
+from ._chain_kernel import _rotation_rpy
+
 
 @njit(cache=True)
 def gough_stewart(design, pose, options, out):
@@ -14,18 +16,8 @@ def gough_stewart(design, pose, options, out):
     """
     rb, rp, sb, sp, leg_min, leg_max = design[0], design[1], design[2], design[3], design[4], design[5]
     x, y, z = pose[0], pose[1], pose[2]
-    roll, pitch, yaw = math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5])
-    cr, sr, cp, spi, cy, sy = (
-        math.cos(roll),
-        math.sin(roll),
-        math.cos(pitch),
-        math.sin(pitch),
-        math.cos(yaw),
-        math.sin(yaw),
-    )
-    r00, r01 = cy * cp, cy * spi * sr - sy * cr
-    r10, r11 = sy * cp, sy * spi * sr + cy * cr
-    r20, r21 = -spi, cp * sr
+    r = _rotation_rpy(math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5]))
+    r00, r01, r10, r11, r20, r21 = r[0], r[1], r[3], r[4], r[6], r[7]  # (p_i lies in z = 0)
     for i in range(6):
         k = 120.0 * (i // 2)
         if i % 2 == 0:

@@ -247,19 +247,11 @@ class SerialChain(Model):
         if torque_point is not None and task == "position":
             raise ValueError("torque_point needs a task with torques ('spatial' or 'planar')")
         self.torque_point = None if torque_point is None else _point(torque_point, "torque_point")
-        names: dict[str, str] = {}
-        for k, joint in enumerate(self.joints):
-            for key in JOINT_ENTRIES:
-                value = getattr(joint, key)
-                if isinstance(value, str):
-                    kind = _ENTRY_KINDS[key]
-                    if names.setdefault(value, kind) != kind:
-                        raise ValueError(
-                            f"joints[{k}].{key}: design parameter {value!r} is used both as a length and an angle"
-                        )
-        self.design_parameters = tuple(Coordinate(n, kind) for n, kind in names.items())  # type: ignore[misc]
+        self.design_parameters = self._design_coordinates()  # type: ignore[misc]
+        labels = self._joint_labels()
         joint_coordinates = tuple(
-            Coordinate(f"q{k + 1}", "angle" if j.type == "R" else "length") for k, j in enumerate(self.joints)
+            Coordinate(pose, "angle" if j.type == "R" else "length")
+            for (pose, _), j in zip(labels, self.joints, strict=True)
         )
         self.task_space = self.option_values.get("poses") == "task"
         self.pose_coordinates = TASK_POSES[task] if self.task_space else joint_coordinates  # type: ignore[misc]
@@ -285,11 +277,35 @@ class SerialChain(Model):
         velocity = self.relation is Relation.VELOCITY
         self.task_coordinates = (VELOCITY_TASKS if velocity else {t: c for t, (_, c) in TASKS.items()})[task]  # type: ignore[misc]
         self.actuator_coordinates = tuple(  # type: ignore[misc]
-            self._actuator(f"{k + 1}", j.type, velocity) for k, j in enumerate(self.joints)
+            self._actuator(suffix, j.type, velocity)
+            for (_, suffix), j in zip(labels, self.joints, strict=True)
         )
         self._table, self._sources = self._encode()
         if task == "planar":
             self._check_planar()
+
+    def _design_coordinates(self) -> tuple[Coordinate, ...]:
+        """The design parameters: the names the joint table uses, lengths or angles."""
+        names: dict[str, str] = {}
+        for k, joint in enumerate(self.joints):
+            for key in JOINT_ENTRIES:
+                value = getattr(joint, key)
+                if isinstance(value, str):
+                    kind = _ENTRY_KINDS[key]
+                    if names.setdefault(value, kind) != kind:
+                        raise ValueError(
+                            f"joints[{k}].{key}: design parameter {value!r} is used both as a length and an angle"
+                        )
+        return tuple(Coordinate(n, kind) for n, kind in names.items())
+
+    def _joint_labels(self) -> tuple[tuple[str, str], ...]:
+        """Per joint, its pose coordinate's name and its actuator's suffix: ``q1`` and ``1``, ..."""
+        return tuple((f"q{k + 1}", f"{k + 1}") for k in range(len(self.joints)))
+
+    @property
+    def _reference_point(self) -> NDArray[np.float64]:
+        """The point of the last link frame whose Jacobian is the design matrix."""
+        return self.tool if self.torque_point is None else self.torque_point
 
     @classmethod
     def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Any = None) -> SerialChain:
@@ -482,8 +498,7 @@ class SerialChain(Model):
     def jacobian(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
         """The geometric Jacobian ``[v; w]`` of the task point, shape (..., 6, n_joints), per radian."""
         frames = self.frames(design, joints)
-        point = self.tool if self.torque_point is None else self.torque_point
-        reference = frames["position"] + frames["rotation"] @ point
+        reference = frames["position"] + frames["rotation"] @ self._reference_point
         axes, origins = frames["axes"], frames["origins"]
         revolute = np.array([j.type == "R" for j in self.joints])
         linear = np.where(revolute[:, None], np.cross(axes, reference[..., None, :] - origins), axes)
@@ -563,12 +578,18 @@ class SerialChain(Model):
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         rows = list(TASKS[self.option_values["task"]][0])
-        if not self.task_space:
-            matrix = self.jacobian(design, poses)[..., rows, :]
-            return matrix, np.ones(matrix.shape[:-2], dtype=bool)
-        joints, reachable = self.inverse_kinematics(design, poses)
+        joints, valid = self._joints_at(design, poses)
         matrix = self.jacobian(design, joints)[..., rows, :]
-        return matrix * reachable[..., None, None], reachable
+        return matrix * valid[..., None, None], valid
+
+    def _joints_at(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        """The joint values of the poses and where they are valid: the poses themselves in joint
+        space, the inverse kinematics' solutions in task space."""
+        if self.task_space:
+            return self.inverse_kinematics(design, poses)
+        return poses, np.ones(poses.shape[:-1], dtype=bool)
 
     def compiled(self):
         from ._chain_kernel import serial_chain
@@ -577,12 +598,11 @@ class SerialChain(Model):
 
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array the compiled kernel reads (see :mod:`._chain_kernel`)."""
-        point = self.tool if self.torque_point is None else self.torque_point
         head = [
             len(self.joints),
             CONVENTIONS.index(self.option_values["convention"]),
             TASK_CODES[self.option_values["task"]],
-            *point,
+            *self._reference_point,
             *self.tool,
             1.0 if self.task_space else 0.0,
         ]

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .base import Coordinate
-from .serial_chain import RELATIONS, TASK_CODES, TASKS, ChainJoint, SerialChain, read_points
+from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
 
 __all__ = ["UrdfChain"]
 
@@ -106,20 +106,18 @@ class UrdfChain(SerialChain):
         if not movable:
             raise ValueError(f"the chain from {base!r} to {tip!r} has no movable joint")
         joints = [{"type": r["type"]} for r in movable]
-        super().__init__(joints, tool=tool, torque_point=torque_point, **options)
-        self.joints = tuple(ChainJoint(r["type"]) for r in movable)
         self.joint_names = tuple(r["name"] for r in movable)
-        names = list(dict.fromkeys(v for r in self.records for v in r["xyz"] if isinstance(v, str)))
-        self.design_parameters = tuple(Coordinate(n, "length") for n in names)  # type: ignore[misc]
-        self.pose_coordinates = tuple(  # type: ignore[misc]
-            Coordinate(r["name"], "angle" if r["type"] == "R" else "length") for r in movable
-        )
-        velocity = self.relation is not RELATIONS["force"]
-        self.actuator_coordinates = tuple(  # type: ignore[misc]
-            self._actuator(f"_{r['name']}", r["type"], velocity) for r in movable
-        )
-        if self.option_values["task"] == "planar":
-            self._check_planar()
+        # (The base class builds the coordinates from the hooks below, then checks a planar task.)
+        super().__init__(joints, tool=tool, torque_point=torque_point, **options)
+
+    def _design_coordinates(self) -> tuple[Coordinate, ...]:
+        """The design parameters: the names ``origins`` uses, all lengths."""
+        names = dict.fromkeys(v for r in self.records for v in r["xyz"] if isinstance(v, str))
+        return tuple(Coordinate(n, "length") for n in names)
+
+    def _joint_labels(self) -> tuple[tuple[str, str], ...]:
+        """Per movable joint, its URDF name as the pose coordinate and ``_name`` as the actuator suffix."""
+        return tuple((name, f"_{name}") for name in self.joint_names)
 
     @classmethod
     def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Path | None = None) -> UrdfChain:
@@ -268,13 +266,11 @@ class UrdfChain(SerialChain):
         upper = np.array([r["limits"][1] for r in movable])
         return np.all((joints >= lower) & (joints <= upper), axis=-1)
 
-    def _design_matrix(
+    def _joints_at(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        rows = list(TASKS[self.option_values["task"]][0])
-        valid = self._within_limits(poses)
-        matrix = self.jacobian(design, poses)[..., rows, :]
-        return matrix * valid[..., None, None], valid
+        """Joint-space poses, valid within every joint's limits."""
+        return poses, self._within_limits(poses)
 
     def compiled(self):
         from ._chain_kernel import urdf_chain
@@ -283,8 +279,7 @@ class UrdfChain(SerialChain):
 
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array :func:`._chain_kernel.urdf_chain` reads."""
-        point = self.tool if self.torque_point is None else self.torque_point
-        head = [len(self.records), TASK_CODES[self.option_values["task"]], *point]
+        head = [len(self.records), TASK_CODES[self.option_values["task"]], *self._reference_point]
         body: list[float] = []
         names = self.design_names
         for record in self.records:
