@@ -9,7 +9,7 @@ import pytest
 
 from isoscale import evaluate_design
 from isoscale.models import GoughStewart
-from isoscale.models.gough_stewart import _rotation
+from isoscale.models.ups_legs import rotation_rpy as _rotation
 from isoscale.studies import StudyError, parse_study
 from isoscale.studies.runner import evaluate_study
 from isoscale.testing import check_model

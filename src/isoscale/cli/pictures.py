@@ -46,6 +46,10 @@ def _has_geometry(model: Model) -> bool:
     return type(model).geometry is not Model.geometry
 
 
+def _has_spatial_geometry(model: Model) -> bool:
+    return type(model).spatial_geometry is not Model.spatial_geometry
+
+
 def evaluation_pictures(
     study: Study, evaluation: DesignEvaluation, folder: Path, options: PictureOptions | None = None
 ) -> list[Path]:
@@ -74,11 +78,14 @@ def evaluation_pictures(
                 folder / "mechanism.png",
             )
         )
-    elif isinstance(model, SerialChain):
+    elif isinstance(model, SerialChain) or _has_spatial_geometry(model):
+        draw: Callable[..., Any] = (
+            plots.plot_chain if isinstance(model, SerialChain) else plots.plot_spatial_mechanism
+        )
         pose = evaluation.worst_poses["sigma_min"]
         paths.append(
             _save(
-                lambda: plots.plot_chain(
+                lambda: draw(
                     model,
                     params,
                     pose,

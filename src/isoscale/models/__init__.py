@@ -12,17 +12,20 @@ from typing import Any, TypeVar
 
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
+from .delta import Delta
 from .gough_stewart import GoughStewart
 from .planar_3rpr import Planar3RPR
 from .planar_rpr import PlanarRPR
 from .planar_rr_mass import PlanarRRMass
 from .planar_rrr import PlanarRRR
 from .serial_chain import SerialChain
+from .ups_legs import UpsLegs
 from .urdf_chain import UrdfChain
 
 __all__ = [
     "KINDS",
     "Coordinate",
+    "Delta",
     "GoughStewart",
     "Model",
     "Planar3RPR",
@@ -30,6 +33,7 @@ __all__ = [
     "PlanarRRMass",
     "PlanarRRR",
     "SerialChain",
+    "UpsLegs",
     "UrdfChain",
     "get_model",
     "is_model_factory",
@@ -68,7 +72,17 @@ def is_model_factory(obj: object) -> bool:
 
 _REGISTRY: dict[str, type[Model]] = {
     cls.name: cls
-    for cls in (Planar3RPR, PlanarRRR, PlanarRPR, PlanarRRMass, SerialChain, UrdfChain, GoughStewart)
+    for cls in (
+        Planar3RPR,
+        PlanarRRR,
+        PlanarRPR,
+        PlanarRRMass,
+        SerialChain,
+        UrdfChain,
+        GoughStewart,
+        UpsLegs,
+        Delta,
+    )
 }
 
 

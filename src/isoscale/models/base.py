@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..numerics.scaling import Relation
 from ..numerics.validation import check_choice, check_finite, check_name
 
-__all__ = ["KINDS", "Coordinate", "MechanismGeometry", "Model"]
+__all__ = ["KINDS", "Coordinate", "MechanismGeometry", "Model", "SpatialGeometry"]
 
 #: Physical kinds a coordinate may have, with the SI unit each is measured in.
 #: Angles are in degrees at the user-facing surface.
@@ -87,13 +87,13 @@ class Coordinate:
             raise ValueError(f"{self.name} must lie in {bounds}, got {outside.flat[0]:g}")
 
 
-def _points(value: ArrayLike, name: str, rows: int | None = None) -> NDArray[np.float64]:
-    """``value`` as a float64 array of plane points, shape (k, 2) (k = ``rows`` if given)."""
+def _points(value: ArrayLike, name: str, dimension: int, rows: int | None = None) -> NDArray[np.float64]:
+    """``value`` as a float64 array of points, shape (k, dimension) (k = ``rows`` if given)."""
     array = check_finite(value, name)
     if array.size == 0 and rows is None:
-        return np.zeros((0, 2))
-    if array.ndim != 2 or array.shape[-1] != 2 or (rows is not None and array.shape[0] != rows):
-        want = f"({rows}, 2)" if rows is not None else "(k, 2)"
+        return np.zeros((0, dimension))
+    if array.ndim != 2 or array.shape[-1] != dimension or (rows is not None and array.shape[0] != rows):
+        want = f"({rows if rows is not None else 'k'}, {dimension})"
         raise ValueError(f"{name} must have shape {want}, got shape {array.shape}")
     return array
 
@@ -136,17 +136,20 @@ class MechanismGeometry:
     reachable: bool
     ground: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     labels: dict[str, list[str]] = field(default_factory=dict)
+    #: The points' dimension: 2, in the base plane.
+    dimension: ClassVar[int] = 2
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "links", [_points(p, f"links[{k}]") for k, p in enumerate(self.links)])
+        n = self.dimension
+        object.__setattr__(self, "links", [_points(p, f"links[{k}]", n) for k, p in enumerate(self.links)])
         object.__setattr__(
-            self, "actuators", [_points(p, f"actuators[{k}]", 2) for k, p in enumerate(self.actuators)]
+            self, "actuators", [_points(p, f"actuators[{k}]", n, 2) for k, p in enumerate(self.actuators)]
         )
-        object.__setattr__(self, "joints", _points(self.joints, "joints"))
-        object.__setattr__(self, "ground", _points(self.ground, "ground"))
+        object.__setattr__(self, "joints", _points(self.joints, "joints", n))
+        object.__setattr__(self, "ground", _points(self.ground, "ground", n))
         end = check_finite(self.end_point, "end_point")
-        if end.shape != (2,):
-            raise ValueError(f"end_point must have shape (2,), got shape {end.shape}")
+        if end.shape != (n,):
+            raise ValueError(f"end_point must have shape ({n},), got shape {end.shape}")
         object.__setattr__(self, "end_point", end)
         object.__setattr__(self, "reachable", bool(self.reachable))
         for key, names in self.labels.items():
@@ -156,9 +159,21 @@ class MechanismGeometry:
                 raise ValueError(f"labels[{key!r}] must name {count} entries, got {len(names)}")
 
     def points(self) -> NDArray[np.float64]:
-        """Every point of the geometry stacked, shape (k, 2): for axis limits."""
+        """Every point of the geometry stacked, shape (k, dimension): for axis limits."""
         parts = [*self.links, *self.actuators, self.joints, self.ground, self.end_point[None]]
         return np.concatenate([p for p in parts if p.size], axis=0)
+
+
+@dataclass(frozen=True)
+class SpatialGeometry(MechanismGeometry):
+    """What a spatial mechanism looks like at one pose: the fields of :class:`MechanismGeometry` in 3-D.
+
+    Returned by :meth:`Model.spatial_geometry` (``isoscale.plots.plot_spatial_mechanism`` draws
+    it): every point has shape (3,) in the base frame, z up; ``links`` are the base and
+    platform polygons and rigid arms, ``actuators`` the prismatic legs from base to platform.
+    """
+
+    dimension: ClassVar[int] = 3
 
 
 class Model(abc.ABC):
@@ -396,6 +411,29 @@ class Model(abc.ABC):
         raise NotImplementedError(
             f"model {self.name!r} ({type(self).__name__}) does not describe its geometry: "
             f"override geometry(design, pose) -> MechanismGeometry to draw it"
+        )
+
+    def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
+        """A spatial mechanism's geometry at one pose, for drawing in 3-D.
+
+        Parameters
+        ----------
+        design : array_like, shape (n_design,)
+        pose : array_like, shape (n_pose,)
+
+        Returns
+        -------
+        SpatialGeometry
+
+        Raises
+        ------
+        NotImplementedError
+            A model drawn in 3-D (``isoscale.plots.plot_spatial_mechanism``) overrides this
+            method; the built-in parallel robots do.
+        """
+        raise NotImplementedError(
+            f"model {self.name!r} ({type(self).__name__}) does not describe a spatial geometry: "
+            f"override spatial_geometry(design, pose) -> SpatialGeometry to draw it in 3-D"
         )
 
     def _geometry_inputs(

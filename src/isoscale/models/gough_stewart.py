@@ -14,16 +14,14 @@ about the vertical axis; base points ``b_i = base_radius (cos, sin, 0)``, platfo
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, columns
+from .base import Coordinate, Model, SpatialGeometry, columns
 from .serial_chain import TASK_POSES, TASKS
+from .ups_legs import NO_LIMIT, leg_rows, leg_vectors, legs_geometry
 
-__all__ = ["NO_LIMIT", "GoughStewart", "leg_angles"]
-
-#: The default ``leg_max``: no upper limit.
-NO_LIMIT = 1e30
+__all__ = ["GoughStewart", "leg_angles"]
 
 
 def leg_angles(base_spread: NDArray[np.float64], platform_spread: NDArray[np.float64]):
@@ -35,26 +33,6 @@ def leg_angles(base_spread: NDArray[np.float64], platform_spread: NDArray[np.flo
     )
     shape = (*base.shape[:-2], 6)
     return np.deg2rad(base.reshape(shape)), np.deg2rad(platform.reshape(shape))
-
-
-def _rotation(roll, pitch, yaw):
-    """``Rz(yaw) Ry(pitch) Rx(roll)`` of angles in radians, shape (..., 3, 3)."""
-    cr, sr, cp, sp, cy, sy = (
-        np.cos(roll),
-        np.sin(roll),
-        np.cos(pitch),
-        np.sin(pitch),
-        np.cos(yaw),
-        np.sin(yaw),
-    )
-    return np.stack(
-        [
-            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-            np.stack([-sp, cp * sr, cp * cr], -1),
-        ],
-        -2,
-    )
 
 
 class GoughStewart(Model):
@@ -84,32 +62,33 @@ class GoughStewart(Model):
     task_coordinates = TASKS["spatial"][1]
     actuator_coordinates = tuple(Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(6))
 
-    def legs(self, design: NDArray[np.float64], poses: NDArray[np.float64]) -> dict[str, NDArray[np.float64]]:
-        """Base points, platform points (base frame) and leg vectors at each pose, each (..., 6, 3)."""
-        design, poses = self.prepare(design, poses)
-        rb, rp, sb, sp, _, _ = columns(design)
-        x, y, z, roll, pitch, yaw = columns(poses)
+    def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Base points (base frame) and platform points (platform frame) at each design, each (..., 6, 3)."""
+        rb, rp, sb, sp = columns(design[..., :4])
         base_angle, platform_angle = leg_angles(sb, sp)
         zeros = np.zeros_like(base_angle)
         base = rb[..., None, None] * np.stack([np.cos(base_angle), np.sin(base_angle), zeros], -1)
         local = rp[..., None, None] * np.stack([np.cos(platform_angle), np.sin(platform_angle), zeros], -1)
-        rotation = _rotation(*np.deg2rad([roll, pitch, yaw]))
-        arm = np.einsum("...ij,...kj->...ki", rotation, local)  # R p_i
-        origin = np.stack([x, y, z], -1)[..., None, :]
-        return {"base": base, "platform": origin + arm, "arm": arm, "legs": origin + arm - base}
+        return base, local
+
+    def legs(self, design: ArrayLike, poses: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """Base points, platform points (base frame) and leg vectors at each pose, see
+        :func:`~isoscale.models.ups_legs.leg_vectors`."""
+        design, poses = self.prepare(design, poses)
+        return leg_vectors(*self.points(design), poses)
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        parts = self.legs(design, poses)
-        legs, arm = parts["legs"], parts["arm"]
-        length = np.linalg.norm(legs, axis=-1)
-        leg_min, leg_max = design[..., 4, None], design[..., 5, None]
-        valid = np.all((length >= leg_min) & (length <= leg_max) & (length > 0), axis=-1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            u = legs / length[..., None]
-        matrix = np.concatenate([u, np.cross(arm, u)], axis=-1)
-        return np.where(valid[..., None, None], matrix, 0.0), valid
+        parts = leg_vectors(*self.points(design), poses)
+        return leg_rows(parts, design[..., 4], design[..., 5], spatial=True)
+
+    def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
+        """Base, platform and legs at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
+        design, pose = self.prepare(design, pose)
+        parts = leg_vectors(*self.points(design), pose)
+        _, valid = leg_rows(parts, design[..., 4], design[..., 5], spatial=False)
+        return legs_geometry(parts, pose, bool(valid))
 
     def compiled(self):
         from ._parallel_kernels import gough_stewart

@@ -147,13 +147,22 @@ def stopped_by_callback(result: OptimizeResult) -> OptimizeResult:
 
 
 def on_boundary(problem: DesignProblem, index: int) -> list[str]:
-    """The design-space axes (of more than one value) on whose first or last value design ``index`` lies."""
+    """The design-space axes (of more than one value) on whose first or last value design ``index`` lies.
+
+    An end the parameter cannot go beyond (its :attr:`~isoscale.models.Coordinate.minimum` or
+    ``maximum``, such as a spread of 0) does not count: no wider range could hold a better design.
+    """
     position = np.unravel_index(index, problem.design_space.shape)
-    return [
-        axis.name
-        for axis, k in zip(problem.design_space.axes, position, strict=True)
-        if len(axis) > 1 and k in (0, len(axis) - 1)
-    ]
+    limits = {c.name: (c.minimum, c.maximum) for c in problem.model.design_parameters}
+    names = []
+    for axis, k in zip(problem.design_space.axes, position, strict=True):
+        if len(axis) == 1 or k not in (0, len(axis) - 1):
+            continue
+        low, high = limits.get(axis.name, (None, None))
+        value = axis.values[k]
+        if not ((low is not None and value <= low) or (high is not None and value >= high)):
+            names.append(axis.name)
+    return names
 
 
 def best_design_result(

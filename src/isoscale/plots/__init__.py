@@ -7,6 +7,7 @@ library's objects, computes what it draws with the plotting-free helpers of
 
 - :func:`plot_mechanism`: the mechanism at a pose (the paper's Fig. 5, 6, 9);
 - :func:`plot_chain`: a serial chain in 3-D at a pose;
+- :func:`plot_spatial_mechanism`: a hexapod, tripod or Delta robot in 3-D at a pose;
 - :func:`plot_isotropy_map`: the local isotropy over the workspace, with the
   poses of the extreme singular values;
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
@@ -30,6 +31,7 @@ from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_map
 from ._mechanism import plot_mechanism
+from ._spatial import plot_spatial_mechanism
 from ._sweep import plot_sweep
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "plot_force_ellipses",
     "plot_isotropy_map",
     "plot_mechanism",
+    "plot_spatial_mechanism",
     "plot_sweep",
     "save_figure",
     "subplots",

@@ -7,7 +7,7 @@ import contextvars
 import io
 from collections.abc import Iterator, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -16,6 +16,9 @@ from matplotlib.figure import Figure
 from ..files import write_atomic
 from ..models import Model, get_model
 from ..models.base import Coordinate
+
+if TYPE_CHECKING:
+    from mpl_toolkits.mplot3d import Axes3D
 
 #: Display names of coordinates: Greek letters for the paper's angle names.
 _GREEK = {"theta": "θ", "theta0": "θ0", "alpha": "α", "phi": "φ"}
@@ -127,3 +130,26 @@ def format_pose(names, values) -> str:
         suffix = "°" if is_angle_name(name) else ""
         parts.append(f"{display_name(name)}={value:g}{suffix}")
     return ", ".join(parts)
+
+
+def axes_3d(ax: Axes | None) -> Axes3D:
+    """``ax`` checked to be a 3-D Axes, or a new figure's when None."""
+    from mpl_toolkits.mplot3d import Axes3D
+
+    if ax is None:
+        _, ax = subplots(figsize=(6.0, 5.5), subplot_kw={"projection": "3d"})
+    if not isinstance(ax, Axes3D):
+        raise ValueError(f"ax must be a 3-D Axes (projection='3d'), got {type(ax).__name__}")
+    return ax
+
+
+def equal_scales_3d(ax: Any, points: np.ndarray, length_unit: str | None) -> None:
+    """Limits with equal scales on the three axes around ``points`` (k, 3), so shapes keep their
+    proportions, and the axes labelled x, y, z in ``length_unit``."""
+    centre = (points.max(axis=0) + points.min(axis=0)) / 2
+    half = 0.6 * (float(np.ptp(points, axis=0).max()) or 1.0)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    for setter, name in ((ax.set_xlabel, "x"), (ax.set_ylabel, "y"), (ax.set_zlabel, "z")):
+        setter(coordinate_label(name, {name: length_unit} if length_unit else None))

@@ -29,6 +29,7 @@ from typing import Any, cast
 from ..constraints import Constraint
 from ..grids import Axis, Grid
 from ..models import Model, is_model_factory, model_class
+from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
 from ..optimizers import METHODS
@@ -167,7 +168,10 @@ class Study:
         parts = []
         for name, value in values.items():
             unit = self.unit_of(name)
-            parts.append(f"{name} = {value:{spec}}" + (f" {unit}" if unit else ""))
+            if value >= NO_LIMIT:  # a default upper limit such as a hexapod's leg_max
+                parts.append(f"{name} = no limit")
+            else:
+                parts.append(f"{name} = {value:{spec}}" + (f" {unit}" if unit else ""))
         return ", ".join(parts)
 
     def units_read(self) -> str:
