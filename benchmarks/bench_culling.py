@@ -19,18 +19,12 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import timeit
 
-import numpy as np
+from common import exhaustive_seconds, machine, pass_table  # this script's folder is on the path
 
 from isoscale import get_model
-from isoscale.evaluation import normalized_design_matrices
 from isoscale.grids import Axis
-from isoscale.numerics.scaling import joint_scaling
 from isoscale.optimizers import cull, exhaustive_search
-from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
 from isoscale.reproduction import published_designs
 
@@ -85,16 +79,6 @@ VARIANTS = [
 ]
 
 
-def numpy_pass(problem: DesignProblem, designs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The plain NumPy pass: NumPy Jacobians, normalisation, numpy.linalg.svd."""
-    design, actuators = problem.designs(designs)
-    normalized, _ = normalized_design_matrices(
-        problem.model, design, problem.poses, problem.task_scaling, joint_scaling(actuators)
-    )
-    values = np.linalg.svd(normalized, compute_uv=False)
-    return values[..., -1], values[..., 0]
-
-
 def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) -> None:
     print(
         f"\n## {name}: {problem.size:,} designs x {problem.workspace.size} poses "
@@ -123,34 +107,9 @@ def run(name: str, problem: DesignProblem, published: dict, slice_designs: int) 
     target = " ".join(f"{k}={v:g}" for k, v in published.items() if k != "gii")
     print(f"Answer: GII {best.fun:.4f} at {design}  (published {published['gii']} at {target})")
 
-    sliced = exhaustive_search(problem, stop_after=slice_designs)
-    per_design = sliced.seconds / slice_designs
-    exhaustive_seconds = per_design * problem.size
-    print(
-        f"\nExhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, "
-        f"extrapolated to {exhaustive_seconds:,.0f} s for all {problem.size:,}"
-    )
-    print(f"Culling: {best.seconds:.2f} s  ->  {exhaustive_seconds / best.seconds:,.0f} x faster")
-
-    rng = np.random.default_rng(0)
-    designs = np.sort(rng.choice(problem.size, size=1000, replace=False))
-    evaluator = PairEvaluator(problem)
-    poses = np.arange(problem.workspace.size)
-    fused_min, fused_max, _ = evaluator.at_poses(designs, poses)
-    numpy_min, numpy_max = numpy_pass(problem, designs)
-    # best of three runs each, on the same pairs
-    fused = min(timeit.repeat(lambda: evaluator.at_poses(designs, poses), number=1, repeat=3))
-    plain = min(timeit.repeat(lambda: numpy_pass(problem, designs), number=1, repeat=3))
-    pairs = designs.size * poses.size
-    agree = np.allclose(fused_max, numpy_max, rtol=1e-10) and np.allclose(
-        fused_min, numpy_min, rtol=1e-6, atol=1e-9 * numpy_max.max()
-    )
-    print("\n| pass | pairs/s | ratio |\n|---|---:|---:|")
-    print(f"| plain NumPy (Jacobians + numpy.linalg.svd) | {pairs / plain / 1e6:.2f} M | 1 |")
-    print(
-        f"| fused compiled (matrix + singular values) | {pairs / fused / 1e6:.1f} M | {plain / fused:.0f} x |"
-    )
-    print(f"(same {pairs:,} pairs, best of 3 runs each; results agree: {agree})")
+    seconds = exhaustive_seconds(problem, slice_designs)
+    print(f"Culling: {best.seconds:.2f} s  ->  {seconds / best.seconds:,.0f} x faster\n")
+    pass_table(problem, 1000, "Jacobians")
 
 
 def main() -> None:
@@ -158,14 +117,8 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
     parser.add_argument("--problem", choices=["fig5a", "fig5d", "all"], default="all")
     args = parser.parse_args()
-    import numba
-
     print(f"# Culling benchmark ({'quick' if args.quick else 'full'})\n")
-    print(
-        f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-        f"numpy {np.__version__}, numba {numba.__version__} "
-        f"({numba.config.NUMBA_NUM_THREADS} threads)"
-    )
+    print(f"machine: {machine()}")
     warm, _ = fig5a(quick=True)
     cull(warm)  # compile the kernels before timing
     exhaustive_search(warm, stop_after=100)

@@ -18,17 +18,11 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import os
-import platform
-import timeit
 
-import numpy as np
-from bench_culling import numpy_pass  # the same plain NumPy pass (this script's folder is on the path)
+from common import culling_against_exhaustive, machine, pass_table  # this script's folder is on the path
 
 from isoscale.grids import Axis
 from isoscale.models import SerialChain
-from isoscale.optimizers import cull, exhaustive_search
-from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
 
 JOINTS = [
@@ -76,44 +70,10 @@ def main() -> None:
         f"# Serial chain benchmark: 6R, {p.size:,} designs x {p.workspace.size} poses = {p.brute_force_evaluations:,} pairs\n"
     )
 
-    rng = np.random.default_rng(0)
-    designs = np.sort(rng.choice(p.size, size=200, replace=False))
-    poses = np.arange(p.workspace.size)
-    evaluator = PairEvaluator(p)
-    evaluator.at_poses(designs[:2], poses)  # compile or load from the cache
-    fused_min, fused_max, _ = evaluator.at_poses(designs, poses)
-    numpy_min, numpy_max = numpy_pass(p, designs)
-    agree = np.allclose(fused_max, numpy_max, rtol=1e-12) and np.allclose(
-        fused_min, numpy_min, rtol=1e-9, atol=1e-12 * numpy_max.max()
-    )
-    pairs = designs.size * poses.size
-    fused = min(timeit.repeat(lambda: evaluator.at_poses(designs, poses), number=1, repeat=3))
-    plain = min(timeit.repeat(lambda: numpy_pass(p, designs), number=1, repeat=3))
-    print("| pass | pairs/s | ratio |")
-    print("|---|---:|---:|")
-    print(f"| plain NumPy (NumPy Jacobians + numpy.linalg.svd) | {pairs / plain / 1e6:.2f} M | 1 |")
-    print(
-        f"| fused compiled (Jacobian + normalisation + singular values) | {pairs / fused / 1e6:.2f} M | {plain / fused:.0f} x |"
-    )
-    print(f"(same {pairs:,} pairs, best of 3 runs each; results agree: {agree})\n")
+    pass_table(p, 200, "Jacobians")
 
-    result = cull(p)
-    design = " ".join(f"{k}={v:.4g}" for k, v in result.x.items())
-    print(f"Culling: GII {result.fun:.4f} at {design}")
-    print(
-        f"  {result.nfev:,} evaluations = {100 * result.evaluation_fraction:.3f} % of brute force, "
-        f"{result.nit} iterations, {result.seconds:.2f} s"
-    )
-    slice_designs = 2_000
-    sliced = exhaustive_search(p, stop_after=slice_designs)
-    exhaustive_seconds = sliced.seconds / slice_designs * p.size
-    print(
-        f"Exhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, "
-        f"extrapolated to {exhaustive_seconds:,.0f} s for all {p.size:,}"
-    )
-    print(f"Culling is {exhaustive_seconds / result.seconds:,.0f} x faster")
-    print(f"\n- CPU: {platform.processor() or platform.machine()}; cores: {os.cpu_count()}")
-    print(f"- Python {platform.python_version()}, numpy {np.__version__}")
+    culling_against_exhaustive(p, 2_000)
+    print(f"\nmachine: {machine()}")
 
 
 if __name__ == "__main__":

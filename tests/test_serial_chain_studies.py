@@ -247,13 +247,13 @@ def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeyp
         assert message in capsys.readouterr().err
 
 
-def test_the_readme_table_of_chain_examples_is_what_they_give():
+def test_the_readme_tables_of_chain_and_parallel_examples_are_what_they_give():
     import re
 
     from isoscale.studies import load_study, optimize_study
 
     readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
-    for name in ("puma-6r", "rprprp", "redundant-7r"):
+    for name in ("puma-6r", "rprprp", "redundant-7r", "hexapod", "delta", "tripod"):
         row = next(line for line in readme.splitlines() if f"(examples/{name}.toml)" in line)
         published = float(re.split(r"\s*\|\s*", row)[4])  # | example | space | optimum | GII | ...
         result = optimize_study(load_study(EXAMPLES / f"{name}.toml"))

@@ -309,6 +309,8 @@ def test_spatial_geometry_of_legs_and_arms():
         link for link, name in zip(arms.links, arms.labels["links"], strict=True) if "forearm" in name
     ]
     np.testing.assert_allclose([np.linalg.norm(f[1] - f[0]) for f in forearms], DELTA[3], rtol=1e-12)
+    np.testing.assert_allclose([np.linalg.norm(u[1] - u[0]) for u in arms.actuators], DELTA[2], rtol=1e-12)
+    assert arms.labels["actuators"] == ["upper arm 1", "upper arm 2", "upper arm 3"]
     assert not Delta().spatial_geometry(DELTA, [0.0, 0.0, -2.0]).reachable
 
 
@@ -328,7 +330,7 @@ def test_plot_spatial_mechanism_draws_the_legs():
     drawn = [np.column_stack(line.get_data_3d()) for line in ax.get_lines()]
     for leg in geometry.actuators:
         assert any(d.shape == leg.shape and np.allclose(d, leg) for d in drawn)
-    assert {"prismatic legs", "joints", "ground", "platform point"} <= {
+    assert {"actuated links", "joints", "ground", "platform point"} <= {
         t.get_text() for t in ax.get_legend().get_texts()
     }
     assert ax.get_zlabel() == "z [m]" and "unreachable" not in ax.get_title()

@@ -170,7 +170,8 @@ class SpatialGeometry(MechanismGeometry):
 
     Returned by :meth:`Model.spatial_geometry` (``isoscale.plots.plot_spatial_mechanism`` draws
     it): every point has shape (3,) in the base frame, z up; ``links`` are the base and
-    platform polygons and rigid arms, ``actuators`` the prismatic legs from base to platform.
+    platform polygons and passive links, ``actuators`` the actuated links as segments from their
+    fixed end (prismatic legs from base to platform, a Delta's upper arms from motor to elbow).
     """
 
     dimension: ClassVar[int] = 3

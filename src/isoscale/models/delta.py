@@ -111,7 +111,7 @@ class Delta(Model):
         return np.where(valid[..., None, None], matrix, 0.0), valid
 
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
-        """Base, motors, upper arms, forearms and platform at one pose.
+        """Base, motors, upper arms (the actuated links), forearms and platform at one pose.
 
         An arm that cannot reach is drawn without its upper arm (the forearm from the motor
         to the platform joint) and ``reachable`` is False.
@@ -123,17 +123,15 @@ class Delta(Model):
         closed = [0, 1, 2, 0]
         return SpatialGeometry(
             links=[motors[closed], joints[closed]]
-            + [np.stack([m, e]) for m, e in zip(motors, elbows, strict=True)]
             + [np.stack([e, j]) for e, j in zip(elbows, joints, strict=True)],
-            actuators=[],
+            actuators=[np.stack([m, e]) for m, e in zip(motors, elbows, strict=True)],
             joints=np.vstack([motors, elbows, joints]),
             end_point=pose,
             reachable=bool(np.all(arms["reached"])),
             ground=motors,
             labels={
-                "links": ["base", "platform"]
-                + [f"upper arm {i + 1}" for i in range(3)]
-                + [f"forearm {i + 1}" for i in range(3)]
+                "links": ["base", "platform"] + [f"forearm {i + 1}" for i in range(3)],
+                "actuators": [f"upper arm {i + 1}" for i in range(3)],
             },
         )
 

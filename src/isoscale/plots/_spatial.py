@@ -40,8 +40,8 @@ def plot_spatial_mechanism(
     Returns
     -------
     Axes
-        The 3-D Axes: the base and platform polygons and rigid arms as grey lines, the
-        prismatic legs as thick orange segments, joints as blue dots, ground points as
+        The 3-D Axes: the base and platform polygons and passive links as grey lines, the
+        actuated links (prismatic legs, a Delta's upper arms) as thick orange segments, joints as blue dots, ground points as
         triangles and the platform's reference point as a black star; "(unreachable)" in the
         title when the pose cannot be reached.
     """
@@ -54,7 +54,7 @@ def plot_spatial_mechanism(
         view.plot(*link.T, color="0.2" if name == "base" else "0.45", lw=2.5, solid_capstyle="round")
     for k, leg in enumerate(geometry.actuators):
         view.plot(
-            *leg.T, color="#ff7f0e", lw=4, solid_capstyle="round", label="prismatic legs" if k == 0 else None
+            *leg.T, color="#ff7f0e", lw=4, solid_capstyle="round", label="actuated links" if k == 0 else None
         )
     view.scatter(*geometry.joints.T, s=18, color="#1f77b4", depthshade=False, label="joints")
     if geometry.ground.size:
