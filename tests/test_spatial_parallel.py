@@ -358,3 +358,13 @@ def test_the_models_command_explains_ups_legs(capsys):
     out = capsys.readouterr().out
     for word in ("base", "platform", "leg_min", "leg_max", '"-name"', "position", "min(n, m)"):
         assert word in out
+
+
+def test_the_hexapod_isotropy_map_on_two_chosen_axes(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    args = ["optimize", str(EXAMPLES / "hexapod.toml"), "--quiet", "--plot", str(tmp_path)]
+    assert main([*args, "--map", "roll", "pitch", "--plane", "f_x", "tau_y"]) == 0
+    out = capsys.readouterr().out
+    assert "isotropy map with x, y, z, yaw held at the pose of sigma_min" in out
+    assert (tmp_path / "isotropy.png").stat().st_size > 0 and (tmp_path / "mechanism.png").exists()
+    assert main([*args, "--map", "roll", "tau_x"]) == 2
