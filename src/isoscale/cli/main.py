@@ -7,7 +7,8 @@ import os
 import sys
 from collections.abc import Sequence
 
-from .base import BAD_INPUT, ERROR, EXIT_CODES, INTERRUPTED, OK, Command
+from ..optimizers.blocks import SchedulerLost
+from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, Command
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
 from .reproduce_command import ReproduceCommand
@@ -55,6 +56,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"isoscale {args.command}: error: {error}", file=sys.stderr)
         return BAD_INPUT
+    except SchedulerLost as error:
+        print(f"isoscale {args.command}: error: {error}", file=sys.stderr)
+        return CLUSTER_LOST
     except KeyboardInterrupt:
         print("isoscale: interrupted", file=sys.stderr)
         return INTERRUPTED

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from . import pictures
 from .base import NO_FEASIBLE_DESIGN, Command
+from .cluster import cluster_arguments, dask_client, run_options
 from .output import (
     check_writable_file,
     check_writable_folder,
@@ -109,10 +110,11 @@ def _warn(message: str) -> None:
 
 
 def _search_line(result: OptimizeResult) -> str:
+    resumed = f"; {result.resumed:,} blocks from the checkpoint" if result.resumed else ""
     return (
         f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
         f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
-        f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s"
+        f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s{resumed}"
     )
 
 
@@ -129,6 +131,7 @@ class OptimizeCommand(Command):
         _study_argument(parser)
         _output_arguments(parser)
         _picture_arguments(parser)
+        cluster_arguments(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
@@ -137,7 +140,9 @@ class OptimizeCommand(Command):
         study = load_study(args.study)
         json_path, folder = _outputs(args)
         drawing = _picture_options(args, study)
-        result = optimize_study(study, progress=not args.quiet)
+        options = run_options(args)
+        with dask_client(args) as client:
+            result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
         if not result.success:
             print(f"  result       {result.message}")
@@ -227,6 +232,7 @@ class SweepCommand(Command):
             "several are swept together",
         )
         _output_arguments(parser)
+        cluster_arguments(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
@@ -235,7 +241,9 @@ class SweepCommand(Command):
         study = load_study(args.study)
         variations = [parse_variation(text) for text in args.vary]
         json_path, folder = _outputs(args)
-        sweep = sweep_study(study, variations, progress=not args.quiet)
+        options = run_options(args)
+        with dask_client(args) as client:
+            sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
         print(f"  units        {study.units_read()}")
         for k, result in enumerate(sweep.results):

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import copy
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -40,6 +41,7 @@ from numpy.typing import NDArray
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, Stopped, notify
+from .blocks import DEFAULT_BLOCK_SIZE, BlockRun, CheckpointRun
 from .evaluator import PairEvaluator, bound_ratio, may_beat
 from .progress import Progress
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
@@ -85,7 +87,19 @@ class Culling:
         ``callback(intermediate_result)`` after the first pass and after every
         round (an :class:`~isoscale.optimizers.base.IntermediateResult`);
         raising ``StopIteration`` ends the run with the best design so far and
-        ``success=False``.
+        ``success=False``. Run by blocks: after every block.
+    client : distributed.Client, optional
+        Cull the design grid block by block on this Dask cluster (``pip install
+        "isoscale[distributed]"``); the answer is the single-process one.
+    checkpoint : str or Path, optional
+        A file recording, atomically and at least every 2 s, the finished blocks and the
+        incumbent; a run started again with the same file skips them (``stats.resumed``)
+        and gives the same answer. A file of another run is refused.
+    block_size : int, optional
+        Designs per block when run by blocks (with ``client`` or ``checkpoint``; default
+        :data:`~isoscale.optimizers.blocks.DEFAULT_BLOCK_SIZE`).
+    checkpoint_interval : float
+        Seconds between writes of the checkpoint while blocks finish (default 2).
     """
 
     def __init__(
@@ -99,6 +113,10 @@ class Culling:
         compiled: bool | None = None,
         paper: bool = False,
         callback: Callback | None = None,
+        client: Any = None,
+        checkpoint: str | Path | CheckpointRun | None = None,
+        block_size: int | None = None,
+        checkpoint_interval: float = 2.0,
     ) -> None:
         if not isinstance(problem, DesignProblem):
             raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
@@ -114,6 +132,16 @@ class Culling:
         self.compiled = compiled
         self.paper = paper
         self.callback = callback
+        if block_size is not None and (isinstance(block_size, bool) or int(block_size) < 1):
+            raise ValueError(f"block_size must be a positive number of designs, got {block_size!r}")
+        self.block_size = DEFAULT_BLOCK_SIZE if block_size is None else int(block_size)
+        self.client = client
+        self.checkpoint = checkpoint
+        if not float(checkpoint_interval) >= 0:
+            raise ValueError(
+                f"checkpoint_interval must be a number of seconds >= 0, got {checkpoint_interval!r}"
+            )
+        self.checkpoint_interval = float(checkpoint_interval)
 
     def solve(self) -> OptimizeResult:
         """Run to the end (or until the callback stops it) and return the optimum."""
@@ -124,7 +152,13 @@ class Culling:
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         stopped = False
         try:
-            self._run(evaluator, display, stats)
+            if self.client is not None or self.checkpoint is not None:
+                BlockRun(self, self.client, self._checkpoint_run(), self.block_size).run(
+                    evaluator, display, stats
+                )
+                method += f" by {stats['blocks']:,} blocks"
+            else:
+                self._run(evaluator, display, stats)
         except NoAllowedDesign:
             return no_allowed_design_result(
                 self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=method
@@ -134,7 +168,8 @@ class Culling:
         finally:
             display.close()
         best = stats["best"]
-        nfev = evaluator.evaluations + stats["prepass_evaluations"]  # before the record's own pass
+        # Before the record's own pass; with blocks, theirs too (made in other evaluators).
+        nfev = evaluator.evaluations + stats["prepass_evaluations"] + stats.get("block_evaluations", 0)
         result = best_design_result(
             self.problem,
             evaluator.global_isotropy(np.array([best[1]])),
@@ -146,8 +181,23 @@ class Culling:
             survivors=stats["survivors"],
             seconds=time.perf_counter() - start,
             method=method,
+            blocks=stats.get("blocks", 0),
+            resumed=stats.get("resumed", 0),
         )
         return stopped_by_callback(result) if stopped else result
+
+    def _checkpoint_run(self) -> CheckpointRun | None:
+        if self.checkpoint is None or isinstance(self.checkpoint, CheckpointRun):
+            return self.checkpoint
+        options = {
+            "block_size": self.block_size,
+            "max_candidates": self.max_candidates,
+            "chunk_size": self.chunk_size,
+            "compiled": self.compiled,
+            "paper": self.paper,
+            "prepass": self.prepass,
+        }
+        return CheckpointRun.for_problem(self.checkpoint, self.problem, options, self.checkpoint_interval)
 
     def _notify(self, stats: dict[str, Any], evaluator: PairEvaluator) -> None:
         if self.callback is None:
@@ -163,20 +213,37 @@ class Culling:
     def _run(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> list[int]:
         """Culling into ``stats`` (its ``"best"`` is the incumbent (GII, index) throughout);
         returns the poses applied, in order."""
-        problem = self.problem
+        probes = self._start(evaluator, display, stats)
+        return self._cull_range(evaluator, 0, self.problem.size, probes, display, stats)
+
+    def _start(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> list[int]:
+        """The first candidate (``stats["best"]``), evaluated over the workspace; returns the probe poses."""
         first, probes = self._first_candidate(stats, display)
         isotropy = evaluator.global_isotropy(np.array([first]))
         stats["candidates"] += 1
-        best = stats["best"] = (float(isotropy.gii[0]), int(first))
+        stats["best"] = (float(isotropy.gii[0]), int(first))
         probes = _unique(
             [int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes]
         )
-        probes = probes[: 2 if self.paper else _MAX_PROBE_POSES]
+        return probes[: 2 if self.paper else _MAX_PROBE_POSES]
 
+    def _cull_range(
+        self,
+        evaluator: PairEvaluator,
+        start: int,
+        stop: int,
+        probes: list[int],
+        display: Progress,
+        stats: dict[str, Any],
+    ) -> list[int]:
+        """Cull the designs ``start <= index < stop`` against the incumbent ``stats["best"]``,
+        raising it to the best of them that beats it; returns the poses applied, in order."""
+        problem = self.problem
+        best = stats["best"]
         # First pass: every design at the probe poses, block by block.
         kept = []
-        for block in range(0, problem.size, self.chunk_size):
-            designs = np.arange(block, min(block + self.chunk_size, problem.size), dtype=np.int64)
+        for block in range(start, stop, self.chunk_size):
+            designs = np.arange(block, min(block + self.chunk_size, stop), dtype=np.int64)
             designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
             upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
@@ -221,7 +288,7 @@ class Culling:
             applied.update(dict.fromkeys(new))
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
-            display.update(self._status(problem.size, designs.size, best, evaluator))
+            display.update(self._status(stop, designs.size, best, evaluator))
             self._notify(stats, evaluator)
         return list(applied)
 

@@ -53,6 +53,10 @@ class OptimizeResult:
     on_boundary : list of str
         Design-space parameters whose best value is the first or last of its
         axis: the optimum may lie beyond the range searched.
+    blocks : int
+        Blocks the design grid was culled in (0: in one piece).
+    resumed : int
+        Blocks taken from a checkpoint instead of computed (0 for a fresh run).
     """
 
     best: RatedDesign
@@ -70,6 +74,8 @@ class OptimizeResult:
     method: str = ""
     infeasible: InfeasibleDesigns | None = None
     on_boundary: list[str] = field(default_factory=list)
+    blocks: int = 0
+    resumed: int = 0
 
     @property
     def x(self) -> dict[str, float]:
@@ -100,6 +106,8 @@ class OptimizeResult:
             "survivors": list(self.survivors),
             "seconds": self.seconds,
             "infeasible": self.infeasible.to_dict() if self.infeasible is not None else None,
+            "blocks": self.blocks,
+            "resumed": self.resumed,
         }
 
     def to_dict(self) -> dict[str, Any]:

@@ -6,9 +6,11 @@ The command line is a thin layer over these functions.
 from __future__ import annotations
 
 import copy
+import hashlib
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -16,6 +18,8 @@ import numpy as np
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
+from ..optimizers.blocks import CheckpointRun
+from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
 
@@ -32,9 +36,27 @@ __all__ = [
 ]
 
 
-def optimize_study(study: Study, *, progress: bool = False) -> OptimizeResult:
-    """The optimum of a study with its ``optimizer.method``."""
-    return optimize(study.problem(), study.method, progress=progress)
+def optimize_study(
+    study: Study,
+    *,
+    progress: bool = False,
+    client: Any = None,
+    checkpoint: str | Path | CheckpointRun | None = None,
+    block_size: int | None = None,
+) -> OptimizeResult:
+    """The optimum of a study with its ``optimizer.method``.
+
+    ``client`` (a Dask client), ``checkpoint`` (a file) and ``block_size`` run Culling block by
+    block (see :class:`~isoscale.optimizers.Culling`); exhaustive search takes none of them.
+    """
+    blocks = {"client": client, "checkpoint": checkpoint, "block_size": block_size}
+    given = {k: v for k, v in blocks.items() if v is not None}
+    if given and study.method != "culling":
+        raise StudyError(
+            f"{', '.join(given)} run Culling by blocks: {study.source} asks for optimizer.method = "
+            f"{study.method!r}"
+        )
+    return optimize(study.problem(), study.method, progress=progress, **given)
 
 
 def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> DesignEvaluation:
@@ -245,8 +267,20 @@ class SweepResult:
         return self.variations[0].values
 
 
-def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool = False) -> SweepResult:
-    """Re-optimise a study along study values, as the paper does in Fig. 4, 7 and 8."""
+def sweep_study(
+    study: Study,
+    variations: Sequence[Variation],
+    *,
+    progress: bool = False,
+    client: Any = None,
+    checkpoint: str | Path | None = None,
+    block_size: int | None = None,
+) -> SweepResult:
+    """Re-optimise a study along study values, as the paper does in Fig. 4, 7 and 8.
+
+    With ``client``, each step's blocks run on the Dask cluster; with ``checkpoint``, one file
+    keeps every step's finished blocks (a step done is not run again).
+    """
     if not variations:
         raise StudyError("a sweep needs at least one variation")
     count = len(variations[0].values)
@@ -262,4 +296,14 @@ def sweep_study(study: Study, variations: Sequence[Variation], *, progress: bool
             set_path(data, variation.path, variation.entry(k))
         label = f"{study.source} with " + ", ".join(f"{v.path} = {v.entry(k)}" for v in variations)
         steps.append(parse_study(data, label, study.folder))
-    return SweepResult(list(variations), [optimize_study(step, progress=progress) for step in steps])
+    runs: list[CheckpointRun | None] = [None] * len(steps)
+    if checkpoint is not None:
+        options = {"block_size": block_size, "method": study.method}
+        prints = [problem_fingerprint(step.problem(), options) for step in steps]
+        combined = Checkpoint(checkpoint, hashlib.sha256("".join(prints).encode()).hexdigest())
+        runs = [CheckpointRun(combined, f"step-{k}") for k in range(len(steps))]
+    results = [
+        optimize_study(step, progress=progress, client=client, checkpoint=run, block_size=block_size)
+        for step, run in zip(steps, runs, strict=True)
+    ]
+    return SweepResult(list(variations), results)

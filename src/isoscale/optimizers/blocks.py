@@ -1,0 +1,281 @@
+"""Culling block by block: in one process or on a Dask cluster, with checkpoints.
+
+The coarse pre-pass and the first candidate run first, once, where the run was started. The
+design grid is then cut into blocks of consecutive flat indices; each block is culled against
+the best design known when it starts (:func:`cull_block`), which it raises to its own best if
+that beats it. Blocks finish in any order; their results are merged with the rule of exhaustive
+search (greater GII, ties to the lower flat index), so the answer is the single-process answer
+whatever the order, the number of workers or the restarts. A better incumbent found by one block
+prunes every block submitted after it: blocks are submitted a few per worker at a time, each
+with the incumbent of that moment.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import math
+import uuid
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..problem import DesignProblem
+from .base import IntermediateResult, notify
+from .checkpoint import Checkpoint, problem_fingerprint
+from .evaluator import PairEvaluator
+from .progress import Progress
+
+if TYPE_CHECKING:
+    from .culling import Culling
+
+__all__ = ["DEFAULT_BLOCK_SIZE", "BlockRun", "CheckpointRun", "SchedulerLost", "cull_block"]
+
+#: Designs per block unless told otherwise: long enough (about a second of work on one core)
+#: that scheduling costs little, short enough that a lost block is cheap and a better
+#: incumbent reaches the next blocks soon.
+DEFAULT_BLOCK_SIZE = 1 << 20
+#: Blocks in flight per worker thread: one running, one queued, so no worker waits.
+_BLOCKS_PER_WORKER = 2
+
+
+class SchedulerLost(RuntimeError):
+    """The Dask scheduler went away during a run."""
+
+
+class CheckpointRun:
+    """One run's record in a :class:`~isoscale.optimizers.checkpoint.Checkpoint` file."""
+
+    def __init__(self, checkpoint: Checkpoint, name: str) -> None:
+        self.checkpoint = checkpoint
+        self.name = name
+        self.record = checkpoint.run(name)
+
+    @classmethod
+    def for_problem(
+        cls, path: str | Path, problem: DesignProblem, options: dict[str, Any], interval: float = 2.0
+    ) -> CheckpointRun:
+        """The record of a single optimisation, in a file of its own."""
+        return cls(Checkpoint(path, problem_fingerprint(problem, options), interval), "optimize")
+
+    def save(self, force: bool = False) -> None:
+        self.checkpoint.save(force)
+
+    @property
+    def path(self) -> Path:
+        return self.checkpoint.path
+
+
+def _better(a: tuple[float, int], b: tuple[float, int]) -> tuple[float, int]:
+    """The better of two (GII, flat index) pairs: greater GII, ties to the lower index."""
+    return a if a[0] > b[0] or (a[0] == b[0] and a[1] < b[1]) else b
+
+
+# One evaluator per problem per process: a Dask worker keeps the scattered problem, so the
+# blocks it runs share one compiled pass.
+_EVALUATORS: dict[int, tuple[DesignProblem, PairEvaluator]] = {}
+
+
+def _evaluator(problem: DesignProblem, compiled: bool | None) -> PairEvaluator:
+    key = id(problem)
+    if key not in _EVALUATORS or _EVALUATORS[key][0] is not problem:
+        if len(_EVALUATORS) >= 4:
+            _EVALUATORS.pop(next(iter(_EVALUATORS)))
+        _EVALUATORS[key] = (problem, PairEvaluator(problem, compiled=compiled))
+    return _EVALUATORS[key][1]
+
+
+def cull_block(
+    problem: DesignProblem,
+    block: int,
+    start: int,
+    stop: int,
+    best: tuple[float, int],
+    probes: list[int],
+    options: dict[str, Any],
+) -> dict[str, Any]:
+    """Cull designs ``start <= index < stop`` against the incumbent ``best`` (a Dask task).
+
+    Returns
+    -------
+    dict
+        ``block``; ``best``: [GII, index], the better of ``best`` and the block's best design;
+        ``evaluations``, ``candidates``, ``iterations``; ``survivors``: after the first pass.
+    """
+    from .culling import Culling
+
+    solver = Culling(problem, **options)
+    evaluator = _evaluator(problem, solver.compiled)
+    before = evaluator.evaluations
+    stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "best": tuple(best)}
+    solver._cull_range(evaluator, start, stop, list(probes), Progress(False), stats)
+    return {
+        "block": block,
+        "best": [float(stats["best"][0]), int(stats["best"][1])],
+        "evaluations": evaluator.evaluations - before,
+        "candidates": stats["candidates"],
+        "iterations": stats["iterations"],
+        "survivors": stats["survivors"][0],
+    }
+
+
+class BlockRun:
+    """Culling block by block for :class:`~isoscale.optimizers.Culling` (``client`` or ``checkpoint``).
+
+    Parameters
+    ----------
+    solver : Culling
+    client : distributed.Client or None
+        Run the blocks on its cluster; None: one after the other in this process.
+    checkpoint : CheckpointRun or None
+    block_size : int
+    """
+
+    def __init__(
+        self, solver: Culling, client: Any, checkpoint: CheckpointRun | None, block_size: int
+    ) -> None:
+        self.solver = solver
+        self.problem = solver.problem
+        self.client = client
+        self.checkpoint = checkpoint
+        self.block_size = int(block_size)
+        self.blocks = math.ceil(self.problem.size / self.block_size)
+
+    def run(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> None:
+        """Fill ``stats`` as :meth:`Culling._run` does, plus ``blocks``, ``resumed`` and the
+        evaluations made by the blocks (``block_evaluations``)."""
+        record = self.checkpoint.record if self.checkpoint is not None else {"start": None, "blocks": {}}
+        if record["start"] is None:
+            probes = self.solver._start(evaluator, display, stats)
+            record["start"] = {
+                "best": list(stats["best"]),
+                "probes": probes,
+                "evaluations": evaluator.evaluations + stats["prepass_evaluations"],
+                "candidates": stats["candidates"],
+            }
+            self._save(force=True)
+        else:  # resumed: the pre-pass and the first candidate as recorded
+            start = record["start"]
+            probes = [int(p) for p in start["probes"]]
+            stats["best"] = (float(start["best"][0]), int(start["best"][1]))
+            stats["prepass_evaluations"] += int(start["evaluations"])
+            stats["candidates"] += int(start["candidates"])
+        finished: dict[str, Any] = record["blocks"]
+        stats.update(blocks=self.blocks, resumed=len(finished), block_evaluations=0, survivors=[0])
+        for result in finished.values():
+            self._merge(result, stats)
+        pending = [k for k in range(self.blocks) if str(k) not in finished]
+
+        def finish(result: dict[str, Any]) -> None:
+            finished[str(result["block"])] = result
+            self._merge(result, stats)
+            self._save()
+            self._report(display, stats, len(finished))
+
+        try:
+            if self.client is None:
+                for k in pending:
+                    start, stop = self._range(k)
+                    finish(cull_block(self.problem, k, start, stop, stats["best"], probes, self._options()))
+            else:
+                self._on_cluster(pending, probes, stats, finish)
+        finally:
+            self._save(force=True)
+
+    # -- pieces ------------------------------------------------------------------------
+    def _range(self, block: int) -> tuple[int, int]:
+        start = block * self.block_size
+        return start, min(start + self.block_size, self.problem.size)
+
+    def _options(self) -> dict[str, Any]:
+        """What a block's solver needs: the rounds' settings, not the run's."""
+        solver = self.solver
+        return {
+            "max_candidates": solver.max_candidates,
+            "chunk_size": solver.chunk_size,
+            "compiled": solver.compiled,
+            "paper": solver.paper,
+            "prepass": False,
+        }
+
+    def _merge(self, result: dict[str, Any], stats: dict[str, Any]) -> None:
+        stats["best"] = _better((float(result["best"][0]), int(result["best"][1])), stats["best"])
+        stats["block_evaluations"] += int(result["evaluations"])
+        stats["candidates"] += int(result["candidates"])
+        stats["iterations"] += int(result["iterations"])
+        stats["survivors"][0] += int(result["survivors"])
+
+    def _save(self, force: bool = False) -> None:
+        if self.checkpoint is not None:
+            self.checkpoint.save(force)
+
+    def _report(self, display: Progress, stats: dict[str, Any], done: int) -> None:
+        scanned = min(done * self.block_size, self.problem.size)  # about: blocks finish in any order
+        pairs = max(1, scanned * self.problem.workspace.size)
+        pruned = 100 * (1 - min(1.0, stats["block_evaluations"] / pairs))
+        display.update(
+            f"culling: blocks {done:,}/{self.blocks:,}, best GII {stats['best'][0]:.4f}, "
+            f"{pruned:.2f} % of pairs pruned"
+        )
+        if self.solver.callback is not None:
+            gii, index = stats["best"]
+            nfev = stats["prepass_evaluations"] + stats["block_evaluations"]
+            state = IntermediateResult(self.problem.params(index), gii, index, done, nfev, None)
+            notify(self.solver.callback, state)
+
+    def _on_cluster(
+        self,
+        pending: list[int],
+        probes: list[int],
+        stats: dict[str, Any],
+        finish: Callable[[dict[str, Any]], None],
+    ) -> None:
+        from distributed import as_completed
+
+        client = self.client
+        options, run = self._options(), uuid.uuid4().hex[:12]
+        try:
+            [problem] = client.scatter([self.problem], broadcast=True, hash=False)
+            workers = max(1, sum(client.nthreads().values()))
+        except (TimeoutError, OSError, asyncio.CancelledError) as error:
+            raise self._lost(error) from None
+        queue: Iterator[int] = iter(pending)
+        running = as_completed()
+
+        def submit() -> None:
+            block = next(queue, None)
+            if block is not None:
+                start, stop = self._range(block)
+                running.add(
+                    client.submit(
+                        cull_block,
+                        problem,
+                        block,
+                        start,
+                        stop,
+                        stats["best"],
+                        probes,
+                        options,
+                        key=f"isoscale-block-{run}-{block}",
+                        retries=2,
+                    )
+                )
+
+        for _ in range(_BLOCKS_PER_WORKER * workers):
+            submit()
+        for future in running:
+            try:
+                result = future.result()
+            except (Exception, asyncio.CancelledError) as error:
+                if future.status == "error" and client.status == "running":
+                    raise  # the block itself failed: its own error
+                raise self._lost(error) from None
+            finish(result)
+            submit()
+
+    def _lost(self, error: BaseException) -> SchedulerLost:
+        kept = (
+            f"; the checkpoint {str(self.checkpoint.path)!r} keeps the finished blocks: run again with it to resume"
+            if self.checkpoint is not None
+            else ""
+        )
+        return SchedulerLost(f"lost the Dask scheduler ({type(error).__name__}: {error}){kept}")
