@@ -89,14 +89,9 @@ def hexapod_with_ties() -> DesignProblem:
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        env={"NUMBA_NUM_THREADS": "1"},
-    )
-    with cluster, distributed.Client(cluster) as client:
+    from isoscale.optimizers.blocks import local_cluster
+
+    with local_cluster(2) as cluster, distributed.Client(cluster) as client:
         yield client
 
 

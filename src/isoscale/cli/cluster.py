@@ -54,20 +54,13 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
         return
     option = "--workers" if args.workers is not None else "--scheduler"
     try:
-        from distributed import Client, LocalCluster
+        from distributed import Client
     except ImportError:
         raise ValueError(f"{option} needs Dask, which is not installed: {INSTALL}") from None
     if args.workers is not None:
-        # One thread per process: the compiled pass of each block then runs on one core.
-        cluster = LocalCluster(
-            n_workers=args.workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=None,
-            silence_logs=logging.ERROR,
-            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
-        )
-        with cluster, Client(cluster) as client:
+        from ..optimizers.blocks import local_cluster
+
+        with local_cluster(args.workers, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
             yield client
         return
     try:

@@ -28,7 +28,15 @@ from .progress import Progress
 if TYPE_CHECKING:
     from .culling import Culling
 
-__all__ = ["DEFAULT_BLOCK_SIZE", "BlockRun", "CheckpointRun", "SchedulerLost", "cull_block"]
+__all__ = [
+    "DEFAULT_BLOCK_SIZE",
+    "WORKER_CONFIG",
+    "BlockRun",
+    "CheckpointRun",
+    "SchedulerLost",
+    "cull_block",
+    "local_cluster",
+]
 
 #: Designs per block unless told otherwise: long enough (about a second of work on one core)
 #: that scheduling costs little, short enough that a lost block is cheap and a better
@@ -36,6 +44,33 @@ __all__ = ["DEFAULT_BLOCK_SIZE", "BlockRun", "CheckpointRun", "SchedulerLost", "
 DEFAULT_BLOCK_SIZE = 1 << 20
 #: Blocks in flight per worker thread: one running, one queued, so no worker waits.
 _BLOCKS_PER_WORKER = 2
+
+
+#: The Dask configuration isoscale's workers run best with. A nanny's default environment
+#: (``MALLOC_TRIM_THRESHOLD_=65536``, ``OMP_NUM_THREADS=1``) makes a block of the compiled pass
+#: about 1.5 times slower (0.27 against 0.18 s for a Fig. 5d block on one core, measured here;
+#: ``OMP_NUM_THREADS=1`` alone slows a plain process as much); the profiler costs a little more.
+WORKER_CONFIG = {"distributed.nanny.pre-spawn-environ": {}, "distributed.worker.profile.enabled": False}
+
+
+def local_cluster(workers: int, **options: Any) -> Any:
+    """A Dask ``LocalCluster`` of ``workers`` processes of one thread each, set up for Culling.
+
+    One Numba thread per process (each core runs one block) and :data:`WORKER_CONFIG`.
+    ``options`` go to ``LocalCluster``.
+    """
+    import dask
+    from distributed import LocalCluster
+
+    settings: dict[str, Any] = {
+        "n_workers": workers,
+        "threads_per_worker": 1,
+        "processes": True,
+        "dashboard_address": None,
+        "env": {"NUMBA_NUM_THREADS": "1"},
+    }
+    with dask.config.set(WORKER_CONFIG):  # read when the nannies are made
+        return LocalCluster(**(settings | options))
 
 
 class SchedulerLost(RuntimeError):
@@ -101,13 +136,23 @@ def cull_block(
         ``block``; ``best``: [GII, index], the better of ``best`` and the block's best design;
         ``evaluations``, ``candidates``, ``iterations``; ``survivors``: after the first pass.
     """
+    import numba
+
     from .culling import Culling
 
+    options = dict(options)
+    threads = options.pop("threads", None)
     solver = Culling(problem, **options)
     evaluator = _evaluator(problem, solver.compiled)
     before = evaluator.evaluations
     stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "best": tuple(best)}
-    solver._cull_range(evaluator, start, stop, list(probes), Progress(False), stats)
+    previous = numba.get_num_threads()
+    if threads is not None:  # per calling thread: each worker thread runs its block on `threads` cores
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+    try:
+        solver._cull_range(evaluator, start, stop, list(probes), Progress(False), stats)
+    finally:
+        numba.set_num_threads(previous)
     return {
         "block": block,
         "best": [float(stats["best"][0]), int(stats["best"][1])],
@@ -232,7 +277,9 @@ class BlockRun:
         from distributed import as_completed
 
         client = self.client
-        options, run = self._options(), uuid.uuid4().hex[:12]
+        # One core per block: a worker's tasks run on its threads side by side, and a worker
+        # process that imported Numba before its environment was set would use every core.
+        options, run = self._options() | {"threads": 1}, uuid.uuid4().hex[:12]
         try:
             [problem] = client.scatter([self.problem], broadcast=True, hash=False)
             workers = max(1, sum(client.nthreads().values()))
