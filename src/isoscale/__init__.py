@@ -10,6 +10,7 @@ Only NumPy is imported here; the compiled kernels (Numba), Pint (units of
 study files) and matplotlib (:mod:`isoscale.plots`) load on first use.
 """
 
+from .certification import Certificate, certify_gii
 from .constraints import Constraint
 from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
 from .grids import Axis, Grid
@@ -41,6 +42,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Axis",
+    "Certificate",
     "Constraint",
     "Coordinate",
     "Culling",
@@ -57,6 +59,7 @@ __all__ = [
     "Relation",
     "Study",
     "StudyError",
+    "certify_gii",
     "cull",
     "design_isotropy",
     "evaluate_design",

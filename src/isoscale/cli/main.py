@@ -12,7 +12,7 @@ from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, C
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
 from .reproduce_command import ReproduceCommand
-from .study_commands import EvaluateCommand, OptimizeCommand, SweepCommand, ValidateCommand
+from .study_commands import CertifyCommand, EvaluateCommand, OptimizeCommand, SweepCommand, ValidateCommand
 
 __all__ = ["main"]
 
@@ -20,6 +20,7 @@ COMMANDS: tuple[type[Command], ...] = (
     ReproduceCommand,
     OptimizeCommand,
     EvaluateCommand,
+    CertifyCommand,
     SweepCommand,
     ValidateCommand,
     ModelsCommand,

@@ -20,11 +20,12 @@ from .output import (
 )
 
 if TYPE_CHECKING:
+    from ..certification import Certificate
     from ..evaluation import RatedDesign
     from ..optimizers import OptimizeResult
     from ..studies import Study
 
-__all__ = ["EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
+__all__ = ["CertifyCommand", "EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
 
 # Pairs per second of the compiled pass and of the NumPy path on a 2-core machine
 # (benchmarks/bench_culling.py), for validate's run-time estimate.
@@ -34,6 +35,17 @@ _NUMPY_PAIRS_PER_SECOND = 0.5e6
 
 def _study_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("study", type=Path, help="the study file (TOML)")
+
+
+def _set_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a design parameter's value, a number in the study's units or a quantity "
+        "('t2=1 N*m'); repeat for each",
+    )
 
 
 def _output_arguments(parser: argparse.ArgumentParser) -> None:
@@ -132,10 +144,16 @@ class OptimizeCommand(Command):
         _output_arguments(parser)
         _picture_arguments(parser)
         cluster_arguments(parser)
+        parser.add_argument(
+            "--certify",
+            action="store_true",
+            help="certify the optimum's GII over the continuous workspace box",
+        )
+        _tolerance_argument(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import load_study, optimize_study
+        from ..studies import certify_study, load_study, optimize_study
 
         study = load_study(args.study)
         json_path, folder = _outputs(args)
@@ -155,6 +173,12 @@ class OptimizeCommand(Command):
         print(f"  GII          {result.fun:.4f}")
         _print_extremes(study, result.best)
         print(_search_line(result))
+        certificate = None
+        if args.certify:
+            certificate = certify_study(
+                study, {name: result.x[name] for name in study.design}, tolerance=args.tolerance
+            )
+            _print_certificate(study, certificate)
         if result.on_boundary:
             _warn(
                 f"{', '.join(result.on_boundary)} at the end of the [design] range: the optimum may lie "
@@ -162,7 +186,10 @@ class OptimizeCommand(Command):
             )
         _write_outputs(
             json_path,
-            lambda: result_json(result, study),
+            lambda: (
+                result_json(result, study)
+                | ({"certificate": certificate.to_dict()} if certificate is not None else {})
+            ),
             folder,
             lambda folder: pictures.optimum_pictures(study, result, folder, drawing),
         )
@@ -175,14 +202,7 @@ class EvaluateCommand(Command):
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
-        parser.add_argument(
-            "--set",
-            action="append",
-            default=[],
-            metavar="NAME=VALUE",
-            help="a design parameter's value, a number in the study's units or a quantity "
-            "('t2=1 N*m'); repeat for each",
-        )
+        _set_argument(parser)
         _output_arguments(parser)
         _picture_arguments(parser)
 
@@ -214,6 +234,55 @@ class EvaluateCommand(Command):
             folder,
             lambda folder: pictures.evaluation_pictures(study, evaluation, folder, drawing),
         )
+        return 0
+
+
+def _tolerance_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=1e-3,
+        metavar="TOL",
+        help="the width of the certified GII interval to reach (default 1e-3)",
+    )
+
+
+def _print_certificate(study: Study, certificate: Certificate) -> None:
+    print(f"  certified    GII in [{certificate.lower:.6f}, {certificate.upper:.6f}] over the workspace box")
+    box = ", ".join(f"{name} in [{low:g}, {high:g}]" for name, (low, high) in certificate.box.items())
+    print(f"  box          {box}")
+    print(f"  cells        {certificate.cells:,}; {certificate.message}")
+    if certificate.worst_pose:
+        print(f"  lower from   {study.format_values(certificate.worst_pose, '.5g')}")
+
+
+class CertifyCommand(Command):
+    name = "certify"
+    help = "certified bounds on one design's GII over the continuous workspace box"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+        _set_argument(parser)
+        _tolerance_argument(parser)
+        parser.add_argument("--json", type=Path, metavar="OUT.json", help="write the result as JSON")
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..studies import certify_study, evaluate_study, load_study, parse_design_values
+
+        study = load_study(args.study)
+        json_path = check_writable_file(args.json, "--json") if args.json is not None else None
+        if not args.tolerance > 0:
+            raise ValueError(f"--tolerance must be positive, got {args.tolerance}")
+        values = parse_design_values(study, args.set)
+        certificate = certify_study(study, values, tolerance=args.tolerance)
+        evaluation = evaluate_study(study, values)
+        _header(study)
+        print(f"  design       {study.format_values(evaluation.params)}")
+        print(f"  grid GII     {evaluation.gii:.6f}")
+        _print_certificate(study, certificate)
+        if json_path is not None:
+            write_json(json_path, evaluation_json(evaluation, study) | {"certificate": certificate.to_dict()})
+            print(f"  wrote        {json_path}")
         return 0
 
 

@@ -414,6 +414,33 @@ class Model(abc.ABC):
             f"override geometry(design, pose) -> MechanismGeometry to draw it"
         )
 
+    def pose_enclosure(
+        self, design: ArrayLike, lower: ArrayLike, upper: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+        """Entrywise bounds of the design matrix over pose boxes, for one design.
+
+        Parameters
+        ----------
+        design : array_like, shape (n_design,)
+        lower, upper : array_like, shape (k, n_pose)
+            The corners of k pose boxes.
+
+        Returns
+        -------
+        lo, hi : ndarray, shape (k, rows, cols)
+            Every entry of the matrix at every pose of box j lies in ``[lo[j], hi[j]]``
+            (for the exact real function: rounded outward).
+        unbounded : ndarray of bool, shape (k,)
+            Boxes where the matrix may not exist (no bound there).
+
+        Raises
+        ------
+        NotImplementedError
+            The base class has none: a model that has one can have its GII certified over
+            the continuous workspace (:func:`isoscale.certify_gii`).
+        """
+        raise NotImplementedError(f"model {self.name!r} has no pose_enclosure()")
+
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """A spatial mechanism's geometry at one pose, for drawing in 3-D.
 

@@ -3,6 +3,7 @@
 from .runner import (
     SweepResult,
     Variation,
+    certify_study,
     design_warnings,
     evaluate_study,
     optimize_study,
@@ -17,6 +18,7 @@ __all__ = [
     "StudyError",
     "SweepResult",
     "Variation",
+    "certify_study",
     "design_warnings",
     "evaluate_study",
     "load_study",

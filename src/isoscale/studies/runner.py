@@ -15,17 +15,20 @@ from typing import Any
 
 import numpy as np
 
+from ..certification import Certificate, certify_gii
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
 from ..optimizers.blocks import CheckpointRun
 from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
+from ..problem import DesignProblem
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
 
 __all__ = [
     "SweepResult",
     "Variation",
+    "certify_study",
     "design_warnings",
     "evaluate_study",
     "optimize_study",
@@ -59,6 +62,21 @@ def optimize_study(
     return optimize(study.problem(), study.method, progress=progress, **given)
 
 
+def _one_design(
+    study: Study, values: Mapping[str, float] | None, what: str
+) -> tuple[DesignProblem, dict[str, float]]:
+    """The study's problem at ``values`` and its one design's model parameters."""
+    problem = study.problem(values)
+    several = [axis.name for axis in problem.design_space.axes if len(axis) > 1]
+    if several:
+        raise StudyError(
+            f"{study.source}: {what} needs one value for each design parameter; "
+            f"{several} have several in [design] (give each one value)"
+        )
+    design, _ = problem.designs(np.array([0]))
+    return problem, dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
+
+
 def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> DesignEvaluation:
     """The GII of one design of a study.
 
@@ -74,18 +92,21 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
         Its ``params`` are the study's [design] parameters (free actuator
         sizes included), then the fixed ones.
     """
-    problem = study.problem(values)
-    several = [axis.name for axis in problem.design_space.axes if len(axis) > 1]
-    if several:
-        raise StudyError(
-            f"{study.source}: evaluate needs one value for each design parameter; "
-            f"{several} have several in [design] (give each one value)"
-        )
-    design, _ = problem.designs(np.array([0]))
-    params = dict(zip(problem.model.design_names, design[0].tolist(), strict=True))
+    problem, params = _one_design(study, values, "evaluate")
     return evaluate_design(
         problem.model, params, problem.workspace, *problem.scalings(0), labels=problem.params(0)
     )
+
+
+def certify_study(
+    study: Study, values: Mapping[str, float] | None = None, *, tolerance: float = 1e-3
+) -> Certificate:
+    """Certified bounds on one design's GII over the study's continuous workspace box.
+
+    ``values`` as for :func:`evaluate_study`; see :func:`~isoscale.certification.certify_gii`.
+    """
+    problem, params = _one_design(study, values, "certify")
+    return certify_gii(problem.model, params, problem.workspace, *problem.scalings(0), tolerance=tolerance)
 
 
 def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:

@@ -1,0 +1,235 @@
+"""Certified GIIs: bounds on a design's GII over the continuous workspace box, not only its grid.
+
+The grid GII (eq. 4) rates a design at grid poses; between them sigma_min may dip lower (or reach
+0 at a singularity) and sigma_max may peak higher. :func:`certify_gii` bounds the GII over the whole
+box spanned by the workspace axes: the box is cut into cells; for each cell the model encloses its
+design matrix entrywise (:meth:`~isoscale.Model.pose_enclosure`, interval arithmetic rounded
+outward); with ``A_c`` the normalised centre matrix and ``R`` the entrywise radius, Weyl's inequality
+gives ``|sigma_i(A) - sigma_i(A_c)| <= ||R||_2 <= ||R||_F`` for every matrix in the cell. So
+
+- ``lower = min_cells (sigma_min(A_c) - r) / max_cells (sigma_max(A_c) + r)`` bounds the GII from
+  below (0 where a cell's bound is negative);
+- ``upper = min_points sigma_min / max_points sigma_max`` over every pose evaluated (the grid and
+  the cells' centres) bounds it from above.
+
+Cells whose bounds could still move either end by more than 0.45 of the tolerance (times the
+largest sigma_max) are halved along their widest axis (relative to the box) until
+``upper - lower <= tolerance``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .grids import Grid
+from .models.base import Model
+from .numerics.scaling import Relation, normalized_matrix
+from .numerics.validation import check_positive
+
+__all__ = ["Certificate", "certify_gii", "has_pose_enclosure"]
+
+_EPS = np.finfo(float).eps
+# Cells narrower than this fraction of the box on every axis are not split further.
+_MIN_RELATIVE_WIDTH = 1e-9
+
+
+@dataclass
+class Certificate:
+    """Certified bounds on a design's GII over the continuous workspace box.
+
+    Attributes
+    ----------
+    lower, upper : float
+        The GII over every pose of the box lies in ``[lower, upper]``.
+    cells : int
+        Pose cells bounded.
+    worst_pose : dict of str to float
+        The centre of the cell the lower bound's sigma_min comes from.
+    tolerance : float
+    success : bool
+        ``upper - lower <= tolerance`` was reached within ``max_cells``.
+    message : str
+    box : dict of str to (float, float)
+        The workspace box certified.
+    """
+
+    lower: float
+    upper: float
+    cells: int
+    worst_pose: dict[str, float]
+    tolerance: float
+    success: bool
+    message: str
+    box: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``certificate`` of result files: ``lower``, ``upper``, ``cells``, ``worst_pose``, ..."""
+        return {
+            "lower": self.lower,
+            "upper": self.upper,
+            "cells": self.cells,
+            "worst_pose": dict(self.worst_pose),
+            "tolerance": self.tolerance,
+            "success": self.success,
+            "message": self.message,
+            "box": {name: list(bounds) for name, bounds in self.box.items()},
+        }
+
+
+def has_pose_enclosure(model: Model) -> bool:
+    """Whether ``model`` encloses its design matrix over pose boxes (what :func:`certify_gii` needs)."""
+    return type(model).pose_enclosure is not Model.pose_enclosure
+
+
+def _normalizer(task_scaling: NDArray[np.float64], joint_scaling: NDArray[np.float64], relation: Relation):
+    """``(left, transpose, right)`` with the normalised matrix ``left @ op(J) @ right``."""
+    s_t_inv, s_j_inv = np.linalg.inv(task_scaling), np.linalg.inv(joint_scaling)
+    return {
+        Relation.PARALLEL: (s_t_inv, True, joint_scaling),
+        Relation.SERIAL: (s_j_inv, True, task_scaling),
+        Relation.MASS: (s_j_inv, False, task_scaling),
+        Relation.VELOCITY: (s_t_inv, False, joint_scaling),
+    }[relation]
+
+
+def certify_gii(
+    model: Model,
+    params: Mapping[str, float],
+    workspace: Grid,
+    task_scaling: ArrayLike,
+    joint_scaling: ArrayLike,
+    *,
+    tolerance: float = 1e-3,
+    max_cells: int = 20_000_000,
+) -> Certificate:
+    """Certified bounds on the GII of one design over the continuous workspace box.
+
+    Parameters
+    ----------
+    model : Model
+        A model with :meth:`~isoscale.Model.pose_enclosure` (:func:`has_pose_enclosure`).
+    params : mapping of str to float
+        The design by parameter name.
+    workspace : Grid
+        Its axes' minima and maxima span the box; its points are the first poses evaluated.
+    task_scaling, joint_scaling : array_like
+        ``S_T`` and ``S_J`` of the design (free actuator sizes already applied).
+    tolerance : float
+        The width ``upper - lower`` to reach.
+    max_cells : int
+        The most cells bounded; past it the certificate is returned with ``success=False``.
+
+    Returns
+    -------
+    Certificate
+    """
+    if not has_pose_enclosure(model):
+        raise ValueError(
+            f"model {model.name!r} has no pose_enclosure(): its GII can be certified only on grid poses"
+        )
+    tolerance = float(check_positive(tolerance, "tolerance"))
+    design = model.single_design(params)
+    s_t = np.asarray(task_scaling, dtype=float)
+    s_j = np.asarray(joint_scaling, dtype=float)
+    left, transpose, right = _normalizer(s_t, s_j, model.relation)
+    abs_left, abs_right = np.abs(left), np.abs(right)
+    names = workspace.names
+
+    def normalized(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+        return normalized_matrix(matrix, s_t, s_j, model.relation)
+
+    def point_values(poses: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        matrix, valid = model.design_matrix(design, poses)
+        values = np.linalg.svd(normalized(matrix), compute_uv=False)
+        k = values.shape[-1] - 1
+        return np.where(valid, values[..., k], 0.0), np.where(valid, values[..., 0], 0.0)
+
+    # The grid: the first upper bound, and the first cells (between neighbouring grid values).
+    grid_min, grid_max = point_values(workspace.points())
+    s_min, s_max = float(grid_min.min()), float(grid_max.max())
+    box = {axis.name: (float(np.min(axis.values)), float(np.max(axis.values))) for axis in workspace.axes}
+    widths = np.array([high - low for low, high in box.values()])
+    if s_min <= 0.0:
+        return Certificate(0.0, 0.0, 0, {}, tolerance, True, "singular or unreachable at a grid pose", box)
+    edges = [np.unique(axis.values) for axis in workspace.axes]
+    pieces = [np.column_stack([e[:-1], e[1:]]) if len(e) > 1 else np.array([[e[0], e[0]]]) for e in edges]
+    cells = (
+        np.array([[p[0] for p in combo] for combo in itertools.product(*pieces)]),
+        np.array([[p[1] for p in combo] for combo in itertools.product(*pieces)]),
+    )
+    lower_box, upper_box = cells
+    settled_low, settled_high, worst = np.inf, 0.0, None
+    count = 0
+    message = "tolerance reached"
+    while lower_box.size:
+        count += len(lower_box)
+        centre = 0.5 * (lower_box + upper_box)
+        j_lo, j_hi, unbounded = model.pose_enclosure(design, lower_box, upper_box)
+        j_c = 0.5 * (j_lo + j_hi)
+        j_r = np.maximum(np.nextafter(j_hi - j_c, np.inf), np.nextafter(j_c - j_lo, np.inf))
+        op = (lambda m: np.swapaxes(m, -1, -2)) if transpose else (lambda m: m)
+        a_c = left @ op(j_c) @ right
+        # The radius of the normalised matrix, with the rounding of the products on top.
+        size = left.shape[0] + right.shape[0] + 4
+        a_r = abs_left @ op(j_r) @ abs_right + size * _EPS * (abs_left @ np.abs(op(j_c)) @ abs_right)
+        values = np.linalg.svd(a_c, compute_uv=False)
+        k = values.shape[-1] - 1
+        # ||E||_2 <= || |E| ||_2 <= ||R||_2 for |E| <= R entrywise (R >= 0: Perron-Frobenius).
+        radius = np.linalg.norm(a_r, ord=2, axis=(-2, -1)) * (1 + 64 * _EPS)
+        radius = radius + 64 * size * _EPS * (values[..., 0] + np.sqrt(np.sum(a_r * a_r, axis=(-2, -1))))
+        low = np.where(unbounded, -np.inf, values[..., k] - radius)
+        high = np.where(unbounded, np.inf, values[..., 0] + radius)
+        # The cells' centres are poses too: they can only tighten the upper bound.
+        centre_min, centre_max = point_values(centre)
+        s_min, s_max = min(s_min, float(centre_min.min())), max(s_max, float(centre_max.max()))
+        # (s_min - a) / (s_max + a) >= s_min / s_max - (1 + GII) a / s_max: a = 0.45 tol s_max keeps
+        # the width below 0.9 tol.
+        # Done when the bounds of every cell, as they stand, already meet the tolerance.
+        low_all, high_all = min(settled_low, float(low.min())), max(settled_high, float(high.max()))
+        if np.isfinite(high_all) and s_min / s_max - max(low_all, 0.0) / high_all <= tolerance:
+            k_low = int(np.argmin(low))
+            if low[k_low] < settled_low:
+                settled_low, worst = float(low[k_low]), centre[k_low]
+            settled_high = high_all
+            break
+        margin = 0.45 * tolerance * s_max
+        relative = (upper_box - lower_box) / np.where(widths > 0, widths, 1.0)
+        splittable = relative.max(axis=1) > _MIN_RELATIVE_WIDTH
+        unsettled = ((low < s_min - margin) | (high > s_max + margin)) & splittable
+        done = ~unsettled
+        if done.any():
+            k_low = int(np.argmin(np.where(done, low, np.inf)))
+            if low[k_low] < settled_low:
+                settled_low, worst = float(low[k_low]), centre[k_low]
+            settled_high = max(settled_high, float(np.max(np.where(done, high, 0.0))))
+        if count > max_cells and unsettled.any():
+            # Out of budget: the unsettled cells' bounds stand as they are.
+            k_low = int(np.argmin(low))
+            if low[k_low] < settled_low:
+                settled_low, worst = float(low[k_low]), centre[k_low]
+            settled_high = max(settled_high, float(np.max(high)))
+            message = f"stopped after {count:,} cells (max_cells) before reaching the tolerance"
+            break
+        lower_box, upper_box = lower_box[unsettled], upper_box[unsettled]
+        if lower_box.size:
+            axis = np.argmax(relative[unsettled], axis=1)
+            middle = 0.5 * (lower_box[np.arange(len(axis)), axis] + upper_box[np.arange(len(axis)), axis])
+            left_upper, right_lower = upper_box.copy(), lower_box.copy()
+            left_upper[np.arange(len(axis)), axis] = middle
+            right_lower[np.arange(len(axis)), axis] = middle
+            lower_box = np.concatenate([lower_box, right_lower])
+            upper_box = np.concatenate([left_upper, upper_box])
+    lower = max(settled_low, 0.0) / settled_high if np.isfinite(settled_high) and settled_high > 0 else 0.0
+    lower = float(np.nextafter(lower, -np.inf)) if lower > 0 else 0.0
+    upper = s_min / s_max
+    worst_pose = {} if worst is None else dict(zip(names, (float(v) for v in worst), strict=True))
+    success = upper - lower <= tolerance
+    if not success and message == "tolerance reached":
+        message = "cells too narrow to split before reaching the tolerance"
+    return Certificate(lower, upper, count, worst_pose, tolerance, success, message, box)

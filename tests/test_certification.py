@@ -1,0 +1,154 @@
+"""Certified GIIs over the continuous workspace: intervals, enclosures, certificates, the command."""
+
+import json
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+
+import isoscale
+from isoscale import Axis, Grid
+from isoscale.certification import certify_gii
+from isoscale.cli.main import main
+from isoscale.numerics import intervals as iv
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+MODEL = isoscale.get_model("planar-3rpr")
+S_T = isoscale.task_scaling([1, 5, 10], rotation=30)
+S_J = isoscale.joint_scaling([1, 1, 1])
+OPTIMUM = {"l1": 4.75, "l2": 1.75, "l3": 7.75, "l4": 20, "theta0": 77}
+SMALL_BOX = Grid(
+    [Axis.from_num("x", -5, -3, 3), Axis.from_num("y", 3, 5, 3), Axis.from_num("theta", -30, -20, 3)]
+)
+
+
+def _random_intervals(rng, count, low, high):
+    a, b = rng.uniform(low, high, (2, count))
+    return np.minimum(a, b), np.maximum(a, b)
+
+
+@pytest.mark.parametrize(
+    "name, exact, domain",
+    [
+        ("cos", mpmath.cos, (-10, 10)),
+        ("sin", mpmath.sin, (-10, 10)),
+        ("sqrt", mpmath.sqrt, (0, 50)),
+        ("sqr", lambda v: v * v, (-3, 3)),
+    ],
+)
+def test_interval_functions_enclose_the_exact_values(name, exact, domain):
+    mpmath.mp.dps = 40
+    rng = np.random.default_rng(1)
+    lo, hi = _random_intervals(rng, 300, *domain)
+    result_lo, result_hi = getattr(iv, name)((lo, hi))
+    for k in range(300):
+        for t in (0.0, rng.uniform(), 1.0):
+            value = exact(mpmath.mpf(lo[k]) + t * (mpmath.mpf(hi[k]) - mpmath.mpf(lo[k])))
+            assert mpmath.mpf(result_lo[k]) <= value <= mpmath.mpf(result_hi[k]), (name, lo[k], hi[k], t)
+    # Where an interval holds a peak of cos, the bound is exactly 1.
+    assert iv.cos((np.array([-0.1]), np.array([0.1])))[1][0] == 1.0
+
+
+def test_products_and_quotients_enclose_every_point():
+    rng = np.random.default_rng(2)
+    a, b = _random_intervals(rng, 500, -4, 4), _random_intervals(rng, 500, 0.5, 3)
+    t = rng.uniform(size=(2, 500))
+    x, y = a[0] + t[0] * (a[1] - a[0]), b[0] + t[1] * (b[1] - b[0])
+    for op, values in ((iv.mul, x * y), (iv.add, x + y), (iv.sub, x - y)):
+        lo, hi = op(a, b)
+        assert np.all((lo <= values) & (values <= hi))
+    lo, hi, unbounded = iv.div(a, b)
+    assert not unbounded.any() and np.all((lo <= x / y) & (x / y <= hi))
+    assert iv.div(a, (np.array([-1.0] * 500), np.ones(500)))[2].all()
+
+
+def test_the_3rpr_enclosure_holds_at_sampled_poses_of_random_cells():
+    rng = np.random.default_rng(3)
+    for design in (OPTIMUM, {"l1": 2.0, "l2": 9.0, "l3": 0.5, "l4": 20, "theta0": 140}):
+        vector = MODEL.single_design(design)
+        lower = rng.uniform([-5, -5, -30], [4, 4, 25], (300, 3))
+        upper = lower + rng.uniform(0, 1, (300, 3)) * [1.0, 1.0, 8.0]
+        lo, hi, unbounded = MODEL.pose_enclosure(vector, lower, upper)
+        poses = lower[:, None] + rng.uniform(size=(300, 40, 3)) * (upper - lower)[:, None]
+        matrix, valid = MODEL.design_matrix(vector, poses)
+        assert valid.all() and not unbounded.any()
+        assert np.all((matrix >= lo[:, None]) & (matrix <= hi[:, None]))
+        # and it is tight for small cells: width shrinks with the cell
+        tiny_lo, tiny_hi, _ = MODEL.pose_enclosure(vector, lower, lower + 1e-6)
+        assert np.max(tiny_hi - tiny_lo) < 1e-4
+
+
+def test_the_certificate_brackets_the_gii_on_a_finer_grid():
+    tolerance = 2e-3
+    certificate = certify_gii(MODEL, OPTIMUM, SMALL_BOX, S_T, S_J, tolerance=tolerance)
+    assert certificate.success and 0 < certificate.upper - certificate.lower <= tolerance
+    grid_gii = isoscale.evaluate_design(MODEL, OPTIMUM, SMALL_BOX, S_T, S_J).gii
+    fine = Grid(
+        [Axis.from_num("x", -5, -3, 41), Axis.from_num("y", 3, 5, 41), Axis.from_num("theta", -30, -20, 21)]
+    )
+    fine_gii = isoscale.evaluate_design(MODEL, OPTIMUM, fine, S_T, S_J).gii
+    # The continuous GII is at most any grid's: the certificate's lower end is below them all.
+    assert certificate.lower <= fine_gii <= grid_gii
+    assert certificate.upper <= grid_gii  # cell centres can only lower the upper end
+    assert set(certificate.worst_pose) == {"x", "y", "theta"}
+    assert all(low <= certificate.worst_pose[n] <= high for n, (low, high) in certificate.box.items())
+
+
+def test_a_singularity_between_grid_poses_is_certified_near_zero():
+    # Equal platform and base triangles, concentric and unturned: the legs are radial, with no
+    # moment arm, at (0, 0, 0) -- a pose between the grid's, where the GII looks healthy.
+    design = {"l1": 2.0, "l2": 2.0, "l3": 2.0, "l4": 10.0, "theta0": 0.0}
+    workspace = Grid(
+        [Axis.from_num("x", -1, 1, 4), Axis.from_num("y", -1, 1, 4), Axis.from_num("theta", -20, 20, 4)]
+    )
+    grid_gii = isoscale.evaluate_design(MODEL, design, workspace, S_T, S_J).gii
+    assert grid_gii > 0.03  # 30 times the tolerance
+    certificate = certify_gii(MODEL, design, workspace, S_T, S_J, tolerance=1e-3)
+    assert 0.0 <= certificate.lower <= certificate.upper <= 1e-3
+
+
+def test_certify_on_the_command_line(tmp_path, capsys):
+    study = (EXAMPLES / "fig5a.toml").read_text()
+    for old, new in (
+        ("x = { min = -5, max = 5, num = 11 }", "x = { min = -5, max = -3, num = 3 }"),
+        ("y = { min = -5, max = 5, num = 11 }", "y = { min = 3, max = 5, num = 3 }"),
+        ("theta = { min = -30, max = 30, num = 7 }", "theta = { min = -30, max = -20, num = 3 }"),
+    ):
+        assert old in study, old
+        study = study.replace(old, new)
+    path, out = tmp_path / "small.toml", tmp_path / "certificate.json"
+    path.write_text(study)
+    values = ["--set", "l1=4.75", "--set", "l2=1.75", "--set", "l3=7.75", "--set", "theta0=77"]
+    assert main(["certify", str(path), *values, "--tolerance", "1e-2", "--json", str(out)]) == 0
+    document = json.loads(out.read_text())
+    certificate = document["certificate"]
+    assert (
+        certificate["lower"] <= document["design"]["gii"]
+        and certificate["upper"] - certificate["lower"] <= 1e-2
+    )
+    assert certificate["cells"] > 0 and set(certificate["worst_pose"]) == {"x", "y", "theta"}
+    assert "certified    GII in [" in capsys.readouterr().out
+    assert main(["certify", str(path), *values, "--tolerance", "0"]) == 2
+    assert (
+        main(["certify", str(EXAMPLES / "rpr.toml"), "--set", "l=5", "--set", "t1=1", "--set", "f2=1"]) == 2
+    )
+    assert "has no pose_enclosure()" in capsys.readouterr().err
+
+
+def test_optimize_certifies_its_optimum(tmp_path):
+    study = (EXAMPLES / "fig5a.toml").read_text()
+    path, out = tmp_path / "small.toml", tmp_path / "result.json"
+    for old, new in (
+        ("x = { min = -5, max = 5, num = 11 }", "x = { min = -5, max = -3, num = 3 }"),
+        ("y = { min = -5, max = 5, num = 11 }", "y = { min = 3, max = 5, num = 3 }"),
+        ("theta = { min = -30, max = 30, num = 7 }", "theta = { min = -30, max = -20, num = 3 }"),
+    ):
+        study = study.replace(old, new)
+    path.write_text(study)
+    assert (
+        main(["optimize", str(path), "--quiet", "--certify", "--tolerance", "1e-2", "--json", str(out)]) == 0
+    )
+    document = json.loads(out.read_text())
+    assert document["certificate"]["lower"] <= document["best"]["gii"] + 1e-12
+    assert document["certificate"]["upper"] - document["certificate"]["lower"] <= 1e-2
