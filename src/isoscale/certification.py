@@ -5,7 +5,8 @@ The grid GII (eq. 4) rates a design at grid poses; between them sigma_min may di
 box spanned by the workspace axes: the box is cut into cells; for each cell the model encloses its
 design matrix entrywise (:meth:`~isoscale.Model.pose_enclosure`, interval arithmetic rounded
 outward); with ``A_c`` the normalised centre matrix and ``R`` the entrywise radius, Weyl's inequality
-gives ``|sigma_i(A) - sigma_i(A_c)| <= ||R||_2 <= ||R||_F`` for every matrix in the cell. So
+gives ``|sigma_i(A) - sigma_i(A_c)| <= ||R||_2`` for every matrix in the cell (the singular
+values computed by the compiled kernels, with a margin of 1e-11 of sigma_max for their error). So
 
 - ``lower = min_cells (sigma_min(A_c) - r) / max_cells (sigma_max(A_c) + r)`` bounds the GII from
   below (0 where a cell's bound is negative);
@@ -30,11 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 from .grids import Grid
 from .models.base import Model
 from .numerics.scaling import Relation, normalized_matrix
+from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_positive
 
 __all__ = ["Certificate", "certify_gii", "has_pose_enclosure"]
 
 _EPS = np.finfo(float).eps
+# Relative margin for the singular-value kernels' errors (measured below 1e-13 of sigma_max).
+_SV_SLACK = 1e-11
 # Cells narrower than this fraction of the box on every axis are not split further.
 _MIN_RELATIVE_WIDTH = 1e-9
 
@@ -146,9 +150,8 @@ def certify_gii(
 
     def point_values(poses: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         matrix, valid = model.design_matrix(design, poses)
-        values = np.linalg.svd(normalized(matrix), compute_uv=False)
-        k = values.shape[-1] - 1
-        return np.where(valid, values[..., k], 0.0), np.where(valid, values[..., 0], 0.0)
+        low, high = extreme_singular_values(normalized(matrix))
+        return np.where(valid, low, 0.0), np.where(valid, high, 0.0)
 
     # The grid: the first upper bound, and the first cells (between neighbouring grid values).
     grid_min, grid_max = point_values(workspace.points())
@@ -178,13 +181,14 @@ def certify_gii(
         # The radius of the normalised matrix, with the rounding of the products on top.
         size = left.shape[0] + right.shape[0] + 4
         a_r = abs_left @ op(j_r) @ abs_right + size * _EPS * (abs_left @ np.abs(op(j_c)) @ abs_right)
-        values = np.linalg.svd(a_c, compute_uv=False)
-        k = values.shape[-1] - 1
+        centre_low, centre_high = extreme_singular_values(a_c)
         # ||E||_2 <= || |E| ||_2 <= ||R||_2 for |E| <= R entrywise (R >= 0: Perron-Frobenius).
-        radius = np.linalg.norm(a_r, ord=2, axis=(-2, -1)) * (1 + 64 * _EPS)
-        radius = radius + 64 * size * _EPS * (values[..., 0] + np.sqrt(np.sum(a_r * a_r, axis=(-2, -1))))
-        low = np.where(unbounded, -np.inf, values[..., k] - radius)
-        high = np.where(unbounded, np.inf, values[..., 0] + radius)
+        radius = extreme_singular_values(a_r)[1]
+        # The kernels' own errors: below 1e-13 sigma_max (tests/test_singular_values.py against
+        # mpmath); 1e-11 of the largest, centre's and radius's, is a wide margin.
+        radius = radius + _SV_SLACK * (centre_high + radius)
+        low = np.where(unbounded, -np.inf, centre_low - radius)
+        high = np.where(unbounded, np.inf, centre_high + radius)
         # The cells' centres are poses too: they can only tighten the upper bound.
         centre_min, centre_max = point_values(centre)
         s_min, s_max = min(s_min, float(centre_min.min())), max(s_max, float(centre_max.max()))
