@@ -152,3 +152,17 @@ def test_optimize_certifies_its_optimum(tmp_path):
     document = json.loads(out.read_text())
     assert document["certificate"]["lower"] <= document["best"]["gii"] + 1e-12
     assert document["certificate"]["upper"] - document["certificate"]["lower"] <= 1e-2
+
+
+def test_the_compiled_pass_gives_the_numpy_passs_certificate():
+    from isoscale.models import Planar3RPR
+
+    class NumPyOnly(Planar3RPR):
+        def compiled_enclosure(self):
+            return None
+
+    compiled = certify_gii(MODEL, OPTIMUM, SMALL_BOX, S_T, S_J, tolerance=1e-2)
+    plain = certify_gii(NumPyOnly(), OPTIMUM, SMALL_BOX, S_T, S_J, tolerance=1e-2)
+    assert compiled.lower == pytest.approx(plain.lower, rel=1e-9)
+    assert compiled.upper == pytest.approx(plain.upper, rel=1e-9)
+    assert abs(compiled.cells - plain.cells) <= 0.01 * plain.cells

@@ -102,6 +102,30 @@ def _normalizer(task_scaling: NDArray[np.float64], joint_scaling: NDArray[np.flo
     }[relation]
 
 
+def _compiled_pass(model: Model, design, left, right, transpose: bool):
+    """The compiled cell pass of 3 x 3 normalised matrices: ``(lower, upper) -> (low, high,
+    centre sigma_min, centre sigma_max)``, or None (the NumPy pass is used)."""
+    enclosure, kernel = model.compiled_enclosure(), model.compiled()
+    if enclosure is None or kernel is None:
+        return None
+    from ._certification_kernels import CELL_PASSES
+
+    cells = CELL_PASSES.get(enclosure)
+    if cells is None:
+        return None
+    options = kernel[1]
+
+    def run(lower: NDArray[np.float64], upper: NDArray[np.float64]):
+        out = np.empty((len(lower), 4))
+        cells(
+            options, design, left, right, transpose,
+            np.ascontiguousarray(lower), np.ascontiguousarray(upper), _SV_SLACK, out,
+        )  # fmt: skip
+        return out[:, 0], out[:, 1], out[:, 2], out[:, 3]
+
+    return run
+
+
 def certify_gii(
     model: Model,
     params: Mapping[str, float],
@@ -153,6 +177,28 @@ def certify_gii(
         low, high = extreme_singular_values(normalized(matrix))
         return np.where(valid, low, 0.0), np.where(valid, high, 0.0)
 
+    def cell_bounds(lower: NDArray[np.float64], upper: NDArray[np.float64]):
+        """Bounds of sigma_min (below) and sigma_max (above) over each cell."""
+        j_lo, j_hi, unbounded = model.pose_enclosure(design, lower, upper)
+        j_c = 0.5 * (j_lo + j_hi)
+        j_r = np.maximum(np.nextafter(j_hi - j_c, np.inf), np.nextafter(j_c - j_lo, np.inf))
+        op = (lambda m: np.swapaxes(m, -1, -2)) if transpose else (lambda m: m)
+        a_c = left @ op(j_c) @ right
+        # The radius of the normalised matrix, with the rounding of the products on top.
+        size = left.shape[0] + right.shape[0] + 4
+        a_r = abs_left @ op(j_r) @ abs_right + size * _EPS * (abs_left @ np.abs(op(j_c)) @ abs_right)
+        centre_low, centre_high = extreme_singular_values(a_c)
+        # ||E||_2 <= || |E| ||_2 <= ||R||_2 for |E| <= R entrywise (R >= 0: Perron-Frobenius).
+        radius = extreme_singular_values(a_r)[1]
+        # The kernels' own errors: below 1e-13 sigma_max (tests/test_singular_values.py against
+        # mpmath); 1e-11 of the largest, centre's and radius's, is a wide margin.
+        radius = radius + _SV_SLACK * (centre_high + radius)
+        return np.where(unbounded, -np.inf, centre_low - radius), np.where(
+            unbounded, np.inf, centre_high + radius
+        )
+
+    compiled = _compiled_pass(model, design, left, right, transpose)
+
     # The grid: the first upper bound, and the first cells (between neighbouring grid values).
     grid_min, grid_max = point_values(workspace.points())
     s_min, s_max = float(grid_min.min()), float(grid_max.max())
@@ -173,24 +219,12 @@ def certify_gii(
     while lower_box.size:
         count += len(lower_box)
         centre = 0.5 * (lower_box + upper_box)
-        j_lo, j_hi, unbounded = model.pose_enclosure(design, lower_box, upper_box)
-        j_c = 0.5 * (j_lo + j_hi)
-        j_r = np.maximum(np.nextafter(j_hi - j_c, np.inf), np.nextafter(j_c - j_lo, np.inf))
-        op = (lambda m: np.swapaxes(m, -1, -2)) if transpose else (lambda m: m)
-        a_c = left @ op(j_c) @ right
-        # The radius of the normalised matrix, with the rounding of the products on top.
-        size = left.shape[0] + right.shape[0] + 4
-        a_r = abs_left @ op(j_r) @ abs_right + size * _EPS * (abs_left @ np.abs(op(j_c)) @ abs_right)
-        centre_low, centre_high = extreme_singular_values(a_c)
-        # ||E||_2 <= || |E| ||_2 <= ||R||_2 for |E| <= R entrywise (R >= 0: Perron-Frobenius).
-        radius = extreme_singular_values(a_r)[1]
-        # The kernels' own errors: below 1e-13 sigma_max (tests/test_singular_values.py against
-        # mpmath); 1e-11 of the largest, centre's and radius's, is a wide margin.
-        radius = radius + _SV_SLACK * (centre_high + radius)
-        low = np.where(unbounded, -np.inf, centre_low - radius)
-        high = np.where(unbounded, np.inf, centre_high + radius)
-        # The cells' centres are poses too: they can only tighten the upper bound.
-        centre_min, centre_max = point_values(centre)
+        if compiled is not None:
+            low, high, centre_min, centre_max = compiled(lower_box, upper_box)
+        else:
+            low, high = cell_bounds(lower_box, upper_box)
+            # The cells' centres are poses too: they can only tighten the upper bound.
+            centre_min, centre_max = point_values(centre)
         s_min, s_max = min(s_min, float(centre_min.min())), max(s_max, float(centre_max.max()))
         # (s_min - a) / (s_max + a) >= s_min / s_max - (1 + GII) a / s_max: a = 0.45 tol s_max keeps
         # the width below 0.9 tol.

@@ -441,6 +441,15 @@ class Model(abc.ABC):
         """
         raise NotImplementedError(f"model {self.name!r} has no pose_enclosure()")
 
+    def compiled_enclosure(self) -> Callable | None:
+        """The compiled twin of :meth:`pose_enclosure` for one box, or None (the default).
+
+        ``function(design, lower, upper, out_lo, out_hi) -> bounded``, a Numba ``@njit``
+        function writing the bounds of the matrix (shape :attr:`matrix_shape`) over the box;
+        with :meth:`compiled` it gives :func:`isoscale.certify_gii` its compiled pass.
+        """
+        return None
+
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """A spatial mechanism's geometry at one pose, for drawing in 3-D.
 

@@ -101,6 +101,11 @@ class Planar3RPR(Model):
             unbounded |= entries[0][2]
         return np.stack(rows_lo, axis=-2), np.stack(rows_hi, axis=-2), unbounded
 
+    def compiled_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_3rpr
+
     def compiled(self):
         from . import _kernels
 

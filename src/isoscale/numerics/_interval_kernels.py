@@ -1,0 +1,86 @@
+"""Scalar interval arithmetic for compiled kernels: the twins of :mod:`.intervals`, rounded outward.
+
+Each function takes and returns interval ends as floats; see :mod:`.intervals` for the rules.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+_TRIG_SLACK = 8 * np.finfo(np.float64).eps
+_TWO_PI = 2 * math.pi
+
+
+@njit(cache=True, inline="always")
+def down(x):
+    return np.nextafter(x, -np.inf)
+
+
+@njit(cache=True, inline="always")
+def up(x):
+    return np.nextafter(x, np.inf)
+
+
+@njit(cache=True, inline="always")
+def add(a0, a1, b0, b1):
+    return down(a0 + b0), up(a1 + b1)
+
+
+@njit(cache=True, inline="always")
+def sub(a0, a1, b0, b1):
+    return down(a0 - b1), up(a1 - b0)
+
+
+@njit(cache=True, inline="always")
+def scale(a0, a1, factor):
+    p, q = factor * a0, factor * a1
+    return down(min(p, q)), up(max(p, q))
+
+
+@njit(cache=True, inline="always")
+def mul(a0, a1, b0, b1):
+    p, q, r, s = a0 * b0, a0 * b1, a1 * b0, a1 * b1
+    return down(min(min(p, q), min(r, s))), up(max(max(p, q), max(r, s)))
+
+
+@njit(cache=True, inline="always")
+def sqr(a0, a1):
+    p, q = a0 * a0, a1 * a1
+    if a0 <= 0.0 <= a1:
+        return 0.0, up(max(p, q))
+    return down(min(p, q)), up(max(p, q))
+
+
+@njit(cache=True, inline="always")
+def sqrt(a0, a1):
+    return max(down(math.sqrt(max(a0, 0.0))), 0.0), up(math.sqrt(max(a1, 0.0)))
+
+
+@njit(cache=True, inline="always")
+def div(a0, a1, b0, b1):
+    """``a / b`` for ``b > 0``: (lo, hi, bounded)."""
+    if not b0 > 0.0:
+        return -np.inf, np.inf, False
+    lo, hi = mul(a0, a1, down(1.0 / b1), up(1.0 / b0))
+    return lo, hi, True
+
+
+@njit(cache=True, inline="always")
+def _extremes(v0, v1, lo, hi):
+    """Bounds of ``cos(t)`` on ``[lo, hi]`` given its endpoint values (peaks at 2 k pi)."""
+    low, high = min(v0, v1), max(v0, v1)
+    tolerance = 1e-12 * abs(lo)
+    peak = math.floor(hi / _TWO_PI) * _TWO_PI >= lo - tolerance
+    dip = math.floor((hi - math.pi) / _TWO_PI) * _TWO_PI + math.pi >= lo - tolerance
+    return (-1.0 if dip else max(low - _TRIG_SLACK, -1.0)), (1.0 if peak else min(high + _TRIG_SLACK, 1.0))
+
+
+@njit(cache=True, inline="always")
+def cos(a0, a1):
+    return _extremes(math.cos(a0), math.cos(a1), a0, a1)
+
+
+@njit(cache=True, inline="always")
+def sin(a0, a1):
+    return _extremes(math.sin(a0), math.sin(a1), a0 - 0.5 * math.pi, a1 - 0.5 * math.pi)
