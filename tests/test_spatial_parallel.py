@@ -99,7 +99,7 @@ def test_the_compiled_kernel_and_the_numpy_model_agree():
 
 def _hexapod_as_legs(design):
     """The hexapod study with its legs written out as ups-legs points (numbers), leg_max free in both."""
-    base, platform = GoughStewart().points(np.asarray(design, float))
+    base, platform, _, _ = GoughStewart().points(np.asarray([*design, 0.0, 1e30]))
     values = dict(
         zip(("base_radius", "platform_radius", "base_spread", "platform_spread"), design, strict=True)
     )

@@ -14,12 +14,12 @@ about the vertical axis; base points ``b_i = base_radius (cos, sin, 0)``, platfo
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from ..numerics.scaling import Relation
-from .base import Coordinate, Model, SpatialGeometry, columns
+from .base import Coordinate, columns
 from .serial_chain import TASK_POSES, TASKS
-from .ups_legs import NO_LIMIT, leg_rows, leg_vectors, legs_geometry
+from .ups_legs import NO_LIMIT, LegPlatform
 
 __all__ = ["GoughStewart", "leg_angles"]
 
@@ -35,7 +35,7 @@ def leg_angles(base_spread: NDArray[np.float64], platform_spread: NDArray[np.flo
     return np.deg2rad(base.reshape(shape)), np.deg2rad(platform.reshape(shape))
 
 
-class GoughStewart(Model):
+class GoughStewart(LegPlatform):
     """A 6-UPS hexapod with its joints in pairs on a base circle and a platform circle."""
 
     name = "gough-stewart"
@@ -62,33 +62,15 @@ class GoughStewart(Model):
     task_coordinates = TASKS["spatial"][1]
     actuator_coordinates = tuple(Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(6))
 
-    def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Base points (base frame) and platform points (platform frame) at each design, each (..., 6, 3)."""
+    def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """Base points (base frame), platform points (platform frame), each (..., 6, 3), leg_min and
+        leg_max (...) at each design."""
         rb, rp, sb, sp = columns(design[..., :4])
         base_angle, platform_angle = leg_angles(sb, sp)
         zeros = np.zeros_like(base_angle)
         base = rb[..., None, None] * np.stack([np.cos(base_angle), np.sin(base_angle), zeros], -1)
         local = rp[..., None, None] * np.stack([np.cos(platform_angle), np.sin(platform_angle), zeros], -1)
-        return base, local
-
-    def legs(self, design: ArrayLike, poses: ArrayLike) -> dict[str, NDArray[np.float64]]:
-        """Base points, platform points (base frame) and leg vectors at each pose, see
-        :func:`~isoscale.models.ups_legs.leg_vectors`."""
-        design, poses = self.prepare(design, poses)
-        return leg_vectors(*self.points(design), poses)
-
-    def _design_matrix(
-        self, design: NDArray[np.float64], poses: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        parts = leg_vectors(*self.points(design), poses)
-        return leg_rows(parts, design[..., 4], design[..., 5], spatial=True)
-
-    def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
-        """Base, platform and legs at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
-        design, pose = self.prepare(design, pose)
-        parts = leg_vectors(*self.points(design), pose)
-        _, valid = leg_rows(parts, design[..., 4], design[..., 5], spatial=False)
-        return legs_geometry(parts, pose, bool(valid))
+        return base, local, design[..., 4], design[..., 5]
 
     def compiled(self):
         from ._parallel_kernels import gough_stewart

@@ -21,7 +21,7 @@ from ..numerics.scaling import Relation
 from .base import Coordinate, Model, SpatialGeometry, columns
 from .serial_chain import TASK_POSES, TASKS
 
-__all__ = ["NO_LIMIT", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
+__all__ = ["NO_LIMIT", "LegPlatform", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
 
 #: The default ``leg_max``: no upper limit (a finite number, in any length unit).
 NO_LIMIT = 1e30
@@ -185,7 +185,39 @@ def _point_list(value: Any, key: str) -> list[list[float | str]]:
     return points
 
 
-class UpsLegs(Model):
+class LegPlatform(Model):
+    """A platform on prismatic UPS legs: what :class:`UpsLegs` and the Gough-Stewart platform share.
+
+    Subclasses implement :meth:`points`; the rows are spatial when the poses have an orientation.
+    """
+
+    def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
+        """Base points, platform points (each (..., n, 3)), leg_min and leg_max (...) at each design."""
+        raise NotImplementedError
+
+    def legs(self, design: ArrayLike, poses: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        """Base points, platform points (base frame) and leg vectors at each pose, see :func:`leg_vectors`."""
+        design, poses = self.prepare(design, poses)
+        base, local, _, _ = self.points(design)
+        return leg_vectors(base, local, poses)
+
+    def _design_matrix(
+        self, design: NDArray[np.float64], poses: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+        base, local, leg_min, leg_max = self.points(design)
+        spatial = len(self.pose_coordinates) == 6
+        return leg_rows(leg_vectors(base, local, poses), leg_min, leg_max, spatial)
+
+    def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
+        """Base, platform and legs at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
+        design, pose = self.prepare(design, pose)
+        base, local, leg_min, leg_max = self.points(design)
+        parts = leg_vectors(base, local, pose)
+        _, valid = leg_rows(parts, leg_min, leg_max, spatial=False)
+        return legs_geometry(parts, pose, bool(valid))
+
+
+class UpsLegs(LegPlatform):
     """n prismatic UPS legs between base points and platform points, any of them design parameters.
 
     Parameters
@@ -296,27 +328,6 @@ class UpsLegs(Model):
                 table[..., k] = sign * design[..., int(source)]
         legs = table[..., 2:].reshape(*design.shape[:-1], len(self.base), 2, 3)
         return legs[..., 0, :], legs[..., 1, :], table[..., 0], table[..., 1]
-
-    def legs(self, design: ArrayLike, poses: ArrayLike) -> dict[str, NDArray[np.float64]]:
-        """Base points, platform points (base frame) and leg vectors at each pose, see :func:`leg_vectors`."""
-        design, poses = self.prepare(design, poses)
-        base, local, _, _ = self.points(design)
-        return leg_vectors(base, local, poses)
-
-    def _design_matrix(
-        self, design: NDArray[np.float64], poses: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        base, local, leg_min, leg_max = self.points(design)
-        spatial = self.option_values["task"] == "spatial"
-        return leg_rows(leg_vectors(base, local, poses), leg_min, leg_max, spatial)
-
-    def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
-        """Base, platform and legs at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
-        design, pose = self.prepare(design, pose)
-        base, local, leg_min, leg_max = self.points(design)
-        parts = leg_vectors(base, local, pose)
-        _, valid = leg_rows(parts, leg_min, leg_max, spatial=False)
-        return legs_geometry(parts, pose, bool(valid))
 
     def compiled(self):
         from ._parallel_kernels import ups_legs
