@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rotations import rotation_about
 
 from isoscale import evaluate_design
 from isoscale.models import GoughStewart
@@ -16,16 +17,6 @@ from isoscale.testing import check_model
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 DESIGN = np.array([0.6, 0.3, 20.0, 40.0, 0.0, 1e30])
-
-
-def _skew(axis):
-    x, y, z = axis
-    return np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-
-
-def _rotation_about(axis, angle):
-    k = _skew(axis)
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
 def _poses(rng, count):
@@ -52,8 +43,8 @@ def test_inverse_jacobian_against_finite_differences_of_the_leg_lengths():
             np.testing.assert_allclose(matrix[:, j], numeric, atol=1e-8)
         for j in range(3):  # small rotations about the base axes, at the platform origin
             plus, minus = (
-                _rotation_about(np.eye(3)[j], step) @ rotation,
-                _rotation_about(np.eye(3)[j], -step) @ rotation,
+                rotation_about(np.eye(3)[j], step) @ rotation,
+                rotation_about(np.eye(3)[j], -step) @ rotation,
             )
             numeric = (lengths(t, plus) - lengths(t, minus)) / (2 * step)
             np.testing.assert_allclose(matrix[:, 3 + j], numeric, atol=1e-8)
@@ -78,7 +69,7 @@ def test_the_octahedral_hexapod_by_hand():
     # R -> Q R Q^T) permutes the legs and turns each row by Q, so the singular values of the
     # Jacobian (S_T = S_J = I) are the same.
     rng = np.random.default_rng(3)
-    turn = _rotation_about([0.0, 0.0, 1.0], np.deg2rad(120))
+    turn = rotation_about([0.0, 0.0, 1.0], np.deg2rad(120))
     for pose in _poses(rng, 10):
         rotation = _rotation(*np.deg2rad(pose[3:]))
         turned = turn @ rotation @ turn.T  # the platform frame turned with the whole mechanism

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rotations import rotation_about
 
 from isoscale import evaluate_design
 from isoscale.cli.main import main
@@ -28,16 +29,6 @@ DELTA = np.array([0.2, 0.05, 0.3, 0.7])
 def _data(name):
     with open(EXAMPLES / f"{name}.toml", "rb") as f:
         return tomllib.load(f)
-
-
-def _skew(axis):
-    x, y, z = axis
-    return np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-
-
-def _rotation_about(axis, angle):
-    k = _skew(axis)
-    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
 
 
 def _spatial_poses(rng, count):
@@ -74,7 +65,7 @@ def test_leg_rows_against_finite_differences_of_the_leg_lengths():
             e = np.eye(3)[j] * step
             numeric = (lengths(t + e, rotation) - lengths(t - e, rotation)) / (2 * step)
             np.testing.assert_allclose(matrix[:, j], numeric, atol=1e-8)
-            turn = _rotation_about(np.eye(3)[j], step)
+            turn = rotation_about(np.eye(3)[j], step)
             numeric = (lengths(t, turn @ rotation) - lengths(t, turn.T @ rotation)) / (2 * step)
             np.testing.assert_allclose(matrix[:, 3 + j], numeric, atol=1e-8)
     # "position": the platform level, the rows are the leg directions alone.
@@ -227,7 +218,7 @@ def test_delta_symmetry_by_hand():
         values = np.linalg.svd(delta.design_matrix(DELTA, [0.0, 0.0, z])[0], compute_uv=False)
         assert np.isclose(values[0], values[1], rtol=1e-12) or np.isclose(values[1], values[2], rtol=1e-12)
     rng = np.random.default_rng(11)
-    turn = _rotation_about([0.0, 0.0, 1.0], np.deg2rad(120.0))
+    turn = rotation_about([0.0, 0.0, 1.0], np.deg2rad(120.0))
     for pose in _delta_poses(rng, 10):
         a = np.linalg.svd(delta.design_matrix(DELTA, pose)[0], compute_uv=False)
         b = np.linalg.svd(delta.design_matrix(DELTA, turn @ pose)[0], compute_uv=False)
