@@ -233,14 +233,7 @@ class BlockRun:
 
     def _options(self) -> dict[str, Any]:
         """What a block's solver needs: the rounds' settings, not the run's."""
-        solver = self.solver
-        return {
-            "max_candidates": solver.max_candidates,
-            "chunk_size": solver.chunk_size,
-            "compiled": solver.compiled,
-            "paper": solver.paper,
-            "prepass": False,
-        }
+        return self.solver.round_settings() | {"prepass": False}
 
     def _merge(self, result: dict[str, Any], stats: dict[str, Any]) -> None:
         stats["best"] = _better((float(result["best"][0]), int(result["best"][1])), stats["best"])

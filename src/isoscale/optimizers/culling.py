@@ -189,15 +189,17 @@ class Culling:
     def _checkpoint_run(self) -> CheckpointRun | None:
         if self.checkpoint is None or isinstance(self.checkpoint, CheckpointRun):
             return self.checkpoint
-        options = {
-            "block_size": self.block_size,
+        options = self.round_settings() | {"block_size": self.block_size, "prepass": self.prepass}
+        return CheckpointRun.for_problem(self.checkpoint, self.problem, options, self.checkpoint_interval)
+
+    def round_settings(self) -> dict[str, Any]:
+        """The options that decide how designs are culled once the incumbent is known."""
+        return {
             "max_candidates": self.max_candidates,
             "chunk_size": self.chunk_size,
             "compiled": self.compiled,
             "paper": self.paper,
-            "prepass": self.prepass,
         }
-        return CheckpointRun.for_problem(self.checkpoint, self.problem, options, self.checkpoint_interval)
 
     def _notify(self, stats: dict[str, Any], evaluator: PairEvaluator) -> None:
         if self.callback is None:
