@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .grids import Grid
 from .models.base import Model
-from .numerics.scaling import Relation, normalized_matrix
+from .numerics.scaling import normalization_factors, normalized_matrix
 from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_positive
 
@@ -89,17 +89,6 @@ class Certificate:
 def has_pose_enclosure(model: Model) -> bool:
     """Whether ``model`` encloses its design matrix over pose boxes (what :func:`certify_gii` needs)."""
     return type(model).pose_enclosure is not Model.pose_enclosure
-
-
-def _normalizer(task_scaling: NDArray[np.float64], joint_scaling: NDArray[np.float64], relation: Relation):
-    """``(left, transpose, right)`` with the normalised matrix ``left @ op(J) @ right``."""
-    s_t_inv, s_j_inv = np.linalg.inv(task_scaling), np.linalg.inv(joint_scaling)
-    return {
-        Relation.PARALLEL: (s_t_inv, True, joint_scaling),
-        Relation.SERIAL: (s_j_inv, True, task_scaling),
-        Relation.MASS: (s_j_inv, False, task_scaling),
-        Relation.VELOCITY: (s_t_inv, False, joint_scaling),
-    }[relation]
 
 
 def _compiled_pass(model: Model, design, left, right, transpose: bool):
@@ -165,7 +154,8 @@ def certify_gii(
     design = model.single_design(params)
     s_t = np.asarray(task_scaling, dtype=float)
     s_j = np.asarray(joint_scaling, dtype=float)
-    left, transpose, right = _normalizer(s_t, s_j, model.relation)
+    inverted, transpose, right = normalization_factors(s_t, s_j, model.relation)
+    left = np.linalg.inv(inverted)
     abs_left, abs_right = np.abs(left), np.abs(right)
     names = workspace.names
 

@@ -21,6 +21,7 @@ from .validation import check_finite, check_positive, check_square_matrix
 __all__ = [
     "Relation",
     "joint_scaling",
+    "normalization_factors",
     "normalized_matrix",
     "planar_rotation",
     "task_rotation",
@@ -212,11 +213,19 @@ def normalized_matrix(
             f"joint_scaling is {m} x {m}: a {relation.value} design matrix must be "
             f"{expected[0]} x {expected[1]}"
         )
-    transposed = np.swapaxes(matrix, -1, -2)
-    if relation is Relation.PARALLEL:
-        return np.linalg.solve(s_t, transposed) @ s_j
-    if relation is Relation.SERIAL:
-        return np.linalg.solve(s_j, transposed) @ s_t
-    if relation is Relation.VELOCITY:
-        return np.linalg.solve(s_t, matrix) @ s_j
-    return np.linalg.solve(s_j, matrix) @ s_t
+    left, transpose, right = normalization_factors(s_t, s_j, relation)
+    return np.linalg.solve(left, np.swapaxes(matrix, -1, -2) if transpose else matrix) @ right
+
+
+def normalization_factors(
+    task_scaling: NDArray[np.float64], joint_scaling: NDArray[np.float64], relation: Relation
+) -> tuple[NDArray[np.float64], bool, NDArray[np.float64]]:
+    """``(L, transpose, R)`` with the normalised matrix ``L^-1 op(J) R`` (see :func:`normalized_matrix`).
+
+    ``op`` transposes when ``transpose``: PARALLEL ``(S_T, True, S_J)``, SERIAL ``(S_J, True, S_T)``,
+    VELOCITY ``(S_T, False, S_J)``, MASS ``(S_J, False, S_T)``.
+    """
+    relation = Relation(relation)
+    if relation in (Relation.PARALLEL, Relation.VELOCITY):
+        return task_scaling, relation is Relation.PARALLEL, joint_scaling
+    return joint_scaling, relation is Relation.SERIAL, task_scaling
