@@ -8,7 +8,7 @@ from test_culling import fig5a_problem
 
 import isoscale
 from isoscale import IntermediateResult, optimize
-from isoscale.optimizers import METHODS
+from isoscale.optimizers import METHOD_NAMES, METHODS
 
 SRC = Path(isoscale.__file__).parent
 
@@ -19,8 +19,9 @@ def problem():
 
 
 def test_every_method_by_name_gives_the_same_optimum(problem):
-    results = {name: optimize(problem, name) for name in METHODS}
-    assert set(results) == {"culling", "exhaustive"}
+    results = {name: optimize(problem, name) for name in METHOD_NAMES}
+    assert set(results) == {"auto", "culling", "cells", "exhaustive"}
+    assert results["auto"].method == "cells" and results["culling"].method == "culling"
     reference = isoscale.exhaustive_search(problem)
     for result in results.values():
         assert result.index == reference.index and result.fun == pytest.approx(reference.fun, rel=1e-12)

@@ -123,9 +123,10 @@ def _warn(message: str) -> None:
 
 def _search_line(result: OptimizeResult) -> str:
     resumed = f"; {result.resumed:,} blocks from the checkpoint" if result.resumed else ""
+    cells = f" and {result.interval_evaluations:,} cell bounds" if result.interval_evaluations else ""
     return (
         f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
-        f"{result.nfev:,} matrix evaluations = {100 * result.evaluation_fraction:.3f} % of "
+        f"{result.nfev:,} matrix evaluations{cells} = {100 * result.evaluation_fraction:.4f} % of "
         f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s{resumed}"
     )
 
@@ -133,6 +134,24 @@ def _search_line(result: OptimizeResult) -> str:
 def _sweep_entry(document: dict) -> dict:
     """One optimum of a sweep: its ``best`` entries with its ``stats``."""
     return document["best"] | {"stats": document["stats"]}
+
+
+def _method_argument(parser: argparse.ArgumentParser) -> None:
+    from ..optimizers import METHOD_NAMES
+
+    parser.add_argument(
+        "--method",
+        choices=METHOD_NAMES,
+        help="the optimiser, instead of the study's optimizer.method (auto: cells where the model "
+        "has a design enclosure, else culling; all give the same optimum)",
+    )
+
+
+def _load_with_method(args: argparse.Namespace):
+    from ..studies import load_study
+
+    study = load_study(args.study)
+    return study.with_method(args.method) if args.method is not None else study
 
 
 class OptimizeCommand(Command):
@@ -144,6 +163,7 @@ class OptimizeCommand(Command):
         _output_arguments(parser)
         _picture_arguments(parser)
         cluster_arguments(parser)
+        _method_argument(parser)
         parser.add_argument(
             "--certify",
             action="store_true",
@@ -153,9 +173,9 @@ class OptimizeCommand(Command):
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import certify_study, load_study, optimize_study
+        from ..studies import certify_study, optimize_study
 
-        study = load_study(args.study)
+        study = _load_with_method(args)
         json_path, folder = _outputs(args)
         drawing = _picture_options(args, study)
         options = run_options(args)
@@ -302,12 +322,13 @@ class SweepCommand(Command):
         )
         _output_arguments(parser)
         cluster_arguments(parser)
+        _method_argument(parser)
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import load_study, parse_variation, sweep_study
+        from ..studies import parse_variation, sweep_study
 
-        study = load_study(args.study)
+        study = _load_with_method(args)
         variations = [parse_variation(text) for text in args.vary]
         json_path, folder = _outputs(args)
         options = run_options(args)
@@ -361,13 +382,17 @@ class ValidateCommand(Command):
         print(f"  units        {study.units_read()}")
         print(f"  designs      {problem.size:,} ({axes})")
         print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
-        print(f"  method       {study.method}")
+        # (whether the model overrides the methods, not calls: those would load Numba)
+        enclosure = type(study.model).design_enclosure is not Model.design_enclosure
+        method = study.method
+        if method == "auto":
+            method = "auto: cells" if enclosure else "auto: culling (the model has no design enclosure)"
+        print(f"  method       {method}")
         pairs = problem.brute_force_evaluations
-        # (whether the model overrides compiled(), not a call: that would load Numba)
         compiled = type(study.model).compiled is not Model.compiled
         rate = _COMPILED_PAIRS_PER_SECOND if compiled else _NUMPY_PAIRS_PER_SECOND
         estimate = f"exhaustive search {pairs:,} matrix evaluations, {_duration(pairs / rate)} here"
-        if study.method == "culling":
+        if study.method in ("culling", "cells", "auto"):
             low, high = _duration(pairs / rate / 1000), _duration(pairs / rate / 100)
             estimate += "; Culling usually needs 0.1 to 1 % of them: " + (
                 low if low == high else f"{low} to {high}"

@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 from numba import njit
 
 from ..numerics import _interval_kernels as iv
@@ -56,3 +57,167 @@ def planar_3rpr(design, lower, upper, out_lo, out_hi):
         out_lo[leg, 2], out_hi[leg, 2] = lo, hi
         bounded = bounded and ok
     return bounded
+
+
+# -- over boxes of designs, at one pose ---------------------------------------------------------
+# The 3-RPR's base and platform points of leg i lie along the same directions.
+_LEG_DIRECTIONS = (-0.5 * math.pi, math.pi / 6.0, 5.0 * math.pi / 6.0)
+_BASE_POINTS = ((0.0, -1.0), (_H, 0.5), (-_H, 0.5))
+# Relative error allowed for each computed angle and length (a few hundred ulps).
+_ROUNDING = 1e-13
+
+
+@njit(cache=True, inline="always")
+def _lift(angle, reference):
+    """``angle`` plus the multiple of 2 pi that brings it within pi of ``reference``."""
+    return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
+
+
+@njit(cache=True, inline="always")
+def _sine_range(s0, s1, a0, a1, slack):
+    """Bounds of ``sin`` on ``[a0 - slack, a1 + slack]`` from ``s0 = sin(a0)``, ``s1 = sin(a1)``."""
+    lo, hi = iv.sin_from(s0, s1, a0 - slack, a1 + slack)
+    return max(lo - slack, -1.0), min(hi + slack, 1.0)
+
+
+@njit(cache=True, inline="always")
+def _cosine_range(c0, c1, a0, a1, slack):
+    """Bounds of ``cos`` on ``[a0 - slack, a1 + slack]`` from ``c0 = cos(a0)``, ``c1 = cos(a1)``."""
+    lo, hi = iv.cos_from(c0, c1, a0 - slack, a1 + slack)
+    return max(lo - slack, -1.0), min(hi + slack, 1.0)
+
+
+@njit(cache=True, inline="always")
+def _end(x, y):
+    """The cosine and sine of the direction of ``(x, y)``."""
+    q = math.sqrt(x * x + y * y)
+    return x / q, y / q
+
+
+@njit(cache=True)
+def leg_turn_range(l0, l1, g0, g1, cos0, sin0, cos1, sin1, rho):
+    """The range of ``eps(l, gamma) = atan2(l sin gamma, rho + l cos gamma)`` over a box.
+
+    Over ``[l0, l1] x [g0, g1]`` (the platform point's radius and its angle from ``p - b``,
+    ``rho = |p - b| > 0``; ``cos0, sin0, cos1, sin1`` the cosines and sines of ``g0`` and ``g1``).
+    Returns ``(e0, e1, c0, s0, c1, s1, slack, bounded)``: the range ``[e0, e1]``, the cosines
+    and sines of its ends, and the error ``slack`` of each of these (rounding); not bounded where
+    the leg may have zero length or the box may turn it by about a radian or more.
+
+    ``d eps / d l = rho sin(gamma) / q^2`` keeps its sign along ``l``, so the extremes lie on the
+    edges ``l = l0`` and ``l = l1``; along those, ``d eps / d gamma = l (l + rho cos gamma) / q^2``
+    vanishes where ``cos gamma = -l / rho``. The range is that of the corners and those points.
+    Lifting them next to one corner's value is right when the angle cannot change by pi over
+    the box, which the derivatives' bounds (with ``q^2`` bounded below) guarantee.
+    """
+    c_lo, c_hi = iv.cos_from(cos0, cos1, g0, g1)
+    s_lo, s_hi = iv.sin_from(sin0, sin1, g0, g1)
+    a0, a1 = iv.mul(l0, l1, c_lo, c_hi)
+    a0, a1 = iv.add(a0, a1, rho, rho)
+    x0, _ = iv.sqr(a0, a1)
+    b0, b1 = iv.mul(l0, l1, s_lo, s_hi)
+    y0, _ = iv.sqr(b0, b1)
+    q2 = iv.down(x0 + y0) * (1.0 - _ROUNDING)
+    if not q2 > 1e-12 * rho * rho:
+        return 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+    reach = max(abs(l0), abs(l1))
+    along_gamma = reach * (reach + rho) / q2
+    along_l = rho / q2
+    if not along_gamma * (g1 - g0) + along_l * (l1 - l0) < 2.0:
+        return 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+    # The angles' own rounding (gamma, rho and the functions), through the derivatives' bounds.
+    slack = _ROUNDING * (
+        1.0 + along_gamma * (1.0 + max(abs(g0), abs(g1))) + (along_l + reach / q2) * (reach + rho)
+    )
+    t0, t1 = iv.scale(c_lo, c_hi, rho)
+    t0, t1 = iv.add(l0, l1, t0, t1)  # l + rho cos gamma
+    if l0 > 0.0 and (s_lo > 0.0 or s_hi < 0.0) and (t0 > 0.0 or t1 < 0.0):
+        # The usual cell: eps is monotone along both axes (the signs of sin gamma and of
+        # l + rho cos gamma hold) and stays in one open half-plane (no wrap): two corners.
+        up_l = s_lo > 0.0
+        up_gamma = t0 > 0.0
+        first_l, last_l = (l0, l1) if up_l else (l1, l0)
+        first_c, first_s, last_c, last_s = (cos0, sin0, cos1, sin1) if up_gamma else (cos1, sin1, cos0, sin0)
+        x0, y0 = rho + first_l * first_c, first_l * first_s
+        x1, y1 = rho + last_l * last_c, last_l * last_s
+        c0, s0 = _end(x0, y0)
+        c1, s1 = _end(x1, y1)
+        return math.atan2(y0, x0), math.atan2(y1, x1), c0, s0, c1, s1, slack, True
+    reference = math.atan2(l0 * sin0, rho + l0 * cos0)
+    low, high = np.inf, -np.inf
+    low_x, low_y, high_x, high_y = 1.0, 0.0, 1.0, 0.0
+    for corner in range(4):
+        length = l0 if corner < 2 else l1
+        c, s = (cos0, sin0) if corner % 2 == 0 else (cos1, sin1)
+        x, y = rho + length * c, length * s
+        value = _lift(math.atan2(y, x), reference)
+        if value < low:
+            low, low_x, low_y = value, x, y
+        if value > high:
+            high, high_x, high_y = value, x, y
+    for length in (l0, l1):
+        if abs(length) <= rho:
+            c = -length / rho
+            root = math.acos(c)
+            for sign in (1.0, -1.0):
+                critical = sign * root
+                x, y = rho + length * c, sign * length * math.sqrt(max(1.0 - c * c, 0.0))
+                k = math.ceil((g0 - critical) / (2.0 * math.pi))
+                if critical + 2.0 * math.pi * k <= g1:
+                    value = _lift(math.atan2(y, x), reference)
+                    if value < low:
+                        low, low_x, low_y = value, x, y
+                    if value > high:
+                        high, high_x, high_y = value, x, y
+    c0, s0 = _end(low_x, low_y)
+    c1, s1 = _end(high_x, high_y)
+    return low, high, c0, s0, c1, s1, slack, True
+
+
+@njit(cache=True)
+def planar_3rpr_designs(lower, upper, pose, out_lo, out_hi):
+    """Entrywise bounds of the 3-RPR Jacobian over the design box ``[lower, upper]`` at one pose.
+
+    ``lower``, ``upper``: (l1, l2, l3, l4, theta0 [deg]) with ``l4`` single-valued; ``pose``:
+    (x, y, theta [deg]). Writes ``out_lo``, ``out_hi`` (3 x 3); False where no bound holds.
+
+    With ``p - b_i = rho_i (cos beta_i, sin beta_i)`` (it depends on ``l4`` only) and
+    ``gamma_i = theta0 + theta + a_i - beta_i`` (``a_i`` the direction of the points of leg i),
+    the leg turns from ``p - b_i`` by ``eps_i = atan2(l_i sin gamma_i, rho_i + l_i cos gamma_i)``
+    and its row is ``[cos(beta_i + eps_i), sin(beta_i + eps_i), -rho_i sin(eps_i)]``: it depends
+    on the design box through the one angle, whose exact range :func:`leg_turn_range` gives.
+    """
+    if lower[3] != upper[3]:
+        return False
+    l4 = lower[3]
+    phi0 = (lower[4] + pose[2]) * _DEG
+    phi1 = (upper[4] + pose[2]) * _DEG
+    cp0, sp0, cp1, sp1 = math.cos(phi0), math.sin(phi0), math.cos(phi1), math.sin(phi1)
+    for leg in range(3):
+        ux, uy = _BASE_POINTS[leg]  # the direction a_i of the leg's points
+        wx, wy = pose[0] - l4 * ux, pose[1] - l4 * uy
+        rho = math.sqrt(wx * wx + wy * wy)
+        if not rho > 0.0:
+            return False
+        beta = math.atan2(wy, wx)
+        cb, sb = wx / rho, wy / rho
+        # gamma = phi + a_i - beta at both ends, its cosines and sines by the sum formulas.
+        co, so = ux * cb + uy * sb, uy * cb - ux * sb
+        offset = _LEG_DIRECTIONS[leg] - beta
+        e0, e1, c0, s0, c1, s1, slack, ok = leg_turn_range(
+            lower[leg], upper[leg], phi0 + offset, phi1 + offset,
+            cp0 * co - sp0 * so, sp0 * co + cp0 * so, cp1 * co - sp1 * so, sp1 * co + cp1 * so, rho,
+        )  # fmt: skip
+        if not ok:
+            return False
+        # The leg's direction beta + eps: its cosine and sine at both ends by the sum formulas.
+        turn = slack + _ROUNDING * (1.0 + abs(beta))
+        out_lo[leg, 0], out_hi[leg, 0] = _cosine_range(
+            cb * c0 - sb * s0, cb * c1 - sb * s1, beta + e0, beta + e1, turn
+        )
+        out_lo[leg, 1], out_hi[leg, 1] = _sine_range(
+            sb * c0 + cb * s0, sb * c1 + cb * s1, beta + e0, beta + e1, turn
+        )
+        lo, hi = _sine_range(s0, s1, e0, e1, slack)
+        out_lo[leg, 2], out_hi[leg, 2] = iv.mul(lo, hi, -rho * (1.0 + _ROUNDING), -rho * (1.0 - _ROUNDING))
+    return True

@@ -450,6 +450,20 @@ class Model(abc.ABC):
         """
         return None
 
+    def design_enclosure(self) -> Callable | None:
+        """A compiled enclosure of the design matrix over boxes of designs at one pose, or None.
+
+        ``function(lower, upper, pose, out_lo, out_hi) -> bounded``, a Numba ``@njit`` function
+        writing entrywise bounds of the matrix (shape :attr:`matrix_shape`) over every design
+        ``lower <= design <= upper`` at ``pose``, valid for the exact real function (rounded
+        outward). With it, :class:`~isoscale.optimizers.CellCulling` prunes whole boxes of
+        designs; parameters named in :attr:`single_valued_in_cells` are always single-valued.
+        """
+        return None
+
+    #: Design parameters :meth:`design_enclosure` needs at one value: cells are split along them first.
+    single_valued_in_cells: tuple[str, ...] = ()
+
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """A spatial mechanism's geometry at one pose, for drawing in 3-D.
 

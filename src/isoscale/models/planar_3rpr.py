@@ -106,6 +106,13 @@ class Planar3RPR(Model):
 
         return _enclosures.planar_3rpr
 
+    single_valued_in_cells = ("l4",)
+
+    def design_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_3rpr_designs
+
     def compiled(self):
         from . import _kernels
 

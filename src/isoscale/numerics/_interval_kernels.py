@@ -77,6 +77,18 @@ def _extremes(v0, v1, lo, hi):
 
 
 @njit(cache=True, inline="always")
+def cos_from(c0, c1, a0, a1):
+    """Bounds of ``cos`` on ``[a0, a1]`` given ``c0 = cos(a0)``, ``c1 = cos(a1)`` (computed once)."""
+    return _extremes(c0, c1, a0, a1)
+
+
+@njit(cache=True, inline="always")
+def sin_from(s0, s1, a0, a1):
+    """Bounds of ``sin`` on ``[a0, a1]`` given ``s0 = sin(a0)``, ``s1 = sin(a1)``."""
+    return _extremes(s0, s1, a0 - 0.5 * math.pi, a1 - 0.5 * math.pi)
+
+
+@njit(cache=True, inline="always")
 def cos(a0, a1):
     return _extremes(math.cos(a0), math.cos(a1), a0, a1)
 

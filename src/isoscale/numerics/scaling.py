@@ -217,6 +217,10 @@ def normalized_matrix(
     return np.linalg.solve(left, np.swapaxes(matrix, -1, -2) if transpose else matrix) @ right
 
 
+#: The relations' integer codes in compiled kernels (by :attr:`Relation.value`).
+RELATION_CODES = {"parallel": 0, "serial": 1, "mass": 2, "velocity": 3}
+
+
 def normalization_factors(
     task_scaling: NDArray[np.float64], joint_scaling: NDArray[np.float64], relation: Relation
 ) -> tuple[NDArray[np.float64], bool, NDArray[np.float64]]:

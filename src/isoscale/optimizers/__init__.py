@@ -1,4 +1,4 @@
-"""Optimisers over gridded design spaces: Culling (paper, section II) and exhaustive search.
+"""Optimisers over gridded design spaces: Culling (paper, section II), cell culling, exhaustive search.
 
 In the manner of :func:`scipy.optimize.minimize`: :func:`optimize` runs a
 method by name; each method is a class taking the problem and keyword
@@ -13,30 +13,52 @@ from typing import Any
 from ..numerics.validation import check_name
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult
+from .cells import CellCulling, cell_culling, has_design_enclosure
 from .culling import Culling, cull
 from .exhaustive import ExhaustiveSearch, exhaustive_search
 from .result import OptimizeResult
 
 __all__ = [
     "METHODS",
+    "METHOD_NAMES",
+    "CellCulling",
     "Culling",
     "ExhaustiveSearch",
     "IntermediateResult",
     "OptimizeResult",
+    "cell_culling",
     "cull",
     "exhaustive_search",
     "optimize",
+    "resolve_method",
 ]
 
-#: The optimisers by name: the one list study files and :func:`optimize` accept.
-METHODS: dict[str, type[Culling] | type[ExhaustiveSearch]] = {
+#: The optimisers by name: with "auto", the methods study files and :func:`optimize` accept.
+METHODS: dict[str, type[Culling] | type[CellCulling] | type[ExhaustiveSearch]] = {
     "culling": Culling,
+    "cells": CellCulling,
     "exhaustive": ExhaustiveSearch,
 }
+#: Every method name: "auto" is cell culling where it applies, else Culling (:func:`resolve_method`).
+METHOD_NAMES = ("auto", *METHODS)
+
+# Options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint) or as the paper.
+_CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
+
+
+def resolve_method(method: str, problem: DesignProblem, options: dict[str, Any] | None = None) -> str:
+    """The method ``"auto"`` stands for: ``"cells"`` when ``problem``'s model has a design
+    enclosure (:func:`has_design_enclosure`) and no option asks for Culling's own (a cluster, a
+    checkpoint, ...), else ``"culling"``; any other name is checked and returned."""
+    check_name(method, METHOD_NAMES, "optimisation method")
+    if method != "auto":
+        return method
+    given = [k for k, v in (options or {}).items() if k in _CULLING_ONLY and v is not None]
+    return "cells" if not given and has_design_enclosure(problem) else "culling"
 
 
 def optimize(
-    problem: DesignProblem, method: str = "culling", *, callback: Callback | None = None, **options: Any
+    problem: DesignProblem, method: str = "auto", *, callback: Callback | None = None, **options: Any
 ) -> OptimizeResult:
     """The design of greatest GII in ``problem``'s design space (eq. 5).
 
@@ -44,9 +66,10 @@ def optimize(
     ----------
     problem : DesignProblem
     method : str
-        A key of :data:`METHODS`: ``"culling"`` (:class:`Culling`, the default)
-        or ``"exhaustive"`` (:class:`ExhaustiveSearch`); both give the same
-        design and GII.
+        ``"auto"`` (the default: ``"cells"`` where the model has a design enclosure, else
+        ``"culling"``, see :func:`resolve_method`) or a key of :data:`METHODS`: ``"culling"``
+        (:class:`Culling`), ``"cells"`` (:class:`CellCulling`) or ``"exhaustive"``
+        (:class:`ExhaustiveSearch`); all give the same design and GII.
     callback : callable, optional
         ``callback(intermediate_result)`` after every iteration once there is a
         best design (Culling: after its first pass, ``nit = 0``, and each round;
@@ -61,5 +84,12 @@ def optimize(
     -------
     OptimizeResult
     """
-    check_name(method, METHODS, "optimisation method")
+    method = resolve_method(method, problem, options)
+    if method == "cells":
+        given = [k for k in _CULLING_ONLY if options.get(k) is not None]
+        if given:
+            raise ValueError(
+                f"method 'cells' runs in one process and takes no {', '.join(given)}: "
+                f"use method 'culling' (or 'auto') for them"
+            )
     return METHODS[method](problem, callback=callback, **options).solve()

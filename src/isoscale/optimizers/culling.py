@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import copy
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -240,19 +241,37 @@ class Culling:
     ) -> list[int]:
         """Cull the designs ``start <= index < stop`` against the incumbent ``stats["best"]``,
         raising it to the best of them that beats it; returns the poses applied, in order."""
+        blocks = (
+            np.arange(block, min(block + self.chunk_size, stop), dtype=np.int64)
+            for block in range(start, stop, self.chunk_size)
+        )
+        return self.cull_designs(evaluator, blocks, probes, display, stats)
+
+    def cull_designs(
+        self,
+        evaluator: PairEvaluator,
+        blocks: Iterable[NDArray[np.int64]],
+        probes: list[int],
+        display: Progress,
+        stats: dict[str, Any],
+    ) -> list[int]:
+        """Cull the designs of ``blocks`` (arrays of flat indices, increasing) against the
+        incumbent ``stats["best"]``, raising it to the best of them that beats it; returns the
+        poses applied, in order."""
         problem = self.problem
         best = stats["best"]
         # First pass: every design at the probe poses, block by block.
         kept = []
-        for block in range(start, stop, self.chunk_size):
-            designs = np.arange(block, min(block + self.chunk_size, stop), dtype=np.int64)
+        scanned = 0
+        for designs in blocks:
+            scanned = int(designs[-1]) + 1 if designs.size else scanned
             designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
             upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
             kept.append(_survivors(designs, upper, lower, best))
-            display.update(
-                self._status(block + self.chunk_size, sum(len(k[0]) for k in kept), best, evaluator)
-            )
+            display.update(self._status(scanned, sum(len(k[0]) for k in kept), best, evaluator))
+        if not kept:
+            kept.append((np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)))
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept, strict=True))
         stats["survivors"].append(int(designs.size))
         applied = dict.fromkeys(probes)  # in order of application: the best bounds first
@@ -290,7 +309,7 @@ class Culling:
             applied.update(dict.fromkeys(new))
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
-            display.update(self._status(stop, designs.size, best, evaluator))
+            display.update(self._status(problem.size, designs.size, best, evaluator))
             self._notify(stats, evaluator)
         return list(applied)
 

@@ -57,6 +57,9 @@ class OptimizeResult:
         Blocks the design grid was culled in (0: in one piece).
     resumed : int
         Blocks taken from a checkpoint instead of computed (0 for a fresh run).
+    interval_evaluations : int
+        Enclosures of a cell of designs at one pose (cell culling; 0 for the other methods).
+        ``nfev`` counts point evaluations only.
     """
 
     best: RatedDesign
@@ -76,6 +79,7 @@ class OptimizeResult:
     on_boundary: list[str] = field(default_factory=list)
     blocks: int = 0
     resumed: int = 0
+    interval_evaluations: int = 0
 
     @property
     def x(self) -> dict[str, float]:
@@ -99,6 +103,7 @@ class OptimizeResult:
             "designs": self.n_designs,
             "poses": self.n_poses,
             "evaluations": self.nfev,
+            "interval_evaluations": self.interval_evaluations,
             "brute_force_evaluations": self.brute_force_evaluations,
             "evaluation_fraction": self.evaluation_fraction,
             "iterations": self.nit,

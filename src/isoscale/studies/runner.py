@@ -50,11 +50,12 @@ def optimize_study(
     """The optimum of a study with its ``optimizer.method``.
 
     ``client`` (a Dask client), ``checkpoint`` (a file) and ``block_size`` run Culling block by
-    block (see :class:`~isoscale.optimizers.Culling`); exhaustive search takes none of them.
+    block (see :class:`~isoscale.optimizers.Culling`; ``"auto"`` is then Culling); cell culling and
+    exhaustive search take none of them.
     """
     blocks = {"client": client, "checkpoint": checkpoint, "block_size": block_size}
     given = {k: v for k, v in blocks.items() if v is not None}
-    if given and study.method != "culling":
+    if given and study.method not in ("culling", "auto"):
         raise StudyError(
             f"{', '.join(given)} run Culling by blocks: {study.source} asks for optimizer.method = "
             f"{study.method!r}"
@@ -319,7 +320,8 @@ def sweep_study(
         steps.append(parse_study(data, label, study.folder))
     runs: list[CheckpointRun | None] = [None] * len(steps)
     if checkpoint is not None:
-        options = {"block_size": block_size, "method": study.method}
+        # (with a checkpoint "auto" runs Culling: the fingerprint of files that name no method)
+        options = {"block_size": block_size, "method": "culling" if study.method == "auto" else study.method}
         prints = [problem_fingerprint(step.problem(), options) for step in steps]
         combined = Checkpoint(checkpoint, hashlib.sha256("".join(prints).encode()).hexdigest())
         runs = [CheckpointRun(combined, f"step-{k}") for k in range(len(steps))]

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import dataclasses
 import importlib
 import inspect
 import math
@@ -32,7 +33,7 @@ from ..models import Model, is_model_factory, model_class
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
-from ..optimizers import METHODS
+from ..optimizers import METHOD_NAMES
 from ..problem import DesignProblem
 from .units import StudyUnits
 
@@ -92,7 +93,8 @@ class Study:
     actuator_max : list of float or str
     constraints : tuple of str
     method : str
-        ``"culling"`` or ``"exhaustive"``.
+        ``"auto"`` (the default: cell culling where the model has a design enclosure, else
+        Culling), ``"cells"``, ``"culling"`` or ``"exhaustive"``.
     data : dict
         The file's contents as read (for sweeps, which edit and re-parse them).
     folder : Path or None
@@ -115,6 +117,14 @@ class Study:
     method: str
     data: dict[str, Any] = field(repr=False)
     folder: Path | None = None
+
+    def with_method(self, method: str) -> Study:
+        """This study with ``optimizer.method`` set to ``method`` (a name of ``METHOD_NAMES``)."""
+        if method not in METHOD_NAMES:
+            raise StudyError(f"the method must be one of {list(METHOD_NAMES)}, got {method!r}")
+        data = copy.deepcopy(self.data)
+        data.setdefault("optimizer", {})["method"] = method
+        return dataclasses.replace(self, method=method, data=data)
 
     def problem(self, values: Mapping[str, float] | None = None) -> DesignProblem:
         """The :class:`~isoscale.problem.DesignProblem` of this study.
@@ -368,9 +378,9 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
 
     optimizer = _table(data, "optimizer", required=False)
     _check_keys(optimizer, ("method",), "optimizer")
-    method = optimizer.get("method", "culling")
-    if method not in METHODS:
-        raise StudyError(f"optimizer.method must be one of {list(METHODS)}, got {method!r}")
+    method = optimizer.get("method", "auto")
+    if method not in METHOD_NAMES:
+        raise StudyError(f"optimizer.method must be one of {list(METHOD_NAMES)}, got {method!r}")
 
     study = Study(
         source=source,

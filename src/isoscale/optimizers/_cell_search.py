@@ -1,0 +1,238 @@
+"""The compiled search of cell culling (see :mod:`.cells`): boxes of designs pruned by certified bounds.
+
+A cell is a box of the design grid (per axis an inclusive range of value indices). At a pose p
+the model's design enclosure bounds its matrix entrywise over every design of the cell; with
+``A_c`` and ``A_r`` the centre and radius of the normalised matrix and ``v``, ``w`` the right
+singular vectors of ``A_c`` for its least and greatest singular values, every design of the cell has
+
+    sigma_min(A) <= ||A v|| <= || |A_c v| + A_r |v| ||,
+    sigma_max(A) >= ||A w|| >= || max(|A_c w| - A_r |w|, 0) ||.
+
+(:mod:`isoscale.numerics._cell_bounds`). The least such upper bound over the poses tried, over
+the greatest lower bound, bounds the GII of every design of the cell (eq. 6-8); the cell is pruned
+when that is below the incumbent's.
+
+The search is compiled for each model's pair of functions (its matrix and its design enclosure)
+as a generated entry point (:func:`~._fused.entry_for`), so that it is cached on disk for any
+model, built in or a user's. This module imports Numba; it is loaded only when cell culling runs.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+from ..numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds
+from ._fused import EntryTemplate
+
+
+@njit(cache=True, inline="always")
+def _box(
+    lo,
+    hi,
+    values,
+    offsets,
+    parameter_axis,
+    parameter_value,
+    actuator_axis,
+    actuator_value,
+    d_lo,
+    d_hi,
+    f_lo,
+    f_hi,
+):
+    """The designs' and actuator maxima's ranges over the cell ``[lo, hi]`` (value indices)."""
+    for k in range(d_lo.size):
+        axis = parameter_axis[k]
+        if axis >= 0:
+            d_lo[k], d_hi[k] = values[offsets[axis] + lo[axis]], values[offsets[axis] + hi[axis]]
+        else:
+            d_lo[k] = d_hi[k] = parameter_value[k]
+    for k in range(f_lo.size):
+        axis = actuator_axis[k]
+        if axis >= 0:
+            f_lo[k], f_hi[k] = values[offsets[axis] + lo[axis]], values[offsets[axis] + hi[axis]]
+        else:
+            f_lo[k] = f_hi[k] = actuator_value[k]
+
+
+def _cell_search(
+    matrix_fn,
+    enclosure_fn,
+    options, values, offsets, sizes, parameter_axis, parameter_value, actuator_axis, actuator_value,
+    relation, task, task_inverse, poses, pose_order, weights, threshold, cell_poses, leaf_poses,
+    evaluate_leaves, roots_lo, roots_hi, survivors, counts, tallies,
+):  # fmt: skip
+    """Depth-first cell culling of each root cell (run with a parallel chunk size of 1, so
+    that the threads take the roots one by one).
+
+    Parameters
+    ----------
+    matrix_fn, enclosure_fn : compiled functions
+        The model's matrix (:meth:`~isoscale.Model.compiled`) and design enclosure
+        (:meth:`~isoscale.Model.design_enclosure`); bound as globals in the generated entry.
+    threshold : float
+        A cell or design is pruned when its bound ratio is below it (the incumbent's GII,
+        lowered by a margin for the evaluators' rounding).
+    pose_order : ndarray of int64, shape (n_poses,)
+        The first poses to try (each task keeps its own copy, moving a pose that prunes a
+        cell to the front).
+    weights : ndarray, shape (n_axes,)
+        A cell is halved along the axis of greatest ``weight x value extent``.
+    cell_poses, leaf_poses : int
+        Poses tried per cell (after its parent's two extreme poses) and per one-design cell
+        (point evaluations, stopping at the first that culls it); a design none of them culls
+        is a survivor.
+    evaluate_leaves : bool
+        Evaluate one-design cells at points (False when constraints must be checked first:
+        every leaf is a survivor).
+    roots_lo, roots_hi : ndarray of int64, shape (k, n_axes)
+    survivors : ndarray of int64, shape (k, capacity)
+        Flat indices of the survivors of each root; ``counts[r]`` of them, -1 if they overflowed.
+    tallies : ndarray of int64, shape (k, 3)
+        Per root: interval evaluations (cell x pose), point evaluations, cells visited.
+    """
+    n_axes = sizes.size
+    n_poses = pose_order.size
+    capacity = survivors.shape[1]
+    depth = 4 * 64
+    for root in prange(roots_lo.shape[0]):
+        order = pose_order.copy()
+        st_lo = np.empty((depth, n_axes), dtype=np.int64)
+        st_hi = np.empty((depth, n_axes), dtype=np.int64)
+        st_min = np.empty(depth, dtype=np.int64)
+        st_max = np.empty(depth, dtype=np.int64)
+        d_lo = np.empty(parameter_axis.size)
+        d_hi = np.empty(parameter_axis.size)
+        f_lo = np.empty(actuator_axis.size)
+        f_hi = np.empty(actuator_axis.size)
+        j_lo = np.empty((3, 3))
+        j_hi = np.empty((3, 3))
+        a_c = np.empty((3, 3))
+        a_r = np.empty((3, 3))
+        gram = np.empty((3, 3))
+        v = np.empty(3)
+        w = np.empty(3)
+        lo = np.empty(n_axes, dtype=np.int64)
+        hi = np.empty(n_axes, dtype=np.int64)
+        tried = np.empty(cell_poses + 2, dtype=np.int64)
+        # The pose is copied, not sliced: a view of the shared array would count references
+        # atomically, which the threads contend for.
+        point = np.empty(poses.shape[1])
+        if True:
+            top = 0
+            for a in range(n_axes):
+                st_lo[0, a], st_hi[0, a] = roots_lo[root, a], roots_hi[root, a]
+            st_min[0] = -1
+            st_max[0] = -1
+            count, intervals, points, cells = 0, 0, 0, 0
+            while top >= 0:
+                for a in range(n_axes):
+                    lo[a], hi[a] = st_lo[top, a], st_hi[top, a]
+                parent_min, parent_max = st_min[top], st_max[top]
+                top -= 1
+                cells += 1
+                _box(lo, hi, values, offsets, parameter_axis, parameter_value, actuator_axis,
+                     actuator_value, d_lo, d_hi, f_lo, f_hi)  # fmt: skip
+                leaf = True
+                for a in range(n_axes):
+                    if hi[a] > lo[a]:
+                        leaf = False
+                if leaf:
+                    culled = False
+                    if evaluate_leaves:
+                        s_min, s_max = np.inf, 0.0
+                        for j in range(min(leaf_poses, n_poses)):
+                            points += 1
+                            for k in range(point.size):
+                                point[k] = poses[order[j], k]
+                            if not matrix_fn(d_lo, point, options, j_lo):
+                                culled = threshold > 0.0
+                                break
+                            normalized_enclosure(
+                                relation, j_lo, j_lo, task, task_inverse, f_lo, f_lo, a_c, a_r
+                            )
+                            p_min, p_max = point_extremes(a_c)
+                            s_min, s_max = min(s_min, p_min), max(s_max, p_max)
+                            if s_min < threshold * s_max:
+                                culled = True
+                                break
+                    if not culled:
+                        if count < capacity:
+                            flat = 0
+                            for a in range(n_axes):
+                                flat = flat * sizes[a] + lo[a]
+                            survivors[root, count] = flat
+                        count += 1
+                    continue
+                # The parent's extreme poses first, then the task's pose list.
+                upper, lower = np.inf, 0.0
+                best_min, best_max = parent_min, parent_max
+                n_tried, j, pruned = 0, -2, False
+                while n_tried < cell_poses + 2 and j < n_poses:
+                    if j == -2:
+                        pose = parent_min
+                    elif j == -1:
+                        pose = parent_max
+                    else:
+                        pose = order[j]
+                    j += 1
+                    if pose < 0:
+                        continue
+                    seen = False
+                    for t in range(n_tried):
+                        if tried[t] == pose:
+                            seen = True
+                    if seen:
+                        continue
+                    tried[n_tried] = pose
+                    n_tried += 1
+                    intervals += 1
+                    for k in range(point.size):
+                        point[k] = poses[pose, k]
+                    if not enclosure_fn(d_lo, d_hi, point, j_lo, j_hi):
+                        continue
+                    normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
+                    u, l = vector_bounds(a_c, a_r, gram, v, w)
+                    if u < upper:
+                        upper, best_min = u, pose
+                    if l > lower:
+                        lower, best_max = l, pose
+                    if upper < threshold * lower:
+                        pruned = True
+                        if j > 0:  # a pose of the list: to its front
+                            position = j - 1
+                            for t in range(position, 0, -1):
+                                order[t] = order[t - 1]
+                            order[0] = pose
+                        break
+                if pruned:
+                    continue
+                # Halve the axis of greatest weighted extent; the lower half is searched first.
+                axis, extent = -1, -1.0
+                for a in range(n_axes):
+                    if hi[a] > lo[a]:
+                        size = weights[a] * (values[offsets[a] + hi[a]] - values[offsets[a] + lo[a]])
+                        if size > extent:
+                            axis, extent = a, size
+                middle = (lo[axis] + hi[axis]) // 2
+                top += 1
+                for a in range(n_axes):
+                    st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
+                st_lo[top, axis] = middle + 1
+                st_min[top], st_max[top] = best_min, best_max
+                top += 1
+                for a in range(n_axes):
+                    st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
+                st_hi[top, axis] = middle
+                st_min[top], st_max[top] = best_min, best_max
+            counts[root] = count if count <= capacity else -1
+            tallies[root, 0], tallies[root, 1], tallies[root, 2] = intervals, points, cells
+
+
+CELL_SEARCH = EntryTemplate(
+    _cell_search,
+    ("matrix_fn", "enclosure_fn"),
+    "from isoscale.optimizers._cell_search import _box\n"
+    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds",
+    "isoscale_cells",
+    njit(parallel=True)(_cell_search),
+)

@@ -1,0 +1,258 @@
+"""Cell culling: Culling that prunes whole boxes of designs with certified bounds.
+
+Per-design Culling evaluates every design at least once. Cell culling starts as Culling does
+(the coarse pre-pass gives the incumbent and the probe poses), then searches the design grid
+depth first in cells, boxes of neighbouring designs: at a few poses the model encloses its
+matrix over the whole cell (:meth:`~isoscale.Model.design_enclosure`), and singular-vector bounds
+of the normalised enclosure bound every design's GII from above (see :mod:`isoscale.numerics._cell_bounds`). A
+cell whose bound is below the incumbent's GII is pruned with all its designs; others are halved.
+One-design cells are evaluated at a few poses, as Culling's first pass does; the designs left go
+to ordinary Culling against the incumbent. The bounds hold for the exact real functions (interval
+arithmetic rounded outward, and a relative margin of 1e-10 for the point evaluators' rounding),
+so the answer is exhaustive search's: the same design and GII, ties to the lowest flat index.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..models.base import Model
+from ..problem import DesignProblem
+from .base import Callback, Stopped
+from .culling import Culling, NoAllowedDesign
+from .evaluator import PairEvaluator
+from .progress import Progress
+from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
+
+__all__ = ["CellCulling", "cell_culling", "has_design_enclosure"]
+
+# A cell is pruned when its bound is below the incumbent's GII times this: the evaluators'
+# singular values carry relative errors far below it.
+_MARGIN = 1 - 1e-10
+# Survivors kept per root cell by the compiled search (beyond: the root's designs all go to Culling).
+_CAPACITY = 1 << 14
+# Root cells per thread: the depth-first searches of very different cost balance out.
+_ROOTS_PER_THREAD = 64
+
+
+def has_design_enclosure(problem: DesignProblem) -> bool:
+    """Whether cell culling can bound ``problem``'s designs in cells (else it is plain Culling):
+    the model has a compiled matrix and a design enclosure, and the normalised matrix is 3 x 3."""
+    model = problem.model
+    if type(model).design_enclosure is Model.design_enclosure or model.compiled() is None:
+        return False
+    return (
+        model.design_enclosure() is not None
+        and problem.task_scaling.shape == (3, 3)
+        and len(model.actuator_coordinates) == 3
+    )
+
+
+class CellCulling:
+    """Cell culling: Culling that prunes boxes of designs (exact, multithreaded).
+
+    Parameters
+    ----------
+    problem : DesignProblem
+        A model without a design enclosure is solved by per-design :class:`Culling`
+        (said in ``method``).
+    cell_poses : int
+        Poses a cell is bounded at beyond its parent's two extreme poses (default 4).
+    leaf_poses : int
+        Poses a one-design cell is evaluated at before it goes to Culling (default 8).
+    prepass, max_candidates, chunk_size, progress, callback
+        As for :class:`Culling`.
+    """
+
+    def __init__(
+        self,
+        problem: DesignProblem,
+        *,
+        cell_poses: int = 4,
+        leaf_poses: int = 8,
+        prepass: bool = True,
+        max_candidates: int = 16,
+        chunk_size: int = 1 << 20,
+        progress: bool = False,
+        callback: Callback | None = None,
+    ) -> None:
+        for name, value in (("cell_poses", cell_poses), ("leaf_poses", leaf_poses)):
+            if isinstance(value, bool) or int(value) < 1:
+                raise ValueError(f"{name} must be a positive number of poses, got {value!r}")
+        self.culling = Culling(
+            problem,
+            prepass=prepass,
+            max_candidates=max_candidates,
+            chunk_size=chunk_size,
+            progress=progress,
+            callback=callback,
+        )
+        self.problem = problem
+        self.cell_poses = int(cell_poses)
+        self.leaf_poses = int(leaf_poses)
+        self.progress = progress
+
+    def solve(self) -> OptimizeResult:
+        """Run to the end (or until the callback stops it) and return the optimum."""
+        if not has_design_enclosure(self.problem):
+            result = self.culling.solve()
+            result.method = f"culling (model {self.problem.model.name!r} has no design enclosure for cells)"
+            return result
+        start = time.perf_counter()
+        culling = self.culling
+        evaluator = PairEvaluator(self.problem, compiled=True)
+        display = Progress(self.progress)
+        stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+        stopped = False
+        try:
+            probes = culling._start(evaluator, display, stats)
+            with display.stage("cells"):
+                blocks, search = self._search(probes, stats["best"][0])
+            stats["interval_evaluations"], stats["cell_evaluations"] = search
+            culling.cull_designs(evaluator, blocks, probes, display, stats)
+        except NoAllowedDesign:
+            return no_allowed_design_result(
+                self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method="cells"
+            )
+        except Stopped:
+            stopped = True
+        finally:
+            display.close()
+        best = stats["best"]
+        nfev = evaluator.evaluations + stats["prepass_evaluations"] + stats.get("cell_evaluations", 0)
+        result = best_design_result(
+            self.problem,
+            evaluator.global_isotropy(np.array([best[1]])),
+            best[1],
+            analyse_infeasible=not stopped,
+            nfev=nfev,
+            nit=stats["iterations"],
+            candidates=stats["candidates"],
+            survivors=stats["survivors"],
+            seconds=time.perf_counter() - start,
+            method="cells",
+            interval_evaluations=stats.get("interval_evaluations", 0),
+        )
+        return stopped_by_callback(result) if stopped else result
+
+    def _search(self, probes: list[int], gii: float) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
+        """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
+        increasing blocks) and the (interval, point) evaluations it made."""
+        import numba
+
+        from . import _cell_search, _fused
+
+        problem = self.problem
+        model = problem.model
+        kernel, options = model.compiled()  # type: ignore[misc]
+        fused = _fused.fused_problem(problem)
+        weights = cell_weights(problem)
+        threads = numba.get_num_threads()
+        roots_lo, roots_hi = root_cells(problem, weights, _ROOTS_PER_THREAD * threads)
+        # Shuffled (the same way every run): neighbouring roots cost alike, and each thread
+        # takes the next root when it is done with one.
+        shuffle = np.random.default_rng(0).permutation(len(roots_lo))
+        roots_lo, roots_hi = roots_lo[shuffle], roots_hi[shuffle]
+        probed = set(probes)
+        rest = [p for p in range(problem.workspace.size) if p not in probed]
+        order = np.array([*probes, *rest], dtype=np.int64)
+        survivors = np.empty((len(roots_lo), _CAPACITY), dtype=np.int64)
+        counts = np.empty(len(roots_lo), dtype=np.int64)
+        tallies = np.zeros((len(roots_lo), 3), dtype=np.int64)
+        enclosure = model.design_enclosure()
+        assert enclosure is not None  # has_design_enclosure(problem)
+        search, cached = _fused.entry_for(_cell_search.CELL_SEARCH, kernel, enclosure)
+        functions = () if cached else (kernel, enclosure)
+        with numba.parallel_chunksize(1):
+            search(
+                *functions,
+                np.asarray(options, dtype=np.float64),
+                fused.values, fused.offsets, fused.sizes,
+                fused.parameter_axis, fused.parameter_value, fused.actuator_axis, fused.actuator_value,
+                fused.relation, fused.task, fused.task_inverse, fused.poses, order, weights,
+                gii * _MARGIN, self.cell_poses, self.leaf_poses, not problem.constraints,
+                roots_lo, roots_hi, survivors, counts, tallies,
+            )  # fmt: skip
+        kept = [survivors[k, : counts[k]] for k in range(len(counts)) if counts[k] > 0]
+        # A root whose survivors overflowed: all its designs go to Culling.
+        kept += [box_designs(problem, roots_lo[k], roots_hi[k]) for k in np.flatnonzero(counts < 0)]
+        designs = np.unique(np.concatenate(kept)) if kept else np.zeros(0, dtype=np.int64)
+        step = self.culling.chunk_size
+        blocks = [designs[i : i + step] for i in range(0, designs.size, step)]
+        return blocks, (int(tallies[:, 0].sum()), int(tallies[:, 1].sum()))
+
+
+def cell_weights(problem: DesignProblem) -> NDArray[np.float64]:
+    """Per design axis, what a unit of its values weighs when choosing the axis to halve.
+
+    Lengths per the problem's largest length, angles in radians, actuator sizes per their
+    largest; parameters the model's enclosure needs single-valued are halved first.
+    """
+    model = problem.model
+    kinds = {c.name: c.kind for c in model.design_parameters}
+    lengths = [abs(v) for name, v in problem.fixed.items() if kinds.get(name) == "length"]
+    lengths += [
+        float(np.max(np.abs(a.values))) for a in problem.design_space.axes if kinds.get(a.name) == "length"
+    ]
+    reference = max(lengths, default=1.0) or 1.0
+    weights = []
+    for axis in problem.design_space.axes:
+        kind = kinds.get(axis.name)
+        if axis.name in model.single_valued_in_cells:
+            weights.append(1e300)
+        elif kind == "length":
+            weights.append(1.0 / reference)
+        elif kind == "angle":
+            weights.append(np.pi / 180.0)
+        else:  # an actuator size or another quantity: relative to its largest value
+            weights.append(1.0 / max(float(np.max(np.abs(axis.values))), 1e-300))
+    return np.array(weights, dtype=np.float64)
+
+
+def root_cells(
+    problem: DesignProblem, weights: NDArray[np.float64], count: int
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """About ``count`` cells covering the design grid (halving the widest weighted axis), for the threads."""
+    axes = problem.design_space.axes
+    cells = [(np.zeros(len(axes), dtype=np.int64), np.array([len(a) - 1 for a in axes], dtype=np.int64))]
+    while len(cells) < count:
+        split = []
+        for lo, hi in cells:
+            extents = [
+                weights[k] * (axis.values[hi[k]] - axis.values[lo[k]]) if hi[k] > lo[k] else -1.0
+                for k, axis in enumerate(axes)
+            ]
+            k = int(np.argmax(extents))
+            if extents[k] < 0:
+                split.append((lo, hi))
+                continue
+            middle = (lo[k] + hi[k]) // 2
+            upper_lo, lower_hi = lo.copy(), hi.copy()
+            upper_lo[k], lower_hi[k] = middle + 1, middle
+            split += [(lo, lower_hi), (upper_lo, hi)]
+        if len(split) == len(cells):
+            break
+        cells = split
+    return np.array([c[0] for c in cells]), np.array([c[1] for c in cells])
+
+
+def box_designs(problem: DesignProblem, lo: NDArray[np.int64], hi: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The flat indices of the designs of the cell ``[lo, hi]``, increasing."""
+    ranges = np.meshgrid(*(np.arange(a, b + 1) for a, b in zip(lo, hi, strict=True)), indexing="ij")
+    return np.ravel_multi_index(tuple(r.ravel() for r in ranges), problem.design_space.shape).astype(np.int64)
+
+
+def cell_culling(problem: DesignProblem, **options: Any) -> OptimizeResult:
+    """Maximise the GII over a gridded design space by cell culling (:class:`CellCulling`).
+
+    Returns
+    -------
+    OptimizeResult
+        The same design and GII as :func:`~isoscale.optimizers.exhaustive_search`;
+        ``interval_evaluations`` beside ``nfev`` (point evaluations).
+    """
+    return CellCulling(problem, **options).solve()
