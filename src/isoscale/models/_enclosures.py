@@ -175,11 +175,12 @@ def leg_turn_range(l0, l1, g0, g1, cos0, sin0, cos1, sin1, rho):
 
 
 @njit(cache=True)
-def planar_3rpr_designs(lower, upper, pose, out_lo, out_hi):
+def planar_3rpr_designs(lower, upper, pose, options, out_lo, out_hi):
     """Entrywise bounds of the 3-RPR Jacobian over the design box ``[lower, upper]`` at one pose.
 
     ``lower``, ``upper``: (l1, l2, l3, l4, theta0 [deg]) with ``l4`` single-valued; ``pose``:
-    (x, y, theta [deg]). Writes ``out_lo``, ``out_hi`` (3 x 3); False where no bound holds.
+    (x, y, theta [deg]); ``options`` unused. Writes ``out_lo``, ``out_hi`` (3 x 3); False where no
+    bound holds.
 
     With ``p - b_i = rho_i (cos beta_i, sin beta_i)`` (it depends on ``l4`` only) and
     ``gamma_i = theta0 + theta + a_i - beta_i`` (``a_i`` the direction of the points of leg i),
@@ -220,4 +221,46 @@ def planar_3rpr_designs(lower, upper, pose, out_lo, out_hi):
         )
         lo, hi = _sine_range(s0, s1, e0, e1, slack)
         out_lo[leg, 2], out_hi[leg, 2] = iv.mul(lo, hi, -rho * (1.0 + _ROUNDING), -rho * (1.0 - _ROUNDING))
+    return True
+
+
+@njit(cache=True)
+def planar_rpr_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the RPR Jacobian over the design box ``[l0, l1]`` at one pose.
+
+    With ``w = p - l (cos theta, sin theta)`` the wrist and ``p`` the end point, the Jacobian is
+    ``[[-y, cos q1, -l sin theta], [x, sin q1, l cos theta], [1, 0, 1]]`` (``q2 (cos q1, sin q1)
+    = w``): the design enters linearly and through the direction ``q1`` of ``w``, which turns
+    monotonically along the segment ``w([l0, l1])``: its range is that of the segment's ends.
+    False where the segment passes within rounding of the base joint (``q2 = 0``).
+    """
+    x, y = pose[0], pose[1]
+    phi = pose[2] * _DEG
+    c, s = math.cos(phi), math.sin(phi)
+    l0, l1 = lower[0], upper[0]
+    # The closest point of the segment to the base joint.
+    nearest = min(max(x * c + y * s, l0), l1)
+    distance = math.hypot(x - nearest * c, y - nearest * s)
+    scale = abs(x) + abs(y) + max(abs(l0), abs(l1))
+    if not distance > 1e-9 * scale:
+        return False
+    slack = _ROUNDING * (1.0 + scale / distance)
+    x0, y0 = x - l0 * c, y - l0 * s
+    x1, y1 = x - l1 * c, y - l1 * s
+    a0 = math.atan2(y0, x0)
+    a1 = _lift(math.atan2(y1, x1), a0)
+    c0, s0 = _end(x0, y0)
+    c1, s1 = _end(x1, y1)
+    if a1 < a0:
+        a0, a1, c0, s0, c1, s1 = a1, a0, c1, s1, c0, s0
+    out_lo[0, 0] = out_hi[0, 0] = -y
+    out_lo[1, 0] = out_hi[1, 0] = x
+    out_lo[0, 1], out_hi[0, 1] = _cosine_range(c0, c1, a0, a1, slack)
+    out_lo[1, 1], out_hi[1, 1] = _sine_range(s0, s1, a0, a1, slack)
+    sine, cosine = (s - _ROUNDING, s + _ROUNDING), (c - _ROUNDING, c + _ROUNDING)
+    out_lo[0, 2], out_hi[0, 2] = iv.mul(l0, l1, -sine[1], -sine[0])
+    out_lo[1, 2], out_hi[1, 2] = iv.mul(l0, l1, cosine[0], cosine[1])
+    out_lo[2, 0] = out_hi[2, 0] = 1.0
+    out_lo[2, 1] = out_hi[2, 1] = 0.0
+    out_lo[2, 2] = out_hi[2, 2] = 1.0
     return True

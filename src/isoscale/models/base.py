@@ -453,11 +453,13 @@ class Model(abc.ABC):
     def design_enclosure(self) -> Callable | None:
         """A compiled enclosure of the design matrix over boxes of designs at one pose, or None.
 
-        ``function(lower, upper, pose, out_lo, out_hi) -> bounded``, a Numba ``@njit`` function
-        writing entrywise bounds of the matrix (shape :attr:`matrix_shape`) over every design
-        ``lower <= design <= upper`` at ``pose``, valid for the exact real function (rounded
-        outward). With it, :class:`~isoscale.optimizers.CellCulling` prunes whole boxes of
-        designs; parameters named in :attr:`single_valued_in_cells` are always single-valued.
+        ``function(lower, upper, pose, options, out_lo, out_hi) -> bounded``, a Numba ``@njit``
+        function (``options`` those of :meth:`compiled`) writing entrywise bounds of the matrix
+        (shape :attr:`matrix_shape`) over every design ``lower <= design <= upper`` at ``pose``
+        where the matrix exists, valid for the exact real function (rounded outward); False
+        where it cannot bound them. With it, :class:`~isoscale.optimizers.CellCulling` prunes
+        whole boxes of designs (a 3 x 3 normalised matrix); parameters named in
+        :attr:`single_valued_in_cells` are always single-valued in a cell.
         """
         return None
 

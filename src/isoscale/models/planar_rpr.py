@@ -98,6 +98,11 @@ class PlanarRPR(PlanarSerialArm):
             labels={"links": ["link l"], "actuators": ["q2 (prismatic)"], "joints": ["q1", "q3"]},
         )
 
+    def design_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_rpr_designs
+
     def compiled(self):
         from . import _kernels
 

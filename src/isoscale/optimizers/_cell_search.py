@@ -59,7 +59,7 @@ def _cell_search(
     enclosure_fn,
     options, values, offsets, sizes, parameter_axis, parameter_value, actuator_axis, actuator_value,
     relation, task, task_inverse, poses, pose_order, weights, threshold, cell_poses, leaf_poses,
-    evaluate_leaves, roots_lo, roots_hi, survivors, counts, tallies,
+    evaluate_leaves, roots_lo, roots_hi, survivors, counts, tallies, trace,
 ):  # fmt: skip
     """Depth-first cell culling of each root cell (run with a parallel chunk size of 1, so
     that the threads take the roots one by one).
@@ -87,8 +87,12 @@ def _cell_search(
     roots_lo, roots_hi : ndarray of int64, shape (k, n_axes)
     survivors : ndarray of int64, shape (k, capacity)
         Flat indices of the survivors of each root; ``counts[r]`` of them, -1 if they overflowed.
-    tallies : ndarray of int64, shape (k, 3)
-        Per root: interval evaluations (cell x pose), point evaluations, cells visited.
+    tallies : ndarray of int64, shape (k, 4)
+        Per root: interval evaluations (cell x pose), point evaluations, cells visited, cells
+        pruned.
+    trace : ndarray, shape (k, capacity, 2 n_axes + 1)
+        The first pruned cells of each root, ``(lo..., hi..., bound)``, for tests (capacity 0:
+        none).
     """
     n_axes = sizes.size
     n_poses = pose_order.size
@@ -123,7 +127,7 @@ def _cell_search(
                 st_lo[0, a], st_hi[0, a] = roots_lo[root, a], roots_hi[root, a]
             st_min[0] = -1
             st_max[0] = -1
-            count, intervals, points, cells = 0, 0, 0, 0
+            count, intervals, points, cells, pruned_cells = 0, 0, 0, 0, 0
             while top >= 0:
                 for a in range(n_axes):
                     lo[a], hi[a] = st_lo[top, a], st_hi[top, a]
@@ -188,7 +192,7 @@ def _cell_search(
                     intervals += 1
                     for k in range(point.size):
                         point[k] = poses[pose, k]
-                    if not enclosure_fn(d_lo, d_hi, point, j_lo, j_hi):
+                    if not enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi):
                         continue
                     normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
                     u, l = vector_bounds(a_c, a_r, gram, v, w)
@@ -205,6 +209,12 @@ def _cell_search(
                             order[0] = pose
                         break
                 if pruned:
+                    if pruned_cells < trace.shape[1]:
+                        for a in range(n_axes):
+                            trace[root, pruned_cells, a] = lo[a]
+                            trace[root, pruned_cells, n_axes + a] = hi[a]
+                        trace[root, pruned_cells, 2 * n_axes] = upper / lower
+                    pruned_cells += 1
                     continue
                 # Halve the axis of greatest weighted extent; the lower half is searched first.
                 axis, extent = -1, -1.0
@@ -225,7 +235,8 @@ def _cell_search(
                 st_hi[top, axis] = middle
                 st_min[top], st_max[top] = best_min, best_max
             counts[root] = count if count <= capacity else -1
-            tallies[root, 0], tallies[root, 1], tallies[root, 2] = intervals, points, cells
+            tallies[root, 0], tallies[root, 1] = intervals, points
+            tallies[root, 2], tallies[root, 3] = cells, pruned_cells
 
 
 CELL_SEARCH = EntryTemplate(

@@ -362,12 +362,11 @@ def _sources(*py_funcs: Callable[..., Any], template: EntryTemplate = FUSED) -> 
     """The source of everything a generated entry compiles in, for its name's hash.
 
     Numba keys a cached entry on its own file only, so the hash must change whenever any of it
-    does: this module and the template's (the entry's body and the helpers it inlines), the
-    functions' modules, and the modules of the globals they name (their helpers and
-    constants), one step deep.
+    does: this module, the template's and the functions' modules, and the modules of the
+    globals they name (the helpers they inline, constants), one step deep.
     """
-    modules = {sys.modules[__name__], inspect.getmodule(template.function)}
-    for py_func in py_funcs:
+    modules: set[Any] = {sys.modules[__name__]}
+    for py_func in (template.function, *py_funcs):
         modules.add(inspect.getmodule(py_func))
         for name in py_func.__code__.co_names:
             value = py_func.__globals__.get(name)

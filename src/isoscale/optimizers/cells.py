@@ -139,9 +139,12 @@ class CellCulling:
         )
         return stopped_by_callback(result) if stopped else result
 
-    def _search(self, probes: list[int], gii: float) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
+    def _search(
+        self, probes: list[int], gii: float, trace: int = 0
+    ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
         """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
-        increasing blocks) and the (interval, point) evaluations it made."""
+        increasing blocks) and the (interval, point) evaluations it made. With ``trace``, the
+        first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests)."""
         import numba
 
         from . import _cell_search, _fused
@@ -162,7 +165,8 @@ class CellCulling:
         order = np.array([*probes, *rest], dtype=np.int64)
         survivors = np.empty((len(roots_lo), _CAPACITY), dtype=np.int64)
         counts = np.empty(len(roots_lo), dtype=np.int64)
-        tallies = np.zeros((len(roots_lo), 3), dtype=np.int64)
+        tallies = np.zeros((len(roots_lo), 4), dtype=np.int64)
+        traced = np.zeros((len(roots_lo), trace, 2 * len(weights) + 1))
         enclosure = model.design_enclosure()
         assert enclosure is not None  # has_design_enclosure(problem)
         search, cached = _fused.entry_for(_cell_search.CELL_SEARCH, kernel, enclosure)
@@ -175,8 +179,12 @@ class CellCulling:
                 fused.parameter_axis, fused.parameter_value, fused.actuator_axis, fused.actuator_value,
                 fused.relation, fused.task, fused.task_inverse, fused.poses, order, weights,
                 gii * _MARGIN, self.cell_poses, self.leaf_poses, not problem.constraints,
-                roots_lo, roots_hi, survivors, counts, tallies,
+                roots_lo, roots_hi, survivors, counts, tallies, traced,
             )  # fmt: skip
+        if trace:
+            self.pruned_cells = np.concatenate(
+                [traced[k, : min(tallies[k, 3], trace)] for k in range(len(roots_lo))]
+            )
         kept = [survivors[k, : counts[k]] for k in range(len(counts)) if counts[k] > 0]
         # A root whose survivors overflowed: all its designs go to Culling.
         kept += [box_designs(problem, roots_lo[k], roots_hi[k]) for k in np.flatnonzero(counts < 0)]

@@ -1,0 +1,297 @@
+"""Cell culling: design enclosures sampled, the same optimum as exhaustive search, pruned cells re-checked."""
+
+import json
+
+import numpy as np
+import pytest
+from test_culling import assert_same_optimum
+
+from isoscale import get_model
+from isoscale.cli.main import main
+from isoscale.grids import Axis
+from isoscale.optimizers import CellCulling, cell_culling, exhaustive_search, optimize
+from isoscale.optimizers.cells import has_design_enclosure
+from isoscale.optimizers.evaluator import PairEvaluator
+from isoscale.optimizers.progress import Progress
+from isoscale.problem import DesignProblem
+
+WORKSPACE = {
+    "x": Axis.from_num("x", -5, 5, 3),
+    "y": Axis.from_num("y", -5, 5, 3),
+    "theta": Axis.from_num("theta", -30, 30, 3),
+}
+
+
+def random_3rpr_problem(rng, free_actuators=False, l4_axis=False, constraints=()):
+    """A random 3-RPR problem: random ranges, steps, task, rotation (and free actuator sizes, l4)."""
+
+    def lengths(name, most):
+        low = rng.uniform(0.25, 8)
+        return Axis.from_num(name, low, low + rng.uniform(0.5, 12), int(rng.integers(2, most)))
+
+    space = {name: lengths(name, 12) for name in ("l1", "l2", "l3")}
+    first = rng.uniform(0, 120)
+    space["theta0"] = Axis.from_num("theta0", first, first + rng.uniform(10, 180), int(rng.integers(2, 16)))
+    fixed = {}
+    if l4_axis:
+        space["l4"] = Axis.from_num("l4", 12, 24, 3)
+    else:
+        fixed["l4"] = float(rng.uniform(12, 25))
+    actuators = [1.0, 1.0, 1.0]
+    if free_actuators:
+        space["f2"] = Axis.from_num("f2", 0.2, 1.5, 4)
+        space["f3"] = Axis.from_num("f3", 0.2, 1.5, 3)
+        actuators = [1.0, "f2", "f3"]
+    return DesignProblem(
+        get_model("planar-3rpr"),
+        space,
+        WORKSPACE,
+        task_max=rng.uniform(0.5, 10, 3),
+        rotation=float(rng.uniform(-90, 90)),
+        fixed=fixed,
+        actuator_max=actuators,
+        constraints=constraints,
+    )
+
+
+def rpr_problem(rng):
+    low = rng.uniform(0.5, 4)
+    return DesignProblem(
+        get_model("planar-rpr"),
+        {"l": Axis.from_num("l", low, low + rng.uniform(2, 30), int(rng.integers(200, 3000)))},
+        {
+            "x": Axis.from_num("x", 5, 15, 4),
+            "y": Axis.from_num("y", -5, 5, 3),
+            "theta": Axis.from_num("theta", -60, 60, 5),
+        },
+        task_max=rng.uniform(0.5, 10, 3),
+        rotation=float(rng.uniform(-90, 90)),
+        actuator_max=[1.0, float(rng.uniform(0.5, 3)), 1.0],
+    )
+
+
+# -- enclosures ---------------------------------------------------------------------------
+def _within(model, lower, upper, pose, samples, rng):
+    """Every sampled design of the box (its corners, then random points) inside the enclosure.
+
+    The enclosure holds for the exact function; the kernel's own rounding (1e-16 relative, far
+    inside the cells' 1e-10 margin) is allowed for."""
+    kernel, options = model.compiled()
+    enclosure = model.design_enclosure()
+    lo, hi = np.zeros(model.matrix_shape), np.zeros(model.matrix_shape)
+    if not enclosure(lower, upper, pose, options, lo, hi):
+        return None
+    n = len(lower)
+    corners = [np.where([(k >> a) & 1 for a in range(n)], upper, lower) for k in range(2**n)]
+    points = corners + [lower + rng.uniform(0, 1, n) * (upper - lower) for _ in range(samples)]
+    matrix = np.zeros(model.matrix_shape)
+    for design in points:
+        if kernel(design, pose, options, matrix):
+            rounding = 1e-13 * np.maximum(np.abs(matrix), 1.0)
+            assert np.all(matrix >= lo - rounding) and np.all(matrix <= hi + rounding), (
+                design, pose, matrix, lo, hi,
+            )  # fmt: skip
+    return hi - lo
+
+
+def test_3rpr_design_enclosure_holds_at_sampled_designs_of_random_cells():
+    rng = np.random.default_rng(3)
+    model = get_model("planar-3rpr")
+    bounded = 0
+    for trial in range(400):
+        lower = np.array([*rng.uniform(0.25, 10, 3), 20.0, rng.uniform(-180, 180)])
+        if trial % 4 == 0:  # platforms larger than the base: legs that turn all the way round
+            lower[:3] = rng.uniform(15, 30, 3)
+        upper = lower + np.array([*rng.uniform(0, 3, 3), 0.0, rng.uniform(0, 60)]) * rng.uniform(0, 1)
+        pose = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-30, 30)])
+        bounded += _within(model, lower, upper, pose, 60, rng) is not None
+    assert bounded > 300
+
+
+def test_3rpr_design_enclosure_is_tight_on_small_cells():
+    rng = np.random.default_rng(4)
+    model = get_model("planar-3rpr")
+    kernel, options = model.compiled()
+    ratios = []
+    for _ in range(50):
+        lower = np.array([*rng.uniform(0.25, 10, 3), 20.0, rng.uniform(0, 179)])
+        upper = lower + np.array([0.5, 0.5, 0.5, 0.0, 2.0])
+        pose = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-30, 30)])
+        width = _within(model, lower, upper, pose, 0, rng)
+        samples = []
+        for _ in range(3000):
+            matrix = np.zeros((3, 3))
+            kernel(lower + rng.uniform(0, 1, 5) * (upper - lower), pose, options, matrix)
+            samples.append(matrix)
+        samples = np.array(samples)
+        ratios.append(np.max(width / np.maximum(np.ptp(samples, axis=0), 1e-300)))
+    # The exact range (to sampling): plain interval arithmetic on the formula is many times wider.
+    assert np.median(ratios) < 1.1
+
+
+def test_3rpr_design_enclosure_needs_one_base_radius():
+    model = get_model("planar-3rpr")
+    lo, hi = np.zeros((3, 3)), np.zeros((3, 3))
+    lower, upper = np.array([1.0, 1, 1, 20, 0]), np.array([2.0, 2, 2, 21, 10])
+    assert not model.design_enclosure()(lower, upper, np.zeros(3), np.zeros(1), lo, hi)
+
+
+def test_rpr_design_enclosure_holds_at_sampled_designs():
+    rng = np.random.default_rng(5)
+    model = get_model("planar-rpr")
+    bounded = 0
+    for _ in range(300):
+        low = rng.uniform(0, 20)
+        lower, upper = np.array([low]), np.array([low + rng.uniform(0, 10)])
+        pose = np.array([rng.uniform(-15, 15), rng.uniform(-15, 15), rng.uniform(-180, 180)])
+        bounded += _within(model, lower, upper, pose, 40, rng) is not None
+    assert bounded > 250
+
+
+# -- exactness ------------------------------------------------------------------------------
+@pytest.mark.parametrize("seed", range(6))
+def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
+    rng = np.random.default_rng(seed)
+    problem = random_3rpr_problem(rng, free_actuators=seed % 2 == 1, l4_axis=seed == 4)
+    result = cell_culling(problem)
+    assert result.method == "cells"
+    assert_same_optimum(exhaustive_search(problem), result)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cells_match_exhaustive_search_on_random_rpr_problems(seed):
+    problem = rpr_problem(np.random.default_rng(seed))
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+
+
+def test_cells_with_constraints_never_pick_a_disallowed_design():
+    problem = random_3rpr_problem(np.random.default_rng(11), constraints=["l1 + l2 + l3 <= 15"])
+    reference = exhaustive_search(problem)
+    result = cell_culling(problem)
+    assert_same_optimum(reference, result)
+    assert result.x["l1"] + result.x["l2"] + result.x["l3"] <= 15
+
+
+def test_cells_prune_almost_everything_on_a_fig5a_grid():
+    problem = DesignProblem(
+        get_model("planar-3rpr"),
+        {
+            **{name: Axis.from_step(name, 0.5, 10, 0.5) for name in ("l1", "l2", "l3")},
+            "theta0": Axis.from_step("theta0", 0, 178, 2),
+        },
+        {
+            "x": Axis.from_num("x", -5, 5, 11),
+            "y": Axis.from_num("y", -5, 5, 11),
+            "theta": Axis.from_num("theta", -30, 30, 7),
+        },
+        task_max=[1, 5, 10],
+        rotation=30,
+        fixed={"l4": 20},
+    )
+    reference = optimize(problem, "culling")
+    result = cell_culling(problem)
+    assert_same_optimum(reference, result)
+    # Fewer point evaluations than designs: whole cells pruned without one.
+    assert result.nfev < problem.size / 4 < reference.nfev
+    assert 0 < result.interval_evaluations < problem.size
+    assert result.to_dict()["stats"]["interval_evaluations"] == result.interval_evaluations
+
+
+def _pruned_cells(problem, threshold):
+    """The cells a search against ``threshold`` prunes, with their bounds, and the GII of every design."""
+    solver = CellCulling(problem)
+    evaluator = PairEvaluator(problem, compiled=True)
+    stats = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+    probes = solver.culling._start(evaluator, Progress(False), stats)
+    solver._search(probes, threshold, trace=100_000)
+    gii = evaluator.global_isotropy(np.arange(problem.size)).gii.reshape(problem.design_space.shape)
+    return solver.pruned_cells, gii
+
+
+@pytest.mark.parametrize("above", [1.0, 1.5])
+def test_every_design_of_every_pruned_cell_is_below_its_bound(above):
+    # A 36,000-design problem; the incumbent at the optimum, then forced 50 % above it.
+    problem = DesignProblem(
+        get_model("planar-3rpr"),
+        {
+            **{name: Axis.from_step(name, 1, 10, 0.5) for name in ("l1", "l2")},
+            "l3": Axis.from_step("l3", 4, 8.5, 0.5),
+            "theta0": Axis.from_step("theta0", 0, 171, 9),
+        },
+        WORKSPACE,
+        task_max=[1, 5, 10],
+        rotation=30,
+        fixed={"l4": 20},
+    )
+    best = exhaustive_search(problem).fun
+    cells, gii = _pruned_cells(problem, above * best)
+    assert len(cells) > 100
+    n = gii.ndim
+    for cell in cells:
+        lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]
+        inside = gii[tuple(slice(a, b + 1) for a, b in zip(lo, hi, strict=True))]
+        assert bound < above * best and inside.max() <= bound, (lo, hi, bound, inside.max())
+
+
+# -- method selection ---------------------------------------------------------------------
+def test_a_model_without_design_enclosure_falls_back_to_culling_and_says_so():
+    problem = DesignProblem(
+        get_model("planar-rrr"),
+        {"l1": [6.0, 8.0, 10.0], "l2": [6.0, 8.0], "l3": [0.0, 1.0]},
+        {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0, 90.0]},
+        [1, 3, 5],
+    )
+    assert not has_design_enclosure(problem)
+    result = optimize(problem, "cells")
+    assert "culling" in result.method and "no design enclosure" in result.method
+    assert_same_optimum(exhaustive_search(problem), result)
+    assert optimize(problem).method == "culling"  # "auto"
+
+
+def test_cells_take_no_cluster_options():
+    problem = random_3rpr_problem(np.random.default_rng(0))
+    with pytest.raises(ValueError, match="method 'cells' runs in one process and takes no checkpoint"):
+        optimize(problem, "cells", checkpoint="run.json")
+    assert optimize(problem, "auto", block_size=100).method.startswith("culling")
+
+
+STUDY = """
+[mechanism]
+model = "planar-3rpr"
+fixed = {{ l4 = 20 }}
+[design]
+l1 = {{ min = 1, max = 10, step = 1 }}
+l2 = {{ min = 1, max = 10, step = 1 }}
+l3 = {{ min = 1, max = 10, step = 1 }}
+theta0 = {{ min = 0, max = 170, step = 10 }}
+[workspace]
+x = {{ min = -5, max = 5, num = 3 }}
+y = {{ min = -5, max = 5, num = 3 }}
+theta = {{ min = -30, max = 30, num = 3 }}
+[task]
+max = [1, 5, 10]
+rotation = 30
+{optimizer}
+"""
+
+
+@pytest.mark.parametrize("written", [None, "cells", "culling"])
+def test_the_method_option_overrides_the_study(tmp_path, written, capsys):
+    optimizer = f'[optimizer]\nmethod = "{written}"' if written else ""
+    path = tmp_path / "study.toml"
+    path.write_text(STUDY.format(optimizer=optimizer))
+    stats = {}
+    for method in (None, "cells", "culling"):
+        out = tmp_path / f"{method}.json"
+        argv = ["optimize", str(path), "--quiet", "--json", str(out)]
+        assert main(argv + (["--method", method] if method else [])) == 0
+        stats[method] = json.loads(out.read_text())
+    expected = written or "cells"  # "auto" for the 3-RPR
+    assert stats[None]["stats"]["method"] == expected
+    assert (
+        stats["cells"]["stats"]["method"] == "cells" and stats["cells"]["stats"]["interval_evaluations"] > 0
+    )
+    assert stats["culling"]["stats"]["method"] == "culling"
+    assert stats["culling"]["stats"]["interval_evaluations"] == 0
+    assert stats["cells"]["best"] == stats["culling"]["best"]
+    assert "cell bounds" in capsys.readouterr().out
