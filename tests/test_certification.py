@@ -11,7 +11,7 @@ import isoscale
 from isoscale import Axis, Grid
 from isoscale.certification import certify_gii
 from isoscale.cli.main import main
-from isoscale.numerics import intervals as iv
+from isoscale.numerics import _interval_kernels as ivk
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 MODEL = isoscale.get_model("planar-3rpr")
@@ -28,6 +28,13 @@ def _random_intervals(rng, count, low, high):
     return np.minimum(a, b), np.maximum(a, b)
 
 
+def _each(function, *intervals):
+    """The scalar interval ``function`` applied to each of the arrays' intervals, as arrays."""
+    count = len(intervals[0][0])
+    results = [function(*(end[k] for pair in intervals for end in pair)) for k in range(count)]
+    return tuple(np.array(column) for column in zip(*results, strict=True))
+
+
 @pytest.mark.parametrize(
     "name, exact, domain",
     [
@@ -41,13 +48,13 @@ def test_interval_functions_enclose_the_exact_values(name, exact, domain):
     mpmath.mp.dps = 40
     rng = np.random.default_rng(1)
     lo, hi = _random_intervals(rng, 300, *domain)
-    result_lo, result_hi = getattr(iv, name)((lo, hi))
+    result_lo, result_hi = _each(getattr(ivk, name), (lo, hi))
     for k in range(300):
         for t in (0.0, rng.uniform(), 1.0):
             value = exact(mpmath.mpf(lo[k]) + t * (mpmath.mpf(hi[k]) - mpmath.mpf(lo[k])))
             assert mpmath.mpf(result_lo[k]) <= value <= mpmath.mpf(result_hi[k]), (name, lo[k], hi[k], t)
     # Where an interval holds a peak of cos, the bound is exactly 1.
-    assert iv.cos((np.array([-0.1]), np.array([0.1])))[1][0] == 1.0
+    assert ivk.cos(-0.1, 0.1)[1] == 1.0
 
 
 def test_products_and_quotients_enclose_every_point():
@@ -55,12 +62,12 @@ def test_products_and_quotients_enclose_every_point():
     a, b = _random_intervals(rng, 500, -4, 4), _random_intervals(rng, 500, 0.5, 3)
     t = rng.uniform(size=(2, 500))
     x, y = a[0] + t[0] * (a[1] - a[0]), b[0] + t[1] * (b[1] - b[0])
-    for op, values in ((iv.mul, x * y), (iv.add, x + y), (iv.sub, x - y)):
-        lo, hi = op(a, b)
+    for op, values in ((ivk.mul, x * y), (ivk.add, x + y), (ivk.sub, x - y)):
+        lo, hi = _each(op, a, b)
         assert np.all((lo <= values) & (values <= hi))
-    lo, hi, unbounded = iv.div(a, b)
-    assert not unbounded.any() and np.all((lo <= x / y) & (x / y <= hi))
-    assert iv.div(a, (np.array([-1.0] * 500), np.ones(500)))[2].all()
+    lo, hi, bounded = _each(ivk.div, a, b)
+    assert bounded.all() and np.all((lo <= x / y) & (x / y <= hi))
+    assert not _each(ivk.div, a, (np.array([-1.0] * 500), np.ones(500)))[2].any()
 
 
 def test_the_3rpr_enclosure_holds_at_sampled_poses_of_random_cells():

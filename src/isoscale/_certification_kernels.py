@@ -1,10 +1,14 @@
-"""The compiled pass of :func:`isoscale.certify_gii` for 3 x 3 normalised matrices."""
+"""The compiled pass of :func:`isoscale.certify_gii` for 3 x 3 normalised matrices.
+
+Compiled for each model's pair of functions (its matrix and its pose enclosure) as a generated
+entry point (:func:`isoscale.optimizers._fused.entry_for`), cached on disk for any model.
+"""
 
 import numpy as np
 from numba import njit, prange
 
-from .models import _enclosures, _kernels
 from .numerics._svd_kernels import extremes_3x3
+from .optimizers._fused import EntryTemplate
 
 _EPS = np.finfo(np.float64).eps
 
@@ -25,12 +29,15 @@ def _product(a, b, c):
     return out
 
 
-@njit(cache=True, parallel=True)
-def planar_3rpr_cells(options, design, left, right, transpose, lower, upper, slack, out):
-    """Per cell k of the 3-RPR: ``out[k] = (low, high, centre sigma_min, centre sigma_max)``.
+def _pose_cells(
+    matrix_fn,
+    enclosure_fn,
+    options, design, left, right, transpose, lower, upper, slack, out,
+):  # fmt: skip
+    """Per cell k: ``out[k] = (low, high, centre sigma_min, centre sigma_max)``.
 
-    (Numba caches no function that takes another as an argument: each model with a compiled
-    pass gets its own, naming its enclosure and kernel.)
+    ``matrix_fn`` and ``enclosure_fn`` are the model's :meth:`~isoscale.Model.compiled` kernel and
+    :meth:`~isoscale.Model.compiled_enclosure` (globals of the generated entry).
 
     ``low``/``high`` bound sigma_min/sigma_max over the cell (Weyl, ``-inf``/``inf`` where the
     enclosure is unbounded); the centre values are the matrix's at the cell's centre pose (0 where
@@ -42,7 +49,7 @@ def planar_3rpr_cells(options, design, left, right, transpose, lower, upper, sla
         j_hi = np.empty((3, 3))
         j_c = np.empty((3, 3))
         j_r = np.empty((3, 3))
-        bounded = _enclosures.planar_3rpr(design, lower[k], upper[k], j_lo, j_hi)
+        bounded = enclosure_fn(design, lower[k], upper[k], j_lo, j_hi)
         for i in range(3):
             for j in range(3):
                 a, b = (j, i) if transpose else (i, j)
@@ -66,7 +73,7 @@ def planar_3rpr_cells(options, design, left, right, transpose, lower, upper, sla
             out[k, 0], out[k, 1] = -np.inf, np.inf
         pose = 0.5 * (lower[k] + upper[k])
         matrix = np.zeros((3, 3))
-        if _kernels.planar_3rpr(design, pose, options, matrix):
+        if matrix_fn(design, pose, options, matrix):
             op = matrix.T.copy() if transpose else matrix
             a = _product(left, op, right)
             p_min, p_max = extremes_3x3(
@@ -77,5 +84,11 @@ def planar_3rpr_cells(options, design, left, right, transpose, lower, upper, sla
             out[k, 2], out[k, 3] = 0.0, 0.0
 
 
-#: The compiled cell pass of each compiled enclosure.
-CELL_PASSES: dict = {_enclosures.planar_3rpr: planar_3rpr_cells}
+POSE_CELLS = EntryTemplate(
+    _pose_cells,
+    ("matrix_fn", "enclosure_fn"),
+    "from isoscale._certification_kernels import _EPS, _product\n"
+    "from isoscale.numerics._svd_kernels import extremes_3x3",
+    "isoscale_certify",
+    njit(parallel=True)(_pose_cells),
+)

@@ -95,19 +95,19 @@ def _compiled_pass(model: Model, design, left, right, transpose: bool):
     """The compiled cell pass of 3 x 3 normalised matrices: ``(lower, upper) -> (low, high,
     centre sigma_min, centre sigma_max)``, or None (the NumPy pass is used)."""
     enclosure, kernel = model.compiled_enclosure(), model.compiled()
-    if enclosure is None or kernel is None:
+    if enclosure is None or kernel is None or left.shape != (3, 3) or right.shape != (3, 3):
         return None
-    from ._certification_kernels import CELL_PASSES
+    from ._certification_kernels import POSE_CELLS
+    from .optimizers._fused import entry_for
 
-    cells = CELL_PASSES.get(enclosure)
-    if cells is None:
-        return None
-    options = kernel[1]
+    cells, cached = entry_for(POSE_CELLS, kernel[0], enclosure)
+    functions = () if cached else (kernel[0], enclosure)
+    options = np.asarray(kernel[1], dtype=np.float64)
 
     def run(lower: NDArray[np.float64], upper: NDArray[np.float64]):
         out = np.empty((len(lower), 4))
         cells(
-            options, design, left, right, transpose,
+            *functions, options, design, left, right, transpose,
             np.ascontiguousarray(lower), np.ascontiguousarray(upper), _SV_SLACK, out,
         )  # fmt: skip
         return out[:, 0], out[:, 1], out[:, 2], out[:, 3]

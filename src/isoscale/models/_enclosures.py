@@ -1,4 +1,7 @@
-"""Compiled enclosures of design matrices over pose boxes (see :meth:`isoscale.Model.pose_enclosure`)."""
+"""Compiled enclosures of design matrices: over boxes of designs at one pose
+(:meth:`isoscale.Model.design_enclosure`, for cell culling) and over boxes of poses for one design
+(:meth:`isoscale.Model.pose_enclosure`, for certified GIIs), on exact reformulations of each
+model's matrix, rounded outward."""
 
 import math
 
@@ -9,54 +12,6 @@ from ..numerics import _interval_kernels as iv
 
 _H = math.sqrt(3.0) / 2.0
 _DEG = math.pi / 180.0
-
-
-@njit(cache=True)
-def planar_3rpr(design, lower, upper, out_lo, out_hi):
-    """Entrywise bounds of the 3-RPR Jacobian over the pose box ``[lower, upper]`` (x, y, theta deg).
-
-    Writes ``out_lo``, ``out_hi`` (3 x 3); False where a leg may have zero length (no bound).
-    The same operations as :meth:`~isoscale.models.Planar3RPR.pose_enclosure`.
-    """
-    l1, l2, l3, l4, theta0 = design[0], design[1], design[2], design[3], design[4]
-    x0, x1, y0, y1 = lower[0], upper[0], lower[1], upper[1]
-    p0, p1 = iv.scale(theta0 + lower[2], theta0 + upper[2], _DEG)
-    p0, p1 = iv.down(p0), iv.up(p1)  # theta0 + theta rounded
-    c0, c1 = iv.cos(p0, p1)
-    s0, s1 = iv.sin(p0, p1)
-    bounded = True
-    for leg in range(3):
-        if leg == 0:
-            bx, by, px, py = 0.0, -l4, 0.0, -l1
-        elif leg == 1:
-            bx, by, px, py = _H * l4, 0.5 * l4, _H * l2, 0.5 * l2
-        else:
-            bx, by, px, py = -_H * l4, 0.5 * l4, -_H * l3, 0.5 * l3
-        a0, a1 = iv.scale(c0, c1, px)
-        b0, b1 = iv.scale(s0, s1, py)
-        rx0, rx1 = iv.sub(a0, a1, b0, b1)
-        a0, a1 = iv.scale(s0, s1, px)
-        b0, b1 = iv.scale(c0, c1, py)
-        ry0, ry1 = iv.add(a0, a1, b0, b1)
-        ex0, ex1 = iv.sub(x0, x1, bx, bx)  # x - b_x
-        ey0, ey1 = iv.sub(y0, y1, by, by)
-        dx0, dx1 = iv.add(ex0, ex1, rx0, rx1)
-        dy0, dy1 = iv.add(ey0, ey1, ry0, ry1)
-        q0, q1 = iv.sqr(dx0, dx1)
-        r0, r1 = iv.sqr(dy0, dy1)
-        n0, n1 = iv.add(q0, q1, r0, r1)
-        len0, len1 = iv.sqrt(n0, n1)
-        a0, a1 = iv.mul(ey0, ey1, rx0, rx1)
-        b0, b1 = iv.mul(ex0, ex1, ry0, ry1)
-        m0, m1 = iv.sub(a0, a1, b0, b1)  # (y - b_y) r_x - (x - b_x) r_y
-        lo, hi, ok = iv.div(dx0, dx1, len0, len1)
-        out_lo[leg, 0], out_hi[leg, 0] = lo, hi
-        lo, hi, ok = iv.div(dy0, dy1, len0, len1)
-        out_lo[leg, 1], out_hi[leg, 1] = lo, hi
-        lo, hi, ok = iv.div(m0, m1, len0, len1)
-        out_lo[leg, 2], out_hi[leg, 2] = lo, hi
-        bounded = bounded and ok
-    return bounded
 
 
 # -- over boxes of designs, at one pose ---------------------------------------------------------
@@ -264,3 +219,100 @@ def planar_rpr_designs(lower, upper, pose, options, out_lo, out_hi):
     out_lo[2, 1] = out_hi[2, 1] = 0.0
     out_lo[2, 2] = out_hi[2, 2] = 1.0
     return True
+
+
+# -- over boxes of poses, for one design --------------------------------------------------------
+@njit(cache=True)
+def _direction_range(x0, x1, y0, y1, length, psi0, psi1, cp0, sp0, cp1, sp1):
+    """The range of the direction ``alpha`` of ``(x, y) + length (cos psi, sin psi)`` over the box
+    ``[x0, x1] x [y0, y1] x [psi0, psi1]`` (``cp0, sp0, cp1, sp1`` the cosines and sines of the
+    ``psi`` ends): ``(a0, a1, c0, s0, c1, s1, slack, bounded)`` as :func:`leg_turn_range`.
+
+    For each ``psi`` the points form a rectangle; a convex set away from the origin sees its
+    extreme directions at its corners, so the range is that of the four corners' arcs
+    ``c_k + length u(psi)``, each :func:`leg_turn_range` about ``c_k``. Not bounded where the
+    origin may lie in the set (its box of ``x + length cos psi``, ``y + ...`` holds it).
+    """
+    c_lo, c_hi = iv.cos_from(cp0, cp1, psi0, psi1)
+    s_lo, s_hi = iv.sin_from(sp0, sp1, psi0, psi1)
+    a0, a1 = iv.scale(c_lo, c_hi, length)
+    dx0, dx1 = iv.add(x0, x1, a0, a1)
+    b0, b1 = iv.scale(s_lo, s_hi, length)
+    dy0, dy1 = iv.add(y0, y1, b0, b1)
+    if (dx0 <= 0.0 <= dx1) and (dy0 <= 0.0 <= dy1):
+        return 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+    low, high, slack = np.inf, -np.inf, 0.0
+    low_c, low_s, high_c, high_s = 1.0, 0.0, 1.0, 0.0
+    reference = 0.0
+    for corner in range(4):
+        cx = x0 if corner < 2 else x1
+        cy = y0 if corner % 2 == 0 else y1
+        rho = math.sqrt(cx * cx + cy * cy)
+        if not rho > 0.0:
+            return 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+        beta = math.atan2(cy, cx)
+        cb, sb = cx / rho, cy / rho
+        # gamma = psi - beta at both ends, by the sum formulas.
+        e0, e1, c0, s0, c1, s1, turn, ok = leg_turn_range(
+            length, length, psi0 - beta, psi1 - beta,
+            cp0 * cb + sp0 * sb, sp0 * cb - cp0 * sb, cp1 * cb + sp1 * sb, sp1 * cb - cp1 * sb, rho,
+        )  # fmt: skip
+        if not ok:
+            return 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+        if corner == 0:
+            reference = beta + e0
+        lo = _lift(beta + e0, reference)
+        hi = lo + (e1 - e0)
+        if lo < low:
+            low, low_c, low_s = lo, cb * c0 - sb * s0, sb * c0 + cb * s0
+        if hi > high:
+            high, high_c, high_s = hi, cb * c1 - sb * s1, sb * c1 + cb * s1
+        slack = max(slack, turn + _ROUNDING * (1.0 + abs(beta)))
+    return low, high, low_c, low_s, high_c, high_s, slack, True
+
+
+@njit(cache=True)
+def planar_3rpr(design, lower, upper, out_lo, out_hi):
+    """Entrywise bounds of the 3-RPR Jacobian over the pose box ``[lower, upper]`` (x, y, theta deg).
+
+    Writes ``out_lo``, ``out_hi`` (3 x 3); False where a leg may have zero length (no bound).
+    Leg i is ``d_i = p - b_i + l_i u(psi_i)`` with ``psi_i = theta0 + theta + a_i``; with
+    ``alpha_i`` its direction, its row is ``[cos alpha_i, sin alpha_i, l_i sin(alpha_i - psi_i)]``:
+    the pose box enters through the exact range of ``alpha_i`` (:func:`_direction_range`) and
+    ``psi_i``.
+    """
+    l4, theta0 = design[3], design[4]
+    for leg in range(3):
+        ux, uy = _BASE_POINTS[leg]
+        length = design[leg]
+        # The platform point's angle psi = theta0 + theta + a_i at both ends of the box.
+        psi0 = (theta0 + lower[2]) * _DEG + _LEG_DIRECTIONS[leg]
+        psi1 = (theta0 + upper[2]) * _DEG + _LEG_DIRECTIONS[leg]
+        psi_slack = _ROUNDING * (1.0 + abs(psi0) + abs(psi1))
+        cp0, sp0, cp1, sp1 = math.cos(psi0), math.sin(psi0), math.cos(psi1), math.sin(psi1)
+        x0, x1 = iv.sub(lower[0], upper[0], l4 * ux, l4 * ux)
+        y0, y1 = iv.sub(lower[1], upper[1], l4 * uy, l4 * uy)
+        a0, a1, c0, s0, c1, s1, slack, ok = _direction_range(
+            x0, x1, y0, y1, length, psi0, psi1, cp0, sp0, cp1, sp1
+        )
+        if not ok:
+            return False
+        slack += psi_slack * (1.0 + abs(length))
+        out_lo[leg, 0], out_hi[leg, 0] = _cosine_range(c0, c1, a0, a1, slack)
+        out_lo[leg, 1], out_hi[leg, 1] = _sine_range(s0, s1, a0, a1, slack)
+        # alpha - psi over the box, its sine at both ends by the sum formulas.
+        d0, d1 = a0 - psi1, a1 - psi0
+        lo, hi = _sine_range(s0 * cp1 - c0 * sp1, s1 * cp0 - c1 * sp0, d0, d1, 2.0 * slack + psi_slack)
+        out_lo[leg, 2], out_hi[leg, 2] = iv.scale(lo, hi, length)
+        out_lo[leg, 2], out_hi[leg, 2] = (
+            out_lo[leg, 2] - _ROUNDING * abs(length),
+            out_hi[leg, 2] + _ROUNDING * abs(length),
+        )
+    return True
+
+
+@njit(cache=True)
+def planar_3rpr_poses(design, lower, upper, out_lo, out_hi, bounded):
+    """:func:`planar_3rpr` for k boxes (``lower``, ``upper`` shape (k, 3); out shape (k, 3, 3))."""
+    for k in range(lower.shape[0]):
+        bounded[k] = planar_3rpr(design, lower[k], upper[k], out_lo[k], out_hi[k])

@@ -68,38 +68,23 @@ class Planar3RPR(Model):
         Returns
         -------
         lo, hi : ndarray, shape (k, 3, 3)
-            Every entry of the Jacobian at every pose of box j lies in ``[lo[j], hi[j]]``
-            (interval arithmetic rounded outward, :mod:`isoscale.numerics.intervals`).
+            Every entry of the Jacobian at every pose of box j lies in ``[lo[j], hi[j]]``.
+            Leg i, ``d_i = p - b_i + C r_i``, has the row ``[cos alpha_i, sin alpha_i,
+            l_i sin(alpha_i - psi_i)]`` with ``alpha_i`` its direction and ``psi_i`` that of
+            ``C r_i``: the bounds come from the exact range of ``alpha_i`` over the box (that of
+            the box's corners' arcs), rounded outward (:mod:`isoscale.models._enclosures`).
         unbounded : ndarray of bool, shape (k,)
             Boxes where a leg may have zero length: no bound there.
         """
-        from ..numerics import intervals as iv
+        from . import _enclosures
 
-        l1, l2, l3, l4, theta0 = (float(v) for v in np.asarray(design, dtype=float))
-        lower, upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
-        x, y = iv.hull(lower[:, 0], upper[:, 0]), iv.hull(lower[:, 1], upper[:, 1])
-        phi = iv.scale(iv.hull(theta0 + lower[:, 2], theta0 + upper[:, 2]), np.pi / 180)
-        phi = (np.nextafter(phi[0], -np.inf), np.nextafter(phi[1], np.inf))  # theta0 + theta rounded
-        c, s = iv.cos(phi), iv.sin(phi)
-        base = [(0.0, -l4), (_H * l4, 0.5 * l4), (-_H * l4, 0.5 * l4)]
-        platform = [(0.0, -l1), (_H * l2, 0.5 * l2), (-_H * l3, 0.5 * l3)]
-        rows_lo, rows_hi, unbounded = [], [], np.zeros(len(lower), dtype=bool)
-        for (bx, by), (px, py) in zip(base, platform, strict=True):
-            rx = iv.sub(iv.scale(c, px), iv.scale(s, py))
-            ry = iv.add(iv.scale(s, px), iv.scale(c, py))
-            dx = iv.add(iv.sub(x, (np.full_like(x[0], bx),) * 2), rx)
-            dy = iv.add(iv.sub(y, (np.full_like(y[0], by),) * 2), ry)
-            length = iv.sqrt(iv.add(iv.sqr(dx), iv.sqr(dy)))
-            # d^T E C r = (y - b_y) r_x - (x - b_x) r_y: the r x r terms cancel exactly.
-            angular = iv.sub(
-                iv.mul(iv.sub(y, (np.full_like(y[0], by),) * 2), rx),
-                iv.mul(iv.sub(x, (np.full_like(x[0], bx),) * 2), ry),
-            )
-            entries = [iv.div(part, length) for part in (dx, dy, angular)]
-            rows_lo.append(np.stack([e[0] for e in entries], axis=-1))
-            rows_hi.append(np.stack([e[1] for e in entries], axis=-1))
-            unbounded |= entries[0][2]
-        return np.stack(rows_lo, axis=-2), np.stack(rows_hi, axis=-2), unbounded
+        design = np.ascontiguousarray(design, dtype=float)
+        lower = np.ascontiguousarray(lower, dtype=float)
+        upper = np.ascontiguousarray(upper, dtype=float)
+        lo, hi = np.empty((len(lower), 3, 3)), np.empty((len(lower), 3, 3))
+        bounded = np.empty(len(lower), dtype=bool)
+        _enclosures.planar_3rpr_poses(design, lower, upper, lo, hi, bounded)
+        return lo, hi, ~bounded
 
     def compiled_enclosure(self):
         from . import _enclosures

@@ -1,6 +1,10 @@
-"""Scalar interval arithmetic for compiled kernels: the twins of :mod:`.intervals`, rounded outward.
+"""Scalar interval arithmetic for compiled kernels, rounded outward, for enclosures of design matrices.
 
-Each function takes and returns interval ends as floats; see :mod:`.intervals` for the rules.
+Each function takes and returns interval ends as floats. Every operation rounds its result
+outward by one ulp (``nextafter``), which covers the half-ulp error of IEEE round-to-nearest, so
+each result encloses the exact real result for every point of its arguments. ``cos`` and ``sin``
+are widened by a few ulps more: the C library's are accurate to about one ulp, not correctly
+rounded.
 """
 
 import math

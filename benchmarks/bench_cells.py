@@ -1,0 +1,93 @@
+"""Cell culling against per-design Culling and exhaustive search on the paper's Fig. 5a and 5d.
+
+Prints, for each problem, in one run on this machine (both cores): point evaluations (matrix
+evaluations of one design at one pose) and interval evaluations (enclosures of a cell of designs
+at one pose), each as a fraction of |P| x |W|, the seconds (the best of ``--repeat`` runs) and
+whether all three methods agree; exhaustive search is timed on a slice of the designs and
+extrapolated. Then the certificate of the Fig. 5a optimum over the continuous workspace.
+
+Targets (issue 14): Fig. 5a with at most 0.005 % point evaluations, at least 5 times faster
+than Culling in the same run; the certificate to width 1e-3 in at most 10 s.
+
+Usage::
+
+    python benchmarks/bench_cells.py            # Fig. 5a and 5d at the paper's resolution
+    python benchmarks/bench_cells.py --quick    # coarser grids, a smoke run
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from bench_culling import fig5a, fig5d  # this script's folder is on the path
+from common import exhaustive_seconds, machine
+
+from isoscale import certify_gii
+from isoscale.optimizers import cell_culling, cull
+
+
+def _best(run, repeat: int):
+    results = [run() for _ in range(repeat)]
+    return min(results, key=lambda r: r.seconds)
+
+
+def compare(name: str, problem, published: dict, slice_designs: int, repeat: int) -> None:
+    print(f"\n## {name}: {problem.size:,} designs x {problem.workspace.size} poses\n")
+    cells = _best(lambda: cell_culling(problem), repeat)
+    culling = _best(lambda: cull(problem), repeat)
+    exhaustive = exhaustive_seconds(problem, slice_designs)
+    pairs = problem.brute_force_evaluations
+    print("\n| method | point evaluations | interval evaluations | seconds | vs Culling |")
+    print("|---|---:|---:|---:|---:|")
+    print(
+        f"| cells | {cells.nfev:,} ({100 * cells.nfev / pairs:.4f} %) | "
+        f"{cells.interval_evaluations:,} ({100 * cells.interval_evaluations / pairs:.4f} %) | "
+        f"{cells.seconds:.2f} | {culling.seconds / cells.seconds:.1f} x faster |"
+    )
+    print(
+        f"| Culling | {culling.nfev:,} ({100 * culling.nfev / pairs:.4f} %) | - | {culling.seconds:.2f} | 1 |"
+    )
+    print(f"| exhaustive (extrapolated) | {pairs:,} (100 %) | - | {exhaustive:,.0f} | "
+          f"{culling.seconds / exhaustive:.4f} |")  # fmt: skip
+    same = cells.index == culling.index and cells.fun == culling.fun
+    design = " ".join(f"{k}={v:g}" for k, v in cells.x.items() if k != "l4")
+    target = " ".join(f"{k}={v:g}" for k, v in published.items() if k != "gii")
+    print(f"\nThe same design and GII: {same}; GII {cells.fun:.8f} at {design} (published {target})")
+    return cells
+
+
+def certify(problem, result, tolerance: float) -> None:
+    s_t, s_j = problem.scalings(result.index)
+    start = time.perf_counter()
+    certificate = certify_gii(problem.model, result.x, problem.workspace, s_t, s_j, tolerance=tolerance)
+    seconds = time.perf_counter() - start
+    print(
+        f"| {tolerance:g} | [{certificate.lower:.7f}, {certificate.upper:.7f}] | {certificate.cells:,} | "
+        f"{seconds:.2f} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each method (the best is kept)")
+    args = parser.parse_args()
+    print(f"# Cell culling benchmark ({'quick' if args.quick else 'full'})\n")
+    print(f"machine: {machine()}")
+    warm, _ = fig5a(quick=True)
+    cell_culling(warm), cull(warm)  # compile (or load) the kernels before timing
+    problem, published = fig5a(args.quick)
+    best = compare("Fig. 5a", problem, published, 2_000 if args.quick else 20_000, args.repeat)
+    problem_d, published_d = fig5d(args.quick)
+    compare("Fig. 5d (free f2/f1, f3/f1)", problem_d, published_d, 2_000 if args.quick else 20_000, 1)
+    print("\n## The certificate of the Fig. 5a optimum over the continuous workspace box\n")
+    print("| tolerance | certified GII | cells | seconds |")
+    print("|---|---|---:|---:|")
+    certify(problem, best, 1e-2)  # also compiles (or loads) the cell pass
+    for tolerance in (1e-2, 1e-3):
+        certify(problem, best, tolerance)
+
+
+if __name__ == "__main__":
+    main()
