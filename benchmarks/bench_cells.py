@@ -38,18 +38,19 @@ def compare(name: str, problem, published: dict, slice_designs: int, repeat: int
     culling = _best(lambda: cull(problem), repeat)
     exhaustive = exhaustive_seconds(problem, slice_designs)
     pairs = problem.brute_force_evaluations
-    print("\n| method | point evaluations | interval evaluations | seconds | vs Culling |")
+    print("\n| method | point evaluations | interval evaluations | seconds | speed-up over exhaustive |")
     print("|---|---:|---:|---:|---:|")
-    print(
-        f"| cells | {cells.nfev:,} ({100 * cells.nfev / pairs:.4f} %) | "
-        f"{cells.interval_evaluations:,} ({100 * cells.interval_evaluations / pairs:.4f} %) | "
-        f"{cells.seconds:.2f} | {culling.seconds / cells.seconds:.1f} x faster |"
-    )
-    print(
-        f"| Culling | {culling.nfev:,} ({100 * culling.nfev / pairs:.4f} %) | - | {culling.seconds:.2f} | 1 |"
-    )
-    print(f"| exhaustive (extrapolated) | {pairs:,} (100 %) | - | {exhaustive:,.0f} | "
-          f"{culling.seconds / exhaustive:.4f} |")  # fmt: skip
+    for label, result, intervals in (
+        ("cells", cells, cells.interval_evaluations),
+        ("Culling", culling, None),
+    ):
+        share = "-" if intervals is None else f"{intervals:,} ({100 * intervals / pairs:.4f} %)"
+        print(
+            f"| {label} | {result.nfev:,} ({100 * result.nfev / pairs:.4f} %) | {share} | "
+            f"{result.seconds:.2f} | {exhaustive / result.seconds:,.0f} x |"
+        )
+    print(f"| exhaustive (extrapolated) | {pairs:,} (100 %) | - | {exhaustive:,.0f} | 1 |")
+    print(f"\ncells {culling.seconds / cells.seconds:.1f} x faster than Culling in this run")
     same = cells.index == culling.index and cells.fun == culling.fun
     design = " ".join(f"{k}={v:g}" for k, v in cells.x.items() if k != "l4")
     target = " ".join(f"{k}={v:g}" for k, v in published.items() if k != "gii")

@@ -148,6 +148,19 @@ def test_rpr_design_enclosure_holds_at_sampled_designs():
     assert bounded > 250
 
 
+@pytest.mark.parametrize("branch", ["up", "down"])
+def test_rrr_design_enclosure_holds_at_sampled_designs(branch):
+    rng = np.random.default_rng(6)
+    model = get_model("planar-rrr", branch=branch)
+    bounded = 0
+    for _ in range(400):
+        lower = rng.uniform(0.5, 10, 3)
+        upper = lower + rng.uniform(0, 3, 3) * rng.uniform(0, 1)
+        pose = np.array([rng.uniform(-15, 15), rng.uniform(-15, 15), rng.uniform(-180, 180)])
+        bounded += _within(model, lower, upper, pose, 60, rng) is not None
+    assert bounded > 100
+
+
 # -- exactness ------------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
@@ -161,6 +174,30 @@ def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_cells_match_exhaustive_search_on_random_rpr_problems(seed):
     problem = rpr_problem(np.random.default_rng(seed))
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+
+
+def rrr_problem(rng, branch):
+    return DesignProblem(
+        get_model("planar-rrr", branch=branch),
+        {
+            name: Axis.from_num(name, *sorted(rng.uniform(2, 12, 2)), int(rng.integers(8, 30)))
+            for name in ("l1", "l2", "l3")
+        },
+        {
+            "x": Axis.from_num("x", -5, 5, 3),
+            "y": Axis.from_num("y", 5, 15, 3),
+            "theta": Axis.from_num("theta", 0, 90, 3),
+        },
+        task_max=rng.uniform(0.5, 10, 3),
+        rotation=float(rng.uniform(-90, 90)),
+        actuator_max=list(rng.uniform(0.5, 3, 3)),
+    )
+
+
+@pytest.mark.parametrize("seed, branch", [(0, "up"), (1, "down"), (2, "up")])
+def test_cells_match_exhaustive_search_on_random_rrr_problems(seed, branch):
+    problem = rrr_problem(np.random.default_rng(seed), branch)
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
 
 
@@ -236,10 +273,11 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(above):
 # -- method selection ---------------------------------------------------------------------
 def test_a_model_without_design_enclosure_falls_back_to_culling_and_says_so():
     problem = DesignProblem(
-        get_model("planar-rrr"),
-        {"l1": [6.0, 8.0, 10.0], "l2": [6.0, 8.0], "l3": [0.0, 1.0]},
-        {"x": [-5.0, 5.0], "y": [5.0, 15.0], "theta": [0.0, 90.0]},
-        [1, 3, 5],
+        get_model("planar-rr"),
+        {"l1": [0.5, 1.0, 1.5], "l2": [0.5, 1.0], "link_mass": [1.0, 2.0]},
+        {"x": [0.5, 1.0], "y": [0.5, 1.0]},
+        [1, 1],
+        fixed={"actuator_mass": 1.0},
     )
     assert not has_design_enclosure(problem)
     result = optimize(problem, "cells")

@@ -316,3 +316,91 @@ def planar_3rpr_poses(design, lower, upper, out_lo, out_hi, bounded):
     """:func:`planar_3rpr` for k boxes (``lower``, ``upper`` shape (k, 3); out shape (k, 3, 3))."""
     for k in range(lower.shape[0]):
         bounded[k] = planar_3rpr(design, lower[k], upper[k], out_lo[k], out_hi[k])
+
+
+@njit(cache=True, inline="always")
+def _base_angle_cosine(l1, l2, r):
+    """``cos`` of the angle at the base of the triangle with sides ``l1``, ``r`` and ``l2`` opposite."""
+    return (l1 * l1 + r * r - l2 * l2) / (2.0 * l1 * r)
+
+
+@njit(cache=True)
+def _base_angle_cosine_range(l1a, l1b, l2a, l2b, r0, r1):
+    """The range of :func:`_base_angle_cosine` over the box (every side positive).
+
+    It falls with ``l2``; over ``(l1, r)`` it has no interior extremum (that needs ``l2 = 0``), and
+    along an edge its extremum is at ``r = sqrt(l1^2 - l2^2)`` or ``l1 = sqrt(r^2 - l2^2)``.
+    """
+    low, high = np.inf, -np.inf
+    for l2 in (l2a, l2b):
+        for l1 in (l1a, l1b):
+            for r in (r0, r1):
+                value = _base_angle_cosine(l1, l2, r)
+                low, high = min(low, value), max(high, value)
+            k = l1 * l1 - l2 * l2
+            if k > 0.0 and r0 < math.sqrt(k) < r1:
+                value = _base_angle_cosine(l1, l2, math.sqrt(k))
+                low, high = min(low, value), max(high, value)
+        for r in (r0, r1):
+            k = r * r - l2 * l2
+            if k > 0.0 and l1a < math.sqrt(k) < l1b:
+                value = _base_angle_cosine(math.sqrt(k), l2, r)
+                low, high = min(low, value), max(high, value)
+    return low, high
+
+
+@njit(cache=True)
+def planar_rrr_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the RRR Jacobian over the design box ``[lower, upper]`` at one pose.
+
+    ``(l1, l2, l3)``; ``options[0]`` the elbow sign. Column k of the Jacobian is ``[-(y - y_k),
+    x - x_k, 1]`` with ``(x_k, y_k)`` joint k: the base (a constant column), the wrist
+    ``w = p - l3 u(theta)`` (the last column, ``l3 [-sin theta, cos theta, 1]``) and the elbow
+    ``e = l1 u(q1)``, ``q1 = beta_w - sign delta`` with ``beta_w`` the direction of ``w`` (monotone
+    along the segment ``w([l3])``) and ``delta`` the triangle's angle at the base,
+    ``cos delta = (l1^2 + |w|^2 - l2^2) / (2 l1 |w|)`` (its exact range by
+    :func:`_base_angle_cosine_range`). Bounds hold for the designs that reach the pose; False
+    where none can be bounded (a side may vanish).
+    """
+    sign = options[0]
+    x, y = pose[0], pose[1]
+    phi = pose[2] * _DEG
+    c, s = math.cos(phi), math.sin(phi)
+    l1a, l1b, l2a, l2b, l3a, l3b = lower[0], upper[0], lower[1], upper[1], lower[2], upper[2]
+    if not (l1a > 0.0 and l2a > 0.0):
+        return False
+    # The wrist segment: its distance range from the base and its directions.
+    nearest = min(max(x * c + y * s, l3a), l3b)
+    r0 = math.hypot(x - nearest * c, y - nearest * s)
+    ends = (math.hypot(x - l3a * c, y - l3a * s), math.hypot(x - l3b * c, y - l3b * s))
+    r1 = max(ends[0], ends[1])
+    scale = abs(x) + abs(y) + max(abs(l3a), abs(l3b))
+    if not r0 > 1e-9 * scale:
+        return False
+    slack = _ROUNDING * (1.0 + scale / r0)
+    b0 = math.atan2(y - l3a * s, x - l3a * c)
+    b1 = _lift(math.atan2(y - l3b * s, x - l3b * c), b0)
+    b0, b1 = min(b0, b1) - slack, max(b0, b1) + slack
+    r0, r1 = r0 * (1.0 - _ROUNDING), r1 * (1.0 + _ROUNDING)
+    k0, k1 = _base_angle_cosine_range(l1a, l1b, l2a, l2b, r0, r1)
+    # Only designs that reach the pose count: their cosine lies in [-1, 1]; rounding widens it.
+    tolerance = 1e-12 * (1.0 + abs(k0) + abs(k1))
+    k0, k1 = max(k0 - tolerance, -1.0), min(k1 + tolerance, 1.0)
+    if k0 > k1:
+        return False  # no design of the box reaches the pose
+    d0, d1 = math.acos(k1) - 1e-15, math.acos(k0) + 1e-15
+    q0, q1 = (b0 - d1, b1 - d0) if sign > 0 else (b0 + d0, b1 + d1)
+    cos_lo, cos_hi = _cosine_range(math.cos(q0), math.cos(q1), q0, q1, 1e-15)
+    sin_lo, sin_hi = _sine_range(math.sin(q0), math.sin(q1), q0, q1, 1e-15)
+    ex0, ex1 = iv.mul(l1a, l1b, cos_lo, cos_hi)
+    ey0, ey1 = iv.mul(l1a, l1b, sin_lo, sin_hi)
+    out_lo[0, 0] = out_hi[0, 0] = -y
+    out_lo[1, 0] = out_hi[1, 0] = x
+    out_lo[0, 1], out_hi[0, 1] = iv.sub(ey0, ey1, y, y)
+    out_lo[1, 1], out_hi[1, 1] = iv.sub(x, x, ex0, ex1)
+    sine, cosine = (s - _ROUNDING, s + _ROUNDING), (c - _ROUNDING, c + _ROUNDING)
+    out_lo[0, 2], out_hi[0, 2] = iv.mul(l3a, l3b, -sine[1], -sine[0])
+    out_lo[1, 2], out_hi[1, 2] = iv.mul(l3a, l3b, cosine[0], cosine[1])
+    for k in range(3):
+        out_lo[2, k] = out_hi[2, k] = 1.0
+    return True

@@ -93,6 +93,11 @@ class PlanarRRR(PlanarSerialArm):
         joints, reachable = self._inverse(design, pose)
         return serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
+    def design_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_rrr_designs
+
     def compiled(self):
         from . import _kernels
 
