@@ -6,6 +6,9 @@ at one pose), each as a fraction of |P| x |W|, the seconds (the best of ``--repe
 whether all three methods agree; exhaustive search is timed on a slice of the designs and
 extrapolated. Then the certificate of the Fig. 5a optimum over the continuous workspace.
 
+Then cells against Culling on the other models with a design enclosure (which decides their
+``Model.prefers_cells``, what method "auto" runs).
+
 Targets (issue 14): Fig. 5a with at most 0.005 % point evaluations, at least 5 times faster
 than Culling in the same run; the certificate to width 1e-3 in at most 10 s.
 
@@ -19,11 +22,13 @@ from __future__ import annotations
 
 import argparse
 import time
+from importlib.resources import files
 
 from bench_culling import fig5a, fig5d  # this script's folder is on the path
+from bench_parallel import hexapod
 from common import exhaustive_seconds, machine
 
-from isoscale import certify_gii
+from isoscale import certify_gii, load_study
 from isoscale.optimizers import cell_culling, cull
 
 
@@ -69,6 +74,27 @@ def certify(problem, result, tolerance: float) -> None:
     )
 
 
+def other_models(repeat: int) -> None:
+    print("\n## The other models with a design enclosure\n")
+    print("| model | problem | designs x poses | cells [s] | Culling [s] | ratio | auto |")
+    print("|---|---|---:|---:|---:|---:|---|")
+    studies = files("isoscale.reproduction") / "studies"
+    cases = [
+        (name, load_study(studies / f"{name}.toml").problem()) for name in ("fig7", "rpr", "table1-uniform")
+    ]
+    cases.append(("hexapod 32^4", hexapod(32)))
+    for name, problem in cases:
+        cell_culling(problem)  # compile (or load) its search
+        cells = _best(lambda problem=problem: cell_culling(problem), repeat)
+        culling = _best(lambda problem=problem: cull(problem), repeat)
+        assert cells.index == culling.index and cells.fun == culling.fun
+        auto = "cells" if problem.model.prefers_cells else "culling"
+        print(
+            f"| {problem.model.name} | {name} | {problem.size:,} x {problem.workspace.size:,} | "
+            f"{cells.seconds:.2f} | {culling.seconds:.2f} | {culling.seconds / cells.seconds:.2f} | {auto} |"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
@@ -88,6 +114,7 @@ def main() -> None:
     certify(problem, best, 1e-2)  # also compiles (or loads) the cell pass
     for tolerance in (1e-2, 1e-3):
         certify(problem, best, tolerance)
+    other_models(args.repeat)
 
 
 if __name__ == "__main__":

@@ -161,6 +161,32 @@ def test_rrr_design_enclosure_holds_at_sampled_designs(branch):
     assert bounded > 100
 
 
+@pytest.mark.parametrize("branch", ["up", "down"])
+def test_rr_mass_design_enclosure_holds_at_sampled_designs(branch):
+    rng = np.random.default_rng(7)
+    model = get_model("planar-rr", branch=branch)
+    bounded = 0
+    for _ in range(400):
+        lower = np.array([*rng.uniform(0.2, 1.5, 2), rng.uniform(0.5, 20), rng.uniform(0.01, 1)])
+        upper = lower + np.array([*rng.uniform(0, 0.3, 2), rng.uniform(0, 5), rng.uniform(0, 0.5)])
+        upper = lower + (upper - lower) * rng.uniform(0, 1)
+        pose = rng.uniform(-1.5, 1.5, 2)
+        bounded += _within(model, lower, upper, pose, 60, rng) is not None
+    assert bounded > 100
+
+
+def test_gough_stewart_design_enclosure_holds_at_sampled_designs():
+    rng = np.random.default_rng(8)
+    model = get_model("gough-stewart")
+    bounded = 0
+    for _ in range(200):
+        lower = np.array([*rng.uniform(0.2, 0.8, 2), *rng.uniform(0, 100, 2), 0.0, 1e30])
+        upper = lower + np.array([*rng.uniform(0, 0.1, 2), *rng.uniform(0, 20, 2), 0.0, 0.0]) * rng.uniform()
+        pose = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 0.8), *rng.uniform(-20, 20, 3)])
+        bounded += _within(model, lower, upper, pose, 30, rng) is not None
+    assert bounded > 150
+
+
 # -- exactness ------------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
@@ -199,6 +225,53 @@ def rrr_problem(rng, branch):
 def test_cells_match_exhaustive_search_on_random_rrr_problems(seed, branch):
     problem = rrr_problem(np.random.default_rng(seed), branch)
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+
+
+def rr_mass_problem(rng, branch):
+    return DesignProblem(
+        get_model("planar-rr", branch=branch),
+        {
+            "l1": Axis.from_num("l1", *sorted(rng.uniform(0.3, 1.2, 2)), int(rng.integers(10, 40))),
+            "l2": Axis.from_num("l2", *sorted(rng.uniform(0.3, 1.2, 2)), int(rng.integers(10, 40))),
+            "link_mass": Axis.from_num("link_mass", 1.0, 20.0, int(rng.integers(2, 8))),
+        },
+        {"x": Axis.from_num("x", 0.2, 0.6, 4), "y": Axis.from_num("y", 0.3, 0.7, 4)},
+        task_max=rng.uniform(0.5, 10, 2),
+        rotation=float(rng.uniform(-90, 90)),
+        actuator_max=list(rng.uniform(0.5, 3, 2)),
+        fixed={"actuator_mass": float(rng.uniform(0.05, 1))},
+    )
+
+
+@pytest.mark.parametrize("seed, branch", [(0, "up"), (1, "down")])
+def test_cells_match_exhaustive_search_on_random_rr_mass_problems(seed, branch):
+    problem = rr_mass_problem(np.random.default_rng(seed), branch)
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
+    rng = np.random.default_rng(seed)
+    low = rng.uniform(0.3, 0.6, 2)
+    problem = DesignProblem(
+        get_model("gough-stewart"),
+        {
+            "base_radius": Axis.from_num("base_radius", low[0], low[0] + 0.3, 7),
+            "platform_radius": Axis.from_num("platform_radius", low[1], low[1] + 0.3, 7),
+            "base_spread": Axis.from_num("base_spread", 0, 60, 7),
+            "platform_spread": Axis.from_num("platform_spread", 0, 60, 5),
+        },
+        {
+            "x": [-0.05, 0.05], "y": [0.0], "z": [0.5, 0.6],
+            "roll": [-10.0, 10.0], "pitch": [0.0], "yaw": [-10.0, 10.0],
+        },
+        task_max=rng.uniform(1, 3, 6),
+        actuator_max=list(rng.uniform(3, 6, 6)),
+        fixed={"leg_max": float(rng.uniform(0.7, 1.0))},
+    )  # fmt: skip
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+    # Measured no faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is Culling.
+    assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
 
 
 def test_cells_with_constraints_never_pick_a_disallowed_design():
@@ -272,13 +345,12 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(above):
 
 # -- method selection ---------------------------------------------------------------------
 def test_a_model_without_design_enclosure_falls_back_to_culling_and_says_so():
+    from user_models import CompiledPointMass
+
     problem = DesignProblem(
-        get_model("planar-rr"),
-        {"l1": [0.5, 1.0, 1.5], "l2": [0.5, 1.0], "link_mass": [1.0, 2.0]},
-        {"x": [0.5, 1.0], "y": [0.5, 1.0]},
-        [1, 1],
-        fixed={"actuator_mass": 1.0},
-    )
+        CompiledPointMass(), {"k1": np.linspace(0.5, 2, 16), "k2": [1.0, 1.5]},
+        {"x": [0.0, 1.0], "y": [0.0, 1.0]}, [1, 1],
+    )  # fmt: skip
     assert not has_design_enclosure(problem)
     result = optimize(problem, "cells")
     assert "culling" in result.method and "no design enclosure" in result.method

@@ -385,8 +385,11 @@ class ValidateCommand(Command):
         # (whether the model overrides the methods, not calls: those would load Numba)
         enclosure = type(study.model).design_enclosure is not Model.design_enclosure
         method = study.method
-        if method == "auto":
-            method = "auto: cells" if enclosure else "auto: culling (the model has no design enclosure)"
+        if method == "auto" and enclosure and study.model.prefers_cells:
+            method = "auto: cells"
+        elif method == "auto":
+            why = "Culling is faster for this model" if enclosure else "the model has no design enclosure"
+            method = f"auto: culling ({why})"
         print(f"  method       {method}")
         pairs = problem.brute_force_evaluations
         compiled = type(study.model).compiled is not Model.compiled

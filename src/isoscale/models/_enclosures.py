@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit
 
 from ..numerics import _interval_kernels as iv
+from ._chain_kernel import _rotation_rpy
 
 _H = math.sqrt(3.0) / 2.0
 _DEG = math.pi / 180.0
@@ -403,4 +404,167 @@ def planar_rrr_designs(lower, upper, pose, options, out_lo, out_hi):
     out_lo[1, 2], out_hi[1, 2] = iv.mul(l3a, l3b, cosine[0], cosine[1])
     for k in range(3):
         out_lo[2, k] = out_hi[2, k] = 1.0
+    return True
+
+
+@njit(cache=True)
+def planar_rr_mass_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the RR arm's task-space mass matrix over a design box at one pose.
+
+    ``(l1, l2, link_mass, actuator_mass)``; ``options[0]`` the elbow sign. The joint-space mass
+    matrix is that of a point mass ``m1 = actuator_mass + link_mass (l1 + l2) / 2`` at the elbow
+    and ``m2 = link_mass l2 / 2`` at the end point, so ``D = J^-T D' J^-1 = m2 I + k f f^T`` with
+    ``f = u(a2)`` the forearm's direction and ``k = m1 / sin^2 q2``:
+    ``D = (m2 + k/2) I + (k/2) [[cos 2 a2, sin 2 a2], [sin 2 a2, -cos 2 a2]]``. At a pose
+    ``r = |p|`` is fixed; ``cos q2 = -(l1^2 + l2^2 - r^2) / (2 l1 l2)`` and ``a2 = beta_p + sign
+    delta`` (``delta`` the triangle's angle at the end point) have exact ranges
+    (:func:`_base_angle_cosine_range`). Bounds hold for the designs that reach the pose; False
+    where the elbow may be straight (``sin q2 = 0``: no mass matrix).
+    """
+    sign = options[0]
+    x, y = pose[0], pose[1]
+    r = math.hypot(x, y)
+    l1a, l1b, l2a, l2b = lower[0], upper[0], lower[1], upper[1]
+    if not (l1a > 0.0 and l2a > 0.0 and r > 0.0):
+        return False
+    tolerance = 1e-12
+    # cos q2 over the box, for the designs that reach the pose.
+    k0, k1 = _base_angle_cosine_range(l1a, l1b, r, r, l2a, l2b)
+    c0, c1 = max(-k1 - tolerance * (1.0 + abs(k1)), -1.0), min(-k0 + tolerance * (1.0 + abs(k0)), 1.0)
+    if c0 > c1:
+        return False
+    square_hi = iv.up(max(c0 * c0, c1 * c1))
+    square_lo = 0.0 if c0 <= 0.0 <= c1 else iv.down(min(c0 * c0, c1 * c1))
+    sin2_lo, sin2_hi = iv.down(1.0 - square_hi), iv.up(1.0 - square_lo)
+    if not sin2_lo > 1e-12:
+        return False
+    # The forearm's direction a2 = beta + sign delta, and 2 a2.
+    k0, k1 = _base_angle_cosine_range(l2a, l2b, l1a, l1b, r, r)
+    k0, k1 = max(k0 - tolerance * (1.0 + abs(k0)), -1.0), min(k1 + tolerance * (1.0 + abs(k1)), 1.0)
+    if k0 > k1:
+        return False
+    d0, d1 = math.acos(k1) - 1e-15, math.acos(k0) + 1e-15
+    beta = math.atan2(y, x)
+    t0, t1 = (2.0 * (beta + d0), 2.0 * (beta + d1)) if sign > 0 else (2.0 * (beta - d1), 2.0 * (beta - d0))
+    slack = _ROUNDING * (1.0 + abs(t0) + abs(t1))
+    cos_lo, cos_hi = _cosine_range(math.cos(t0), math.cos(t1), t0, t1, slack)
+    sin_lo, sin_hi = _sine_range(math.sin(t0), math.sin(t1), t0, t1, slack)
+    # The masses.
+    m2_lo, m2_hi = iv.mul(lower[2], upper[2], l2a, l2b)
+    m2_lo, m2_hi = iv.scale(m2_lo, m2_hi, 0.5)
+    s0, s1 = iv.add(l1a, l1b, l2a, l2b)
+    m1_lo, m1_hi = iv.mul(lower[2], upper[2], s0, s1)
+    m1_lo, m1_hi = iv.scale(m1_lo, m1_hi, 0.5)
+    m1_lo, m1_hi = iv.add(m1_lo, m1_hi, lower[3], upper[3])
+    h0, h1, ok = iv.div(m1_lo, m1_hi, sin2_lo, sin2_hi)
+    h0, h1 = iv.scale(h0, h1, 0.5)  # k / 2
+    a0, a1 = iv.add(1.0, 1.0, cos_lo, cos_hi)
+    a0, a1 = iv.mul(h0, h1, a0, a1)
+    out_lo[0, 0], out_hi[0, 0] = iv.add(m2_lo, m2_hi, a0, a1)
+    a0, a1 = iv.sub(1.0, 1.0, cos_lo, cos_hi)
+    a0, a1 = iv.mul(h0, h1, a0, a1)
+    out_lo[1, 1], out_hi[1, 1] = iv.add(m2_lo, m2_hi, a0, a1)
+    out_lo[0, 1], out_hi[0, 1] = iv.mul(h0, h1, sin_lo, sin_hi)
+    out_lo[1, 0], out_hi[1, 0] = out_lo[0, 1], out_hi[0, 1]
+    return ok
+
+
+@njit(cache=True, inline="always")
+def _scaled_cosine(r0, r1, a0, a1):
+    """``[r0, r1] x cos([a0, a1])`` for radii ``r0 >= 0``."""
+    c0, c1 = iv.cos(a0, a1)
+    return iv.mul(r0, r1, c0, c1)
+
+
+@njit(cache=True, inline="always")
+def _nearest(lo, hi):
+    """The least ``|v|`` over ``[lo, hi]``."""
+    return 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
+
+
+@njit(cache=True, inline="always")
+def _cross(a0, a1, b0, b1, c0, c1, d0, d1):
+    """``[a] [b] - [c] [d]``."""
+    p0, p1 = iv.mul(a0, a1, b0, b1)
+    q0, q1 = iv.mul(c0, c1, d0, d1)
+    return iv.sub(p0, p1, q0, q1)
+
+
+@njit(cache=True, inline="always")
+def _leg_coordinate(j, amplitude, phase, rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, t):
+    """Coordinate j of ``R p`` and of the leg ``t + R p - b``: ``(arm lo, hi, leg lo, hi)``;
+    ``(R_j0, R_j1) = amplitude (cos phase, sin phase)``."""
+    a0, a1 = _scaled_cosine(rp0, rp1, tp0 - phase, tp1 - phase)
+    a0, a1 = iv.scale(a0, a1, amplitude)
+    size = _ROUNDING * (abs(a0) + abs(a1))
+    a0, a1 = a0 - size, a1 + size
+    if j == 0:
+        b0, b1 = _scaled_cosine(rb0, rb1, tb0, tb1)
+    elif j == 1:
+        b0, b1 = _scaled_cosine(rb0, rb1, tb0 - 0.5 * math.pi, tb1 - 0.5 * math.pi)
+    else:
+        b0, b1 = 0.0, 0.0
+    l0, l1 = iv.sub(a0, a1, b0, b1)
+    l0, l1 = iv.add(l0, l1, t, t)
+    return a0, a1, l0, l1
+
+
+@njit(cache=True)
+def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the hexapod's 6 x 6 inverse Jacobian over a design box at one pose.
+
+    ``(base_radius, platform_radius, base_spread, platform_spread [deg], leg_min, leg_max)``.
+    Row i, ``[u_i, (R p_i) x u_i]``, depends on the design only through leg i's two joints: each
+    coordinate of ``b_i = r_b u(theta_b)`` and of ``R p_i = r_p (R_j0 cos theta_p + R_j1 sin
+    theta_p)_j = r_p A_j cos(theta_p - phi_j)`` is a product of two independent ranges (exact),
+    so the leg ``L_i = t + R p_i - b_i`` lies in a box; its direction ``u_i = L_i / |L_i|`` is
+    within ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the
+    box, which is convex). The leg limits only decide which designs are feasible: the bounds hold
+    for all. False where a leg may have zero length.
+    """
+    r = _rotation_rpy(math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5]))
+    amplitude = (math.hypot(r[0], r[1]), math.hypot(r[3], r[4]), math.hypot(r[6], r[7]))
+    phase = (math.atan2(r[1], r[0]), math.atan2(r[4], r[3]), math.atan2(r[7], r[6]))
+    rb0, rb1, rp0, rp1 = lower[0], upper[0], lower[1], upper[1]
+    for i in range(6):
+        k = 120.0 * (i // 2)
+        if i % 2 == 0:
+            tb0, tb1 = k - 0.5 * upper[2], k - 0.5 * lower[2]
+            tp0, tp1 = k - 60.0 + 0.5 * lower[3], k - 60.0 + 0.5 * upper[3]
+        else:
+            tb0, tb1 = k + 0.5 * lower[2], k + 0.5 * upper[2]
+            tp0, tp1 = k + 60.0 - 0.5 * upper[3], k + 60.0 - 0.5 * lower[3]
+        widen = _ROUNDING * (1.0 + abs(k))
+        tb0, tb1 = tb0 * _DEG - widen, tb1 * _DEG + widen
+        tp0, tp1 = tp0 * _DEG - widen, tp1 * _DEG + widen
+        # The leg's box: L = t + R p - b, coordinate by coordinate.
+        ax0, ax1, lx0, lx1 = _leg_coordinate(
+            0, amplitude[0], phase[0], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[0]
+        )
+        ay0, ay1, ly0, ly1 = _leg_coordinate(
+            1, amplitude[1], phase[1], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[1]
+        )
+        az0, az1, lz0, lz1 = _leg_coordinate(
+            2, amplitude[2], phase[2], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[2]
+        )
+        shortest = _nearest(lx0, lx1) ** 2 + _nearest(ly0, ly1) ** 2 + _nearest(lz0, lz1) ** 2
+        spread = 0.25 * ((lx1 - lx0) ** 2 + (ly1 - ly0) ** 2 + (lz1 - lz0) ** 2)
+        cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
+        shortest, centre_norm = (
+            math.sqrt(shortest) * (1.0 - _ROUNDING),
+            math.sqrt(cx * cx + cy * cy + cz * cz),
+        )
+        if not (shortest > 0.0 and centre_norm > 0.0):
+            return False
+        radius = math.sqrt(spread) / shortest * (1.0 + _ROUNDING) + _ROUNDING
+        ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
+        uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
+        uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
+        out_lo[i, 0], out_hi[i, 0] = ux0, ux1
+        out_lo[i, 1], out_hi[i, 1] = uy0, uy1
+        out_lo[i, 2], out_hi[i, 2] = uz0, uz1
+        # (R p) x u, coordinate by coordinate.
+        out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
+        out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
+        out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
     return True

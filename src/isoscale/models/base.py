@@ -465,6 +465,9 @@ class Model(abc.ABC):
 
     #: Design parameters :meth:`design_enclosure` needs at one value: cells are split along them first.
     single_valued_in_cells: tuple[str, ...] = ()
+    #: Whether method "auto" runs cell culling for this model (set where the benchmarks show it
+    #: faster than per-design Culling); "cells" runs it for any model with a design enclosure.
+    prefers_cells: bool = False
 
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """A spatial mechanism's geometry at one pose, for drawing in 3-D.

@@ -72,6 +72,11 @@ class GoughStewart(LegPlatform):
         local = rp[..., None, None] * np.stack([np.cos(platform_angle), np.sin(platform_angle), zeros], -1)
         return base, local, design[..., 4], design[..., 5]
 
+    def design_enclosure(self):
+        from ._enclosures import gough_stewart_designs
+
+        return gough_stewart_designs
+
     def compiled(self):
         from ._parallel_kernels import gough_stewart
 

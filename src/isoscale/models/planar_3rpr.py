@@ -92,6 +92,7 @@ class Planar3RPR(Model):
         return _enclosures.planar_3rpr
 
     single_valued_in_cells = ("l4",)
+    prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
 
     def design_enclosure(self):
         from . import _enclosures

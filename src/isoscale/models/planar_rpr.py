@@ -98,6 +98,8 @@ class PlanarRPR(PlanarSerialArm):
             labels={"links": ["link l"], "actuators": ["q2 (prismatic)"], "joints": ["q1", "q3"]},
         )
 
+    prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
+
     def design_enclosure(self):
         from . import _enclosures
 

@@ -88,6 +88,11 @@ class PlanarRRMass(Model):
             design[:2], np.array([q1, q2], dtype=float), bool(reachable and valid), ["q1", "q2"]
         )
 
+    def design_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_rr_mass_designs
+
     def compiled(self):
         from . import _kernels
 

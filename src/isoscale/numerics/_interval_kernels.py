@@ -12,18 +12,24 @@ import math
 import numpy as np
 from numba import njit
 
-_TRIG_SLACK = 8 * np.finfo(np.float64).eps
+_EPS = np.finfo(np.float64).eps
+_TRIG_SLACK = 8 * _EPS
 _TWO_PI = 2 * math.pi
+# The least subnormal: the step below or above 0 and the subnormals.
+_TINY = 5e-324
 
 
 @njit(cache=True, inline="always")
 def down(x):
-    return np.nextafter(x, -np.inf)
+    """A float at least one ulp below ``x`` (``x - |x| eps`` is: ``|x| eps`` is exact and at
+    least one ulp of ``x``; ``_TINY`` covers 0 and the subnormals). Cheaper than ``nextafter``."""
+    return x - abs(x) * _EPS - _TINY
 
 
 @njit(cache=True, inline="always")
 def up(x):
-    return np.nextafter(x, np.inf)
+    """A float at least one ulp above ``x`` (see :func:`down`)."""
+    return x + abs(x) * _EPS + _TINY
 
 
 @njit(cache=True, inline="always")

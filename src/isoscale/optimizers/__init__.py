@@ -48,13 +48,15 @@ _CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "p
 
 def resolve_method(method: str, problem: DesignProblem, options: dict[str, Any] | None = None) -> str:
     """The method ``"auto"`` stands for: ``"cells"`` when ``problem``'s model has a design
-    enclosure (:func:`has_design_enclosure`) and no option asks for Culling's own (a cluster, a
-    checkpoint, ...), else ``"culling"``; any other name is checked and returned."""
+    enclosure (:func:`has_design_enclosure`), prefers cells (``Model.prefers_cells``: where the
+    benchmarks show them faster) and no option asks for Culling's own (a cluster, a checkpoint,
+    ...), else ``"culling"``; any other name is checked and returned."""
     check_name(method, METHOD_NAMES, "optimisation method")
     if method != "auto":
         return method
     given = [k for k, v in (options or {}).items() if k in _CULLING_ONLY and v is not None]
-    return "cells" if not given and has_design_enclosure(problem) else "culling"
+    cells = not given and problem.model.prefers_cells and has_design_enclosure(problem)
+    return "cells" if cells else "culling"
 
 
 def optimize(

@@ -20,7 +20,7 @@ model, built in or a user's. This module imports Numba; it is loaded only when c
 import numpy as np
 from numba import njit, prange
 
-from ..numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds
+from ..numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds, vector_bounds_any
 from ._fused import EntryTemplate
 
 
@@ -58,7 +58,8 @@ def _cell_search(
     matrix_fn,
     enclosure_fn,
     options, values, offsets, sizes, parameter_axis, parameter_value, actuator_axis, actuator_value,
-    relation, task, task_inverse, poses, pose_order, weights, threshold, cell_poses, leaf_poses,
+    relation, task, task_inverse, raw_shape, shape, poses, pose_order, weights, threshold, cell_poses,
+    leaf_poses,
     evaluate_leaves, roots_lo, roots_hi, survivors, counts, tallies, trace,
 ):  # fmt: skip
     """Depth-first cell culling of each root cell (run with a parallel chunk size of 1, so
@@ -81,6 +82,8 @@ def _cell_search(
         Poses tried per cell (after its parent's two extreme poses) and per one-design cell
         (point evaluations, stopping at the first that culls it); a design none of them culls
         is a survivor.
+    raw_shape, shape : ndarray of int64, shape (2,)
+        The model's matrix and the normalised matrix.
     evaluate_leaves : bool
         Evaluate one-design cells at points (False when constraints must be checked first:
         every leaf is a survivor).
@@ -108,13 +111,17 @@ def _cell_search(
         d_hi = np.empty(parameter_axis.size)
         f_lo = np.empty(actuator_axis.size)
         f_hi = np.empty(actuator_axis.size)
-        j_lo = np.empty((3, 3))
-        j_hi = np.empty((3, 3))
-        a_c = np.empty((3, 3))
-        a_r = np.empty((3, 3))
+        j_lo = np.empty((raw_shape[0], raw_shape[1]))
+        j_hi = np.empty((raw_shape[0], raw_shape[1]))
+        a_c = np.empty((shape[0], shape[1]))
+        a_r = np.empty((shape[0], shape[1]))
+        square3 = shape[0] == 3 and shape[1] == 3
         gram = np.empty((3, 3))
         v = np.empty(3)
         w = np.empty(3)
+        work = np.empty((max(shape[0], shape[1]), min(shape[0], shape[1])))
+        basis = np.empty((work.shape[1], work.shape[1]))
+        values_scratch = np.empty(work.shape[1])
         lo = np.empty(n_axes, dtype=np.int64)
         hi = np.empty(n_axes, dtype=np.int64)
         tried = np.empty(cell_poses + 2, dtype=np.int64)
@@ -154,7 +161,7 @@ def _cell_search(
                             normalized_enclosure(
                                 relation, j_lo, j_lo, task, task_inverse, f_lo, f_lo, a_c, a_r
                             )
-                            p_min, p_max = point_extremes(a_c)
+                            p_min, p_max = point_extremes(a_c, work, basis, values_scratch)
                             s_min, s_max = min(s_min, p_min), max(s_max, p_max)
                             if s_min < threshold * s_max:
                                 culled = True
@@ -195,7 +202,10 @@ def _cell_search(
                     if not enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi):
                         continue
                     normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
-                    u, l = vector_bounds(a_c, a_r, gram, v, w)
+                    if square3:
+                        u, l = vector_bounds(a_c, a_r, gram, v, w)
+                    else:
+                        u, l = vector_bounds_any(a_c, a_r, work, basis, values_scratch)
                     if u < upper:
                         upper, best_min = u, pose
                     if l > lower:
@@ -243,7 +253,8 @@ CELL_SEARCH = EntryTemplate(
     _cell_search,
     ("matrix_fn", "enclosure_fn"),
     "from isoscale.optimizers._cell_search import _box\n"
-    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds",
+    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds, "
+    "vector_bounds_any",
     "isoscale_cells",
     njit(parallel=True)(_cell_search),
 )

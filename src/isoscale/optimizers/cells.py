@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..models.base import Model
+from ..numerics.scaling import Relation
 from ..problem import DesignProblem
 from .base import Callback, Stopped
 from .culling import Culling, NoAllowedDesign
@@ -39,17 +40,19 @@ _CAPACITY = 1 << 14
 _ROOTS_PER_THREAD = 64
 
 
+def normalized_shape(problem: DesignProblem) -> tuple[int, int]:
+    """The shape of ``problem``'s normalised matrix (eq. 10, 29, 27)."""
+    n, m = len(problem.model.task_coordinates), len(problem.model.actuator_coordinates)
+    return (m, n) if problem.model.relation is Relation.SERIAL else (n, m)
+
+
 def has_design_enclosure(problem: DesignProblem) -> bool:
     """Whether cell culling can bound ``problem``'s designs in cells (else it is plain Culling):
-    the model has a compiled matrix and a design enclosure, and the normalised matrix is 3 x 3."""
+    the model has a compiled matrix and a design enclosure, its normalised matrix at most 7 x 7."""
     model = problem.model
     if type(model).design_enclosure is Model.design_enclosure or model.compiled() is None:
         return False
-    return (
-        model.design_enclosure() is not None
-        and problem.task_scaling.shape == (3, 3)
-        and len(model.actuator_coordinates) == 3
-    )
+    return model.design_enclosure() is not None and max(normalized_shape(problem)) <= 7
 
 
 class CellCulling:
@@ -153,6 +156,11 @@ class CellCulling:
         model = problem.model
         kernel, options = model.compiled()  # type: ignore[misc]
         fused = _fused.fused_problem(problem)
+        shape = np.array(normalized_shape(problem), dtype=np.int64)
+        # One-design cells are evaluated in the search where the closed forms serve (2 x 2,
+        # 3 x 3); larger ones go to the batch kernels of Culling, as do all where constraints
+        # must be checked first.
+        evaluate_leaves = not problem.constraints and max(shape) <= 3
         weights = cell_weights(problem)
         threads = numba.get_num_threads()
         roots_lo, roots_hi = root_cells(problem, weights, _ROOTS_PER_THREAD * threads)
@@ -177,8 +185,9 @@ class CellCulling:
                 np.asarray(options, dtype=np.float64),
                 fused.values, fused.offsets, fused.sizes,
                 fused.parameter_axis, fused.parameter_value, fused.actuator_axis, fused.actuator_value,
-                fused.relation, fused.task, fused.task_inverse, fused.poses, order, weights,
-                gii * _MARGIN, self.cell_poses, self.leaf_poses, not problem.constraints,
+                fused.relation, fused.task, fused.task_inverse, fused.raw_shape, shape, fused.poses, order,
+                weights,
+                gii * _MARGIN, self.cell_poses, self.leaf_poses, evaluate_leaves,
                 roots_lo, roots_hi, survivors, counts, tallies, traced,
             )  # fmt: skip
         if trace:
