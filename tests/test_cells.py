@@ -187,6 +187,37 @@ def test_gough_stewart_design_enclosure_holds_at_sampled_designs():
     assert bounded > 150
 
 
+def _tripod():
+    from pathlib import Path
+
+    from isoscale import load_study
+
+    return load_study(Path(__file__).resolve().parents[1] / "examples" / "tripod.toml")
+
+
+def test_ups_legs_design_enclosure_holds_at_sampled_designs():
+    rng = np.random.default_rng(9)
+    study = _tripod()
+    model = study.model
+    spatial = get_model(
+        "ups-legs",
+        base=[["rb", 0, 0], [0, "rb", 0], ["-rb", 0, 0], [0, "-rb", 0]],
+        platform=[["rp", 0, 0], [0, "rp", 0], ["-rp", 0, 0], [0, "-rp", 0]],
+    )
+    bounded = 0
+    for _ in range(200):
+        # (front, rear_x, rear_y) of the tripod; then (rb, rp) of a spatial four-legged platform
+        lower = rng.uniform([0.1, 0.0, 0.1], [0.6, 0.5, 0.6])
+        upper = lower + rng.uniform(0, 0.1, 3) * rng.uniform()
+        pose = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 0.5)])
+        bounded += _within(model, lower, upper, pose, 30, rng) is not None
+        lower = rng.uniform([0.3, 0.1], [0.8, 0.4])
+        upper = lower + rng.uniform(0, 0.1, 2) * rng.uniform()
+        pose = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 0.8), *rng.uniform(-20, 20, 3)])
+        bounded += _within(spatial, lower, upper, pose, 30, rng) is not None
+    assert bounded > 300
+
+
 # -- exactness ------------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
@@ -272,6 +303,11 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
     # Measured no faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is Culling.
     assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
+
+
+def test_cells_match_exhaustive_search_on_the_tripod():
+    problem = _tripod().problem()
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
 
 
 def test_cells_with_constraints_never_pick_a_disallowed_design():

@@ -491,22 +491,45 @@ def _cross(a0, a1, b0, b1, c0, c1, d0, d1):
 
 
 @njit(cache=True, inline="always")
-def _leg_coordinate(j, amplitude, phase, rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, t):
-    """Coordinate j of ``R p`` and of the leg ``t + R p - b``: ``(arm lo, hi, leg lo, hi)``;
-    ``(R_j0, R_j1) = amplitude (cos phase, sin phase)``."""
+def _arm_coordinate(amplitude, phase, rp0, rp1, tp0, tp1):
+    """Coordinate j of ``R p`` for ``p = r_p u(theta_p)``: ``r_p A_j cos(theta_p - phi_j)`` with
+    ``(R_j0, R_j1) = A_j (cos phi_j, sin phi_j)``, a product of two independent ranges."""
     a0, a1 = _scaled_cosine(rp0, rp1, tp0 - phase, tp1 - phase)
     a0, a1 = iv.scale(a0, a1, amplitude)
     size = _ROUNDING * (abs(a0) + abs(a1))
-    a0, a1 = a0 - size, a1 + size
-    if j == 0:
-        b0, b1 = _scaled_cosine(rb0, rb1, tb0, tb1)
-    elif j == 1:
-        b0, b1 = _scaled_cosine(rb0, rb1, tb0 - 0.5 * math.pi, tb1 - 0.5 * math.pi)
-    else:
-        b0, b1 = 0.0, 0.0
-    l0, l1 = iv.sub(a0, a1, b0, b1)
-    l0, l1 = iv.add(l0, l1, t, t)
-    return a0, a1, l0, l1
+    return a0 - size, a1 + size
+
+
+@njit(cache=True)
+def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
+    """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
+    over boxes of ``R p`` (``a``) and ``b``: the leg's box, its direction ``u = L / |L|`` within
+    ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the convex
+    box). False where the leg may have zero length."""
+    lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
+    lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
+    ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
+    ly0, ly1 = iv.add(ly0, ly1, t[1], t[1])
+    lz0, lz1 = iv.sub(az0, az1, bz0, bz1)
+    lz0, lz1 = iv.add(lz0, lz1, t[2], t[2])
+    shortest = _nearest(lx0, lx1) ** 2 + _nearest(ly0, ly1) ** 2 + _nearest(lz0, lz1) ** 2
+    spread = 0.25 * ((lx1 - lx0) ** 2 + (ly1 - ly0) ** 2 + (lz1 - lz0) ** 2)
+    cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
+    shortest, centre_norm = math.sqrt(shortest) * (1.0 - _ROUNDING), math.sqrt(cx * cx + cy * cy + cz * cz)
+    if not (shortest > 0.0 and centre_norm > 0.0):
+        return False
+    radius = math.sqrt(spread) / shortest * (1.0 + _ROUNDING) + _ROUNDING
+    ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
+    uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
+    uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
+    out_lo[i, 0], out_hi[i, 0] = ux0, ux1
+    out_lo[i, 1], out_hi[i, 1] = uy0, uy1
+    out_lo[i, 2], out_hi[i, 2] = uz0, uz1
+    if spatial:  # (R p) x u, coordinate by coordinate
+        out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
+        out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
+        out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+    return True
 
 
 @njit(cache=True)
@@ -537,34 +560,66 @@ def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
         widen = _ROUNDING * (1.0 + abs(k))
         tb0, tb1 = tb0 * _DEG - widen, tb1 * _DEG + widen
         tp0, tp1 = tp0 * _DEG - widen, tp1 * _DEG + widen
-        # The leg's box: L = t + R p - b, coordinate by coordinate.
-        ax0, ax1, lx0, lx1 = _leg_coordinate(
-            0, amplitude[0], phase[0], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[0]
-        )
-        ay0, ay1, ly0, ly1 = _leg_coordinate(
-            1, amplitude[1], phase[1], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[1]
-        )
-        az0, az1, lz0, lz1 = _leg_coordinate(
-            2, amplitude[2], phase[2], rb0, rb1, rp0, rp1, tb0, tb1, tp0, tp1, pose[2]
-        )
-        shortest = _nearest(lx0, lx1) ** 2 + _nearest(ly0, ly1) ** 2 + _nearest(lz0, lz1) ** 2
-        spread = 0.25 * ((lx1 - lx0) ** 2 + (ly1 - ly0) ** 2 + (lz1 - lz0) ** 2)
-        cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
-        shortest, centre_norm = (
-            math.sqrt(shortest) * (1.0 - _ROUNDING),
-            math.sqrt(cx * cx + cy * cy + cz * cz),
-        )
-        if not (shortest > 0.0 and centre_norm > 0.0):
+        ax0, ax1 = _arm_coordinate(amplitude[0], phase[0], rp0, rp1, tp0, tp1)
+        ay0, ay1 = _arm_coordinate(amplitude[1], phase[1], rp0, rp1, tp0, tp1)
+        az0, az1 = _arm_coordinate(amplitude[2], phase[2], rp0, rp1, tp0, tp1)
+        bx0, bx1 = _scaled_cosine(rb0, rb1, tb0, tb1)
+        by0, by1 = _scaled_cosine(rb0, rb1, tb0 - 0.5 * math.pi, tb1 - 0.5 * math.pi)
+        if not _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, 0.0, 0.0, pose, True
+        ):
             return False
-        radius = math.sqrt(spread) / shortest * (1.0 + _ROUNDING) + _ROUNDING
-        ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
-        uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
-        uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
-        out_lo[i, 0], out_hi[i, 0] = ux0, ux1
-        out_lo[i, 1], out_hi[i, 1] = uy0, uy1
-        out_lo[i, 2], out_hi[i, 2] = uz0, uz1
-        # (R p) x u, coordinate by coordinate.
-        out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
-        out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
-        out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
     return True
+
+
+@njit(cache=True, inline="always")
+def _point_coordinate(lower, upper, options, k):
+    """The range of entry k of the ups-legs table (a constant, or a factor times a design
+    parameter; see :func:`~isoscale.models._parallel_kernels.ups_legs`)."""
+    source, factor = options[2 * k + 1], options[2 * k + 2]
+    if source < 0.0:
+        return factor, factor
+    return iv.scale(lower[int(source)], upper[int(source)], factor)
+
+
+@njit(cache=True)
+def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the n UPS legs' inverse Jacobian over a design box at one pose.
+
+    Row i depends on the design only through leg i's base and platform points, whose coordinates
+    are constants or (signed) design parameters: ``R p`` by interval products, then the leg's box
+    and direction as for the Gough-Stewart platform (:func:`_leg_bounds`). Position tasks keep
+    the platform level (``R = I``, rows ``u_i``).
+    """
+    n = int(options[0])
+    spatial = pose.shape[0] == 6
+    if spatial:
+        r = _rotation_rpy(math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5]))
+    else:
+        r = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    for i in range(n):
+        k = 2 + 6 * i
+        bx0, bx1 = _point_coordinate(lower, upper, options, k)
+        by0, by1 = _point_coordinate(lower, upper, options, k + 1)
+        bz0, bz1 = _point_coordinate(lower, upper, options, k + 2)
+        px0, px1 = _point_coordinate(lower, upper, options, k + 3)
+        py0, py1 = _point_coordinate(lower, upper, options, k + 4)
+        pz0, pz1 = _point_coordinate(lower, upper, options, k + 5)
+        ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
+        ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
+        az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
+        if not _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, pose, spatial
+        ):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _rotated(r0, r1, r2, px0, px1, py0, py1, pz0, pz1):
+    """``r0 [p_x] + r1 [p_y] + r2 [p_z]`` (a row of R times the point's box)."""
+    a0, a1 = iv.scale(px0, px1, r0)
+    b0, b1 = iv.scale(py0, py1, r1)
+    a0, a1 = iv.add(a0, a1, b0, b1)
+    b0, b1 = iv.scale(pz0, pz1, r2)
+    return iv.add(a0, a1, b0, b1)

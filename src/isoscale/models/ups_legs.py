@@ -329,6 +329,11 @@ class UpsLegs(LegPlatform):
         legs = table[..., 2:].reshape(*design.shape[:-1], len(self.base), 2, 3)
         return legs[..., 0, :], legs[..., 1, :], table[..., 0], table[..., 1]
 
+    def design_enclosure(self):
+        from ._enclosures import ups_legs_designs
+
+        return ups_legs_designs
+
     def compiled(self):
         from ._parallel_kernels import ups_legs
 
