@@ -441,3 +441,16 @@ def test_the_method_option_overrides_the_study(tmp_path, written, capsys):
     assert stats["culling"]["stats"]["interval_evaluations"] == 0
     assert stats["cells"]["best"] == stats["culling"]["best"]
     assert "cell bounds" in capsys.readouterr().out
+
+
+def test_sweep_takes_the_method_option(tmp_path):
+    path, out = tmp_path / "study.toml", tmp_path / "sweep.json"
+    path.write_text(STUDY.format(optimizer='[optimizer]\nmethod = "culling"'))
+    argv = ["sweep", str(path), "--vary", "task.max[2]=5:10:2", "--quiet", "--json", str(out)]
+    assert main(argv + ["--method", "cells"]) == 0
+    cells = json.loads(out.read_text())["results"]
+    assert main(argv) == 0
+    culling = json.loads(out.read_text())["results"]
+    assert [r["stats"]["method"] for r in cells] == ["cells", "cells"]
+    assert [r["stats"]["method"] for r in culling] == ["culling", "culling"]
+    assert [r["params"] for r in cells] == [r["params"] for r in culling]

@@ -93,8 +93,6 @@ class PlanarRRR(PlanarSerialArm):
         joints, reachable = self._inverse(design, pose)
         return serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
-    prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
-
     def design_enclosure(self):
         from . import _enclosures
 
