@@ -447,7 +447,7 @@ def test_sweep_takes_the_method_option(tmp_path):
     path, out = tmp_path / "study.toml", tmp_path / "sweep.json"
     path.write_text(STUDY.format(optimizer='[optimizer]\nmethod = "culling"'))
     argv = ["sweep", str(path), "--vary", "task.max[2]=5:10:2", "--quiet", "--json", str(out)]
-    assert main(argv + ["--method", "cells"]) == 0
+    assert main([*argv, "--method", "cells"]) == 0
     cells = json.loads(out.read_text())["results"]
     assert main(argv) == 0
     culling = json.loads(out.read_text())["results"]
