@@ -218,6 +218,19 @@ def test_ups_legs_design_enclosure_holds_at_sampled_designs():
     assert bounded > 300
 
 
+def test_delta_design_enclosure_holds_at_sampled_designs():
+    rng = np.random.default_rng(10)
+    model = get_model("delta")
+    bounded = 0
+    for _ in range(300):
+        lower = rng.uniform([0.1, 0.03, 0.2, 0.6], [0.4, 0.09, 0.45, 1.0])
+        upper = lower + rng.uniform(0, [0.05, 0.02, 0.05, 0.05]) * rng.uniform()
+        # below the motors, and (the other branch of the elbow) above them
+        pose = np.array([*rng.uniform(-0.3, 0.3, 2), rng.choice([-1, 1]) * rng.uniform(0.6, 0.9)])
+        bounded += _within(model, lower, upper, pose, 40, rng) is not None
+    assert bounded > 200
+
+
 # -- exactness ------------------------------------------------------------------------------
 @pytest.mark.parametrize("seed", range(6))
 def test_cells_match_exhaustive_search_on_random_3rpr_problems(seed):
@@ -305,6 +318,26 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
 
 
+def test_cells_match_exhaustive_search_on_a_delta_robot():
+    problem = DesignProblem(
+        get_model("delta"),
+        {
+            "base_radius": Axis.from_step("base_radius", 0.1, 0.4, 0.03),
+            "platform_radius": Axis.from_step("platform_radius", 0.03, 0.09, 0.03),
+            "upper_arm": Axis.from_step("upper_arm", 0.2, 0.45, 0.025),
+            "forearm": Axis.from_step("forearm", 0.6, 1.0, 0.04),
+        },
+        {
+            "x": Axis.from_num("x", -0.3, 0.3, 4),
+            "y": Axis.from_num("y", -0.3, 0.3, 3),
+            "z": Axis.from_num("z", -0.9, -0.6, 3),
+        },
+        task_max=[50, 50, 50],
+        actuator_max=[40, 40, 40],
+    )
+    assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
+
+
 def test_cells_match_exhaustive_search_on_the_tripod():
     problem = _tripod().problem()
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
@@ -354,10 +387,9 @@ def _pruned_cells(problem, threshold):
     return solver.pruned_cells, gii
 
 
-@pytest.mark.parametrize("above", [1.0, 1.5])
-def test_every_design_of_every_pruned_cell_is_below_its_bound(above):
-    # A 36,000-design problem; the incumbent at the optimum, then forced 50 % above it.
-    problem = DesignProblem(
+def _fig5a_subproblem():
+    """A 36,000-design 3-RPR problem."""
+    return DesignProblem(
         get_model("planar-3rpr"),
         {
             **{name: Axis.from_step(name, 1, 10, 0.5) for name in ("l1", "l2")},
@@ -369,9 +401,34 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(above):
         rotation=30,
         fixed={"l4": 20},
     )
+
+
+PRUNED_CELL_PROBLEMS = {
+    "3-RPR": _fig5a_subproblem,
+    "RRR": lambda: DesignProblem(
+        get_model("planar-rrr"),
+        {
+            "l1": Axis.from_num("l1", 6, 10, 30),
+            "l2": Axis.from_num("l2", 6, 10, 30),
+            "l3": Axis.from_num("l3", 1, 3, 20),
+        },
+        {"x": [-3.0, 0.0, 3.0], "y": [8.0, 12.0], "theta": [0.0, 45.0, 90.0]},
+        task_max=[1, 3, 5],
+        actuator_max=[4, 2, 1],
+    ),
+    "RR mass": lambda: rr_mass_problem(np.random.default_rng(0), "down"),
+    "tripod": lambda: _tripod().problem(),
+}
+
+
+@pytest.mark.parametrize("name", list(PRUNED_CELL_PROBLEMS))
+@pytest.mark.parametrize("above", [1.0, 1.5])
+def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
+    # The incumbent at the optimum, then forced 50 % above it.
+    problem = PRUNED_CELL_PROBLEMS[name]()
     best = exhaustive_search(problem).fun
     cells, gii = _pruned_cells(problem, above * best)
-    assert len(cells) > 100
+    assert len(cells) > 10
     n = gii.ndim
     for cell in cells:
         lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]

@@ -135,6 +135,11 @@ class Delta(Model):
             },
         )
 
+    def design_enclosure(self):
+        from ._enclosures import delta_designs
+
+        return delta_designs
+
     def compiled(self):
         from ._parallel_kernels import delta
 
