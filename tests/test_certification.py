@@ -137,9 +137,8 @@ def test_certify_on_the_command_line(tmp_path, capsys):
     assert certificate["cells"] > 0 and set(certificate["worst_pose"]) == {"x", "y", "theta"}
     assert "certified    GII in [" in capsys.readouterr().out
     assert main(["certify", str(path), *values, "--tolerance", "0"]) == 2
-    assert (
-        main(["certify", str(EXAMPLES / "rpr.toml"), "--set", "l=5", "--set", "t1=1", "--set", "f2=1"]) == 2
-    )
+    hexapod = ["--set", "base_radius=0.6", "--set", "platform_radius=0.4", "--set", "base_spread=20"]
+    assert main(["certify", str(EXAMPLES / "hexapod.toml"), *hexapod, "--set", "platform_spread=20"]) == 2
     assert "has no pose_enclosure()" in capsys.readouterr().err
 
 
@@ -173,3 +172,37 @@ def test_the_compiled_pass_gives_the_numpy_passs_certificate():
     assert compiled.lower == pytest.approx(plain.lower, rel=1e-9)
     assert compiled.upper == pytest.approx(plain.upper, rel=1e-9)
     assert abs(compiled.cells - plain.cells) <= 0.01 * plain.cells
+
+
+RPR = isoscale.get_model("planar-rpr")
+RPR_BOX = Grid(
+    [Axis.from_num("x", 5, 15, 3), Axis.from_num("y", -5, 5, 3), Axis.from_num("theta", -60, 60, 3)]
+)
+
+
+def test_the_rpr_enclosure_holds_at_sampled_poses_of_random_cells():
+    rng = np.random.default_rng(4)
+    for length in (0.5, 4.0, 12.0):
+        vector = RPR.single_design({"l": length})
+        lower = rng.uniform([-15, -15, -180], [14, 14, 170], (300, 3))
+        upper = lower + rng.uniform(0, 1, (300, 3)) * [1.0, 1.0, 10.0]
+        lo, hi, unbounded = RPR.pose_enclosure(vector, lower, upper)
+        poses = lower[:, None] + rng.uniform(size=(300, 40, 3)) * (upper - lower)[:, None]
+        matrix, valid = RPR.design_matrix(vector, poses)
+        rounding = 1e-13 * np.maximum(np.abs(matrix), 1.0)
+        inside = (matrix >= lo[:, None] - rounding) & (matrix <= hi[:, None] + rounding)
+        assert np.all(inside | unbounded[:, None, None, None] | ~valid[..., None, None])
+        assert (~unbounded).sum() > 250
+
+
+def test_the_rpr_certificate_brackets_the_gii_on_a_finer_grid():
+    s_t, s_j = isoscale.task_scaling([1, 3, 5], rotation=20), isoscale.joint_scaling([1, 2, 1])
+    certificate = certify_gii(RPR, {"l": 3.0}, RPR_BOX, s_t, s_j, tolerance=2e-3)
+    assert certificate.success and 0 < certificate.upper - certificate.lower <= 2e-3
+    fine = Grid(
+        [Axis.from_num("x", 5, 15, 41), Axis.from_num("y", -5, 5, 41), Axis.from_num("theta", -60, 60, 41)]
+    )
+    fine_gii = isoscale.evaluate_design(RPR, {"l": 3.0}, fine, s_t, s_j).gii
+    grid_gii = isoscale.evaluate_design(RPR, {"l": 3.0}, RPR_BOX, s_t, s_j).gii
+    assert certificate.lower <= fine_gii <= grid_gii
+    assert certificate.upper <= grid_gii + 1e-15

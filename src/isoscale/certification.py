@@ -88,7 +88,11 @@ class Certificate:
 
 def has_pose_enclosure(model: Model) -> bool:
     """Whether ``model`` encloses its design matrix over pose boxes (what :func:`certify_gii` needs)."""
-    return type(model).pose_enclosure is not Model.pose_enclosure
+    cls = type(model)
+    return (
+        cls.pose_enclosure is not Model.pose_enclosure
+        or cls.compiled_enclosure is not Model.compiled_enclosure
+    )
 
 
 def _compiled_pass(model: Model, design, left, right, transpose: bool):

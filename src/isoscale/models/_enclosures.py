@@ -717,3 +717,38 @@ def delta_designs(lower, upper, pose, options, out_lo, out_hi):
         if not (ok0 and ok1 and ok2):
             return False
     return True
+
+
+@njit(cache=True)
+def planar_rpr_poses(design, lower, upper, out_lo, out_hi):
+    """Entrywise bounds of the RPR Jacobian over the pose box ``[lower, upper]`` (x, y, theta deg).
+
+    The Jacobian ``[[-y, cos q1, -l sin theta], [x, sin q1, l cos theta], [1, 0, 1]]`` (see
+    :func:`planar_rpr_designs`) takes the pose box through ``x``, ``y``, ``theta`` and the
+    direction ``q1`` of the wrist ``w = p + l u(theta + pi)``, whose exact range is that of the
+    box's corners' arcs (:func:`_direction_range`). False where the wrist may reach the base joint.
+    """
+    l = design[0]
+    t0, t1 = lower[2] * _DEG, upper[2] * _DEG
+    widen = _ROUNDING * (1.0 + abs(t0) + abs(t1))
+    t0, t1 = t0 - widen, t1 + widen
+    w0, w1 = t0 + math.pi, t1 + math.pi
+    a0, a1, c0, s0, c1, s1, slack, ok = _direction_range(
+        lower[0], upper[0], lower[1], upper[1], abs(l), w0 if l >= 0 else t0, w1 if l >= 0 else t1,
+        math.cos(w0 if l >= 0 else t0), math.sin(w0 if l >= 0 else t0),
+        math.cos(w1 if l >= 0 else t1), math.sin(w1 if l >= 0 else t1),
+    )  # fmt: skip
+    if not ok:
+        return False
+    out_lo[0, 0], out_hi[0, 0] = -upper[1], -lower[1]
+    out_lo[1, 0], out_hi[1, 0] = lower[0], upper[0]
+    out_lo[0, 1], out_hi[0, 1] = _cosine_range(c0, c1, a0, a1, slack)
+    out_lo[1, 1], out_hi[1, 1] = _sine_range(s0, s1, a0, a1, slack)
+    cos_lo, cos_hi = iv.cos(t0, t1)
+    sin_lo, sin_hi = iv.sin(t0, t1)
+    out_lo[0, 2], out_hi[0, 2] = iv.scale(sin_lo, sin_hi, -l)
+    out_lo[1, 2], out_hi[1, 2] = iv.scale(cos_lo, cos_hi, l)
+    out_lo[2, 0] = out_hi[2, 0] = 1.0
+    out_lo[2, 1] = out_hi[2, 1] = 0.0
+    out_lo[2, 2] = out_hi[2, 2] = 1.0
+    return True

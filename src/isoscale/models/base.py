@@ -436,10 +436,21 @@ class Model(abc.ABC):
         Raises
         ------
         NotImplementedError
-            The base class has none: a model that has one can have its GII certified over
-            the continuous workspace (:func:`isoscale.certify_gii`).
+            The model has neither this nor :meth:`compiled_enclosure` (which this calls box by
+            box when a model has only that): a model that has one can have its GII certified
+            over the continuous workspace (:func:`isoscale.certify_gii`).
         """
-        raise NotImplementedError(f"model {self.name!r} has no pose_enclosure()")
+        enclosure = self.compiled_enclosure()
+        if enclosure is None:
+            raise NotImplementedError(f"model {self.name!r} has no pose_enclosure()")
+        design = np.ascontiguousarray(design, dtype=float)
+        lower = np.ascontiguousarray(lower, dtype=float)
+        upper = np.ascontiguousarray(upper, dtype=float)
+        shape = (len(lower), *self.matrix_shape)
+        lo, hi, unbounded = np.empty(shape), np.empty(shape), np.zeros(len(lower), dtype=bool)
+        for k in range(len(lower)):
+            unbounded[k] = not enclosure(design, lower[k], upper[k], lo[k], hi[k])
+        return lo, hi, unbounded
 
     def compiled_enclosure(self) -> Callable | None:
         """The compiled twin of :meth:`pose_enclosure` for one box, or None (the default).

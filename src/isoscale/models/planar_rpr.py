@@ -100,6 +100,11 @@ class PlanarRPR(PlanarSerialArm):
 
     prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
 
+    def compiled_enclosure(self):
+        from . import _enclosures
+
+        return _enclosures.planar_rpr_poses
+
     def design_enclosure(self):
         from . import _enclosures
 
