@@ -184,6 +184,16 @@ def _entry(a, i, j, tall):
     return a[i, j] if tall else a[j, i]
 
 
+@njit(cache=True, inline="always")
+def _singular_basis(a, work, basis, values, sweeps):
+    """:func:`_orthogonalize` a copy of ``a`` (its tall transpose if it is wide) in ``work``."""
+    tall = a.shape[0] >= a.shape[1]
+    for i in range(work.shape[0]):
+        for j in range(work.shape[1]):
+            work[i, j] = _entry(a, i, j, tall)
+    _orthogonalize(work, basis, values, sweeps)
+
+
 @njit(cache=True)
 def vector_bounds_any(a_c, a_r, work, basis, values):
     """:func:`vector_bounds` for any small shape: the ``min(rows, cols)``-th singular value.
@@ -194,11 +204,8 @@ def vector_bounds_any(a_c, a_r, work, basis, values):
     rows, cols = a_c.shape
     tall = rows >= cols
     p, q = work.shape
-    for i in range(p):
-        for j in range(q):
-            work[i, j] = _entry(a_c, i, j, tall)
     # Any orthonormal basis gives valid bounds: a few sweeps make them tight enough.
-    _orthogonalize(work, basis, values, 2)
+    _singular_basis(a_c, work, basis, values, 2)
     k_min, k_max = 0, 0
     for k in range(q):
         if values[k] < values[k_min]:
@@ -236,10 +243,5 @@ def point_extremes(a, work, basis, values):
         return extremes_3x3(a[0, 0], a[0, 1], a[0, 2], a[1, 0], a[1, 1], a[1, 2], a[2, 0], a[2, 1], a[2, 2])
     if rows == 2 and cols == 2:
         return extremes_2x2(a[0, 0], a[0, 1], a[1, 0], a[1, 1])
-    tall = rows >= cols
-    p, q = work.shape
-    for i in range(p):
-        for j in range(q):
-            work[i, j] = _entry(a, i, j, tall)
-    _orthogonalize(work, basis, values, 40)
+    _singular_basis(a, work, basis, values, 40)
     return values.min(), values.max()

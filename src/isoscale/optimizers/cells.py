@@ -27,7 +27,7 @@ from .base import Callback, Stopped
 from .culling import Culling, NoAllowedDesign
 from .evaluator import PairEvaluator
 from .progress import Progress
-from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
+from .result import OptimizeResult, no_allowed_design_result
 
 __all__ = ["CellCulling", "cell_culling", "has_design_enclosure"]
 
@@ -125,22 +125,14 @@ class CellCulling:
             stopped = True
         finally:
             display.close()
-        best = stats["best"]
-        nfev = evaluator.evaluations + stats["prepass_evaluations"] + stats.get("cell_evaluations", 0)
-        result = best_design_result(
-            self.problem,
-            evaluator.global_isotropy(np.array([best[1]])),
-            best[1],
-            analyse_infeasible=not stopped,
-            nfev=nfev,
-            nit=stats["iterations"],
-            candidates=stats["candidates"],
-            survivors=stats["survivors"],
-            seconds=time.perf_counter() - start,
-            method="cells",
+        return culling.result(
+            evaluator,
+            stats,
+            start,
+            stopped,
+            "cells",
             interval_evaluations=stats.get("interval_evaluations", 0),
         )
-        return stopped_by_callback(result) if stopped else result
 
     def _search(
         self, probes: list[int], gii: float, trace: int = 0

@@ -168,9 +168,34 @@ class Culling:
             stopped = True
         finally:
             display.close()
+        return self.result(
+            evaluator,
+            stats,
+            start,
+            stopped,
+            method,
+            blocks=stats.get("blocks", 0),
+            resumed=stats.get("resumed", 0),
+        )
+
+    def result(
+        self,
+        evaluator: PairEvaluator,
+        stats: dict[str, Any],
+        start: float,
+        stopped: bool,
+        method: str,
+        **extra,
+    ) -> OptimizeResult:
+        """The result of a run into ``stats`` (its incumbent ``stats["best"]``), timed from ``start``."""
         best = stats["best"]
-        # Before the record's own pass; with blocks, theirs too (made in other evaluators).
-        nfev = evaluator.evaluations + stats["prepass_evaluations"] + stats.get("block_evaluations", 0)
+        # Before the record's own pass; with blocks or cells, theirs too (made in other evaluators).
+        nfev = (
+            evaluator.evaluations
+            + stats["prepass_evaluations"]
+            + stats.get("block_evaluations", 0)
+            + stats.get("cell_evaluations", 0)
+        )
         result = best_design_result(
             self.problem,
             evaluator.global_isotropy(np.array([best[1]])),
@@ -182,8 +207,7 @@ class Culling:
             survivors=stats["survivors"],
             seconds=time.perf_counter() - start,
             method=method,
-            blocks=stats.get("blocks", 0),
-            resumed=stats.get("resumed", 0),
+            **extra,
         )
         return stopped_by_callback(result) if stopped else result
 
