@@ -456,6 +456,10 @@ def test_cells_take_no_cluster_options():
     with pytest.raises(ValueError, match="method 'cells' runs in one process and takes no checkpoint"):
         optimize(problem, "cells", checkpoint="run.json")
     assert optimize(problem, "auto", block_size=100).method.startswith("culling")
+    # Culling's options at their defaults ask for nothing: "auto" stays cells, "cells" runs.
+    assert optimize(problem, paper=False, checkpoint_interval=2.0).method == "cells"
+    assert optimize(problem, "cells", paper=False, compiled=True).method == "cells"
+    assert optimize(problem, paper=True).method == "culling (paper)"
 
 
 STUDY = """

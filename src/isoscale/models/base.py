@@ -469,7 +469,7 @@ class Model(abc.ABC):
         (shape :attr:`matrix_shape`) over every design ``lower <= design <= upper`` at ``pose``
         where the matrix exists, valid for the exact real function (rounded outward); False
         where it cannot bound them. With it, :class:`~isoscale.optimizers.CellCulling` prunes
-        whole boxes of designs (a 3 x 3 normalised matrix); parameters named in
+        whole boxes of designs (a normalised matrix of at most 7 x 7); parameters named in
         :attr:`single_valued_in_cells` are always single-valued in a cell.
         """
         return None

@@ -90,7 +90,8 @@ def _eigenvector(s, value, out):
         if norm > best:
             best = norm
             out[0], out[1], out[2] = x, y, z
-    if not best > 0.0:
+    # A tiny (subnormal) or overflowing norm would not make a unit vector: take e_1.
+    if not (1e-290 < best < np.inf):
         out[0], out[1], out[2] = 1.0, 0.0, 0.0
         return
     scale = 1.0 / math.sqrt(best)

@@ -1,8 +1,9 @@
 """Scalar interval arithmetic for compiled kernels, rounded outward, for enclosures of design matrices.
 
 Each function takes and returns interval ends as floats. Every operation rounds its result
-outward by one ulp (``nextafter``), which covers the half-ulp error of IEEE round-to-nearest, so
-each result encloses the exact real result for every point of its arguments. ``cos`` and ``sin``
+outward by at least one ulp (``x -/+ |x| eps -/+ the least subnormal``, see :func:`down`), which
+covers the half-ulp error of IEEE round-to-nearest, so each result encloses the exact real result
+for every point of its arguments. ``cos`` and ``sin``
 are widened by a few ulps more: the C library's are accurate to about one ulp, not correctly
 rounded.
 """

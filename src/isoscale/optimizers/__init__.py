@@ -42,8 +42,19 @@ METHODS: dict[str, type[Culling] | type[CellCulling] | type[ExhaustiveSearch]] =
 #: Every method name: "auto" is cell culling where it applies, else Culling (:func:`resolve_method`).
 METHOD_NAMES = ("auto", *METHODS)
 
-# Options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint) or as the paper.
+# Options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint), as the
+# paper writes it, or with the compiled pass switched off.
 _CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
+
+
+def _culling_options(options: dict[str, Any]) -> list[str]:
+    """The options among ``options`` whose values ask for per-design Culling (not its defaults)."""
+    asked = [k for k in ("client", "checkpoint", "block_size") if options.get(k) is not None]
+    if options.get("paper"):
+        asked.append("paper")
+    if options.get("compiled") is False:
+        asked.append("compiled")
+    return asked
 
 
 def resolve_method(method: str, problem: DesignProblem, options: dict[str, Any] | None = None) -> str:
@@ -54,7 +65,7 @@ def resolve_method(method: str, problem: DesignProblem, options: dict[str, Any] 
     check_name(method, METHOD_NAMES, "optimisation method")
     if method != "auto":
         return method
-    given = [k for k, v in (options or {}).items() if k in _CULLING_ONLY and v is not None]
+    given = _culling_options(options or {})
     cells = not given and problem.model.prefers_cells and has_design_enclosure(problem)
     return "cells" if cells else "culling"
 
@@ -68,8 +79,8 @@ def optimize(
     ----------
     problem : DesignProblem
     method : str
-        ``"auto"`` (the default: ``"cells"`` where the model has a design enclosure, else
-        ``"culling"``, see :func:`resolve_method`) or a key of :data:`METHODS`: ``"culling"``
+        ``"auto"`` (the default: ``"cells"`` where the model has a design enclosure and prefers
+        cells, else ``"culling"``, see :func:`resolve_method`) or a key of :data:`METHODS`: ``"culling"``
         (:class:`Culling`), ``"cells"`` (:class:`CellCulling`) or ``"exhaustive"``
         (:class:`ExhaustiveSearch`); all give the same design and GII.
     callback : callable, optional
@@ -88,10 +99,11 @@ def optimize(
     """
     method = resolve_method(method, problem, options)
     if method == "cells":
-        given = [k for k in _CULLING_ONLY if options.get(k) is not None]
+        given = _culling_options(options)
         if given:
             raise ValueError(
                 f"method 'cells' runs in one process and takes no {', '.join(given)}: "
                 f"use method 'culling' (or 'auto') for them"
             )
+        options = {k: v for k, v in options.items() if k not in _CULLING_ONLY}  # their defaults
     return METHODS[method](problem, callback=callback, **options).solve()

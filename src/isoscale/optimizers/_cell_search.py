@@ -79,8 +79,9 @@ def _cell_search(
     weights : ndarray, shape (n_axes,)
         A cell is halved along the axis of greatest ``weight x value extent``.
     cell_poses, leaf_poses : int
-        Poses tried per cell (after its parent's two extreme poses) and per one-design cell
-        (point evaluations, stopping at the first that culls it); a design none of them culls
+        Poses tried per cell beyond its parent's two extreme poses (a root has none: it tries
+        ``cell_poses + 2`` of the list) and per one-design cell (point evaluations, the parent's
+        extreme poses first, stopping at the first that culls it); a design none of them culls
         is a survivor.
     raw_shape, shape : ndarray of int64, shape (2,)
         The model's matrix and the normalised matrix.
@@ -124,129 +125,137 @@ def _cell_search(
         values_scratch = np.empty(work.shape[1])
         lo = np.empty(n_axes, dtype=np.int64)
         hi = np.empty(n_axes, dtype=np.int64)
-        tried = np.empty(cell_poses + 2, dtype=np.int64)
+        tried = np.empty(max(cell_poses + 2, leaf_poses), dtype=np.int64)
         # The pose is copied, not sliced: a view of the shared array would count references
         # atomically, which the threads contend for.
         point = np.empty(poses.shape[1])
-        if True:
-            top = 0
+        top = 0
+        for a in range(n_axes):
+            st_lo[0, a], st_hi[0, a] = roots_lo[root, a], roots_hi[root, a]
+        st_min[0] = -1
+        st_max[0] = -1
+        count, intervals, points, cells, pruned_cells = 0, 0, 0, 0, 0
+        while top >= 0:
             for a in range(n_axes):
-                st_lo[0, a], st_hi[0, a] = roots_lo[root, a], roots_hi[root, a]
-            st_min[0] = -1
-            st_max[0] = -1
-            count, intervals, points, cells, pruned_cells = 0, 0, 0, 0, 0
-            while top >= 0:
-                for a in range(n_axes):
-                    lo[a], hi[a] = st_lo[top, a], st_hi[top, a]
-                parent_min, parent_max = st_min[top], st_max[top]
-                top -= 1
-                cells += 1
-                _box(lo, hi, values, offsets, parameter_axis, parameter_value, actuator_axis,
-                     actuator_value, d_lo, d_hi, f_lo, f_hi)  # fmt: skip
-                leaf = True
-                for a in range(n_axes):
-                    if hi[a] > lo[a]:
-                        leaf = False
-                if leaf:
-                    culled = False
-                    if evaluate_leaves:
-                        s_min, s_max = np.inf, 0.0
-                        for j in range(min(leaf_poses, n_poses)):
-                            points += 1
-                            for k in range(point.size):
-                                point[k] = poses[order[j], k]
-                            if not matrix_fn(d_lo, point, options, j_lo):
-                                culled = threshold > 0.0
-                                break
-                            normalized_enclosure(
-                                relation, j_lo, j_lo, task, task_inverse, f_lo, f_lo, a_c, a_r
-                            )
-                            p_min, p_max = point_extremes(a_c, work, basis, values_scratch)
-                            s_min, s_max = min(s_min, p_min), max(s_max, p_max)
-                            if s_min < threshold * s_max:
-                                culled = True
-                                break
-                    if not culled:
-                        if count < capacity:
-                            flat = 0
-                            for a in range(n_axes):
-                                flat = flat * sizes[a] + lo[a]
-                            survivors[root, count] = flat
-                        count += 1
-                    continue
-                # The parent's extreme poses first, then the task's pose list.
-                upper, lower = np.inf, 0.0
-                best_min, best_max = parent_min, parent_max
-                n_tried, j, pruned = 0, -2, False
-                while n_tried < cell_poses + 2 and j < n_poses:
-                    if j == -2:
-                        pose = parent_min
-                    elif j == -1:
-                        pose = parent_max
-                    else:
-                        pose = order[j]
-                    j += 1
-                    if pose < 0:
-                        continue
-                    seen = False
-                    for t in range(n_tried):
-                        if tried[t] == pose:
-                            seen = True
-                    if seen:
-                        continue
-                    tried[n_tried] = pose
-                    n_tried += 1
-                    intervals += 1
-                    for k in range(point.size):
-                        point[k] = poses[pose, k]
-                    if not enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi):
-                        continue
-                    normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
-                    if square3:
-                        u, l = vector_bounds(a_c, a_r, gram, v, w)
-                    else:
-                        u, l = vector_bounds_any(a_c, a_r, work, basis, values_scratch)
-                    if u < upper:
-                        upper, best_min = u, pose
-                    if l > lower:
-                        lower, best_max = l, pose
-                    if upper < threshold * lower:
-                        pruned = True
-                        if j > 0:  # a pose of the list: to its front
-                            position = j - 1
-                            for t in range(position, 0, -1):
-                                order[t] = order[t - 1]
-                            order[0] = pose
-                        break
-                if pruned:
-                    if pruned_cells < trace.shape[1]:
+                lo[a], hi[a] = st_lo[top, a], st_hi[top, a]
+            parent_min, parent_max = st_min[top], st_max[top]
+            top -= 1
+            cells += 1
+            _box(lo, hi, values, offsets, parameter_axis, parameter_value, actuator_axis,
+                 actuator_value, d_lo, d_hi, f_lo, f_hi)  # fmt: skip
+            leaf = True
+            for a in range(n_axes):
+                if hi[a] > lo[a]:
+                    leaf = False
+            if leaf:
+                culled = False
+                if evaluate_leaves:
+                    # The parent's extreme poses first (likeliest to cull), then the list.
+                    s_min, s_max = np.inf, 0.0
+                    n_tried, j = 0, -2
+                    while n_tried < leaf_poses and j < n_poses:
+                        pose = parent_min if j == -2 else (parent_max if j == -1 else order[j])
+                        j += 1
+                        seen = pose < 0
+                        for t in range(n_tried):
+                            seen = seen or tried[t] == pose
+                        if seen:
+                            continue
+                        tried[n_tried] = pose
+                        n_tried += 1
+                        points += 1
+                        for k in range(point.size):
+                            point[k] = poses[pose, k]
+                        if not matrix_fn(d_lo, point, options, j_lo):
+                            culled = threshold > 0.0
+                            break
+                        normalized_enclosure(relation, j_lo, j_lo, task, task_inverse, f_lo, f_lo, a_c, a_r)
+                        p_min, p_max = point_extremes(a_c, work, basis, values_scratch)
+                        s_min, s_max = min(s_min, p_min), max(s_max, p_max)
+                        if s_min < threshold * s_max:
+                            culled = True
+                            break
+                if not culled:
+                    if count < capacity:
+                        flat = 0
                         for a in range(n_axes):
-                            trace[root, pruned_cells, a] = lo[a]
-                            trace[root, pruned_cells, n_axes + a] = hi[a]
-                        trace[root, pruned_cells, 2 * n_axes] = upper / lower
-                    pruned_cells += 1
+                            flat = flat * sizes[a] + lo[a]
+                        survivors[root, count] = flat
+                    count += 1
+                continue
+            # The parent's extreme poses first, then the task's pose list.
+            upper, lower = np.inf, 0.0
+            best_min, best_max = parent_min, parent_max
+            n_tried, j, pruned = 0, -2, False
+            while n_tried < cell_poses + 2 and j < n_poses:
+                if j == -2:
+                    pose = parent_min
+                elif j == -1:
+                    pose = parent_max
+                else:
+                    pose = order[j]
+                j += 1
+                if pose < 0:
                     continue
-                # Halve the axis of greatest weighted extent; the lower half is searched first.
-                axis, extent = -1, -1.0
-                for a in range(n_axes):
-                    if hi[a] > lo[a]:
-                        size = weights[a] * (values[offsets[a] + hi[a]] - values[offsets[a] + lo[a]])
-                        if size > extent:
-                            axis, extent = a, size
-                middle = (lo[axis] + hi[axis]) // 2
-                top += 1
-                for a in range(n_axes):
-                    st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
-                st_lo[top, axis] = middle + 1
-                st_min[top], st_max[top] = best_min, best_max
-                top += 1
-                for a in range(n_axes):
-                    st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
-                st_hi[top, axis] = middle
-                st_min[top], st_max[top] = best_min, best_max
-            counts[root] = count if count <= capacity else -1
-            tallies[root, 0], tallies[root, 1] = intervals, points
-            tallies[root, 2], tallies[root, 3] = cells, pruned_cells
+                seen = False
+                for t in range(n_tried):
+                    if tried[t] == pose:
+                        seen = True
+                if seen:
+                    continue
+                tried[n_tried] = pose
+                n_tried += 1
+                intervals += 1
+                for k in range(point.size):
+                    point[k] = poses[pose, k]
+                if not enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi):
+                    continue
+                normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
+                if square3:
+                    u, l = vector_bounds(a_c, a_r, gram, v, w)
+                else:
+                    u, l = vector_bounds_any(a_c, a_r, work, basis, values_scratch)
+                if u < upper:
+                    upper, best_min = u, pose
+                if l > lower:
+                    lower, best_max = l, pose
+                if upper < threshold * lower:
+                    pruned = True
+                    if j > 0:  # a pose of the list: to its front
+                        position = j - 1
+                        for t in range(position, 0, -1):
+                            order[t] = order[t - 1]
+                        order[0] = pose
+                    break
+            if pruned:
+                if pruned_cells < trace.shape[1]:
+                    for a in range(n_axes):
+                        trace[root, pruned_cells, a] = lo[a]
+                        trace[root, pruned_cells, n_axes + a] = hi[a]
+                    trace[root, pruned_cells, 2 * n_axes] = upper / lower
+                pruned_cells += 1
+                continue
+            # Halve the axis of greatest weighted extent; the lower half is searched first.
+            axis, extent = -1, -1.0
+            for a in range(n_axes):
+                if hi[a] > lo[a]:
+                    size = weights[a] * (values[offsets[a] + hi[a]] - values[offsets[a] + lo[a]])
+                    if size > extent:
+                        axis, extent = a, size
+            middle = (lo[axis] + hi[axis]) // 2
+            top += 1
+            for a in range(n_axes):
+                st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
+            st_lo[top, axis] = middle + 1
+            st_min[top], st_max[top] = best_min, best_max
+            top += 1
+            for a in range(n_axes):
+                st_lo[top, a], st_hi[top, a] = lo[a], hi[a]
+            st_hi[top, axis] = middle
+            st_min[top], st_max[top] = best_min, best_max
+        counts[root] = count if count <= capacity else -1
+        tallies[root, 0], tallies[root, 1] = intervals, points
+        tallies[root, 2], tallies[root, 3] = cells, pruned_cells
 
 
 CELL_SEARCH = EntryTemplate(

@@ -363,17 +363,27 @@ def _sources(*py_funcs: Callable[..., Any], template: EntryTemplate = FUSED) -> 
 
     Numba keys a cached entry on its own file only, so the hash must change whenever any of it
     does: this module, the template's and the functions' modules, and the modules of the
-    globals they name (the helpers they inline, constants), one step deep.
+    globals they name (the helpers they inline, constants), following compiled helpers three
+    calls deep.
     """
     modules: set[Any] = {sys.modules[__name__]}
-    for py_func in (template.function, *py_funcs):
+    # The functions, and the compiled functions they call, three calls deep.
+    queue, seen = [(f, 0) for f in (template.function, *py_funcs)], set()
+    while queue:
+        py_func, depth = queue.pop()
+        if py_func in seen:
+            continue
+        seen.add(py_func)
         modules.add(inspect.getmodule(py_func))
         for name in py_func.__code__.co_names:
             value = py_func.__globals__.get(name)
-            owner = value if inspect.ismodule(value) else inspect.getmodule(getattr(value, "py_func", value))
+            inner = getattr(value, "py_func", None)
+            owner = value if inspect.ismodule(value) else inspect.getmodule(inner or value)
             # Only modules with Python source (an extension module such as math has none to hash).
             if owner is not None and str(getattr(owner, "__file__", None)).endswith(".py"):
                 modules.add(owner)
+            if inner is not None and depth < 3:
+                queue.append((inner, depth + 1))
     texts = sorted(inspect.getsource(m) for m in modules if m is not None)
     return "\n".join(texts) + _ENTRY
 

@@ -6,8 +6,9 @@ depth first in cells, boxes of neighbouring designs: at a few poses the model en
 matrix over the whole cell (:meth:`~isoscale.Model.design_enclosure`), and singular-vector bounds
 of the normalised enclosure bound every design's GII from above (see :mod:`isoscale.numerics._cell_bounds`). A
 cell whose bound is below the incumbent's GII is pruned with all its designs; others are halved.
-One-design cells are evaluated at a few poses, as Culling's first pass does; the designs left go
-to ordinary Culling against the incumbent. The bounds hold for the exact real functions (interval
+One-design cells are evaluated at a few poses, as Culling's first pass does (2 x 2 and 3 x 3
+matrices without constraints; otherwise they go on as they are); the designs left go to ordinary
+Culling against the incumbent. The bounds hold for the exact real functions (interval
 arithmetic rounded outward, and a relative margin of 1e-10 for the point evaluators' rounding),
 so the answer is exhaustive search's: the same design and GII, ties to the lowest flat index.
 """
