@@ -25,33 +25,33 @@ from ._fused import EntryTemplate
 
 
 @njit(cache=True, inline="always")
-def _box(
-    lo,
-    hi,
-    values,
-    offsets,
-    parameter_axis,
-    parameter_value,
-    actuator_axis,
-    actuator_value,
-    d_lo,
-    d_hi,
-    f_lo,
-    f_hi,
-):
-    """The designs' and actuator maxima's ranges over the cell ``[lo, hi]`` (value indices)."""
-    for k in range(d_lo.size):
-        axis = parameter_axis[k]
+def _ranges(lo, hi, values, offsets, source_axis, constant, out_lo, out_hi):
+    """Each entry's range over the cell ``[lo, hi]`` (value indices): its axis's values there, or
+    its constant where ``source_axis`` is -1 (see ``DesignProblem``)."""
+    for k in range(out_lo.size):
+        axis = source_axis[k]
         if axis >= 0:
-            d_lo[k], d_hi[k] = values[offsets[axis] + lo[axis]], values[offsets[axis] + hi[axis]]
+            out_lo[k], out_hi[k] = values[offsets[axis] + lo[axis]], values[offsets[axis] + hi[axis]]
         else:
-            d_lo[k] = d_hi[k] = parameter_value[k]
-    for k in range(f_lo.size):
-        axis = actuator_axis[k]
-        if axis >= 0:
-            f_lo[k], f_hi[k] = values[offsets[axis] + lo[axis]], values[offsets[axis] + hi[axis]]
-        else:
-            f_lo[k] = f_hi[k] = actuator_value[k]
+            out_lo[k] = out_hi[k] = constant[k]
+
+
+@njit(cache=True, inline="always")
+def _next_pose(j, parent_min, parent_max, order, tried, n_tried):
+    """The next pose to try from position ``j`` (-2, -1: the parent's two extreme poses, then
+    the pose list), skipping those in ``tried[:n_tried]``: ``(pose, next j)``, pose -1 at the end."""
+    while j < order.size:
+        pose = parent_min if j == -2 else (parent_max if j == -1 else order[j])
+        j += 1
+        if pose < 0:
+            continue
+        seen = False
+        for t in range(n_tried):
+            if tried[t] == pose:
+                seen = True
+        if not seen:
+            return pose, j
+    return -1, j
 
 
 def _cell_search(
@@ -99,7 +99,6 @@ def _cell_search(
         none).
     """
     n_axes = sizes.size
-    n_poses = pose_order.size
     capacity = survivors.shape[1]
     depth = 4 * 64
     for root in prange(roots_lo.shape[0]):
@@ -141,8 +140,8 @@ def _cell_search(
             parent_min, parent_max = st_min[top], st_max[top]
             top -= 1
             cells += 1
-            _box(lo, hi, values, offsets, parameter_axis, parameter_value, actuator_axis,
-                 actuator_value, d_lo, d_hi, f_lo, f_hi)  # fmt: skip
+            _ranges(lo, hi, values, offsets, parameter_axis, parameter_value, d_lo, d_hi)
+            _ranges(lo, hi, values, offsets, actuator_axis, actuator_value, f_lo, f_hi)
             leaf = True
             for a in range(n_axes):
                 if hi[a] > lo[a]:
@@ -153,14 +152,10 @@ def _cell_search(
                     # The parent's extreme poses first (likeliest to cull), then the list.
                     s_min, s_max = np.inf, 0.0
                     n_tried, j = 0, -2
-                    while n_tried < leaf_poses and j < n_poses:
-                        pose = parent_min if j == -2 else (parent_max if j == -1 else order[j])
-                        j += 1
-                        seen = pose < 0
-                        for t in range(n_tried):
-                            seen = seen or tried[t] == pose
-                        if seen:
-                            continue
+                    while n_tried < leaf_poses:
+                        pose, j = _next_pose(j, parent_min, parent_max, order, tried, n_tried)
+                        if pose < 0:
+                            break
                         tried[n_tried] = pose
                         n_tried += 1
                         points += 1
@@ -187,22 +182,10 @@ def _cell_search(
             upper, lower = np.inf, 0.0
             best_min, best_max = parent_min, parent_max
             n_tried, j, pruned = 0, -2, False
-            while n_tried < cell_poses + 2 and j < n_poses:
-                if j == -2:
-                    pose = parent_min
-                elif j == -1:
-                    pose = parent_max
-                else:
-                    pose = order[j]
-                j += 1
+            while n_tried < cell_poses + 2:
+                pose, j = _next_pose(j, parent_min, parent_max, order, tried, n_tried)
                 if pose < 0:
-                    continue
-                seen = False
-                for t in range(n_tried):
-                    if tried[t] == pose:
-                        seen = True
-                if seen:
-                    continue
+                    break
                 tried[n_tried] = pose
                 n_tried += 1
                 intervals += 1
@@ -261,7 +244,7 @@ def _cell_search(
 CELL_SEARCH = EntryTemplate(
     _cell_search,
     ("matrix_fn", "enclosure_fn"),
-    "from isoscale.optimizers._cell_search import _box\n"
+    "from isoscale.optimizers._cell_search import _next_pose, _ranges\n"
     "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds, "
     "vector_bounds_any",
     "isoscale_cells",
