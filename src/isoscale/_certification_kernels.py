@@ -7,32 +7,14 @@ entry point (:func:`isoscale.optimizers._fused.entry_for`), cached on disk for a
 import numpy as np
 from numba import njit, prange
 
-from .numerics._svd_kernels import extremes_3x3
+from .numerics._cell_bounds import normalized_enclosure, point_extremes
 from .optimizers._fused import EntryTemplate
-
-_EPS = np.finfo(np.float64).eps
-
-
-@njit(cache=True, inline="always")
-def _product(a, b, c):
-    """``a @ b @ c`` of 3 x 3 arrays, by hand (Numba's ``@`` needs SciPy's BLAS)."""
-    ab = np.zeros((3, 3))
-    out = np.zeros((3, 3))
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                ab[i, j] += a[i, k] * b[k, j]
-    for i in range(3):
-        for j in range(3):
-            for k in range(3):
-                out[i, j] += ab[i, k] * c[k, j]
-    return out
 
 
 def _pose_cells(
     matrix_fn,
     enclosure_fn,
-    options, design, left, right, transpose, lower, upper, slack, out,
+    options, design, relation, task, task_inverse, actuators, lower, upper, slack, out,
 ):  # fmt: skip
     """Per cell k: ``out[k] = (low, high, centre sigma_min, centre sigma_max)``.
 
@@ -41,45 +23,31 @@ def _pose_cells(
 
     ``low``/``high`` bound sigma_min/sigma_max over the cell (Weyl, ``-inf``/``inf`` where the
     enclosure is unbounded); the centre values are the matrix's at the cell's centre pose (0 where
-    it does not exist). The normalised matrix is ``left @ op(J) @ right`` (op: transpose or not).
+    it does not exist). The matrix is normalised (``relation``, ``S_T`` and its inverse, the
+    diagonal ``actuators`` of ``S_J``) as cell culling normalises its enclosures.
     """
-    abs_left, abs_right = np.abs(left), np.abs(right)
     for k in prange(lower.shape[0]):
         j_lo = np.empty((3, 3))
         j_hi = np.empty((3, 3))
-        j_c = np.empty((3, 3))
-        j_r = np.empty((3, 3))
+        a_c = np.empty((3, 3))
+        a_r = np.empty((3, 3))
+        work = np.empty((3, 3))
+        basis = np.empty((3, 3))
+        values = np.empty(3)
         bounded = enclosure_fn(design, lower[k], upper[k], j_lo, j_hi)
-        for i in range(3):
-            for j in range(3):
-                a, b = (j, i) if transpose else (i, j)
-                centre = 0.5 * (j_lo[a, b] + j_hi[a, b])
-                j_c[i, j] = centre
-                j_r[i, j] = max(
-                    np.nextafter(j_hi[a, b] - centre, np.inf), np.nextafter(centre - j_lo[a, b], np.inf)
-                )
-        a_c = _product(left, j_c, right)
-        a_r = _product(abs_left, j_r, abs_right) + 10 * _EPS * _product(abs_left, np.abs(j_c), abs_right)
-        c_min, c_max = extremes_3x3(
-            a_c[0, 0], a_c[0, 1], a_c[0, 2], a_c[1, 0], a_c[1, 1], a_c[1, 2], a_c[2, 0], a_c[2, 1], a_c[2, 2]
-        )
-        _, r_max = extremes_3x3(
-            a_r[0, 0], a_r[0, 1], a_r[0, 2], a_r[1, 0], a_r[1, 1], a_r[1, 2], a_r[2, 0], a_r[2, 1], a_r[2, 2]
-        )
+        normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, actuators, actuators, a_c, a_r)
+        c_min, c_max = point_extremes(a_c, work, basis, values)
+        # ||E||_2 <= || |E| ||_2 <= ||a_r||_2 for |E| <= a_r entrywise (Perron-Frobenius).
+        r_max = point_extremes(a_r, work, basis, values)[1]
         radius = r_max + slack * (c_max + r_max)
         if bounded:
             out[k, 0], out[k, 1] = c_min - radius, c_max + radius
         else:
             out[k, 0], out[k, 1] = -np.inf, np.inf
         pose = 0.5 * (lower[k] + upper[k])
-        matrix = np.zeros((3, 3))
-        if matrix_fn(design, pose, options, matrix):
-            op = matrix.T.copy() if transpose else matrix
-            a = _product(left, op, right)
-            p_min, p_max = extremes_3x3(
-                a[0, 0], a[0, 1], a[0, 2], a[1, 0], a[1, 1], a[1, 2], a[2, 0], a[2, 1], a[2, 2]
-            )
-            out[k, 2], out[k, 3] = p_min, p_max
+        if matrix_fn(design, pose, options, j_lo):
+            normalized_enclosure(relation, j_lo, j_lo, task, task_inverse, actuators, actuators, a_c, a_r)
+            out[k, 2], out[k, 3] = point_extremes(a_c, work, basis, values)
         else:
             out[k, 2], out[k, 3] = 0.0, 0.0
 
@@ -87,8 +55,7 @@ def _pose_cells(
 POSE_CELLS = EntryTemplate(
     _pose_cells,
     ("matrix_fn", "enclosure_fn"),
-    "from isoscale._certification_kernels import _EPS, _product\n"
-    "from isoscale.numerics._svd_kernels import extremes_3x3",
+    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes",
     "isoscale_certify",
     njit(parallel=True)(_pose_cells),
 )

@@ -95,23 +95,32 @@ def has_pose_enclosure(model: Model) -> bool:
     )
 
 
-def _compiled_pass(model: Model, design, left, right, transpose: bool):
+def _compiled_pass(model: Model, design, task_scaling, joint_scaling):
     """The compiled cell pass of 3 x 3 normalised matrices: ``(lower, upper) -> (low, high,
     centre sigma_min, centre sigma_max)``, or None (the NumPy pass is used)."""
     enclosure, kernel = model.compiled_enclosure(), model.compiled()
-    if enclosure is None or kernel is None or left.shape != (3, 3) or right.shape != (3, 3):
+    actuators = np.diag(joint_scaling).copy()
+    if (
+        enclosure is None
+        or kernel is None
+        or task_scaling.shape != (3, 3)
+        or not np.array_equal(joint_scaling, np.diag(actuators))  # S_J diagonal, as it is built
+    ):
         return None
     from ._certification_kernels import POSE_CELLS
+    from .numerics.scaling import RELATION_CODES
     from .optimizers._fused import entry_for
 
     cells, cached = entry_for(POSE_CELLS, kernel[0], enclosure)
     functions = () if cached else (kernel[0], enclosure)
     options = np.asarray(kernel[1], dtype=np.float64)
+    relation = RELATION_CODES[model.relation.value]
+    task, task_inverse = np.ascontiguousarray(task_scaling), np.ascontiguousarray(np.linalg.inv(task_scaling))
 
     def run(lower: NDArray[np.float64], upper: NDArray[np.float64]):
         out = np.empty((len(lower), 4))
         cells(
-            *functions, options, design, left, right, transpose,
+            *functions, options, design, relation, task, task_inverse, actuators,
             np.ascontiguousarray(lower), np.ascontiguousarray(upper), _SV_SLACK, out,
         )  # fmt: skip
         return out[:, 0], out[:, 1], out[:, 2], out[:, 3]
@@ -191,7 +200,7 @@ def certify_gii(
             unbounded, np.inf, centre_high + radius
         )
 
-    compiled = _compiled_pass(model, design, left, right, transpose)
+    compiled = _compiled_pass(model, design, s_t, s_j)
 
     # The grid: the first upper bound, and the first cells (between neighbouring grid values).
     grid_min, grid_max = point_values(workspace.points())
