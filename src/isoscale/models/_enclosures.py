@@ -314,9 +314,12 @@ def planar_3rpr(design, lower, upper, out_lo, out_hi):
 
 @njit(cache=True)
 def planar_3rpr_poses(design, lower, upper, out_lo, out_hi, bounded):
-    """:func:`planar_3rpr` for k boxes (``lower``, ``upper`` shape (k, 3); out shape (k, 3, 3))."""
+    """:func:`planar_3rpr` for k boxes (``lower``, ``upper`` shape (k, 3); out shape (k, 3, 3));
+    an unbounded box gets ``[-inf, inf]``."""
     for k in range(lower.shape[0]):
         bounded[k] = planar_3rpr(design, lower[k], upper[k], out_lo[k], out_hi[k])
+        if not bounded[k]:
+            out_lo[k], out_hi[k] = -np.inf, np.inf
 
 
 @njit(cache=True, inline="always")

@@ -431,7 +431,7 @@ class Model(abc.ABC):
             Every entry of the matrix at every pose of box j lies in ``[lo[j], hi[j]]``
             (for the exact real function: rounded outward).
         unbounded : ndarray of bool, shape (k,)
-            Boxes where the matrix may not exist (no bound there).
+            Boxes where the matrix may not exist (no bound there: ``[-inf, inf]``).
 
         Raises
         ------
@@ -450,6 +450,7 @@ class Model(abc.ABC):
         lo, hi, unbounded = np.empty(shape), np.empty(shape), np.zeros(len(lower), dtype=bool)
         for k in range(len(lower)):
             unbounded[k] = not enclosure(design, lower[k], upper[k], lo[k], hi[k])
+        lo[unbounded], hi[unbounded] = -np.inf, np.inf
         return lo, hi, unbounded
 
     def compiled_enclosure(self) -> Callable | None:
