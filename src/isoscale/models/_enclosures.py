@@ -181,6 +181,32 @@ def planar_3rpr_designs(lower, upper, pose, options, out_lo, out_hi):
 
 
 @njit(cache=True)
+def _wrist_segment(x, y, c, s, l0, l1):
+    """The wrist ``w = p - l (c, s)`` for ``l`` in ``[l0, l1]`` (a segment), seen from the base.
+
+    Returns ``(near, far, a0, a1, c0, s0, c1, s1, slack, bounded)``: its least and greatest
+    distance, the range ``[a0, a1]`` of its direction (monotone along a segment that misses the
+    base) with the cosines and sines of the ends, and their rounding ``slack``; not bounded where
+    it passes within rounding of the base.
+    """
+    nearest = min(max(x * c + y * s, l0), l1)
+    near = math.hypot(x - nearest * c, y - nearest * s)
+    scale = abs(x) + abs(y) + max(abs(l0), abs(l1))
+    if not near > 1e-9 * scale:
+        return near, 0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, False
+    slack = _ROUNDING * (1.0 + scale / near)
+    x0, y0 = x - l0 * c, y - l0 * s
+    x1, y1 = x - l1 * c, y - l1 * s
+    a0 = math.atan2(y0, x0)
+    a1 = _lift(math.atan2(y1, x1), a0)
+    q0, q1 = math.sqrt(x0 * x0 + y0 * y0), math.sqrt(x1 * x1 + y1 * y1)
+    c0, s0, c1, s1 = x0 / q0, y0 / q0, x1 / q1, y1 / q1
+    if a1 < a0:
+        a0, a1, c0, s0, c1, s1 = a1, a0, c1, s1, c0, s0
+    return near, max(q0, q1), a0, a1, c0, s0, c1, s1, slack, True
+
+
+@njit(cache=True)
 def planar_rpr_designs(lower, upper, pose, options, out_lo, out_hi):
     """Entrywise bounds of the RPR Jacobian over the design box ``[l0, l1]`` at one pose.
 
@@ -195,20 +221,9 @@ def planar_rpr_designs(lower, upper, pose, options, out_lo, out_hi):
     c, s = math.cos(phi), math.sin(phi)
     l0, l1 = lower[0], upper[0]
     # The closest point of the segment to the base joint.
-    nearest = min(max(x * c + y * s, l0), l1)
-    distance = math.hypot(x - nearest * c, y - nearest * s)
-    scale = abs(x) + abs(y) + max(abs(l0), abs(l1))
-    if not distance > 1e-9 * scale:
+    _, _, a0, a1, c0, s0, c1, s1, slack, ok = _wrist_segment(x, y, c, s, l0, l1)
+    if not ok:
         return False
-    slack = _ROUNDING * (1.0 + scale / distance)
-    x0, y0 = x - l0 * c, y - l0 * s
-    x1, y1 = x - l1 * c, y - l1 * s
-    a0 = math.atan2(y0, x0)
-    a1 = _lift(math.atan2(y1, x1), a0)
-    c0, s0 = _end(x0, y0)
-    c1, s1 = _end(x1, y1)
-    if a1 < a0:
-        a0, a1, c0, s0, c1, s1 = a1, a0, c1, s1, c0, s0
     out_lo[0, 0] = out_hi[0, 0] = -y
     out_lo[1, 0] = out_hi[1, 0] = x
     out_lo[0, 1], out_hi[0, 1] = _cosine_range(c0, c1, a0, a1, slack)
@@ -374,17 +389,10 @@ def planar_rrr_designs(lower, upper, pose, options, out_lo, out_hi):
     if not (l1a > 0.0 and l2a > 0.0):
         return False
     # The wrist segment: its distance range from the base and its directions.
-    nearest = min(max(x * c + y * s, l3a), l3b)
-    r0 = math.hypot(x - nearest * c, y - nearest * s)
-    ends = (math.hypot(x - l3a * c, y - l3a * s), math.hypot(x - l3b * c, y - l3b * s))
-    r1 = max(ends[0], ends[1])
-    scale = abs(x) + abs(y) + max(abs(l3a), abs(l3b))
-    if not r0 > 1e-9 * scale:
+    r0, r1, b0, b1, _, _, _, _, slack, ok = _wrist_segment(x, y, c, s, l3a, l3b)
+    if not ok:
         return False
-    slack = _ROUNDING * (1.0 + scale / r0)
-    b0 = math.atan2(y - l3a * s, x - l3a * c)
-    b1 = _lift(math.atan2(y - l3b * s, x - l3b * c), b0)
-    b0, b1 = min(b0, b1) - slack, max(b0, b1) + slack
+    b0, b1 = b0 - slack, b1 + slack
     r0, r1 = r0 * (1.0 - _ROUNDING), r1 * (1.0 + _ROUNDING)
     k0, k1 = _base_angle_cosine_range(l1a, l1b, l2a, l2b, r0, r1)
     # Only designs that reach the pose count: their cosine lies in [-1, 1]; rounding widens it.
