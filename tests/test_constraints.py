@@ -1,11 +1,14 @@
 """Constraints compare within a relative tolerance: the same designs in metres, centimetres, millimetres."""
 
+import copy
+import json
 import tomllib
 
 import numpy as np
 import pytest
 
 from isoscale import Constraint
+from isoscale.cli.main import main
 from isoscale.studies import optimize_study, parse_study
 
 
@@ -82,3 +85,60 @@ def test_a_constrained_study_has_the_same_optimum_in_m_cm_and_mm():
         assert results[unit].index == metres.index, unit
         assert results[unit].fun == pytest.approx(metres.fun, rel=1e-9)
         assert results[unit].x["l1"] == pytest.approx(metres.x["l1"] * scale, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    "text, values, expected",
+    [
+        # a side that is infinite or NaN fails, whatever the tolerance would say
+        ("1 / (l2 - 2) <= 1000", {"l2": np.array([1.0, 2.0, 3.0])}, [True, False, True]),
+        ("1 / (l1 - l1) <= 5", {"l1": np.array([1.0, 5.0])}, [False, False]),
+        ("l1*1e200*1e200 <= 5", {"l1": np.array([1.0, 5.0])}, [False, False]),
+        ("-l1*1e200*1e200 <= 5", {"l1": np.array([1.0, 5.0])}, [False, False]),
+        ("sqrt(l1 - 3) <= 5", {"l1": np.array([1.0, 5.0])}, [False, True]),
+        # an overflow that does not reach the compared value sets no (infinite) tolerance
+        ("min(l1, 1e200*1e200) <= 5", {"l1": np.array([1.0, 5.0, 5.000001])}, [True, True, False]),
+        ("l1 + 1e200*1e200 - 1e200*1e200 <= 5", {"l1": np.array([1.0])}, [False]),
+    ],
+)
+def test_a_side_that_is_not_finite_breaks_the_constraint(text, values, expected):
+    np.testing.assert_array_equal(Constraint(text)(values), expected)
+
+
+def test_a_division_by_zero_excludes_just_that_design():
+    base = _study("cm", 100)
+    free = optimize_study(base)
+    excluded = free.x["l2"]
+    data = copy.deepcopy(base.data)
+    data["constraints"] = {"where": [f"1 / (l2 - {excluded:g}) <= 1000"]}
+    constrained = optimize_study(parse_study(data, "l2 != optimum"))
+    # the reference: the same design space without that value of l2 on its axis
+    reference = copy.deepcopy(base.data)
+    del reference["constraints"]
+    values = base.design["l2"].values
+    reference["design"]["l2"] = [float(v) for v in values if v != excluded]
+    expected = optimize_study(parse_study(reference, "l2 axis without the optimum"))
+    assert constrained.success and constrained.x["l2"] != excluded
+    assert constrained.x == expected.x
+    assert constrained.fun == pytest.approx(expected.fun, rel=1e-12)
+    assert constrained.fun < free.fun
+
+
+@pytest.mark.parametrize("where", ["1 / (l1 - l1) <= 5", "l1*1e200*1e200 <= 5"])
+def test_a_constraint_that_is_never_finite_leaves_no_feasible_design(tmp_path, capsys, where):
+    data = copy.deepcopy(_study("cm", 100).data)
+    data["constraints"] = {"where": [where]}
+    path = tmp_path / "never.toml"
+    path.write_text(_toml(data), encoding="utf-8")
+    assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 3
+    out = capsys.readouterr().out
+    assert "constraint" in out
+    document = json.loads((tmp_path / "r.json").read_text())
+    assert document["best"]["feasible"] is False
+    assert sum(document["stats"]["infeasible"].values()) == document["stats"]["designs"]
+
+
+def _toml(data: dict) -> str:
+    from test_study_fuzz import toml_document
+
+    return toml_document(data)

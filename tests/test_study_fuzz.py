@@ -24,7 +24,8 @@ from isoscale.cli.main import main
 from isoscale.studies import StudyError, load_study
 
 SMALL = Path(__file__).parent / "studies" / "small.toml"
-BASE = tomllib.loads(SMALL.read_text(encoding="utf-8"))
+# With a constraint, so that mutations reach constraints.where too (non-finite sides among them).
+BASE = tomllib.loads(SMALL.read_text(encoding="utf-8")) | {"constraints": {"where": ["l1 + l2 <= 15"]}}
 
 
 def toml_value(value: Any) -> str:
@@ -86,6 +87,9 @@ scalars = st.one_of(
             "log",
             "x",
             "l1 <= 1",
+            "1 / (l1 - l1) <= 5",
+            "l1*1e200*1e200 <= 5",
+            "1 / (l1 - 0.1) <= 1000",
             "10**10**8 cm",
             "2**2000 cm",
             "5 N*cm**(10**10)",

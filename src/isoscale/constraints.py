@@ -8,15 +8,20 @@ of parameter values, so a whole chunk of a design space is checked at once.
 
 Comparisons allow for rounding: ``a <= b`` holds when ``a <= b + tol`` and
 ``a < b`` when ``a < b - tol``, with ``tol`` :data:`RELATIVE_TOLERANCE` (1e-9)
-of the largest magnitude among the numbers that went into either side. So
-``l1 + l2 <= 0.30`` holds at l1 = 0.165, l2 = 0.135 (whose sum is
+of the largest finite magnitude among the numbers that went into either side.
+So ``l1 + l2 <= 0.30`` holds at l1 = 0.165, l2 = 0.135 (whose sum is
 0.30000000000000004 in floating point) and a study gives the same designs in
 metres, centimetres or millimetres.
+
+A comparison whose side is not finite (an overflow to infinity, a division by
+zero, NaN) fails for that design: ``1 / (l2 - 2) <= 1000`` excludes l2 = 2,
+and an expression that is never finite makes every design break the constraint.
 """
 
 from __future__ import annotations
 
 import ast
+import functools
 import math
 import operator
 from collections.abc import Callable, Iterable, Mapping
@@ -176,15 +181,18 @@ class Constraint:
             result: Any = True
             for op, comparator in zip(node.ops, node.comparators, strict=True):
                 right, right_scale = self._evaluate(comparator, values)
-                tolerance = RELATIVE_TOLERANCE * np.maximum(left_scale, right_scale)
-                result = np.logical_and(result, _COMPARE[type(op)](left, right, tolerance))
+                # An infinite magnitude would make the tolerance infinite and the comparison hold
+                # whatever the values: only finite magnitudes set it, and a side that is not finite fails.
+                tolerance = RELATIVE_TOLERANCE * np.maximum(_finite(left_scale), _finite(right_scale))
+                holds = _COMPARE[type(op)](left, right, tolerance)
+                result = np.logical_and(result, holds & np.isfinite(left) & np.isfinite(right))
                 left, left_scale = right, right_scale
             return result, 0.0
         if isinstance(node, ast.BinOp):
             (a, a_scale), (b, b_scale) = self._evaluate(node.left, values), self._evaluate(node.right, values)
             value = _BINARY[type(node.op)](a, b)
             if isinstance(node.op, ast.Add | ast.Sub):
-                return value, np.maximum(a_scale, b_scale)
+                return value, np.maximum(_finite(a_scale), _finite(b_scale))
             return value, np.abs(value)
         if isinstance(node, ast.UnaryOp):
             value, scale = self._evaluate(node.operand, values)
@@ -197,8 +205,13 @@ class Constraint:
             arguments = [self._evaluate(a, values) for a in node.args]
             value = _FUNCTIONS[node.func.id](*(v for v, _ in arguments))
             if node.func.id in ("abs", "min", "max"):  # the value is an argument's, with its scale
-                return value, np.maximum.reduce([s for _, s in arguments])
+                return value, functools.reduce(np.maximum, [_finite(s) for _, s in arguments])
             return value, np.abs(value)
         assert isinstance(node, ast.Constant) and isinstance(node.value, int | float)  # by _check
         value = np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error
         return value, np.abs(value)
+
+
+def _finite(scale: Any) -> Any:
+    """``scale`` with its infinite or NaN magnitudes as 0: they bound no rounding error."""
+    return np.where(np.isfinite(scale), scale, 0.0)
