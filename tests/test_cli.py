@@ -42,6 +42,21 @@ def test_module_entry_point_and_light_import():
     assert run.stdout.strip() == "[]"
 
 
+def test_version_prints_the_package_version(capsys):
+    import importlib.metadata
+
+    import isoscale
+
+    run = subprocess.run([sys.executable, "-m", "isoscale", "--version"], capture_output=True, text=True)
+    assert (run.returncode, run.stdout) == (0, f"isoscale {isoscale.__version__}\n")
+    with pytest.raises(SystemExit) as exit_info:  # argparse's --version ends the parse
+        main(["--version"])
+    assert exit_info.value.code == 0 and capsys.readouterr().out == f"isoscale {isoscale.__version__}\n"
+    # one version, written once (src/isoscale/_version.py): the installed metadata reads the same
+    assert isoscale.__version__.count(".") == 2 and isoscale.__version__.replace(".", "").isdigit()
+    assert importlib.metadata.version("isoscale") == isoscale.__version__
+
+
 def test_plots_leave_the_users_backend_alone(tmp_path):
     # A user's backend (here svg, as a notebook would have its own) survives importing the plots
     # and writing pictures from the command line, and no pyplot figure is left open.

@@ -10,6 +10,7 @@ Only NumPy is imported here; the compiled kernels (Numba), Pint (units of
 study files) and matplotlib (:mod:`isoscale.plots`) load on first use.
 """
 
+from ._version import __version__ as __version__  # re-exported: isoscale.__version__
 from .certification import Certificate, certify_gii
 from .constraints import Constraint
 from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
@@ -37,8 +38,6 @@ from .optimizers import (
 )
 from .problem import DesignProblem
 from .studies import Study, StudyError, load_study
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Axis",

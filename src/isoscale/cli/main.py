@@ -7,6 +7,7 @@ import os
 import sys
 from collections.abc import Sequence
 
+from .._version import __version__
 from ..optimizers.blocks import SchedulerLost
 from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, Command
 from .models_command import ModelsCommand
@@ -37,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("--version", action="version", version=f"isoscale {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for cls in COMMANDS:
         command = cls()
