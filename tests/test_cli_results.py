@@ -199,13 +199,15 @@ def test_a_model_module_that_exits_on_import_is_an_error_not_success(capsys):
     assert "SystemExit" in capsys.readouterr().err
 
 
-def test_a_model_without_geometry_skips_only_the_mechanism_picture(tmp_path, capsys, monkeypatch):
-    monkeypatch.syspath_prepend(str(HERE))  # tests/user_models.py: a point mass without geometry()
+def test_a_model_without_geometry_skips_only_the_mechanism_picture(tmp_path, capsys):
+    # tests/user_models.py, a point mass without geometry(), beside the study under a name of its own
+    # (a study imports its model from its own folder only)
+    (tmp_path / "no_geometry_models.py").write_text((HERE / "user_models.py").read_text(encoding="utf-8"))
     study = write_study(
         tmp_path,
         """
 [mechanism]
-model = "user_models:make"
+model = "no_geometry_models:make"
 [design]
 k1 = [1, 2]
 k2 = 2

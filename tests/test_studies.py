@@ -1,6 +1,10 @@
 """Study files and the command line, end to end."""
 
 import json
+import os
+import subprocess
+import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -23,7 +27,8 @@ def test_the_catalogue_has_at_least_30_bad_studies():
 @pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
 def test_bad_study_exits_2_naming_the_key(path, capsys):
     expected = path.read_text().splitlines()[0].removeprefix("# expect: ")
-    assert main(["validate", str(path)]) == 2
+    # --import: some name a model module beside them whose errors are only found by importing it
+    assert main(["validate", "--import", str(path)]) == 2
     err = capsys.readouterr().err
     assert str(path) in err and expected in err, err
     assert "Traceback" not in err and err.count("\n") == 1  # one paragraph
@@ -229,8 +234,7 @@ def test_json_target_is_checked_before_the_work(tmp_path, capsys):
 
 
 def test_a_users_model_by_import_path(tmp_path, capsys):
-    study = tmp_path / "mine.toml"
-    study.write_text(SMALL_USER_STUDY + '[constraints]\nwhere = ["k1 <= k2"]\n')
+    study = user_study(tmp_path, SMALL_USER_STUDY + '[constraints]\nwhere = ["k1 <= k2"]\n')
     out = tmp_path / "mine.json"
     assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 0
     best = json.loads(out.read_text())["best"]
@@ -243,7 +247,7 @@ def test_a_users_model_by_import_path(tmp_path, capsys):
 def test_a_study_naming_a_dangerous_callable_runs_nothing(name, command, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)  # where the named callables would write
     assert main([command, str(HERE / "studies" / "bad" / f"{name}.toml")]) == 2
-    assert "nothing was called" in capsys.readouterr().err
+    assert "nothing was imported" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -258,7 +262,7 @@ def test_validate_names_the_module_a_user_model_imports(tmp_path, capsys):
         SMALL_USER_STUDY.replace("user_models:make", "colleague_models:PlanarPointMass"), encoding="utf-8"
     )
     # found beside the study file, without PYTHONPATH; a Model subclass is named directly
-    assert main(["validate", str(study)]) == 0
+    assert main(["validate", "--import", str(study)]) == 0
     out = capsys.readouterr().out
     assert "module colleague_models" in out and str(folder / "colleague_models.py") in out
 
@@ -275,3 +279,162 @@ y = [0, 1]
 [task]
 max = [1, 1]
 """
+USER_MODELS = (HERE / "user_models.py").read_text(encoding="utf-8")
+
+
+def forget_module(monkeypatch, name):
+    """Let a test import module ``name`` afresh; whatever ``sys.modules`` held comes back after it."""
+    monkeypatch.setitem(sys.modules, name, None)
+    del sys.modules[name]
+
+
+def marker_code(marker):
+    """Module code that leaves ``marker`` behind when it runs."""
+    return f"import pathlib\npathlib.Path({str(marker)!r}).write_text('ran')\n"
+
+
+def user_study(folder, text, module="point_mass_models", prefix=""):
+    """The study ``text`` in ``folder``, its model tests/user_models.py beside it as ``module``."""
+    (folder / f"{module}.py").write_text(prefix + USER_MODELS, encoding="utf-8")
+    study = folder / "study.toml"
+    study.write_text(text.replace("user_models:make", f"{module}:make"), encoding="utf-8")
+    return study
+
+
+@pytest.mark.parametrize("command", ["validate", "optimize"])
+def test_a_module_elsewhere_on_sys_path_is_refused_before_it_is_imported(
+    command, tmp_path, monkeypatch, capsys
+):
+    elsewhere, marker, folder = tmp_path / "elsewhere", tmp_path / "ran.txt", tmp_path / "study"
+    elsewhere.mkdir()
+    folder.mkdir()
+    (elsewhere / "marker_models.py").write_text(marker_code(marker) + USER_MODELS)
+    monkeypatch.syspath_prepend(str(elsewhere))  # importable by name, but not beside the study
+    forget_module(monkeypatch, "marker_models")
+    study = folder / "study.toml"
+    study.write_text(SMALL_USER_STUDY.replace("user_models:make", "marker_models:make"))
+    assert main([command, str(study)]) == 2
+    err = capsys.readouterr().err
+    assert "'marker_models:make' is refused: no module 'marker_models' in the study's folder" in err
+    assert "nothing was imported" in err and "entry-point group 'isoscale.models'" in err
+    assert not marker.exists() and "marker_models" not in sys.modules
+
+
+@pytest.mark.parametrize("spec", ["antigravity:x", "this:s"])
+def test_standard_library_modules_are_refused_and_never_imported(spec, tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(SMALL_USER_STUDY.replace("user_models:make", spec))
+    probe = (
+        "import sys\nfrom isoscale.cli.main import main\n"
+        f"code = main(['optimize', {str(study)!r}, '--quiet'])\n"
+        "print(code, [name for name in ('antigravity', 'this') if name in sys.modules])\n"
+    )
+    env = {**os.environ, "BROWSER": "true"}  # were antigravity imported, it would open no browser
+    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=300)
+    assert run.stdout.splitlines()[-1] == "2 []", run.stdout + run.stderr
+    assert f"{spec!r} is refused" in run.stderr and "nothing was imported" in run.stderr
+
+
+def test_the_module_beside_the_study_is_imported_not_a_same_named_one(tmp_path, monkeypatch):
+    elsewhere, marker, folder = tmp_path / "elsewhere", tmp_path / "ran.txt", tmp_path / "study"
+    elsewhere.mkdir()
+    folder.mkdir()
+    (elsewhere / "twin_models.py").write_text(marker_code(marker) + USER_MODELS)
+    monkeypatch.syspath_prepend(str(elsewhere))  # first on sys.path, so a plain import would take it
+    forget_module(monkeypatch, "twin_models")
+    study = user_study(folder, SMALL_USER_STUDY, "twin_models")
+    out = tmp_path / "r.json"
+    assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 0
+    best = json.loads(out.read_text())["best"]
+    assert best["params"] == {"k1": 2.0, "k2": 2.0} and best["gii"] == pytest.approx(1.0)
+    assert not marker.exists() and sys.modules["twin_models"].__file__ == str(folder / "twin_models.py")
+
+
+def test_a_module_imported_under_that_name_is_never_replaced(tmp_path, monkeypatch, capsys):
+    held = types.ModuleType("held_models")
+    held.__file__ = str(tmp_path / "elsewhere" / "held_models.py")
+    monkeypatch.setitem(sys.modules, "held_models", held)  # as if the user had imported another one
+    marker = tmp_path / "ran.txt"
+    study = user_study(tmp_path, SMALL_USER_STUDY, "held_models", marker_code(marker))
+    assert main(["optimize", str(study), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"has the name of the module 'held_models' already imported from {held.__file__}" in err
+    assert not marker.exists() and sys.modules["held_models"] is held
+
+
+def test_same_named_modules_of_two_study_folders_are_each_imported(tmp_path, monkeypatch, capsys):
+    forget_module(monkeypatch, "shared_models")
+    studies, markers = [], []
+    for name in ("alice", "bob"):
+        (tmp_path / name).mkdir()
+        markers.append(tmp_path / f"{name}.txt")
+        studies.append(
+            user_study(tmp_path / name, SMALL_USER_STUDY, "shared_models", marker_code(markers[-1]))
+        )
+    for study, marker in [*zip(studies, markers, strict=True), (studies[0], markers[0])]:
+        marker.unlink(missing_ok=True)
+        assert main(["optimize", str(study), "--quiet"]) == 0
+        assert marker.exists() and sys.modules["shared_models"].__file__ == str(
+            study.parent / "shared_models.py"
+        )
+
+
+def test_validate_says_which_file_would_run_and_runs_nothing(tmp_path, monkeypatch, capsys):
+    forget_module(monkeypatch, "sent_models")
+    marker = tmp_path / "ran.txt"
+    study = user_study(tmp_path, SMALL_USER_STUDY, "sent_models", marker_code(marker))
+    assert main(["validate", str(study)]) == 0
+    out = capsys.readouterr().out
+    assert f"would run    {tmp_path / 'sent_models.py'}" in out
+    assert f"'isoscale validate --import {study}'" in out
+    assert not marker.exists() and "sent_models" not in sys.modules
+    # what it can check without the model, it does
+    study.write_text(study.read_text().replace("[mechanism]", '[units]\nlength = "N"\n[mechanism]'))
+    assert main(["validate", str(study)]) == 2
+    assert "units.length" in capsys.readouterr().err and not marker.exists()
+    study.write_text(study.read_text().replace('[units]\nlength = "N"\n', ""))
+    assert main(["validate", "--import", str(study)]) == 0
+    assert marker.exists() and f"{study}: valid" in capsys.readouterr().out
+
+
+def install_plugin(site, name, entry_points, modules):
+    """An installed distribution as pip leaves it: ``<name>-0.1.dist-info`` and its modules."""
+    info = site / f"{name}-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(entry_points)
+    for module, text in modules.items():
+        (site / f"{module}.py").write_text(text, encoding="utf-8")
+
+
+@pytest.mark.parametrize("spec", ["point-mass-plugin", "plugin_models:make"])
+def test_an_installed_plugin_by_its_entry_points_name_or_value(spec, tmp_path, monkeypatch, capsys):
+    site, folder = tmp_path / "site-packages", tmp_path / "study"
+    install_plugin(
+        site,
+        "isoscale_point_mass",
+        "[isoscale.models]\npoint-mass-plugin = plugin_models:make\n",
+        {"plugin_models": USER_MODELS},
+    )
+    monkeypatch.syspath_prepend(str(site))
+    forget_module(monkeypatch, "plugin_models")
+    folder.mkdir()  # nothing beside the study
+    study = folder / "study.toml"
+    study.write_text(SMALL_USER_STUDY.replace("user_models:make", spec))
+    # installed code is imported as isoscale's own models are, by validate too
+    assert main(["validate", str(study)]) == 0
+    assert (
+        f"imports      module plugin_models ({site / 'plugin_models.py'}) for {spec}"
+        in capsys.readouterr().out
+    )
+    out = tmp_path / "r.json"
+    assert main(["optimize", str(study), "--quiet", "--json", str(out)]) == 0
+    best = json.loads(out.read_text())["best"]
+    assert best["params"] == {"k1": 2.0, "k2": 2.0} and best["gii"] == pytest.approx(1.0)
+    # a misspelt name is offered the plugin; another module is refused, listing the plugins
+    study.write_text(SMALL_USER_STUDY.replace("user_models:make", "point-mass-plugn"))
+    assert main(["validate", str(study)]) == 2
+    assert "did you mean 'point-mass-plugin'?" in capsys.readouterr().err
+    study.write_text(SMALL_USER_STUDY.replace("user_models:make", "plugin_models:other"))
+    assert main(["validate", str(study)]) == 2
+    assert "'isoscale.models': point-mass-plugin = plugin_models:make)" in capsys.readouterr().err

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from ..certification import Certificate
     from ..evaluation import RatedDesign
     from ..optimizers import OptimizeResult
-    from ..studies import Study
+    from ..studies import ModelNotImported, Study
 
 __all__ = ["CertifyCommand", "EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
 
@@ -360,23 +360,33 @@ class SweepCommand(Command):
 
 class ValidateCommand(Command):
     name = "validate"
-    help = "check a study file without running it"
+    help = "check a study file without running it (nor the code of a model module beside it)"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
+        parser.add_argument(
+            "--import",
+            dest="import_modules",
+            action="store_true",
+            help="also import the model module in the study's folder (its code runs) and check the rest",
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from ..models import Model
-        from ..studies import load_study
+        from ..studies import ModelNotImported, load_study
 
-        study = load_study(args.study)
+        try:
+            study = load_study(args.study, import_modules=args.import_modules)
+        except ModelNotImported as skipped:
+            _print_not_imported(args.study, skipped)
+            return 0
         problem = study.problem()
         axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes)
         poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")
-        if ":" in study.model_spec:
-            module = study.model_spec.partition(":")[0]
+        module = _model_module(study.model_spec)
+        if module is not None:
             origin = getattr(sys.modules.get(module), "__file__", None) or "built in"
             print(f"  imports      module {module} ({origin}) for {study.model_spec}")
         print(f"  units        {study.units_read()}")
@@ -402,6 +412,26 @@ class ValidateCommand(Command):
             )
         print(f"  run time     {estimate}")
         return 0
+
+
+def _print_not_imported(path: Path, skipped: ModelNotImported) -> None:
+    """What validate checked of a study whose model is a module beside it, and how to check the rest."""
+    print(f"{path}: checked up to mechanism.model (TOML, sections, title, units, the model's name)")
+    print(f"  model        {skipped.spec}: a module in the study's folder, not imported")
+    print(f"  would run    {skipped.path}")
+    print(
+        "  the rest     the design, workspace, task and actuators need the model: read that file, then "
+        f"'isoscale validate --import {path}' imports it (its code runs) and checks them"
+    )
+
+
+def _model_module(spec: str) -> str | None:
+    """The module a study's ``mechanism.model`` imports: none for a built-in model."""
+    from ..models import installed_models, model_names
+
+    if ":" in spec:
+        return spec.partition(":")[0]
+    return None if spec in model_names() else installed_models()[spec].module
 
 
 def _duration(seconds: float) -> str:

@@ -3,12 +3,14 @@
 Built-in models are looked up by name with :func:`get_model`; a user's own
 model class (a :class:`Model` subclass) can be registered with
 :func:`register_model` or passed directly wherever a model is expected.
+Installed packages offer models to study files under the entry-point group
+``isoscale.models`` (:func:`installed_models`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
@@ -22,7 +24,11 @@ from .serial_chain import SerialChain
 from .ups_legs import UpsLegs
 from .urdf_chain import UrdfChain
 
+if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
+
 __all__ = [
+    "ENTRY_POINT_GROUP",
     "KINDS",
     "Coordinate",
     "Delta",
@@ -36,6 +42,7 @@ __all__ = [
     "UpsLegs",
     "UrdfChain",
     "get_model",
+    "installed_models",
     "is_model_factory",
     "model_class",
     "model_factory",
@@ -102,6 +109,28 @@ def model_names() -> tuple[str, ...]:
 def model_class(name: str) -> type[Model]:
     """The registered model class ``name``."""
     return _REGISTRY[check_name(name, _REGISTRY, "model")]
+
+
+# The entry-point group under which installed packages register models for study files
+# (pyproject.toml: [project.entry-points."isoscale.models"] fivebar = "fivebar:make").
+ENTRY_POINT_GROUP = "isoscale.models"
+
+
+def installed_models() -> dict[str, EntryPoint]:
+    """The models that installed packages register under :data:`ENTRY_POINT_GROUP`, by name.
+
+    Read from the distributions' metadata (``entry_points.txt``) on ``sys.path``:
+    nothing is imported. A study file names one by its name (``model =
+    "fivebar"``) or by its value (``model = "fivebar:make"``); a name that is
+    also a built-in model's is the built-in model, and of two packages that
+    register the same name, the first on ``sys.path`` wins (as for imports).
+    """
+    from importlib.metadata import entry_points  # only where a study names no built-in model
+
+    found: dict[str, EntryPoint] = {}
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        found.setdefault(point.name, point)
+    return found
 
 
 def get_model(name: str, **options: Any) -> Model:

@@ -11,9 +11,10 @@ from .runner import (
     parse_variation,
     sweep_study,
 )
-from .study import Study, StudyError, load_study, parse_study
+from .study import ModelNotImported, Study, StudyError, load_study, parse_study
 
 __all__ = [
+    "ModelNotImported",
     "Study",
     "StudyError",
     "SweepResult",

@@ -3,11 +3,16 @@
 See ``examples/`` and the README for the format. :func:`load_study` reads a
 file with the standard library's :mod:`tomllib` and checks every key; any
 mistake raises a :class:`StudyError` that names the file, the key and the
-value. A study file runs no code of its own. Naming a user's model
-(``model = "package.module:Name"``) imports that module, as any plugin is
-imported (the study file's folder is searched first); then ``Name`` must be a
-:class:`~isoscale.Model` subclass or a function marked with
-:func:`~isoscale.model_factory`, checked before anything is called.
+value. A study file runs no code of its own. Its ``mechanism.model`` names
+a built-in model, a model an installed package registers under the
+entry-point group ``isoscale.models`` (by the entry point's name,
+``model = "fivebar"``, or its value, ``model = "fivebar:make"``), or
+``"module:Name"`` for a module file (or package) in the study file's own
+folder. Any other name is refused before anything is imported: the module is
+found with :meth:`importlib.machinery.PathFinder.find_spec` on the folder
+alone, and imported from that spec, never from elsewhere on ``sys.path``.
+Then ``Name`` must be a :class:`~isoscale.Model` subclass or a function marked
+with :func:`~isoscale.model_factory`, checked before anything is called.
 """
 
 from __future__ import annotations
@@ -15,21 +20,26 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
+import functools
 import importlib
+import importlib.machinery
+import importlib.util
 import inspect
 import math
 import re
 import sys
 import tomllib
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
+from importlib.abc import Loader
+from importlib.machinery import ModuleSpec
 from pathlib import Path
 from types import ModuleType
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 from ..constraints import Constraint
 from ..grids import Axis, Grid
-from ..models import Model, is_model_factory, model_class
+from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name
@@ -37,7 +47,10 @@ from ..optimizers import METHOD_NAMES
 from ..problem import DesignProblem
 from .units import StudyUnits
 
-__all__ = ["Study", "StudyError", "load_study", "parse_study"]
+if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
+
+__all__ = ["ModelNotImported", "Study", "StudyError", "load_study", "parse_study"]
 
 SECTIONS = (
     "title",
@@ -98,7 +111,7 @@ class Study:
     data : dict
         The file's contents as read (for sweeps, which edit and re-parse them).
     folder : Path or None
-        The study file's folder, searched first for a user's model module.
+        The study file's folder, the only place a user's model module is imported from.
     """
 
     source: str
@@ -216,13 +229,23 @@ class Study:
         }
 
 
-def load_study(path: str | Path) -> Study:
+def load_study(path: str | Path, *, import_modules: bool = True) -> Study:
     """Read and check a study file.
+
+    Parameters
+    ----------
+    path : str or Path
+    import_modules : bool, optional
+        Whether a model module in the study's folder may be imported (its code
+        runs). If False, such a study raises :class:`ModelNotImported`, naming
+        the file, before anything is imported.
 
     Raises
     ------
     StudyError
         A message naming the file, the key and the offending value.
+    ModelNotImported
+        With ``import_modules=False``, where the model is a module in the folder.
     """
     path = Path(path)
     try:
@@ -240,7 +263,7 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: arrays or tables nested too deeply to read") from None
     except OSError as error:
         raise StudyError(f"{path}: cannot read the study file: {error}") from None
-    return parse_study(data, str(path), path.parent)
+    return parse_study(data, str(path), path.parent, import_modules=import_modules)
 
 
 # Control characters from a file's keys or values, escaped: a message stays one line.
@@ -257,15 +280,22 @@ def _encoding_hint(path: Path) -> str:
     return "save it as UTF-8"
 
 
-def parse_study(data: Mapping[str, Any], source: str = "<study>", folder: str | Path | None = None) -> Study:
+def parse_study(
+    data: Mapping[str, Any],
+    source: str = "<study>",
+    folder: str | Path | None = None,
+    *,
+    import_modules: bool = True,
+) -> Study:
     """Check the contents of a study file (a TOML document as a dict).
 
-    ``folder`` is where the study file is: a user's model module there is
-    found without ``PYTHONPATH``.
+    ``folder`` is where the study file is: the only place a user's model
+    module is imported from (without a folder, a study may name built-in and
+    installed models only). ``import_modules`` is as for :func:`load_study`.
     """
     folder = Path(folder) if folder is not None else None
     try:
-        return _parse(dict(data), source, folder)
+        return _parse(dict(data), source, folder, import_modules)
     except StudyError as error:
         raise StudyError(f"{source}: {str(error).translate(_CONTROL)}") from None
 
@@ -287,7 +317,7 @@ def _check_keys(table: Mapping[str, Any], allowed, where: str) -> None:
             check_name(key, list(allowed), f"key in {where or 'the study'}:")
 
 
-def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
+def _parse(data: dict[str, Any], source: str, folder: Path | None, import_modules: bool = True) -> Study:
     _check_keys(data, SECTIONS, "")
     title = data.get("title", Path(source).stem)
     if not isinstance(title, str):
@@ -298,12 +328,15 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
 
     mechanism = _table(data, "mechanism")
     if "model" not in mechanism:
-        raise StudyError("mechanism.model: missing (a built-in model name or 'package.module:factory')")
+        raise StudyError(
+            "mechanism.model: missing (a built-in or installed model's name, or 'module:factory' "
+            "for a module beside the study)"
+        )
     spec = mechanism["model"]
     if not isinstance(spec, str):
         raise StudyError(f"mechanism.model must be a string, got {spec!r}")
     options = {k: v for k, v in mechanism.items() if k not in ("model", "fixed")}
-    model = _resolve_model(spec, options, folder, units)
+    model = _resolve_model(spec, options, folder, units, import_modules)
     fixed_table = mechanism.get("fixed", {})
     if not isinstance(fixed_table, dict):
         raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
@@ -409,49 +442,173 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     return study
 
 
-def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None, units: StudyUnits) -> Model:
-    if ":" not in spec:
-        with _at("mechanism.model"):
-            cls = model_class(spec)
+def _resolve_model(
+    spec: str, options: dict[str, Any], folder: Path | None, units: StudyUnits, import_modules: bool
+) -> Model:
+    if spec in model_names():
+        cls = model_class(spec)
         allowed = [*cls.options, *cls.study_entries, "model", "fixed"]
         for key in options:
             with _at(f"mechanism.{key}"):
                 check_name(key, allowed, f"key in [mechanism] for model {spec!r}:")
         with _at("mechanism"):
             return cls.from_study(options, units, folder)
+    if ":" not in spec:
+        plugins = installed_models()
+        if spec not in plugins:
+            with _at("mechanism.model"):
+                check_name(spec, [*model_names(), *plugins], "model")
+        return _make_model(spec, _load_plugin(plugins[spec]), options)
     module_name, _, attribute = spec.partition(":")
     if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
         raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")
+    # Where the module is, found without importing anything: only then is its code run.
+    found = _folder_spec(module_name, folder)
+    if found is None:
+        plugin = next((p for p in installed_models().values() if f"{p.module}:{p.attr}" == spec), None)
+        if plugin is None:
+            raise StudyError(_refusal(spec, folder))
+        return _make_model(spec, _load_plugin(plugin), options)
+    path = _spec_file(found, module_name)
+    if not import_modules:
+        raise ModelNotImported(spec, path)
+    _check_not_shadowed(found, path)
     with _searched_first(folder):  # also while the model is made: it may import lazily from there
-        module = _import_model_module(module_name)
-        if not hasattr(module, attribute):
-            raise StudyError(f"mechanism.model: module {module_name!r} has no {attribute!r}")
-        target = getattr(module, attribute)
-        # Checked before anything is called: only a Model subclass or a marked factory may be named.
-        # (Model in __mro__, not issubclass: an abstract base class accepts registered look-alikes.)
-        if isinstance(target, type) and Model in target.__mro__:
-            allowed = list(cast(type[Model], target).options)
-        elif is_model_factory(target):
-            allowed = [
-                name
-                for name, parameter in inspect.signature(target).parameters.items()
-                if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
-            ]
-        else:
-            raise StudyError(
-                f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
-                f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
-            )
-        for key in options:
-            with _at(f"mechanism.{key}"):
-                check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
-        try:
-            model = target(**options)
-        except (Exception, SystemExit) as error:
-            raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
+        module = _import_model_module(module_name, lambda: _import_from_folder(module_name, found))
+        return _make_model(spec, _attribute(module, module_name, attribute), options)
+
+
+def _make_model(spec: str, target: Any, options: dict[str, Any]) -> Model:
+    """Call ``target`` with the study's options, once it is known to be a model class or factory."""
+    # Checked before anything is called: only a Model subclass or a marked factory may be named.
+    # (Model in __mro__, not issubclass: an abstract base class accepts registered look-alikes.)
+    if isinstance(target, type) and Model in target.__mro__:
+        allowed = list(cast(type[Model], target).options)
+    elif is_model_factory(target):
+        allowed = [
+            name
+            for name, parameter in inspect.signature(target).parameters.items()
+            if parameter.kind in (parameter.POSITIONAL_OR_KEYWORD, parameter.KEYWORD_ONLY)
+        ]
+    else:
+        raise StudyError(
+            f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
+            f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
+        )
+    for key in options:
+        with _at(f"mechanism.{key}"):
+            check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+    try:
+        model = target(**options)
+    except (Exception, SystemExit) as error:
+        raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
     if not isinstance(model, Model):
         raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
     return model
+
+
+class ModelNotImported(Exception):
+    """The study's model is a module in its folder, and importing it was not asked for.
+
+    Raised by :func:`load_study` and :func:`parse_study` with
+    ``import_modules=False`` before anything is imported.
+
+    Attributes
+    ----------
+    spec : str
+        The ``mechanism.model`` entry.
+    path : Path
+        The file that importing the model would run.
+    """
+
+    def __init__(self, spec: str, path: Path) -> None:
+        super().__init__(f"mechanism.model {spec!r} would import {path}")
+        self.spec, self.path = spec, path
+
+
+def _refusal(spec: str, folder: Path | None) -> str:
+    """Why ``spec`` names no model a study may use, and what it may name."""
+    top = spec.partition(":")[0].partition(".")[0]
+    where = (
+        f"in the study's folder {str(folder)!r}" if folder is not None else "in a study folder (none given)"
+    )
+    plugins = installed_models()
+    listed = ", ".join(f"{p.name} = {p.module}:{p.attr}" for p in plugins.values()) or "none installed"
+    return (
+        f"mechanism.model: {spec!r} is refused: no module {top!r} {where}, and no installed plugin is "
+        f"{spec!r}; nothing was imported. A study names a built-in model ('isoscale models'), an "
+        f"installed plugin (entry-point group {ENTRY_POINT_GROUP!r}: {listed}), or 'module:Name' for a "
+        "module beside the study file"
+    )
+
+
+def _folder_spec(name: str, folder: Path | None) -> ModuleSpec | None:
+    """The spec of the top-level package of ``name`` in ``folder``, found without importing anything."""
+    if folder is None:
+        return None
+    return importlib.machinery.PathFinder.find_spec(name.partition(".")[0], [str(folder)])
+
+
+def _spec_file(found: ModuleSpec, name: str) -> Path:
+    """The file a module spec found in a study's folder would run."""
+    if found.loader is None or found.origin is None:  # a namespace package: a folder, no code
+        locations = list(found.submodule_search_locations or [])
+        raise StudyError(
+            f"mechanism.model: module {name!r} is the folder {locations[0] if locations else found.name!r}, "
+            "which has no __init__.py: add one to import it as a package"
+        )
+    return Path(found.origin)
+
+
+# Top-level modules imported from study folders, with their files: such a module may give way to
+# a same-named one of another study's folder, but a module imported otherwise (the standard
+# library, an installed package, the user's own) is never replaced.
+_FROM_FOLDERS: dict[str, str] = {}
+
+
+def _check_not_shadowed(found: ModuleSpec, path: Path) -> None:
+    """Refuse a folder module whose name an imported module of another file already has."""
+    loaded = sys.modules.get(found.name)
+    file = getattr(loaded, "__file__", None)
+    if loaded is None or (file is not None and Path(file).resolve() == path.resolve()):
+        return
+    if file is None or _FROM_FOLDERS.get(found.name) != file:
+        raise StudyError(
+            f"mechanism.model: the study's module {str(path)!r} has the name of the module {found.name!r} "
+            f"already imported from {file or 'inside Python'}; nothing was imported. Rename the file "
+            "(and the study's model entry), or load the study in a new process"
+        )
+    for key in [key for key in sys.modules if key == found.name or key.startswith(f"{found.name}.")]:
+        del sys.modules[key]
+
+
+def _import_from_folder(name: str, found: ModuleSpec) -> ModuleType:
+    """Import ``name`` from the spec found in the study's folder, never from elsewhere on ``sys.path``."""
+    top = found.name
+    if top not in sys.modules:
+        module = importlib.util.module_from_spec(found)
+        sys.modules[top] = module  # before its code runs, as an import does (dataclasses look it up)
+        try:
+            cast(Loader, found.loader).exec_module(module)
+        except BaseException:
+            del sys.modules[top]
+            raise
+        _FROM_FOLDERS[top] = cast(str, found.origin)
+    # A submodule is found on the package's own __path__, which is in the folder.
+    return importlib.import_module(name)
+
+
+def _load_plugin(point: EntryPoint) -> Any:
+    """What an installed package's entry point names, imported as the package is installed."""
+    module = _import_model_module(point.module, lambda: importlib.import_module(point.module))
+    return _attribute(module, point.module, point.attr)
+
+
+def _attribute(module: ModuleType, module_name: str, attribute: str) -> Any:
+    try:
+        return functools.reduce(getattr, attribute.split("."), module)
+    except AttributeError:
+        raise StudyError(f"mechanism.model: module {module_name!r} has no {attribute!r}") from None
 
 
 @contextlib.contextmanager
@@ -469,10 +626,10 @@ def _searched_first(folder: Path | None) -> Iterator[None]:
 _MODULE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
 
 
-def _import_model_module(name: str) -> ModuleType:
+def _import_model_module(name: str, load: Callable[[], ModuleType]) -> ModuleType:
     """Import the module of a user's model; whatever its code raises is the study's error."""
     try:
-        return importlib.import_module(name)
+        return load()
     # The module's own code runs here: even SystemExit and KeyboardInterrupt are the study's error.
     except (Exception, SystemExit, KeyboardInterrupt) as error:
         what = "cannot be found" if isinstance(error, ModuleNotFoundError) else "failed to import"
