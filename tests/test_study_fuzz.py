@@ -12,6 +12,7 @@ import copy
 import json
 import math
 import resource
+import sys
 import tempfile
 import tomllib
 from pathlib import Path
@@ -82,6 +83,8 @@ scalars = st.one_of(
             "1e999 m",
             "cm",
             "os:system",
+            "antigravity:x",  # standard-library modules whose import runs code: refused unimported
+            "this:s",
             "planar-rrr",
             "log",
             "x",
@@ -164,3 +167,4 @@ def test_mutated_study_files_exit_cleanly(capsys, data):
             assert str(path) in err and err.count("\n") == 1, err  # one paragraph naming the file
     peak_bytes = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     assert peak_bytes < 3 * 2**30
+    assert "antigravity" not in sys.modules and "this" not in sys.modules  # a model name imports nothing
