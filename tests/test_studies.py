@@ -438,3 +438,26 @@ def test_an_installed_plugin_by_its_entry_points_name_or_value(spec, tmp_path, m
     study.write_text(SMALL_USER_STUDY.replace("user_models:make", "plugin_models:other"))
     assert main(["validate", str(study)]) == 2
     assert "'isoscale.models': point-mass-plugin = plugin_models:make)" in capsys.readouterr().err
+
+
+def test_a_package_beside_the_study_by_a_relative_path(tmp_path, monkeypatch, capsys):
+    forget_module(monkeypatch, "kit_models")
+    forget_module(monkeypatch, "kit_models.arm")
+    (tmp_path / "kit_models").mkdir()
+    (tmp_path / "kit_models" / "__init__.py").write_text("")
+    study = user_study(tmp_path / "kit_models", SMALL_USER_STUDY, "arm")
+    study = study.rename(tmp_path / "study.toml")
+    study.write_text(study.read_text().replace("arm:make", "kit_models.arm:make"))
+    monkeypatch.chdir(tmp_path)  # the study as `isoscale optimize study.toml`
+    assert main(["validate", "study.toml"]) == 0
+    assert f"would run    {tmp_path / 'kit_models' / '__init__.py'} (package kit_models" in (
+        capsys.readouterr().out
+    )
+    assert main(["optimize", "study.toml", "--quiet", "--json", "r.json"]) == 0
+    assert json.loads((tmp_path / "r.json").read_text())["best"]["gii"] == pytest.approx(1.0)
+    assert sys.modules["kit_models.arm"].__file__ == str(tmp_path / "kit_models" / "arm.py")
+    # a folder without __init__.py is no package: refused, naming it
+    (tmp_path / "kit_models" / "__init__.py").unlink()
+    forget_module(monkeypatch, "kit_models")
+    assert main(["validate", "study.toml"]) == 2
+    assert f"is the folder '{tmp_path / 'kit_models'}', which has no __init__.py" in capsys.readouterr().err

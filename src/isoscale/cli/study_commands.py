@@ -418,7 +418,9 @@ def _print_not_imported(path: Path, skipped: ModelNotImported) -> None:
     """What validate checked of a study whose model is a module beside it, and how to check the rest."""
     print(f"{path}: checked up to mechanism.model (TOML, sections, title, units, the model's name)")
     print(f"  model        {skipped.spec}: a module in the study's folder, not imported")
-    print(f"  would run    {skipped.path}")
+    module = skipped.spec.partition(":")[0]
+    within = f" (package {module.partition('.')[0]}, then its module {module})" if "." in module else ""
+    print(f"  would run    {skipped.path}{within}")
     print(
         "  the rest     the design, workspace, task and actuators need the model: read that file, then "
         f"'isoscale validate --import {path}' imports it (its code runs) and checks them"

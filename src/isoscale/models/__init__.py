@@ -59,10 +59,11 @@ _FACTORIES: dict[int, Callable[..., Any]] = {}
 def model_factory(function: _Factory) -> _Factory:
     """Mark a function that returns a :class:`Model` as one a study file may name.
 
-    A study file's ``mechanism.model = "package.module:name"`` must name a
-    :class:`Model` subclass or a function marked with this decorator; anything
-    else is refused before it is called, so that opening a study file cannot
-    call an arbitrary function. The study's other ``[mechanism]`` keys are
+    A study file's ``mechanism.model = "module:name"`` (a module in the study's
+    folder, or an installed package's entry point) must name a :class:`Model`
+    subclass or a function marked with this decorator; anything else is refused
+    before it is called, so that opening a study file cannot call an arbitrary
+    function. The study's other ``[mechanism]`` keys are
     passed as keyword arguments, and only those the function names as
     parameters.
     """

@@ -546,7 +546,8 @@ def _folder_spec(name: str, folder: Path | None) -> ModuleSpec | None:
     """The spec of the top-level package of ``name`` in ``folder``, found without importing anything."""
     if folder is None:
         return None
-    return importlib.machinery.PathFinder.find_spec(name.partition(".")[0], [str(folder)])
+    # Absolute: the finder of a relative entry is cached by its text and would outlive a chdir.
+    return importlib.machinery.PathFinder.find_spec(name.partition(".")[0], [str(folder.absolute())])
 
 
 def _spec_file(found: ModuleSpec, name: str) -> Path:
@@ -601,7 +602,7 @@ def _import_from_folder(name: str, found: ModuleSpec) -> ModuleType:
 def _load_plugin(point: EntryPoint) -> Any:
     """What an installed package's entry point names, imported as the package is installed."""
     module = _import_model_module(point.module, lambda: importlib.import_module(point.module))
-    return _attribute(module, point.module, point.attr)
+    return _attribute(module, point.module, point.attr) if point.attr else module
 
 
 def _attribute(module: ModuleType, module_name: str, attribute: str) -> Any:
