@@ -130,7 +130,7 @@ CLOSED_LOOP = """<?xml version="1.0"?>
             lambda d: d["mechanism"].update(base="forearm_link", tip="shoulder_link"),
             r"tip: link 'shoulder_link' is not below",
         ),
-        (lambda d: d["mechanism"].update(file="missing.urdf"), r"file: no such file"),
+        (lambda d: d["mechanism"].update(file="missing.urdf"), r"file: .*missing.urdf: no such URDF file"),
         (lambda d: d["mechanism"]["origins"].update(knee=[0, 0, 1]), r"origins\.knee: no joint 'knee'"),
         (lambda d: d["mechanism"].update(origins={"elbow": [0, 0]}), r"origins\.elbow must be \[x, y, z\]"),
         (lambda d: d["mechanism"].pop("tip"), r"tip must be a string"),

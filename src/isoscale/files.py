@@ -1,17 +1,113 @@
-"""Writing result files atomically: never a half-written file, also on Ctrl-C."""
+"""Files: results written atomically (never a half-written file, also on Ctrl-C), inputs read with a bound."""
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["json_text", "write_atomic", "write_json"]
+__all__ = [
+    "READ_LIMIT",
+    "json_text",
+    "name_max",
+    "read_limited",
+    "temporary_prefix",
+    "write_atomic",
+    "write_json",
+]
+
+#: The largest input file read (a study, a URDF): 10 MiB, far above any real one.
+READ_LIMIT = 10 * 2**20
+
+# What mkstemp adds to the prefix: 8 random characters and the suffix.
+_TEMPORARY_TAIL = len("XXXXXXXX.tmp")
+
+_FILE_TYPES = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def read_limited(path: str | Path, what: str, limit: int = READ_LIMIT) -> bytes:
+    """The bytes of the regular file ``path``, at most ``limit`` of them.
+
+    The file is opened without blocking (a FIFO would otherwise wait for a
+    writer forever) and read only if it is a regular file, so that neither a
+    FIFO nor a device such as ``/dev/zero`` is read without end.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    what : str
+        What the file is, for messages: ``"study file"``, ``"URDF file"``.
+    limit : int
+        The largest size accepted, in bytes.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and ``what``: missing, not a regular file, larger
+        than ``limit`` or unreadable.
+    """
+    name = str(path)
+    try:
+        handle = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        raise ValueError(f"{name}: no such {what}") from None
+    except OSError as error:
+        raise ValueError(f"{name}: cannot read the {what} ({error.strerror or error})") from None
+    try:
+        mode = os.fstat(handle).st_mode
+        if not stat.S_ISREG(mode):
+            kind = next((name for test, name in _FILE_TYPES if test(mode)), "not a file")
+            raise ValueError(f"{name}: the {what} is {kind}, not a regular file")
+        os.set_blocking(handle, True)
+        chunks, size = [], 0
+        while size <= limit:  # read() may return less than asked: loop until the end or past the limit
+            chunk = os.read(handle, limit + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as error:
+        raise ValueError(f"{name}: cannot read the {what} ({error.strerror or error})") from None
+    finally:
+        os.close(handle)
+    if size > limit:
+        raise ValueError(f"{name}: the {what} is larger than {limit / 2**20:g} MB; is it the right file?")
+    return b"".join(chunks)
+
+
+def name_max(folder: str | Path) -> int:
+    """The longest file name (in bytes) that ``folder``'s file system accepts (255 if unknown)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):  # no pathconf (Windows) or no such folder yet
+        return 255
+
+
+def temporary_prefix(path: Path) -> str:
+    """The prefix of :func:`write_atomic`'s temporary file for ``path``, always short enough.
+
+    ``.{name}.`` while the temporary name fits the file system; else a hash of
+    the name, so that a long but valid name is written all the same.
+    """
+    prefix = f".{path.name}."
+    folder = path.parent if str(path.parent) else Path(".")
+    if len(os.fsencode(prefix)) + _TEMPORARY_TAIL <= name_max(folder):
+        return prefix
+    return f".{hashlib.sha256(os.fsencode(path.name)).hexdigest()[:16]}."
 
 
 def write_atomic(path: str | Path, data: bytes) -> Path:
@@ -26,7 +122,7 @@ def write_atomic(path: str | Path, data: bytes) -> Path:
     directory = path.parent if str(path.parent) else Path(".")
     if not directory.is_dir():
         raise ValueError(f"cannot write {str(path)!r}: folder {str(directory)!r} does not exist")
-    handle, temporary = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
+    handle, temporary = tempfile.mkstemp(dir=directory, prefix=temporary_prefix(path), suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:
             stream.write(data)

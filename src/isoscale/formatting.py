@@ -4,9 +4,40 @@ from __future__ import annotations
 
 from collections.abc import Collection, Mapping
 
-__all__ = ["format_values"]
+__all__ = ["SHOWN_LIMIT", "format_values", "shown"]
+
+#: The most characters of a value that an error message echoes.
+SHOWN_LIMIT = 200
+
+# Control characters, escaped: a message stays one line (repr escapes them too).
+_CONTROL = {code: repr(chr(code))[1:-1] for code in (*range(32), 127)}
 
 
 def format_values(values: Mapping[str, float], spec: str = ".6g", skip: Collection[str] = ()) -> str:
     """``"l1=4.75 l2=1.75"``: each value with the format ``spec``, leaving out ``skip``."""
     return " ".join(f"{name}={value:{spec}}" for name, value in values.items() if name not in skip)
+
+
+def shown(value: object, *, quote: bool = True, limit: int = SHOWN_LIMIT) -> str:
+    """``value`` as an error message echoes it: its repr, cut to ``limit`` characters.
+
+    A longer one ends in ``"... (N more)"``, N counting the characters left out,
+    so that a 5 MB string in a study file gives a short message.
+
+    Parameters
+    ----------
+    value : object
+        What to show; a string is cut before its repr, so that no escape is cut in two.
+    quote : bool
+        False: a string as it is, control characters escaped (for keys in a path
+        such as ``design.l1``).
+    limit : int
+        The most characters shown.
+    """
+    if isinstance(value, str):
+        text, rest = value[:limit], len(value) - limit
+        text = repr(text) if quote else text.translate(_CONTROL)
+    else:
+        text = repr(value)
+        text, rest = text[:limit], len(text) - limit
+    return text if rest <= 0 else f"{text}... ({rest:,} more)"

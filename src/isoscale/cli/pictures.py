@@ -14,7 +14,18 @@ from ..models import Model, SerialChain
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
 
-__all__ = ["PictureOptions", "evaluation_pictures", "optimum_pictures", "sweep_pictures"]
+__all__ = [
+    "DESIGN_PICTURES",
+    "SWEEP_PICTURES",
+    "PictureOptions",
+    "evaluation_pictures",
+    "optimum_pictures",
+    "sweep_pictures",
+]
+
+#: The files ``--plot`` may write for one design (optimize, evaluate) and for a sweep.
+DESIGN_PICTURES = ("mechanism.png", "isotropy.png", "ellipses.png")
+SWEEP_PICTURES = ("sweep.png",)
 
 
 class PictureOptions(NamedTuple):
@@ -75,7 +86,7 @@ def evaluation_pictures(
         paths.append(
             _save(
                 lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title, units=units),
-                folder / "mechanism.png",
+                folder / DESIGN_PICTURES[0],
             )
         )
     elif isinstance(model, SerialChain) or _has_spatial_geometry(model):
@@ -92,7 +103,7 @@ def evaluation_pictures(
                     title=f"{title}\nat the pose of sigma_min",
                     length_unit=study.units.unit_of("length"),
                 ),
-                folder / "mechanism.png",
+                folder / DESIGN_PICTURES[0],
             )
         )
     else:
@@ -109,13 +120,13 @@ def evaluation_pictures(
         *paths,
         _save(
             lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
-            folder / "isotropy.png",
+            folder / DESIGN_PICTURES[1],
         ),
         _save(
             lambda: plots.plot_force_ellipses(
                 model, params, poses, *problem.scalings(0), coordinates=options.plane
             ),
-            folder / "ellipses.png",
+            folder / DESIGN_PICTURES[2],
         ),
     ]
 
@@ -149,6 +160,6 @@ def sweep_pictures(study: Study, sweep: SweepResult, folder: Path) -> list[Path]
                 model=study.model,
                 units=study.units_by_name(),
             ),
-            folder / "sweep.png",
+            folder / SWEEP_PICTURES[0],
         )
     ]

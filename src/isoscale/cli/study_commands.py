@@ -12,6 +12,7 @@ from . import pictures
 from .base import NO_FEASIBLE_DESIGN, Command
 from .cluster import cluster_arguments, dask_client, run_options
 from .output import (
+    check_distinct,
     check_writable_file,
     check_writable_folder,
     evaluation_json,
@@ -84,10 +85,25 @@ def _picture_options(args: argparse.Namespace, study: Study) -> pictures.Picture
     return options
 
 
-def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
-    """Check, before any work, that the JSON file and the picture folder can be written."""
-    json_path = check_writable_file(args.json, "--json") if args.json is not None else None
-    folder = check_writable_folder(args.plot, "--plot") if args.plot is not None else None
+def _outputs(
+    args: argparse.Namespace, study: Study, picture_names: tuple[str, ...] = ()
+) -> tuple[Path | None, Path | None]:
+    """Check, before any work, the output paths: writable, and none an input or another output.
+
+    The outputs are ``--json``, the ``--plot`` folder and the ``picture_names`` it
+    will hold, and ``--checkpoint`` (read and written); the inputs are the study's
+    :meth:`~isoscale.studies.Study.input_files`.
+    """
+    json_path, plot, checkpoint = (getattr(args, key, None) for key in ("json", "plot", "checkpoint"))
+    outputs = {"--json": json_path, "--checkpoint": checkpoint, "the --plot folder": plot}
+    if plot is not None:
+        outputs |= {f"the --plot picture {name}": plot / name for name in picture_names}
+    check_distinct({label: path for label, path in outputs.items() if path is not None}, study.input_files())
+    # (The folder first: --json may name a file inside the --plot folder it makes.)
+    folder = check_writable_folder(plot, "--plot") if plot is not None else None
+    json_path = check_writable_file(json_path, "--json") if json_path is not None else None
+    if checkpoint is not None:
+        check_writable_file(checkpoint, "--checkpoint")
     return json_path, folder
 
 
@@ -176,7 +192,7 @@ class OptimizeCommand(Command):
         from ..studies import certify_study, optimize_study
 
         study = _load_with_method(args)
-        json_path, folder = _outputs(args)
+        json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
         drawing = _picture_options(args, study)
         options = run_options(args)
         with dask_client(args) as client:
@@ -230,7 +246,7 @@ class EvaluateCommand(Command):
         from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
 
         study = load_study(args.study)
-        json_path, folder = _outputs(args)
+        json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
         drawing = _picture_options(args, study)
         values = parse_design_values(study, args.set)
         missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
@@ -290,7 +306,7 @@ class CertifyCommand(Command):
         from ..studies import certify_study, evaluate_study, load_study, parse_design_values
 
         study = load_study(args.study)
-        json_path = check_writable_file(args.json, "--json") if args.json is not None else None
+        json_path, _ = _outputs(args, study)
         if not args.tolerance > 0:
             raise ValueError(f"--tolerance must be positive, got {args.tolerance}")
         values = parse_design_values(study, args.set)
@@ -330,7 +346,7 @@ class SweepCommand(Command):
 
         study = _load_with_method(args)
         variations = [parse_variation(text) for text in args.vary]
-        json_path, folder = _outputs(args)
+        json_path, folder = _outputs(args, study, pictures.SWEEP_PICTURES)
         options = run_options(args)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)

@@ -17,6 +17,7 @@ import abc
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -232,6 +233,14 @@ class Model(abc.ABC):
             The study file's folder, for files the entries name.
         """
         return cls(**entries)
+
+    def input_files(self) -> dict[str, Path]:
+        """The files this model was read from, by what each is (none by default).
+
+        A command compares them with its output paths, so that a result never
+        replaces a model's file; a model read from files (a URDF) overrides this.
+        """
+        return {}
 
     def __init__(self, **options: str) -> None:
         for key in options:

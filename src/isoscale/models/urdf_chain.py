@@ -11,6 +11,7 @@ Joint limits make the poses outside them unreachable. The design matrix, its tas
 
 from __future__ import annotations
 
+import io
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -19,6 +20,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..files import read_limited
 from .base import Coordinate
 from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
 
@@ -51,11 +53,17 @@ def _load(path: Path) -> Any:
         import yourdfpy
     except ImportError:  # an optional extra
         raise ValueError('a URDF model needs yourdfpy: pip install "isoscale[urdf]"') from None
-    if not path.is_file():
-        raise ValueError(f"file: no such file {str(path)!r}")
+    try:  # (read here, with a bound: yourdfpy would open a FIFO or read a device without end)
+        content = read_limited(path, "URDF file")
+    except ValueError as error:
+        raise ValueError(f"file: {error}") from None
     try:
         return yourdfpy.URDF.load(
-            str(path), build_scene_graph=False, build_collision_scene_graph=False, load_meshes=False
+            io.BytesIO(content),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            mesh_dir=str(path.parent),
         )
     except Exception as error:  # yourdfpy raises several kinds for malformed files
         raise ValueError(
@@ -109,6 +117,10 @@ class UrdfChain(SerialChain):
         self.joint_names = tuple(r["name"] for r in movable)
         # (The base class builds the coordinates from the hooks below, then checks a planar task.)
         super().__init__(joints, tool=tool, torque_point=torque_point, **options)
+
+    def input_files(self) -> dict[str, Path]:
+        """The URDF file, by its study key."""
+        return {"the URDF file (mechanism.file)": self.file}
 
     def _design_coordinates(self) -> tuple[Coordinate, ...]:
         """The design parameters: the names ``origins`` uses, all lengths."""

@@ -13,6 +13,8 @@ from collections.abc import Iterable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..formatting import shown
+
 __all__ = [
     "check_choice",
     "check_finite",
@@ -95,14 +97,16 @@ def check_name(value: str, allowed: Iterable[str], name: str) -> str:
     allowed = list(allowed)
     if value in allowed:
         return value
-    close = difflib.get_close_matches(str(value), allowed, n=1)
+    # (A name far longer than any allowed one has no close match: not worth difflib's time.)
+    longest = max((len(a) for a in allowed), default=0)
+    close = difflib.get_close_matches(str(value), allowed, n=1) if len(str(value)) <= 2 * longest else []
     hint = f"; did you mean {close[0]!r}?" if close else ""
-    raise ValueError(f"unknown {name} {value!r}{hint} (known: {', '.join(allowed)})")
+    raise ValueError(f"unknown {name} {shown(value)}{hint} (known: {', '.join(allowed)})")
 
 
 def check_choice(value: str, choices: Iterable[str], name: str) -> str:
     """Check that option ``name`` has one of the values ``choices``."""
     choices = list(choices)
     if value not in choices:
-        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
+        raise ValueError(f"{name} must be one of {choices}, got {shown(value)}")
     return value

@@ -28,6 +28,8 @@ from types import ModuleType
 from typing import Any, cast
 
 from ..constraints import Constraint
+from ..files import read_limited
+from ..formatting import shown
 from ..grids import Axis, Grid
 from ..models import Model, is_model_factory, model_class
 from ..models.ups_legs import NO_LIMIT
@@ -65,7 +67,7 @@ def _at(key: str) -> Iterator[None]:
     except StudyError:
         raise
     except ValueError as error:
-        raise StudyError(f"{key}: {error}") from None
+        raise StudyError(f"{shown(key, quote=False)}: {error}") from None
 
 
 @dataclass(frozen=True)
@@ -99,6 +101,8 @@ class Study:
         The file's contents as read (for sweeps, which edit and re-parse them).
     folder : Path or None
         The study file's folder, searched first for a user's model module.
+    file : Path or None
+        The study file as :func:`load_study` was given it (None for a parsed dict).
     """
 
     source: str
@@ -117,14 +121,31 @@ class Study:
     method: str
     data: dict[str, Any] = field(repr=False)
     folder: Path | None = None
+    file: Path | None = None
 
     def with_method(self, method: str) -> Study:
         """This study with ``optimizer.method`` set to ``method`` (a name of ``METHOD_NAMES``)."""
         if method not in METHOD_NAMES:
-            raise StudyError(f"the method must be one of {list(METHOD_NAMES)}, got {method!r}")
+            raise StudyError(f"the method must be one of {list(METHOD_NAMES)}, got {shown(method)}")
         data = copy.deepcopy(self.data)
         data.setdefault("optimizer", {})["method"] = method
         return dataclasses.replace(self, method=method, data=data)
+
+    def input_files(self) -> dict[str, Path]:
+        """The files this study reads, by what each is: the study file, a user's model module, a URDF.
+
+        The commands compare them with every output path before any work, so
+        that no result replaces an input. (A study parsed from a dict has no file.)
+        """
+        files: dict[str, Path] = {}
+        if self.file is not None:
+            files["the study file"] = self.file
+        if ":" in self.model_spec:  # a user's module, imported by now
+            module = sys.modules.get(self.model_spec.partition(":")[0])
+            origin = getattr(module, "__file__", None)
+            if origin is not None:
+                files[f"the model module of {self.model_spec!r}"] = Path(origin)
+        return files | self.model.input_files()
 
     def problem(self, values: Mapping[str, float] | None = None) -> DesignProblem:
         """The :class:`~isoscale.problem.DesignProblem` of this study.
@@ -219,6 +240,9 @@ class Study:
 def load_study(path: str | Path) -> Study:
     """Read and check a study file.
 
+    Only a regular file of at most 10 MB is read (:func:`~isoscale.files.read_limited`).
+    A UTF-8 byte-order mark at its start, which some editors write, is skipped.
+
     Raises
     ------
     StudyError
@@ -226,31 +250,32 @@ def load_study(path: str | Path) -> Study:
     """
     path = Path(path)
     try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except FileNotFoundError:
-        raise StudyError(f"{path}: no such study file") from None
+        content = read_limited(path, "study file")
+    except ValueError as error:
+        raise StudyError(str(error)) from None
+    # (TOML has no byte-order mark; tomllib would report "Invalid statement" at line 1.)
+    content = content.removeprefix(_UTF8_MARK)
+    try:
+        data = tomllib.loads(content.decode("utf-8"))
     except tomllib.TOMLDecodeError as error:
         raise StudyError(f"{path}: not valid TOML: {error}") from None
     except UnicodeDecodeError as error:
         raise StudyError(
-            f"{path}: not UTF-8 text ({_encoding_hint(path)}); TOML files are UTF-8: {error}"
+            f"{path}: not UTF-8 text ({_encoding_hint(content)}); TOML files are UTF-8: {error}"
         ) from None
     except (RecursionError, MemoryError):
         raise StudyError(f"{path}: arrays or tables nested too deeply to read") from None
-    except OSError as error:
-        raise StudyError(f"{path}: cannot read the study file: {error}") from None
-    return parse_study(data, str(path), path.parent)
+    return dataclasses.replace(parse_study(data, str(path), path.parent), file=path)
 
+
+_UTF8_MARK = b"\xef\xbb\xbf"
 
 # Control characters from a file's keys or values, escaped: a message stays one line.
 _CONTROL = {code: repr(chr(code))[1:-1] for code in range(32)}
 
 
-def _encoding_hint(path: Path) -> str:
+def _encoding_hint(start: bytes) -> str:
     """What a file's first bytes say about its encoding."""
-    with path.open("rb") as handle:
-        start = handle.read(4)
     for mark, name in ((b"\xff\xfe\x00\x00", "UTF-32"), (b"\xfe\xff", "UTF-16"), (b"\xff\xfe", "UTF-16")):
         if start.startswith(mark):
             return f"it starts with a {name} byte-order mark: save it as UTF-8"
@@ -277,7 +302,7 @@ def _table(data: Mapping[str, Any], key: str, *, required: bool = True) -> dict[
         return {}
     value = data[key]
     if not isinstance(value, dict):
-        raise StudyError(f"{key} must be a table, got {value!r}")
+        raise StudyError(f"{key} must be a table, got {shown(value)}")
     return value
 
 
@@ -291,7 +316,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     _check_keys(data, SECTIONS, "")
     title = data.get("title", Path(source).stem)
     if not isinstance(title, str):
-        raise StudyError(f"title must be a string, got {title!r}")
+        raise StudyError(f"title must be a string, got {shown(title)}")
     units_table = _table(data, "units", required=False)
     with _at("units"):
         units = StudyUnits(units_table)
@@ -301,12 +326,12 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
         raise StudyError("mechanism.model: missing (a built-in model name or 'package.module:factory')")
     spec = mechanism["model"]
     if not isinstance(spec, str):
-        raise StudyError(f"mechanism.model must be a string, got {spec!r}")
+        raise StudyError(f"mechanism.model must be a string, got {shown(spec)}")
     options = {k: v for k, v in mechanism.items() if k not in ("model", "fixed")}
     model = _resolve_model(spec, options, folder, units)
     fixed_table = mechanism.get("fixed", {})
     if not isinstance(fixed_table, dict):
-        raise StudyError(f"mechanism.fixed must be a table, got {fixed_table!r}")
+        raise StudyError(f"mechanism.fixed must be a table, got {shown(fixed_table)}")
     kinds = {c.name: c.kind for c in model.design_parameters}
     coordinates = {c.name: c for c in model.design_parameters}
     fixed = {}
@@ -363,7 +388,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     task_max = _vector(task, "max", model.task_coordinates, units, "task")
     rotation = task.get("rotation")
     if rotation is not None and (isinstance(rotation, bool) or not isinstance(rotation, (int, float, list))):
-        raise StudyError(f"task.rotation must be an angle in degrees or a matrix, got {rotation!r}")
+        raise StudyError(f"task.rotation must be an angle in degrees or a matrix, got {shown(rotation)}")
 
     constraints_table = _table(data, "constraints", required=False)
     _check_keys(constraints_table, ("where",), "constraints")
@@ -371,7 +396,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     if isinstance(where, str):
         where = [where]
     if not isinstance(where, list) or not all(isinstance(w, str) for w in where):
-        raise StudyError(f"constraints.where must be a list of strings, got {where!r}")
+        raise StudyError(f"constraints.where must be a list of strings, got {shown(where)}")
     for k, text in enumerate(where):
         with _at(f"constraints.where[{k}]"):
             Constraint(text, list(design) + list(fixed))
@@ -380,7 +405,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     _check_keys(optimizer, ("method",), "optimizer")
     method = optimizer.get("method", "auto")
     if method not in METHOD_NAMES:
-        raise StudyError(f"optimizer.method must be one of {list(METHOD_NAMES)}, got {method!r}")
+        raise StudyError(f"optimizer.method must be one of {list(METHOD_NAMES)}, got {shown(method)}")
 
     study = Study(
         source=source,
@@ -493,7 +518,7 @@ def _axis(name: str, spec: Any, kind: str, units: StudyUnits, key: str) -> Axis:
     if isinstance(spec, list):
         return Axis.from_values(name, [_convert(units, v, kind, f"{key}[{k}]") for k, v in enumerate(spec)])
     if not isinstance(spec, dict):
-        raise ValueError(f"must be a number, a list or a table with min and max, got {spec!r}")
+        raise ValueError(f"must be a number, a list or a table with min and max, got {shown(spec)}")
     _check_keys(spec, ("min", "max", "step", "num", "spacing"), key)
     for bound in ("min", "max"):
         if bound not in spec:
@@ -509,11 +534,13 @@ def _axis(name: str, spec: Any, kind: str, units: StudyUnits, key: str) -> Axis:
     if "num" in spec:
         num = spec["num"]
         if isinstance(num, bool) or not isinstance(num, int):
-            raise StudyError(f"{key}.num must be a whole number, got {num!r}")
+            raise StudyError(f"{key}.num must be a whole number, got {shown(num)}")
         return Axis.from_num(name, low, high, num, spec.get("spacing", "linear"))
     if low == high:
         return Axis.single(name, low)
-    raise StudyError(f"{key}: needs step or num between min = {spec['min']!r} and max = {spec['max']!r}")
+    raise StudyError(
+        f"{key}: needs step or num between min = {shown(spec['min'])} and max = {shown(spec['max'])}"
+    )
 
 
 def _vector(table: Mapping[str, Any], key: str, coordinates, units: StudyUnits, where: str) -> list[float]:
@@ -523,7 +550,7 @@ def _vector(table: Mapping[str, Any], key: str, coordinates, units: StudyUnits, 
     names = [c.name for c in coordinates]
     if not isinstance(values, list) or len(values) != len(coordinates):
         raise StudyError(
-            f"{where}.{key} must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
+            f"{where}.{key} must be a list of {len(coordinates)} values ({', '.join(names)}), got {shown(values)}"
         )
     result = []
     for k, (value, coordinate) in enumerate(zip(values, coordinates, strict=True)):
@@ -531,7 +558,7 @@ def _vector(table: Mapping[str, Any], key: str, coordinates, units: StudyUnits, 
         with _at(entry):
             number = units.convert(value, coordinate.kind)
             if not (math.isfinite(number) and number > 0):
-                raise ValueError(f"must be positive and finite, got {value!r}")
+                raise ValueError(f"must be positive and finite, got {shown(value)}")
         result.append(number)
     return result
 
@@ -544,7 +571,7 @@ def _actuator_max(actuators, model: Model, units: StudyUnits, design_table) -> l
     names = [c.name for c in coordinates]
     if not isinstance(values, list) or len(values) != len(coordinates):
         raise StudyError(
-            f"actuators.max must be a list of {len(coordinates)} values ({', '.join(names)}), got {values!r}"
+            f"actuators.max must be a list of {len(coordinates)} values ({', '.join(names)}), got {shown(values)}"
         )
     result: list[float | str] = []
     for k, (value, coordinate) in enumerate(zip(values, coordinates, strict=True)):
@@ -554,9 +581,9 @@ def _actuator_max(actuators, model: Model, units: StudyUnits, design_table) -> l
             continue
         with _at(entry):
             if isinstance(value, str) and value.isidentifier():
-                raise ValueError(f"{value!r} is neither a [design] parameter nor a quantity")
+                raise ValueError(f"{shown(value)} is neither a [design] parameter nor a quantity")
             number = units.convert(value, coordinate.kind)
             if not (math.isfinite(number) and number > 0):
-                raise ValueError(f"must be positive and finite, got {value!r}")
+                raise ValueError(f"must be positive and finite, got {shown(value)}")
         result.append(number)
     return result

@@ -15,6 +15,7 @@ import math
 import re
 from collections.abc import Mapping
 
+from ..formatting import shown
 from ..numerics.validation import check_name
 
 __all__ = ["BASE_UNITS", "StudyUnits", "convert_quantity", "parse_quantity"]
@@ -125,7 +126,7 @@ class StudyUnits:
         for name, unit in (units or {}).items():
             check_name(name, BASE_UNITS, f"key in {key}:")
             if not isinstance(unit, str):
-                raise ValueError(f"{key}.{name} must be a unit name such as 'cm', got {unit!r}")
+                raise ValueError(f"{key}.{name} must be a unit name such as 'cm', got {shown(unit)}")
             self.units[name] = unit
         if units:
             registry = _registry()
@@ -133,11 +134,11 @@ class StudyUnits:
                 try:
                     parsed = registry.Quantity(1, _check_unit(unit))
                 except Exception as error:  # Pint raises several kinds
-                    raise ValueError(f"{key}.{name}: {unit!r} is not a unit ({error})") from None
+                    raise ValueError(f"{key}.{name}: {shown(unit)} is not a unit ({error})") from None
                 expected = registry.Quantity(1, BASE_UNITS[name]).dimensionality
                 if parsed.dimensionality != expected:
                     raise ValueError(
-                        f"{key}.{name}: {unit!r} is not a unit of {name} "
+                        f"{key}.{name}: {shown(unit)} is not a unit of {name} "
                         f"(it has dimension {parsed.dimensionality})"
                     )
 
@@ -173,14 +174,14 @@ class StudyUnits:
             caller adds where in the study it stands.
         """
         if isinstance(value, bool):
-            raise ValueError(f"must be a number or a quantity, got {value!r}")
+            raise ValueError(f"must be a number or a quantity, got {shown(value)}")
         if isinstance(value, (int, float)):
             try:
                 return _finite(float(value))
             except OverflowError:
                 raise ValueError(f"is too large for a floating-point number: {str(value)[:20]}...") from None
         if not isinstance(value, str):
-            raise ValueError(f"must be a number or a quantity string, got {value!r}")
+            raise ValueError(f"must be a number or a quantity string, got {shown(value)}")
         magnitude, unit = parse_quantity(value)
         if kind == "angle" and not unit:
             return magnitude  # a bare number in a string: degrees
