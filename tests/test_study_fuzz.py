@@ -94,6 +94,8 @@ scalars = st.one_of(
             "-1.7e308",
         ]
     ),
+    # Hostile strings: echoed cut to 200 characters, control characters escaped.
+    st.sampled_from(["x" * 100_000, "\x1b[2J\r" * 100]),
     st.sampled_from([1.7e308, -1.7e308, 5e-324]),
     st.booleans(),
 )
@@ -162,5 +164,6 @@ def test_mutated_study_files_exit_cleanly(capsys, data):
         assert "Traceback" not in err and "unexpected error" not in err, err
         if codes[0] == 2:
             assert str(path) in err and err.count("\n") == 1, err  # one paragraph naming the file
+            assert len(err) < 2000 and "\x1b" not in err, err  # values cut, escapes shown
     peak_bytes = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     assert peak_bytes < 3 * 2**30
