@@ -238,3 +238,9 @@ def test_a_utf8_byte_order_mark_is_skipped(study, capsys):
     study.write_bytes(b"\xef\xbb\xbf" + SMALL.read_bytes())
     assert _run("validate", study) == 0
     assert f"{study}: valid" in capsys.readouterr().out
+
+
+def test_reproduce_out_too_long_exits_2_before_running(tmp_path, capsys):
+    assert _run("reproduce", "fig5a", "--quick", "--out", tmp_path / ("o" * 300)) == 2
+    out, err = capsys.readouterr()
+    assert "--out: cannot" in err and "File name too long" in err and "reproducing" not in out
