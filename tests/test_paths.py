@@ -244,3 +244,10 @@ def test_reproduce_out_too_long_exits_2_before_running(tmp_path, capsys):
     assert _run("reproduce", "fig5a", "--quick", "--out", tmp_path / ("o" * 300)) == 2
     out, err = capsys.readouterr()
     assert "--out: cannot" in err and "File name too long" in err and "reproducing" not in out
+
+
+def test_a_name_longer_than_the_file_systems_limit_is_refused(study, capsys, monkeypatch):
+    # (Linux refuses such a name itself; another file system may allow fewer bytes than its paths.)
+    monkeypatch.setattr("isoscale.cli.output.name_max", lambda folder: 20)
+    assert _run("optimize", study, "--json", study.parent / ("r" * 16 + ".json"), "--quiet") == 2
+    assert "has 21 bytes; this file system allows at most 20" in capsys.readouterr().err
