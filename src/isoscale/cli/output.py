@@ -36,13 +36,13 @@ def evaluation_json(evaluation: DesignEvaluation, study: Study) -> dict[str, Any
     return {"design": evaluation.to_dict(), "study": study.as_dict()}
 
 
-def _probe(folder: Path, option: str, shown: Path) -> None:
+def _probe(folder: Path, option: str, named: Path) -> None:
     """Create and remove a file in ``folder``: the one test of writability that also holds for root."""
     try:
         with tempfile.TemporaryFile(dir=folder):
             pass
     except OSError as error:
-        raise ValueError(f"{option}: cannot write into {str(shown)!r} ({error.strerror or error})") from None
+        raise ValueError(f"{option}: cannot write into {str(named)!r} ({error.strerror or error})") from None
 
 
 @contextlib.contextmanager
