@@ -115,8 +115,10 @@ def test_json_inside_the_plot_folder_it_makes_is_written(study, capsys):
     assert (folder / "r.json").is_file() and (folder / "isotropy.png").is_file()
 
 
-def test_json_naming_the_urdf_or_the_model_module_exits_2(tmp_path, capsys):
+def test_json_naming_the_urdf_or_the_model_module_exits_2(tmp_path, capsys, monkeypatch):
     pytest.importorskip("yourdfpy")
+    # (test_tutorial imports examples/fivebar.py by name: a study's same-named module is then refused)
+    monkeypatch.delitem(sys.modules, "fivebar", raising=False)
     for name in ("urdf-arm.toml", "arm.urdf", "fivebar.toml", "fivebar.py"):
         shutil.copy(EXAMPLES / name, tmp_path / name)
     urdf, module = tmp_path / "arm.urdf", tmp_path / "fivebar.py"
