@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from isoscale import Constraint
 from isoscale.cli.main import main
 from isoscale.files import read_limited, temporary_prefix, write_atomic
 from isoscale.formatting import shown
@@ -253,3 +254,25 @@ def test_a_name_longer_than_the_file_systems_limit_is_refused(study, capsys, mon
     monkeypatch.setattr("isoscale.cli.output.name_max", lambda folder: 20)
     assert _run("optimize", study, "--json", study.parent / ("r" * 16 + ".json"), "--quiet") == 2
     assert "has 21 bytes; this file system allows at most 20" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "STUDY", "--vary", "x" * 5000 + "=1:2:3"],
+        ["sweep", "STUDY", "--vary", "task.max[2]=" + "1," * 3000 + "x"],
+        ["evaluate", "STUDY", "--set", "x" * 5000 + "=1"],
+        ["evaluate", "STUDY", "--set", "l=" + "9" * 5000 + "x"],
+    ],
+)
+def test_long_command_line_values_give_short_messages(argv, capsys):
+    study = str(EXAMPLES / "rpr.toml")
+    assert main([study if a == "STUDY" else a for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert len(err) < 1000 and "more)" in err, err
+
+
+def test_a_long_constraint_is_cut_in_its_message():
+    with pytest.raises(ValueError, match=r"more\)") as raised:
+        Constraint("l1 + " * 300 + "l1 ?? 2")
+    assert len(str(raised.value)) < 500

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .formatting import shown
 from .numerics.validation import check_name
 
 __all__ = ["RELATIVE_TOLERANCE", "Constraint"]
@@ -84,7 +85,7 @@ class Constraint:
 
     def __init__(self, text: str, names: Iterable[str] | None = None) -> None:
         if not isinstance(text, str) or not text.strip():
-            raise ValueError(f"constraint must be a non-empty string, got {text!r}")
+            raise ValueError(f"constraint must be a non-empty string, got {shown(text)}")
         if len(text) > MAX_LENGTH:
             raise ValueError(
                 f"constraint {text[:40]!r}... has {len(text):,} characters; at most {MAX_LENGTH:,}"
@@ -93,13 +94,12 @@ class Constraint:
         try:
             tree = ast.parse(text.strip(), mode="eval").body
         except SyntaxError as error:
-            shown = repr(text) if len(text) <= 80 else repr(text[:80]) + "..."
-            raise ValueError(f"constraint {shown} is not a valid expression: {error.msg}") from None
+            raise ValueError(f"constraint {shown(text)} is not a valid expression: {error.msg}") from None
         except (RecursionError, MemoryError):
             raise ValueError(f"constraint {text[:40]!r}... is nested too deeply") from None
         if not isinstance(tree, ast.Compare) or not all(type(op) in _COMPARE for op in tree.ops):
             raise ValueError(
-                f"constraint {text!r} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
+                f"constraint {shown(text)} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
             )
         self._tree = tree
         used: set[str] = set()
@@ -108,7 +108,7 @@ class Constraint:
         if names is not None:
             known = list(names)
             for name in sorted(self.names):
-                check_name(name, known, f"parameter in constraint {text!r}:")
+                check_name(name, known, f"parameter in constraint {shown(text)}:")
 
     def __repr__(self) -> str:
         return f"Constraint({self.text!r})"
@@ -152,7 +152,7 @@ class Constraint:
         else:
             piece = ast.unparse(node) if isinstance(node, ast.expr) else type(node).__name__
             raise ValueError(
-                f"constraint {self.text!r}: {piece!r} is not allowed (use numbers, parameter "
+                f"constraint {shown(self.text)}: {shown(piece)} is not allowed (use numbers, parameter "
                 f"names, + - * / **, abs, min, max, sqrt and comparisons)"
             )
 
@@ -166,7 +166,7 @@ class Constraint:
         """
         missing = self.names - set(values)
         if missing:
-            raise ValueError(f"constraint {self.text!r} needs values for {sorted(missing)}")
+            raise ValueError(f"constraint {shown(self.text)} needs values for {sorted(missing)}")
         with np.errstate(all="ignore"):
             return np.asarray(self._evaluate(self._tree, values)[0], dtype=bool)
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..certification import Certificate, certify_gii
 from ..evaluation import DesignEvaluation, evaluate_design
+from ..formatting import shown
 from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
 from ..optimizers.blocks import CheckpointRun
@@ -116,14 +117,14 @@ def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:
     for item in items:
         name, sep, text = (part.strip() for part in item.partition("="))
         if not sep or not name or not text:
-            raise StudyError(f"design value {item!r}: expected NAME=VALUE, e.g. 'l1=4.75' or 't2=1 N*m'")
+            raise StudyError(f"design value {shown(item)}: expected NAME=VALUE, e.g. 'l1=4.75' or 't2=1 N*m'")
         try:
             check_name(name, study.design, "design parameter (a [design] key)")
             magnitude, unit = parse_quantity(text)
             # a plain number is in the study's unit; a quantity is converted into it
             values[name] = study.units.convert(text, study.kind_of(name)) if unit else magnitude
         except ValueError as error:
-            raise StudyError(f"design value {item!r}: {error}") from None
+            raise StudyError(f"design value {shown(item)}: {error}") from None
     return values
 
 
@@ -193,7 +194,7 @@ def parse_variation(text: str) -> Variation:
     path, sep, spec = text.partition("=")
     path, spec = path.strip(), spec.strip()
     if not sep or not path or not spec:
-        raise StudyError(f"variation {text!r}: expected PATH=START:STOP:NUM[:log] or PATH=V1,V2,...")
+        raise StudyError(f"variation {shown(text)}: expected PATH=START:STOP:NUM[:log] or PATH=V1,V2,...")
     _split_path(path)
     try:
         if ":" in spec:
@@ -217,7 +218,7 @@ def parse_variation(text: str) -> Variation:
             raise ValueError(f"at most {MAX_SWEEP_VALUES:,} values, got {len(items):,}")
         numbers, unit = _in_one_unit(items)
     except ValueError as error:
-        raise StudyError(f"variation {text!r}: {error}") from None
+        raise StudyError(f"variation {shown(text)}: {error}") from None
     return Variation(path, np.array(numbers), False, unit)
 
 
@@ -243,7 +244,7 @@ def _split_path(path: str) -> list[str | int]:
         match = _STEP.match(part)
         if not match:
             raise StudyError(
-                f"study path {path!r}: cannot read {part!r} (use keys and [index], e.g. task.max[2])"
+                f"study path {shown(path)}: cannot read {shown(part)} (use keys and [index], e.g. task.max[2])"
             )
         steps.append(match.group(1))
         steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
@@ -259,9 +260,9 @@ def set_path(data: dict[str, Any], path: str, value: Any) -> None:
         where = path if last else ".".join(str(s) for s in steps[: k + 1])
         if isinstance(step, int):
             if not isinstance(node, list) or step >= len(node):
-                raise StudyError(f"study path {path!r}: {where!r} is not in the study file")
+                raise StudyError(f"study path {shown(path)}: {shown(where)} is not in the study file")
         elif not isinstance(node, dict) or step not in node:
-            raise StudyError(f"study path {path!r}: {where!r} is not in the study file")
+            raise StudyError(f"study path {shown(path)}: {shown(where)} is not in the study file")
         if last:
             node[step] = value
         else:

@@ -476,7 +476,7 @@ def _resolve_model(
         allowed = [*cls.options, *cls.study_entries, "model", "fixed"]
         for key in options:
             with _at(f"mechanism.{key}"):
-                check_name(key, allowed, f"key in [mechanism] for model {spec!r}:")
+                check_name(key, allowed, f"key in [mechanism] for model {shown(spec)}:")
         with _at("mechanism"):
             return cls.from_study(options, units, folder)
     if ":" not in spec:
@@ -487,7 +487,7 @@ def _resolve_model(
         return _make_model(spec, _load_plugin(plugins[spec]), options)
     module_name, _, attribute = spec.partition(":")
     if not _MODULE.fullmatch(module_name) or not attribute.isidentifier():
-        raise StudyError(f"mechanism.model: {spec!r} is not a model name or 'package.module:name'")
+        raise StudyError(f"mechanism.model: {shown(spec)} is not a model name or 'package.module:name'")
     # Where the module is, found without importing anything: only then is its code run.
     found = _folder_spec(module_name, folder)
     if found is None:
@@ -518,18 +518,20 @@ def _make_model(spec: str, target: Any, options: dict[str, Any]) -> Model:
         ]
     else:
         raise StudyError(
-            f"mechanism.model: {spec!r} is neither an isoscale Model subclass nor a function marked "
+            f"mechanism.model: {shown(spec)} is neither an isoscale Model subclass nor a function marked "
             f"with @isoscale.model_factory (it is a {type(target).__name__}); nothing was called"
         )
     for key in options:
         with _at(f"mechanism.{key}"):
-            check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {spec!r}:")
+            check_name(key, [*allowed, "model", "fixed"], f"key in [mechanism] for model {shown(spec)}:")
     try:
         model = target(**options)
     except (Exception, SystemExit) as error:
-        raise StudyError(f"mechanism.model: {spec!r} raised {type(error).__name__}: {error}") from None
+        raise StudyError(f"mechanism.model: {shown(spec)} raised {type(error).__name__}: {error}") from None
     if not isinstance(model, Model):
-        raise StudyError(f"mechanism.model: the factory {spec!r} returned {model!r}, not an isoscale Model")
+        raise StudyError(
+            f"mechanism.model: the factory {shown(spec)} returned {model!r}, not an isoscale Model"
+        )
     return model
 
 
@@ -548,7 +550,7 @@ class ModelNotImported(Exception):
     """
 
     def __init__(self, spec: str, path: Path) -> None:
-        super().__init__(f"mechanism.model {spec!r} would import {path}")
+        super().__init__(f"mechanism.model {shown(spec)} would import {path}")
         self.spec, self.path = spec, path
 
 
@@ -561,8 +563,8 @@ def _refusal(spec: str, folder: Path | None) -> str:
     plugins = installed_models()
     listed = ", ".join(f"{p.name} = {p.module}:{p.attr}" for p in plugins.values()) or "none installed"
     return (
-        f"mechanism.model: {spec!r} is refused: no module {top!r} {where}, and no installed plugin is "
-        f"{spec!r}; nothing was imported. A study names a built-in model ('isoscale models'), an "
+        f"mechanism.model: {shown(spec)} is refused: no module {shown(top)} {where}, and no installed plugin is "
+        f"{shown(spec)}; nothing was imported. A study names a built-in model ('isoscale models'), an "
         f"installed plugin (entry-point group {ENTRY_POINT_GROUP!r}: {listed}), or 'module:Name' for a "
         "module beside the study file"
     )
@@ -581,7 +583,7 @@ def _spec_file(found: ModuleSpec, name: str) -> Path:
     if found.loader is None or found.origin is None:  # a namespace package: a folder, no code
         locations = list(found.submodule_search_locations or [])
         raise StudyError(
-            f"mechanism.model: module {name!r} is the folder {locations[0] if locations else found.name!r}, "
+            f"mechanism.model: module {shown(name)} is the folder {locations[0] if locations else found.name!r}, "
             "which has no __init__.py: add one to import it as a package"
         )
     return Path(found.origin)
@@ -661,7 +663,7 @@ def _import_model_module(name: str, load: Callable[[], ModuleType]) -> ModuleTyp
     except (Exception, SystemExit, KeyboardInterrupt) as error:
         what = "cannot be found" if isinstance(error, ModuleNotFoundError) else "failed to import"
         raise StudyError(
-            f"mechanism.model: module {name!r} {what}: {type(error).__name__}: {error}"
+            f"mechanism.model: module {shown(name)} {what}: {type(error).__name__}: {error}"
         ) from None
 
 
