@@ -2,10 +2,11 @@
 
 The coarse pre-pass and the first candidate run first, once, where the run was started. The
 design grid is then cut into blocks of consecutive flat indices; each block is culled against
-the best design known when it starts (:func:`cull_block`), which it raises to its own best if
-that beats it. Blocks finish in any order; their results are merged with the rule of exhaustive
-search (greater GII, ties to the lower flat index), so the answer is the single-process answer
-whatever the order, the number of workers or the restarts. A better incumbent found by one block
+the best design known when it starts (:func:`cull_block`) and returns its own best design if
+that beats it. Blocks finish in any order; their results and the first candidate are merged with
+the rule of exhaustive search (greater GII, ties to the lower flat index), so the answer is the
+single-process answer whatever the order, the number of workers or the restarts. A resumed run
+re-evaluates every design its checkpoint claims before it trusts one. A better incumbent found by one block
 prunes every block submitted after it: blocks are submitted a few per worker at a time, each
 with the incumbent of that moment.
 """
@@ -13,15 +14,16 @@ with the incumbent of that moment.
 from __future__ import annotations
 
 import asyncio
-import math
 import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..problem import DesignProblem
 from .base import IntermediateResult, notify
-from .checkpoint import Checkpoint, problem_fingerprint
+from .checkpoint import Checkpoint, CheckpointError, check_run, problem_fingerprint
 from .evaluator import PairEvaluator
 from .progress import Progress
 
@@ -44,6 +46,12 @@ __all__ = [
 DEFAULT_BLOCK_SIZE = 1 << 20
 #: Blocks in flight per worker thread: one running, one queued, so no worker waits.
 _BLOCKS_PER_WORKER = 2
+#: How closely a GII a checkpoint claims must match its design's, evaluated again (GIIs lie in
+#: [0, 1]): the same kernels give the same bits for the same design, and their rounding is below
+#: 1e-13, so this admits rounding only and refuses any raised value that could change an answer.
+CLAIM_TOLERANCE = 1e-9
+#: Claimed designs evaluated again at a time (bounds the memory of a resume).
+_CLAIMS_PER_PASS = 4096
 
 
 #: The Dask configuration isoscale's workers run best with. A nanny's default environment
@@ -133,7 +141,8 @@ def cull_block(
     Returns
     -------
     dict
-        ``block``; ``best``: [GII, index], the better of ``best`` and the block's best design;
+        ``block``; ``best``: [GII, index] of the block's best design if it beats ``best``, else
+        None (so every design recorded lies in its block and can be checked);
         ``evaluations``, ``candidates``, ``iterations``; ``survivors``: after the first pass.
     """
     import numba
@@ -153,9 +162,11 @@ def cull_block(
         solver._cull_range(evaluator, start, stop, list(probes), Progress(False), stats)
     finally:
         numba.set_num_threads(previous)
+    # The incumbent is raised only by a design of the block that beats it.
+    own = stats["best"] != tuple(best)
     return {
         "block": block,
-        "best": [float(stats["best"][0]), int(stats["best"][1])],
+        "best": [float(stats["best"][0]), int(stats["best"][1])] if own else None,
         "evaluations": evaluator.evaluations - before,
         "candidates": stats["candidates"],
         "iterations": stats["iterations"],
@@ -183,12 +194,14 @@ class BlockRun:
         self.client = client
         self.checkpoint = checkpoint
         self.block_size = int(block_size)
-        self.blocks = math.ceil(self.problem.size / self.block_size)
+        self.blocks = -(-self.problem.size // self.block_size)  # exact beyond 2**53 designs
 
     def run(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> None:
         """Fill ``stats`` as :meth:`Culling._run` does, plus ``blocks``, ``resumed`` and the
         evaluations made by the blocks (``block_evaluations``)."""
         record = self.checkpoint.record if self.checkpoint is not None else {"start": None, "blocks": {}}
+        if self.checkpoint is not None:  # before anything runs or is written: a refused file stays as it is
+            self._verify(record)
         if record["start"] is None:
             probes = self.solver._start(evaluator, display, stats)
             record["start"] = {
@@ -208,7 +221,8 @@ class BlockRun:
         stats.update(blocks=self.blocks, resumed=len(finished), block_evaluations=0, survivors=[0])
         for result in finished.values():
             self._merge(result, stats)
-        pending = [k for k in range(self.blocks) if str(k) not in finished]
+        # Lazily: memory independent of the number of blocks (10^9 blocks of a 10^12-design grid).
+        pending = (k for k in range(self.blocks) if str(k) not in finished)
 
         def finish(result: dict[str, Any]) -> None:
             finished[str(result["block"])] = result
@@ -226,6 +240,64 @@ class BlockRun:
         finally:
             self._save(force=True)
 
+    # -- checking a checkpoint --------------------------------------------------------------
+    def _verify(self, record: dict[str, Any]) -> None:
+        """Refuse (:class:`CheckpointError`, the file marked never to be written) a record whose
+        fields are out of range, or whose claimed designs lie outside their block, break a
+        constraint or do not rate the GII claimed when evaluated again over the workspace."""
+        assert self.checkpoint is not None
+        checkpoint = self.checkpoint.checkpoint
+        where, name, problem = checkpoint.where, self.checkpoint.name, self.problem
+        try:
+            check_run(record, where, name, problem.size, problem.workspace.size, self.blocks)
+            claims = self._claims(record, where, name)
+            self._reevaluate(claims, where)
+        except CheckpointError as error:
+            raise checkpoint.refuse(error) from None
+
+    def _claims(self, record: dict[str, Any], where: str, name: str) -> list[tuple[str, float, int]]:
+        """``(key, GII, index)`` of every design the record claims, each checked to lie in its block."""
+        claims = []
+        if record["start"] is not None:
+            gii, index = record["start"]["best"]
+            claims.append((f"runs.{name}.start.best", float(gii), int(index)))
+        for number, block in record["blocks"].items():
+            if block["best"] is None:
+                continue
+            gii, index = block["best"]
+            start, stop = self._range(int(number))
+            key = f"runs.{name}.blocks.{number}.best"
+            if not start <= index < stop:
+                raise CheckpointError(
+                    f"{where}: {key} claims design {index:,}, which is not in block {number} "
+                    f"(designs {start:,} to {stop - 1:,}); the file was edited: remove it to start afresh"
+                )
+            claims.append((key, float(gii), int(index)))
+        return claims
+
+    def _reevaluate(self, claims: list[tuple[str, float, int]], where: str) -> None:
+        """Evaluate every claimed design again: it must satisfy the constraints and rate its GII
+        to :data:`CLAIM_TOLERANCE` (one design per finished block that improved, and the start)."""
+        evaluator = _evaluator(self.problem, self.solver.compiled)  # not counted in the run's nfev
+        for first in range(0, len(claims), _CLAIMS_PER_PASS):
+            chunk = claims[first : first + _CLAIMS_PER_PASS]
+            indices = np.array([index for _, _, index in chunk], dtype=np.int64)
+            allowed = self.problem.satisfies_constraints(indices)
+            giis = evaluator.global_isotropy(indices).gii
+            for (key, claimed, index), ok, gii in zip(chunk, allowed, giis.tolist(), strict=True):
+                if not ok:
+                    raise CheckpointError(
+                        f"{where}: {key} claims design {index:,}, which breaks a constraint; "
+                        f"the file was edited: remove it to start afresh"
+                    )
+                if not abs(claimed - gii) <= CLAIM_TOLERANCE:
+                    raise CheckpointError(
+                        f"{where}: {key} claims GII {claimed!r} for design {index:,}, which rates "
+                        f"{gii!r} evaluated again over the workspace (they must agree to "
+                        f"{CLAIM_TOLERANCE:g}); the file was edited or corrupted, nothing was used: "
+                        f"remove it to start afresh"
+                    )
+
     # -- pieces ------------------------------------------------------------------------
     def _range(self, block: int) -> tuple[int, int]:
         start = block * self.block_size
@@ -236,7 +308,8 @@ class BlockRun:
         return self.solver.round_settings() | {"prepass": False}
 
     def _merge(self, result: dict[str, Any], stats: dict[str, Any]) -> None:
-        stats["best"] = _better((float(result["best"][0]), int(result["best"][1])), stats["best"])
+        if result["best"] is not None:  # None: nothing in the block beat its incumbent
+            stats["best"] = _better((float(result["best"][0]), int(result["best"][1])), stats["best"])
         stats["block_evaluations"] += int(result["evaluations"])
         stats["candidates"] += int(result["candidates"])
         stats["iterations"] += int(result["iterations"])
@@ -262,7 +335,7 @@ class BlockRun:
 
     def _on_cluster(
         self,
-        pending: list[int],
+        pending: Iterator[int],
         probes: list[int],
         stats: dict[str, Any],
         finish: Callable[[dict[str, Any]], None],
@@ -278,7 +351,7 @@ class BlockRun:
             workers = max(1, sum(client.nthreads().values()))
         except (TimeoutError, OSError, asyncio.CancelledError) as error:
             raise self._lost(error) from None
-        queue: Iterator[int] = iter(pending)
+        queue = pending
         running = as_completed()
 
         def submit() -> None:
