@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import pickle
 import time
 from pathlib import Path
@@ -96,6 +97,13 @@ def _shown(value: Any) -> str:
 def _refuse_constant(token: str) -> float:
     # json.loads takes NaN, Infinity and -Infinity by default; no checkpoint has them.
     raise ValueError(f"{token} is not a number a checkpoint may hold")
+
+
+def _finite(token: str) -> float:
+    value = float(token)
+    if not math.isfinite(value):  # 1e400 reads as inf
+        _refuse_constant(token)
+    return value
 
 
 class _Fields:
@@ -238,7 +246,9 @@ class Checkpoint:
         if not self.path.is_file():  # a FIFO would block the read, a device never end
             raise CheckpointError(f"{where} is not a regular file")
         try:
-            data = json.loads(self.path.read_text(encoding="utf-8"), parse_constant=_refuse_constant)
+            data = json.loads(
+                self.path.read_text(encoding="utf-8"), parse_constant=_refuse_constant, parse_float=_finite
+            )
         except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
             raise CheckpointError(f"{where} cannot be read ({error}); remove it to start afresh") from None
         if not isinstance(data, dict) or data.get("format") != FORMAT:
@@ -259,7 +269,7 @@ class Checkpoint:
         checksum = hashlib.sha256(canonical_runs(runs).encode("utf-8")).hexdigest()
         if data.get("checksum") != checksum:
             raise CheckpointError(
-                f"{where} was corrupted or edited: its checksum {_shown(data.get('checksum'))} is not "
+                f"{where} was corrupted or edited: its checksum {str(data.get('checksum'))[:12]!r}... is not "
                 f"that of its runs ({checksum[:12]}...); nothing was used. Remove it to start afresh"
             )
         for name, record in runs.items():
