@@ -115,6 +115,37 @@ def test_a_singularity_between_grid_poses_is_certified_near_zero():
     assert 0.0 <= certificate.lower <= certificate.upper <= 1e-3
 
 
+#: A box around the base joint b1 = (0, -l4) of the optimum: a leg of length 0 inside, so some
+#: cells' sigma_max is unbounded (the GII there may be 0).
+BASE_JOINT_BOX = Grid(
+    [Axis.from_num("x", -5, 5, 3), Axis.from_num("y", -25, -15, 3), Axis.from_num("theta", -30, 30, 3)]
+)
+
+
+@pytest.mark.parametrize(
+    "box, tolerance, max_cells, success",
+    [
+        (BASE_JOINT_BOX, 1e-2, 3_000, True),  # was: 3,164 cells, "stopped ... before", success true
+        (BASE_JOINT_BOX, 1e-6, 3_000, False),
+        (SMALL_BOX, 1e-2, 20_000, True),
+        (SMALL_BOX, 1e-4, 300, False),
+    ],
+)
+def test_a_certificate_succeeds_only_when_its_tolerance_is_met(box, tolerance, max_cells, success):
+    certificate = certify_gii(MODEL, OPTIMUM, box, S_T, S_J, tolerance=tolerance, max_cells=max_cells)
+    assert certificate.success == success
+    assert certificate.success == (certificate.upper - certificate.lower <= tolerance)
+    assert certificate.success == (certificate.message == "tolerance reached"), certificate.message
+    if not success:
+        assert certificate.message.startswith("stopped after") and certificate.cells > max_cells
+    if box is BASE_JOINT_BOX:
+        # Unbounded cells give a lower end of 0: the tolerance is met once the upper end is below it.
+        assert certificate.lower == 0.0
+        assert certificate.upper <= isoscale.evaluate_design(MODEL, OPTIMUM, box, S_T, S_J).gii
+    if box is BASE_JOINT_BOX and success:
+        assert 0 < certificate.upper <= tolerance and certificate.cells < 100
+
+
 def test_certify_on_the_command_line(tmp_path, capsys):
     study = (EXAMPLES / "fig5a.toml").read_text()
     for old, new in (

@@ -57,7 +57,8 @@ class Certificate:
         The centre of the cell the lower bound's sigma_min comes from.
     tolerance : float
     success : bool
-        ``upper - lower <= tolerance`` was reached within ``max_cells``.
+        ``upper - lower <= tolerance`` was reached within ``max_cells`` (never when the message
+        says the search stopped before).
     message : str
     box : dict of str to (float, float)
         The workspace box certified.
@@ -84,6 +85,17 @@ class Certificate:
             "message": self.message,
             "box": {name: list(bounds) for name, bounds in self.box.items()},
         }
+
+
+def _lower_end(low: float, high: float) -> float:
+    """The certificate's lower end from the least bound on sigma_min and the greatest on sigma_max.
+
+    0 where a cell's sigma_min bound is not positive or a cell's sigma_max is unbounded (its GII
+    may be 0 there); otherwise their ratio, rounded down.
+    """
+    if not (np.isfinite(high) and high > 0 and low > 0):
+        return 0.0
+    return float(np.nextafter(low / high, -np.inf))
 
 
 def has_pose_enclosure(model: Model) -> bool:
@@ -218,7 +230,7 @@ def certify_gii(
     lower_box, upper_box = cells
     settled_low, settled_high, worst = np.inf, 0.0, None
     count = 0
-    message = "tolerance reached"
+    message, out_of_budget = "tolerance reached", False
     while lower_box.size:
         count += len(lower_box)
         centre = 0.5 * (lower_box + upper_box)
@@ -232,8 +244,10 @@ def certify_gii(
         # (s_min - a) / (s_max + a) >= s_min / s_max - (1 + GII) a / s_max: a = 0.45 tol s_max keeps
         # the width below 0.9 tol.
         # Done when the bounds of every cell, as they stand, already meet the tolerance.
+        # The same ends as the certificate's: an unbounded sigma_max gives a lower end of 0, which
+        # meets the tolerance when the upper end does (near a singularity).
         low_all, high_all = min(settled_low, float(low.min())), max(settled_high, float(high.max()))
-        if np.isfinite(high_all) and s_min / s_max - max(low_all, 0.0) / high_all <= tolerance:
+        if s_min / s_max - _lower_end(low_all, high_all) <= tolerance:
             k_low = int(np.argmin(low))
             if low[k_low] < settled_low:
                 settled_low, worst = float(low[k_low]), centre[k_low]
@@ -256,6 +270,7 @@ def certify_gii(
                 settled_low, worst = float(low[k_low]), centre[k_low]
             settled_high = max(settled_high, float(np.max(high)))
             message = f"stopped after {count:,} cells (max_cells) before reaching the tolerance"
+            out_of_budget = True
             break
         lower_box, upper_box = lower_box[unsettled], upper_box[unsettled]
         if lower_box.size:
@@ -266,11 +281,10 @@ def certify_gii(
             right_lower[np.arange(len(axis)), axis] = middle
             lower_box = np.concatenate([lower_box, right_lower])
             upper_box = np.concatenate([left_upper, upper_box])
-    lower = max(settled_low, 0.0) / settled_high if np.isfinite(settled_high) and settled_high > 0 else 0.0
-    lower = float(np.nextafter(lower, -np.inf)) if lower > 0 else 0.0
+    lower = _lower_end(settled_low, settled_high)
     upper = s_min / s_max
     worst_pose = {} if worst is None else dict(zip(names, (float(v) for v in worst), strict=True))
-    success = upper - lower <= tolerance
+    success = upper - lower <= tolerance and not out_of_budget
     if not success and message == "tolerance reached":
         message = "cells too narrow to split before reaching the tolerance"
     return Certificate(lower, upper, count, worst_pose, tolerance, success, message, box)
