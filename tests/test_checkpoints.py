@@ -92,8 +92,8 @@ def test_the_file_has_a_checksum_and_resumes_to_the_same_answer(study, genuine, 
     assert max(best[0] for _, best in claimed) == result["best"]["gii"]
 
 
-def _first_block(runs: dict[str, Any], claimed: bool) -> str:
-    blocks = runs["optimize"]["blocks"]
+def _first_block(runs: dict[str, Any], claimed: bool, run: str = "optimize") -> str:
+    blocks = runs[run]["blocks"]
     return next(k for k in sorted(blocks, key=int) if (blocks[k]["best"] is not None) == claimed)
 
 
@@ -396,3 +396,25 @@ def test_a_huge_checkpointed_run_starts_its_first_block_in_bounded_memory(
     # Measured: 350 MB (10^15) and 212 MB (10^12); the list of pending blocks took > 4 GB.
     assert int(peak) < 600, f"peak resident set {peak} MB"
     assert len(json.loads(path.read_text())["runs"]["optimize"]["blocks"]) == 1
+
+
+def test_a_sweep_with_one_forged_step_is_refused_and_left_as_it_is(study, tmp_path):
+    from isoscale.studies import load_study, parse_variation, sweep_study
+
+    loaded, variation = load_study(study), [parse_variation("task.max[2]=2:5:2")]
+    path = tmp_path / "sweep.json"
+    first = sweep_study(loaded, variation, checkpoint=path, block_size=10 * BLOCK)
+    genuine = path.read_bytes()
+    data = json.loads(genuine)
+    claimed = _first_block(data["runs"], claimed=True, run="step-1")
+    data["runs"]["step-1"]["blocks"][claimed]["best"][0] = 0.9
+    path.write_text(_sealed(data))
+    before = path.read_bytes()
+    with pytest.raises(CheckpointError, match=f"runs.step-1.blocks.{claimed}.best claims GII 0.9"):
+        sweep_study(loaded, variation, checkpoint=path, block_size=10 * BLOCK)
+    assert path.read_bytes() == before
+    path.write_bytes(genuine)
+    again = sweep_study(loaded, variation, checkpoint=path, block_size=10 * BLOCK)
+    assert [(r.index, r.fun, r.resumed) for r in again.results] == [
+        (r.index, r.fun, 13) for r in first.results
+    ]
