@@ -146,6 +146,20 @@ def test_a_certificate_succeeds_only_when_its_tolerance_is_met(box, tolerance, m
         assert 0 < certificate.upper <= tolerance and certificate.cells < 100
 
 
+def test_certify_over_a_box_holding_a_base_joint_on_the_command_line(tmp_path):
+    study = (EXAMPLES / "fig5a.toml").read_text()
+    old = "y = { min = -5, max = 5, num = 11 }"
+    assert old in study
+    path, out = tmp_path / "base.toml", tmp_path / "certificate.json"
+    path.write_text(study.replace(old, "y = { min = -25, max = -15, num = 11 }"))
+    values = ["--set", "l1=4.75", "--set", "l2=1.75", "--set", "l3=7.75", "--set", "theta0=77"]
+    assert main(["certify", str(path), *values, "--tolerance", "1e-2", "--json", str(out)]) == 0
+    certificate = json.loads(out.read_text())["certificate"]
+    # Was: on to the cell limit (86 s, 1.3 GB), then success true beside "stopped ... before".
+    assert certificate["success"] is True and certificate["message"] == "tolerance reached"
+    assert certificate["lower"] == 0.0 < certificate["upper"] <= 1e-2 and certificate["cells"] < 10_000
+
+
 def test_certify_on_the_command_line(tmp_path, capsys):
     study = (EXAMPLES / "fig5a.toml").read_text()
     for old, new in (
