@@ -6,9 +6,9 @@ the best design known when it starts (:func:`cull_block`) and returns its own be
 that beats it. Blocks finish in any order; their results and the first candidate are merged with
 the rule of exhaustive search (greater GII, ties to the lower flat index), so the answer is the
 single-process answer whatever the order, the number of workers or the restarts. A resumed run
-re-evaluates every design its checkpoint claims before it trusts one. A better incumbent found by one block
-prunes every block submitted after it: blocks are submitted a few per worker at a time, each
-with the incumbent of that moment.
+evaluates every design its checkpoint claims again before it trusts one. A better incumbent
+found by one block prunes every block submitted after it: blocks are submitted a few per worker
+at a time, each with the incumbent of that moment.
 """
 
 from __future__ import annotations

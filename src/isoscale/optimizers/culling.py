@@ -95,7 +95,8 @@ class Culling:
     checkpoint : str or Path, optional
         A file recording, atomically and at least every 2 s, the finished blocks and the
         incumbent; a run started again with the same file skips them (``stats.resumed``)
-        and gives the same answer. A file of another run is refused.
+        and gives the same answer. A file of another run is refused, and so is one corrupted
+        or edited (its checksum, its fields, its claimed designs evaluated again).
     block_size : int, optional
         Designs per block when run by blocks (with ``client`` or ``checkpoint``; default
         :data:`~isoscale.optimizers.blocks.DEFAULT_BLOCK_SIZE`).
