@@ -30,7 +30,9 @@ def plot_chain(
     params : mapping of str to float
         The design by parameter name (every name of ``chain.design_names``).
     pose : mapping of str to float
-        The joint values ``q1 ... qn`` (degrees for R, lengths for P).
+        A pose of the chain's workspace: the joint values ``q1 ... qn`` (degrees for R, lengths
+        for P), or the tool's pose for a chain with task-space poses (``poses = "task"``), drawn
+        at the joint values its inverse kinematics reaches.
     ax : Axes, optional
         A 3-D Axes (``projection="3d"``); a new figure when None.
     title : str, optional
@@ -45,7 +47,7 @@ def plot_chain(
         short segments, prismatic ones as orange squares, the base as a triangle.
     """
     design = chain.single_design(params)
-    joints = chain.pose_vector(pose)
+    joints = _joint_values(chain, design, pose)
     points = chain.chain_points(design, joints)
     view = axes_3d(ax)
     links = points["links"]
@@ -70,3 +72,15 @@ def plot_chain(
     held = ", ".join(f"{k} = {v:g}" for k, v in pose.items())
     view.set_title(title or f"{chain.name} at {held}", fontsize="small")
     return view
+
+
+def _joint_values(chain: SerialChain, design: np.ndarray, pose: Mapping[str, float]) -> np.ndarray:
+    """The joint values of a workspace pose: the pose itself, or for task-space poses the solution
+    of the chain's inverse kinematics (the branch of its seed)."""
+    vector = chain.pose_vector(pose)
+    if not chain.task_space:
+        return vector
+    joints, reachable = chain.inverse_kinematics(design, vector)
+    if not reachable:
+        raise ValueError(f"the chain cannot reach the pose {dict(pose)} from its seed: nothing to draw")
+    return joints
