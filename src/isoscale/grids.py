@@ -257,6 +257,8 @@ class Grid:
             raise ValueError(f"indices must be integers, got dtype {flat.dtype}")
         if flat.size and (flat.min() < 0 or flat.max() >= self.size):
             raise ValueError(f"indices must lie in [0, {self.size}), got {flat.min()}..{flat.max()}")
+        if not self.axes:  # a grid of no axis has one point (a design with no free parameter)
+            return np.zeros((*flat.shape, 0), dtype=np.intp)
         return np.stack(np.unravel_index(flat, self.shape), axis=-1)
 
     def points(self, indices: ArrayLike | None = None) -> NDArray[np.float64]:
@@ -267,6 +269,9 @@ class Grid:
         ndarray, shape (..., n_axes)
             Columns in the order of :attr:`names`.
         """
+        if not self.axes:
+            shape = (1,) if indices is None else self.unravel(indices).shape[:-1]
+            return np.zeros((*shape, 0))
         if indices is None:
             mesh = np.meshgrid(*(axis.values for axis in self.axes), indexing="ij")
             return np.stack([m.ravel() for m in mesh], axis=-1)

@@ -227,6 +227,8 @@ class DesignProblem:
 
 def _pick(points: NDArray[np.float64], axis: NDArray[np.int64], value: NDArray[np.float64]):
     """Columns from ``points`` where ``axis >= 0``, else the constant ``value``."""
+    if points.shape[-1] == 0:  # no design axis (a study of one design): every column is constant
+        return np.broadcast_to(np.asarray(value, dtype=np.float64), (*points.shape[:-1], len(value))).copy()
     columns = np.where(axis >= 0, points[..., np.maximum(axis, 0)], value)
     return np.asarray(columns, dtype=np.float64)
 

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..optimizers.result import ONE_DESIGN
 from . import pictures
 from .base import NO_FEASIBLE_DESIGN, Command
 from .cluster import cluster_arguments, dask_client, run_options
@@ -121,7 +122,19 @@ def _warn(message: str) -> None:
     print(f"  warning      {message}")
 
 
+def _one_design_line(study: Study, params: Mapping[str, float]) -> str:
+    """The summary line of a study of one design (no [design] axis with several values)."""
+    why = "the study has no free parameter" if not study.design else "every [design] value is fixed"
+    values = study.format_values(params)
+    return f"  design       one design: {why}" + (f" ({values})" if values else "")
+
+
 def _search_line(result: OptimizeResult) -> str:
+    if result.method == ONE_DESIGN:
+        return (
+            f"  rated        1 design x {result.n_poses:,} poses; {result.nfev:,} matrix evaluations; "
+            f"{result.seconds:.2f} s"
+        )
     resumed = f"; {result.resumed:,} blocks from the checkpoint" if result.resumed else ""
     cells = f" and {result.interval_evaluations:,} cell bounds" if result.interval_evaluations else ""
     return (
@@ -182,6 +195,8 @@ class OptimizeCommand(Command):
         with dask_client(args) as client:
             result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
+        if result.method == ONE_DESIGN:
+            print(_one_design_line(study, result.x))
         if not result.success:
             print(f"  result       {result.message}")
             print(_search_line(result))
@@ -189,7 +204,8 @@ class OptimizeCommand(Command):
             if folder is not None:
                 print("  pictures     none: there is no feasible design to draw")
             return NO_FEASIBLE_DESIGN
-        print(f"  optimum      {study.format_values(result.x)}")
+        if result.method != ONE_DESIGN:
+            print(f"  optimum      {study.format_values(result.x)}")
         print(f"  GII          {result.fun:.4f}")
         _print_extremes(study, result.best)
         print(_search_line(result))
@@ -240,7 +256,11 @@ class EvaluateCommand(Command):
             )
         evaluation = evaluate_study(study, values)
         _header(study)
-        print(f"  design       {study.format_values(evaluation.params)}")
+        print(
+            f"  design       {study.format_values(evaluation.params)}"
+            if study.design
+            else _one_design_line(study, evaluation.params)
+        )
         print(
             f"  GII          {evaluation.gii:.4f}"
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
@@ -371,7 +391,7 @@ class ValidateCommand(Command):
 
         study = load_study(args.study)
         problem = study.problem()
-        axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes)
+        axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
         poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")

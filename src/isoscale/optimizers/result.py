@@ -8,13 +8,24 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..evaluation import RatedDesign
+from ..numerics.isotropy import STATUS_MESSAGES, UNREACHABLE
 from .infeasible import InfeasibleDesigns, infeasible_designs
 
 if TYPE_CHECKING:
     from ..numerics.isotropy import GlobalIsotropy
     from ..problem import DesignProblem
 
-__all__ = ["OptimizeResult", "best_design_result", "no_allowed_design_result", "stopped_by_callback"]
+__all__ = [
+    "ONE_DESIGN",
+    "OptimizeResult",
+    "best_design_result",
+    "no_allowed_design_result",
+    "one_design_result",
+    "stopped_by_callback",
+]
+
+#: The ``method`` of a result whose design space is one design: rated, not searched.
+ONE_DESIGN = "one design"
 
 
 @dataclass
@@ -116,14 +127,17 @@ class OptimizeResult:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"best": ..., "stats": ...}``, the keys of result files."""
+        """``{"success": ..., "best": ..., "stats": ...}``, the keys of result files.
+
+        The top-level ``success`` (as ``best.success``) is true when an optimum was found.
+        """
         best = self.best.to_dict() | {
             "index": self.index,
             "success": self.success,
             "message": self.message,
             "on_boundary": list(self.on_boundary),
         }
-        return {"best": best, "stats": self.stats()}
+        return {"success": self.success, "best": best, "stats": self.stats()}
 
     def __str__(self) -> str:
         design = " ".join(f"{k}={v:g}" for k, v in self.x.items())
@@ -149,6 +163,34 @@ def no_allowed_design_result(problem: DesignProblem, **stats: Any) -> OptimizeRe
         n_poses=problem.workspace.size,
         infeasible=infeasible,
         **stats,
+    )
+
+
+def one_design_result(problem: DesignProblem, rated: RatedDesign, seconds: float) -> OptimizeResult:
+    """The result of a ``problem`` of one design (``problem.size == 1``), rated over its workspace.
+
+    ``rated`` is that design's record (its ``params`` as :meth:`DesignProblem.params`); nothing
+    was searched, so the counts are those of one design and ``method`` is :data:`ONE_DESIGN`.
+    """
+    feasible = rated.gii > 0
+    unreachable = rated.status == STATUS_MESSAGES[UNREACHABLE]
+    singular = not feasible and rated.status != STATUS_MESSAGES[UNREACHABLE]
+    infeasible = None if feasible else InfeasibleDesigns(0, int(unreachable), int(singular), 0)
+    return OptimizeResult(
+        best=rated,
+        index=0,
+        success=feasible,
+        message="the one design rated" if feasible else f"no feasible design: {infeasible}",
+        nfev=problem.workspace.size,
+        brute_force_evaluations=problem.brute_force_evaluations,
+        nit=0,
+        n_designs=1,
+        n_poses=problem.workspace.size,
+        candidates=1,
+        survivors=[1 if feasible else 0],
+        seconds=seconds,
+        method=ONE_DESIGN,
+        infeasible=infeasible,
     )
 
 

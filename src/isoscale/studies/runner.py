@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import re
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +22,7 @@ from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
 from ..optimizers.blocks import CheckpointRun
 from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
+from ..optimizers.result import ONE_DESIGN, no_allowed_design_result, one_design_result
 from ..problem import DesignProblem
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
@@ -31,6 +33,7 @@ __all__ = [
     "certify_study",
     "design_warnings",
     "evaluate_study",
+    "has_one_design",
     "optimize_study",
     "parse_design_values",
     "parse_variation",
@@ -60,7 +63,33 @@ def optimize_study(
             f"{', '.join(given)} run Culling by blocks: {study.source} asks for optimizer.method = "
             f"{study.method!r}"
         )
-    return optimize(study.problem(), study.method, progress=progress, **given)
+    problem = study.problem()
+    if problem.size == 1:  # nothing to search (and no grid axis, maybe): the design is rated as given
+        return _rate_one_design(problem)
+    return optimize(problem, study.method, progress=progress, **given)
+
+
+def has_one_design(study: Study) -> bool:
+    """Whether a study's design space is one design: no [design] axis with several values."""
+    return all(len(axis) == 1 for axis in study.design.values())
+
+
+def _rate_one_design(problem: DesignProblem) -> OptimizeResult:
+    """The :class:`OptimizeResult` of a problem of one design: that design rated over the workspace."""
+    start = time.perf_counter()
+    if not problem.satisfies_constraints(np.array([0]))[0]:
+        return no_allowed_design_result(
+            problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=ONE_DESIGN
+        )
+    design, _ = problem.designs(np.array([0]))
+    rated = evaluate_design(
+        problem.model,
+        dict(zip(problem.model.design_names, design[0].tolist(), strict=True)),
+        problem.workspace,
+        *problem.scalings(0),
+        labels=problem.params(0),
+    )
+    return one_design_result(problem, rated, time.perf_counter() - start)
 
 
 def _one_design(

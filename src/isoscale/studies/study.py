@@ -316,9 +316,8 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
             fixed[name] = units.convert(value, kinds[name])
             coordinates[name].check_values(fixed[name])
 
-    design_table = _table(data, "design")
-    if not design_table:
-        raise StudyError("[design]: needs at least one parameter axis")
+    # No [design] (or every value fixed): a study of one design, the model as given.
+    design_table = _table(data, "design", required=False)
     # Defaults with a unit (the paper's 10 g/cm links) keep their physical value.
     for coordinate in model.design_parameters:
         if coordinate.default_unit and coordinate.name not in fixed and coordinate.name not in design_table:
