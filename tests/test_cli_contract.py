@@ -174,3 +174,191 @@ def test_one_infeasible_design_exits_3_with_success_false(tmp_path, capsys):
         "singular": 0,
         "feasible": 0,
     }
+
+
+SMALL = HERE / "studies" / "small.toml"
+
+
+def test_a_value_error_during_the_run_is_a_bug_exit_1(monkeypatch, capsys):
+    import isoscale.studies
+
+    def broken(*args, **kwargs):
+        raise ValueError("matrices contains non-finite entries")
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", broken)
+    assert main(["optimize", str(SMALL), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "unexpected error: ValueError('matrices contains non-finite entries') (rerun with --debug)" in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        (["--tolerance", "-1", "--certify"], "--tolerance must be positive, got -1.0"),
+        (["--block-size", "0"], "--block-size must be at least 1 design, got 0"),
+        (["--plot", "p", "--map", "x", "nope"], "--map needs two distinct workspace axes"),
+        (["--plot", "p", "--plane", "f_x", "f_x"], "--plane needs two distinct task coordinates"),
+    ],
+)
+def test_option_checks_are_bad_input_before_the_search(options, message, monkeypatch, tmp_path, capsys):
+    import isoscale.studies
+
+    def searched(*args, **kwargs):
+        raise AssertionError("the search ran")
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", searched)
+    monkeypatch.chdir(tmp_path)
+    assert main(["optimize", str(SMALL), "--quiet", *options]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_checkpoint_error_is_bad_input(tmp_path, capsys):
+    checkpoint = tmp_path / "ck.json"
+    checkpoint.write_text('{"format": "something else"}', encoding="utf-8")
+    assert main(["optimize", str(SMALL), "--quiet", "--checkpoint", str(checkpoint)]) == 2
+    assert "Traceback" not in capsys.readouterr().err
+
+
+def test_certify_without_a_pose_enclosure_is_refused_before_the_search(monkeypatch, tmp_path, capsys):
+    import isoscale.studies
+
+    def searched(*args, **kwargs):
+        raise AssertionError("the search ran")
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", searched)
+    study = write_study(tmp_path, RRR.replace("{design}", ""))  # planar-rrr: no pose_enclosure()
+    assert main(["optimize", str(study), "--quiet", "--certify"]) == 2
+    err = capsys.readouterr().err
+    assert "--certify: model 'planar-rrr' has no pose_enclosure()" in err
+    assert main(["certify", str(study)]) == 2
+    assert "certify: model 'planar-rrr' has no pose_enclosure()" in capsys.readouterr().err
+
+
+def test_a_map_axis_of_one_value_is_refused_before_the_search(monkeypatch, tmp_path, capsys):
+    import isoscale.studies
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", lambda *a, **k: pytest.fail("the search ran"))
+    text = SMALL.read_text().replace("theta = { min = -30, max = 30, num = 3 }", "theta = 0")
+    study = write_study(tmp_path, text)
+    options = ["--plot", str(tmp_path / "p"), "--map", "x", "theta"]
+    assert main(["optimize", str(study), "--quiet", *options]) == 2
+    assert "--map: ['theta'] have one value in [workspace]" in capsys.readouterr().err
+
+
+def test_a_workspace_of_one_varying_axis_gets_pictures_without_the_map(tmp_path, capsys):
+    text = RRR.replace("{design}", "").replace("x = { min = -2, max = 2, num = 3 }", "x = 0")
+    text = text.replace("theta = { min = -30, max = 30, num = 3 }", "theta = 0")
+    pictures = tmp_path / "p"
+    assert main(["evaluate", str(write_study(tmp_path, text)), "--plot", str(pictures)]) == 0
+    assert (
+        "no isotropy map: the workspace has fewer than two axes of several values" in capsys.readouterr().out
+    )
+    assert sorted(p.name for p in pictures.iterdir()) == ["ellipses.png", "mechanism.png"]
+
+
+def test_the_exit_codes_of_the_readme_are_those_of_help(capsys):
+    import re
+
+    from isoscale.cli.base import EXIT_CODES
+
+    readme = (HERE.parent / "README.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| (\d+) \| (.*) \|$", readme, flags=re.MULTILINE)
+    assert {int(code): text.replace("`", "") for code, text in rows} == EXIT_CODES
+    assert sorted(EXIT_CODES) == [0, 1, 2, 3, 4, 130]
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    printed = capsys.readouterr().out
+    for code, meaning in EXIT_CODES.items():
+        assert f"  {code:<4} {meaning}" in printed
+
+
+def test_ctrl_c_during_the_start_up_imports_is_not_a_traceback(monkeypatch, capsys):
+    import builtins
+    import sys
+
+    import _isoscale_entry
+
+    real_import = builtins.__import__
+
+    def interrupted(name, *args, **kwargs):
+        if name == "isoscale.cli.main":
+            raise KeyboardInterrupt
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.delitem(sys.modules, "isoscale.cli.main", raising=False)
+    monkeypatch.setattr(builtins, "__import__", interrupted)
+    assert _isoscale_entry.main() == 130
+    assert capsys.readouterr().err == "isoscale: interrupted\n"
+
+
+@pytest.mark.parametrize("delay", [0.3, 1.5])
+def test_sigint_at_any_moment_of_a_real_start_exits_130(delay, tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    env = os.environ | {
+        "PYTHONPATH": os.pathsep.join([str(HERE.parent / "src"), os.environ.get("PYTHONPATH", "")])
+    }
+    # (SIGINT as on a terminal: a test run in the background may have inherited it ignored)
+    code = (
+        "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); "
+        "import _isoscale_entry; sys.exit(_isoscale_entry.main())"
+    )
+    command = [sys.executable, "-c", code]
+    process = subprocess.Popen(
+        [*command, "optimize", str(EXAMPLES / "fig5a.toml"), "--quiet", "--method", "exhaustive"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env=env,
+        cwd=tmp_path,
+        text=True,
+    )
+    try:
+        time.sleep(delay)  # (during the imports, or the search: both must end the same way)
+        process.send_signal(signal.SIGINT)
+        _, err = process.communicate(timeout=120)
+    finally:
+        process.kill()
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and "interrupted" in err
+
+
+def test_a_sweep_names_its_unit_keeps_the_best_record_and_warns_of_the_edge(tmp_path, capsys):
+    out = tmp_path / "s.json"
+    assert main(["sweep", str(SMALL), "--vary", "task.max[2]=1:10:2", "--quiet", "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    document = json.loads(out.read_text())
+    assert document["variations"][0]["unit"] == "N*cm"  # the torque unit of a length = "cm" study
+    for entry in document["results"]:
+        assert entry["best"]["gii"] == entry["gii"] > 0 and entry["best"]["params"] == entry["params"]
+        assert entry["success"] is True and entry["best"]["on_boundary"] == entry["on_boundary"]
+    rows = [line for line in printed.splitlines() if " GII " in line]
+    assert len(rows) == 2
+    for row, entry in zip(rows, document["results"], strict=True):
+        assert row.endswith(f"(warning: {', '.join(entry['on_boundary'])} at the end of the [design] range)")
+    assert "  warning      2 of 2 optima at the end of the [design] range" in printed
+
+
+@pytest.mark.parametrize(
+    "path, unit",
+    [
+        ("task.max[0]", "N"),
+        ("task.max[2]", "N*cm"),
+        ("design.l1.max", "cm"),
+        ("design.theta0.min", "deg"),
+        ("workspace.x.min", "cm"),
+        ("mechanism.fixed.l4", "cm"),
+        ("actuators.max[1]", "N"),
+        ("task.rotation", "deg"),
+        ("design.l1.num", ""),
+    ],
+)
+def test_the_unit_of_a_study_entry(path, unit):
+    from isoscale.studies import load_study
+    from isoscale.studies.runner import entry_unit
+
+    assert entry_unit(load_study(SMALL), path) == unit

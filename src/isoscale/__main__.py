@@ -2,6 +2,10 @@
 
 import sys
 
-from .cli.main import main
+try:
+    from .cli.main import main
+except KeyboardInterrupt:  # Ctrl-C while the command line is imported: no traceback
+    print("isoscale: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

@@ -9,6 +9,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from .base import InputError
 from .output import check_writable_file
 
 __all__ = ["cluster_arguments", "dask_client", "run_options"]
@@ -56,7 +57,7 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
     try:
         from distributed import Client
     except ImportError:
-        raise ValueError(f"{option} needs Dask, which is not installed: {INSTALL}") from None
+        raise InputError(f"{option} needs Dask, which is not installed: {INSTALL}") from None
     if args.workers is not None:
         from ..optimizers.blocks import local_cluster
 
@@ -66,7 +67,7 @@ def dask_client(args: argparse.Namespace) -> Iterator[Any]:
     try:
         client = Client(args.scheduler, timeout="10s")
     except (OSError, TimeoutError, ValueError) as error:
-        raise ValueError(f"--scheduler {args.scheduler}: cannot connect ({error})") from None
+        raise InputError(f"--scheduler {args.scheduler}: cannot connect ({error})") from None
     # A lost scheduler ends the run with one clear error (exit 4), not the client's tracebacks.
     loggers = [logging.getLogger(name) for name in ("distributed", "distributed.client")]
     levels = [logger.level for logger in loggers]

@@ -8,7 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from ..optimizers.blocks import SchedulerLost
-from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, Command
+from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, Command, InputError
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
 from .reproduce_command import ReproduceCommand
@@ -47,12 +47,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (:data:`~isoscale.cli.base.EXIT_CODES`)."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run the command line; returns the exit code (:data:`~isoscale.cli.base.EXIT_CODES`).
+
+    Bad input (exit 2) is an :class:`~isoscale.errors.InputError`: a study's or a checkpoint's
+    error, or a ValueError of a command's checks before any work (:func:`~.base.input_checks`).
+    Any other exception is a bug (exit 1), a ValueError raised during the run included.
+    """
+    try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        print("isoscale: interrupted", file=sys.stderr)
+        return INTERRUPTED
     try:
         return args.handler.run(args)
-    except ValueError as error:
+    except InputError as error:
         if args.debug:
             raise
         print(f"isoscale {args.command}: error: {error}", file=sys.stderr)

@@ -6,7 +6,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from .base import Command
+from .base import Command, input_checks
 
 __all__ = ["ModelsCommand"]
 
@@ -27,7 +27,8 @@ class ModelsCommand(Command):
         if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
             from ..studies import load_study
 
-            study = load_study(args.name)
+            with input_checks():
+                study = load_study(args.name)
             models = [study.model]
 
             def unit_of(kind: str) -> str:
@@ -37,8 +38,9 @@ class ModelsCommand(Command):
             print(f"{study.model.name} as {study.source} uses it (units: {study.units_read()})")
         else:
             models = []
-            for name in [args.name] if args.name else model_names():
-                cls = model_class(name)
+            with input_checks():
+                classes = {name: model_class(name) for name in ([args.name] if args.name else model_names())}
+            for name, cls in classes.items():
                 if cls.study_contract:  # built from a table in the study: explain the table
                     print(f"{cls.name}: {cls.summary}\n  relation             {cls.relation.value}")
                     print("  " + cls.study_contract.rstrip().replace("\n", "\n  ") + "\n")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -13,8 +13,9 @@ from ..evaluation import DesignEvaluation, evaluate_design
 from ..models import Model, SerialChain
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
+from .base import InputError
 
-__all__ = ["PictureOptions", "evaluation_pictures", "optimum_pictures", "sweep_pictures"]
+__all__ = ["PictureOptions", "check_pictures", "evaluation_pictures", "optimum_pictures", "sweep_pictures"]
 
 
 class PictureOptions(NamedTuple):
@@ -27,10 +28,49 @@ class PictureOptions(NamedTuple):
         workspace, else the two with the most values.
     plane : (str, str) or None
         The task coordinates of the force ellipses' plane; None: the first two.
+    isotropy_map, ellipses : bool
+        Whether the isotropy map and the force ellipses can be drawn (a workspace with
+        two axes of several values; a model with two task coordinates).
     """
 
     map_axes: tuple[str, str] | None = None
     plane: tuple[str, str] | None = None
+    isotropy_map: bool = True
+    ellipses: bool = True
+
+
+def check_pictures(
+    study: Study, map_axes: Sequence[str] | None = None, plane: Sequence[str] | None = None
+) -> PictureOptions:
+    """What the pictures of one design of ``study`` show, checked before any work.
+
+    Raises
+    ------
+    InputError
+        ``--map`` or ``--plane`` (``map_axes``, ``plane``) that cannot be drawn.
+    """
+    options = PictureOptions()
+    names = list(study.workspace)
+    several = [name for name, axis in study.workspace.items() if len(axis) > 1]
+    if map_axes is not None:
+        if len(set(map_axes)) != 2 or not set(map_axes) <= set(names):
+            raise InputError(f"--map needs two distinct workspace axes of {names}, got {list(map_axes)}")
+        single = [name for name in map_axes if name not in several]
+        if single:
+            raise InputError(
+                f"--map: {single} have one value in [workspace]: map two of its axes of several values, {several}"
+            )
+        options = options._replace(map_axes=(map_axes[0], map_axes[1]))
+    elif len(several) < 2:
+        options = options._replace(isotropy_map=False)
+    tasks = [c.name for c in study.model.task_coordinates]
+    if plane is not None:
+        if len(set(plane)) != 2 or not set(plane) <= set(tasks):
+            raise InputError(f"--plane needs two distinct task coordinates of {tasks}, got {list(plane)}")
+        options = options._replace(plane=(plane[0], plane[1]))
+    elif len(tasks) < 2:
+        options = options._replace(ellipses=False)
+    return options
 
 
 def _save(draw: Callable[[], Any], path: Path) -> Path:
@@ -99,25 +139,33 @@ def evaluation_pictures(
         print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
     options = options or PictureOptions()
     mapped, mapped_evaluation = workspace, evaluation
-    if options.map_axes is not None or sum(len(axis) > 1 for axis in workspace.axes) > 3:
+    if not options.isotropy_map:
+        print("  pictures     no isotropy map: the workspace has fewer than two axes of several values")
+    elif options.map_axes is not None or sum(len(axis) > 1 for axis in workspace.axes) > 3:
         # Two axes mapped, the others held at the pose of sigma_min.
         mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"], options.map_axes)
         mapped_evaluation = evaluate_design(model, params, mapped, *problem.scalings(0))
         held = [axis.name for axis in mapped.axes if len(axis) == 1]
         print(f"  pictures     isotropy map with {', '.join(held)} held at the pose of sigma_min")
-    return [
-        *paths,
-        _save(
-            lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
-            folder / "isotropy.png",
-        ),
-        _save(
-            lambda: plots.plot_force_ellipses(
-                model, params, poses, *problem.scalings(0), coordinates=options.plane
-            ),
-            folder / "ellipses.png",
-        ),
-    ]
+    if options.isotropy_map:
+        paths.append(
+            _save(
+                lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
+                folder / "isotropy.png",
+            )
+        )
+    if options.ellipses:
+        paths.append(
+            _save(
+                lambda: plots.plot_force_ellipses(
+                    model, params, poses, *problem.scalings(0), coordinates=options.plane
+                ),
+                folder / "ellipses.png",
+            )
+        )
+    else:
+        print("  pictures     no force ellipses: the model has fewer than two task coordinates")
+    return paths
 
 
 def optimum_pictures(

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from .base import Command
+from .base import Command, input_checks
 
 __all__ = ["ReproduceCommand"]
 
@@ -42,8 +42,11 @@ class ReproduceCommand(Command):
         from ..reproduction import EXAMPLES, reproduce
         from .output import check_writable_folder
 
-        names = ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
-        check_writable_folder(args.out, "--out")
+        with input_checks():
+            names = (
+                ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
+            )
+            check_writable_folder(args.out, "--out")
         from ..reproduction.report import ReportWriter
 
         writer = ReportWriter(args.out, quick=args.quick, figures=not args.no_figures)

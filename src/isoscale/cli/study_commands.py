@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..optimizers.result import ONE_DESIGN
 from . import pictures
-from .base import NO_FEASIBLE_DESIGN, Command
+from .base import NO_FEASIBLE_DESIGN, Command, InputError, input_checks
 from .cluster import cluster_arguments, dask_client, run_options
 from .output import (
     check_writable_file,
@@ -69,20 +69,24 @@ def _picture_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions:
-    """``--map`` and ``--plane``, checked against the study before any work."""
-    options = pictures.PictureOptions()
-    if args.map is not None:
-        names = list(study.workspace)
-        if len(set(args.map)) != 2 or not set(args.map) <= set(names):
-            raise ValueError(f"--map needs two distinct workspace axes of {names}, got {args.map}")
-        options = options._replace(map_axes=tuple(args.map))
-    if args.plane is not None:
-        names = [c.name for c in study.model.task_coordinates]
-        if len(set(args.plane)) != 2 or not set(args.plane) <= set(names):
-            raise ValueError(f"--plane needs two distinct task coordinates of {names}, got {args.plane}")
-        options = options._replace(plane=tuple(args.plane))
-    return options
+def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions | None:
+    """What ``--plot`` draws (with ``--map`` and ``--plane``), checked against the study before any work."""
+    if args.plot is None:
+        return None
+    return pictures.check_pictures(study, args.map, args.plane)
+
+
+def _check_certifiable(study: Study, tolerance: float, option: str) -> None:
+    """Refuse, before any work, a certificate the study's model cannot give."""
+    from ..certification import has_pose_enclosure
+
+    if not has_pose_enclosure(study.model):
+        raise InputError(
+            f"{option}: model {study.model.name!r} has no pose_enclosure(): its GII can be certified only "
+            f"on grid poses (see the README's list of models with certificates)"
+        )
+    if not tolerance > 0:
+        raise InputError(f"--tolerance must be positive, got {tolerance}")
 
 
 def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
@@ -145,8 +149,20 @@ def _search_line(result: OptimizeResult) -> str:
 
 
 def _sweep_entry(document: dict) -> dict:
-    """One optimum of a sweep: its ``best`` entries with its ``stats``."""
-    return document["best"] | {"stats": document["stats"]}
+    """One optimum of a sweep: its ``best`` entries, ``stats``, and as ``optimize`` writes them,
+    ``success`` and the ``best`` record."""
+    return document["best"] | {
+        "stats": document["stats"],
+        "success": document["success"],
+        "best": document["best"],
+    }
+
+
+def _boundary_note(result: OptimizeResult) -> str:
+    """The boundary warning of a sweep's row: the optimum at the end of a [design] range."""
+    if not result.on_boundary:
+        return ""
+    return f"  (warning: {', '.join(result.on_boundary)} at the end of the [design] range)"
 
 
 def _method_argument(parser: argparse.ArgumentParser) -> None:
@@ -188,10 +204,13 @@ class OptimizeCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import certify_study, optimize_study
 
-        study = _load_with_method(args)
-        json_path, folder = _outputs(args)
-        drawing = _picture_options(args, study)
-        options = run_options(args)
+        with input_checks():
+            study = _load_with_method(args)
+            json_path, folder = _outputs(args)
+            drawing = _picture_options(args, study)
+            options = run_options(args)
+            if args.certify:
+                _check_certifiable(study, args.tolerance, "--certify")
         with dask_client(args) as client:
             result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
@@ -245,15 +264,17 @@ class EvaluateCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
 
-        study = load_study(args.study)
-        json_path, folder = _outputs(args)
-        drawing = _picture_options(args, study)
-        values = parse_design_values(study, args.set)
-        missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
-        if missing:
-            raise ValueError(
-                f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
-            )
+        with input_checks():
+            study = load_study(args.study)
+            json_path, folder = _outputs(args)
+            drawing = _picture_options(args, study)
+            values = parse_design_values(study, args.set)
+            missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
+            if missing:
+                raise InputError(
+                    f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
+                )
+            study.problem(values)  # the design's own checks (a value its model refuses)
         evaluation = evaluate_study(study, values)
         _header(study)
         print(
@@ -309,11 +330,12 @@ class CertifyCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import certify_study, evaluate_study, load_study, parse_design_values
 
-        study = load_study(args.study)
-        json_path = check_writable_file(args.json, "--json") if args.json is not None else None
-        if not args.tolerance > 0:
-            raise ValueError(f"--tolerance must be positive, got {args.tolerance}")
-        values = parse_design_values(study, args.set)
+        with input_checks():
+            study = load_study(args.study)
+            json_path = check_writable_file(args.json, "--json") if args.json is not None else None
+            _check_certifiable(study, args.tolerance, "certify")
+            values = parse_design_values(study, args.set)
+            study.problem(values)
         certificate = certify_study(study, values, tolerance=args.tolerance)
         evaluation = evaluate_study(study, values)
         _header(study)
@@ -346,12 +368,13 @@ class SweepCommand(Command):
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import parse_variation, sweep_study
+        from ..studies.runner import entry_unit, parse_variation, sweep_study
 
-        study = _load_with_method(args)
-        variations = [parse_variation(text) for text in args.vary]
-        json_path, folder = _outputs(args)
-        options = run_options(args)
+        with input_checks():
+            study = _load_with_method(args)
+            variations = [parse_variation(text) for text in args.vary]
+            json_path, folder = _outputs(args)
+            options = run_options(args)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
@@ -359,14 +382,29 @@ class SweepCommand(Command):
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             if result.success:
-                print(f"  {value}  GII {result.fun:.4f}  {study.format_values(result.x)}")
+                print(
+                    f"  {value}  GII {result.fun:.4f}  {study.format_values(result.x)}{_boundary_note(result)}"
+                )
             else:
                 print(f"  {value}  {result.message}")
+        edges = sum(bool(result.on_boundary) for result in sweep.results)
+        if edges:
+            _warn(
+                f"{edges} of {len(sweep.results)} optima at the end of the [design] range: they may lie "
+                f"beyond it; widen the range to be sure"
+            )
 
         def document() -> dict[str, Any]:
             return {
                 "variations": [
-                    {"path": v.path, "values": v.values, "log": v.log, "unit": v.unit} for v in variations
+                    # (plain numbers are in the study's unit of the entry's kind: say which)
+                    {
+                        "path": v.path,
+                        "values": v.values,
+                        "log": v.log,
+                        "unit": v.unit or entry_unit(study, v.path),
+                    }
+                    for v in variations
                 ],
                 "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
@@ -389,8 +427,9 @@ class ValidateCommand(Command):
         from ..models import Model
         from ..studies import load_study
 
-        study = load_study(args.study)
-        problem = study.problem()
+        with input_checks():
+            study = load_study(args.study)
+            problem = study.problem()
         axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
         poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")

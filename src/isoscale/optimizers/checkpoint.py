@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..files import write_atomic
 from ..problem import DesignProblem
 
@@ -32,7 +33,7 @@ FORMAT = "isoscale-checkpoint"
 VERSION = 1
 
 
-class CheckpointError(ValueError):
+class CheckpointError(InputError):
     """A checkpoint file that cannot be used for this run."""
 
 

@@ -32,6 +32,7 @@ __all__ = [
     "Variation",
     "certify_study",
     "design_warnings",
+    "entry_unit",
     "evaluate_study",
     "has_one_design",
     "optimize_study",
@@ -277,6 +278,36 @@ def _split_path(path: str) -> list[str | int]:
         steps.append(match.group(1))
         steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
     return steps
+
+
+def entry_unit(study: Study, path: str) -> str:
+    """The unit a plain number at ``path`` of the study file is read in (``""`` if none or not known).
+
+    ``"task.max[2]"`` is in the unit of the third task coordinate's kind (``"N*cm"`` in a
+    ``length = "cm"`` study), ``"design.l1.max"`` in that of ``l1``, ``"task.rotation"`` in degrees.
+    """
+    model = study.model
+    kind = None
+    match _split_path(path):
+        case ["task", "max", int(k)] if k < len(model.task_coordinates):
+            kind = model.task_coordinates[k].kind
+        case ["actuators", "max", int(k)] if k < len(model.actuator_coordinates):
+            kind = model.actuator_coordinates[k].kind
+        case ["design" | "workspace", str(name)] | ["mechanism", "fixed", str(name)]:
+            kind = _kind_or_none(study, name)
+        case ["design" | "workspace", str(name), "min" | "max" | "step" | int()]:
+            kind = _kind_or_none(study, name)
+        case ["task", "rotation"]:
+            kind = "angle"
+    unit = study.units.unit_of(kind) if kind is not None else ""
+    return "" if unit == "dimensionless" else unit
+
+
+def _kind_or_none(study: Study, name: str) -> str | None:
+    try:
+        return study.kind_of(name)
+    except ValueError:  # not a coordinate of the model: a unit is not known
+        return None
 
 
 def set_path(data: dict[str, Any], path: str, value: Any) -> None:

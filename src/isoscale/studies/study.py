@@ -28,6 +28,7 @@ from types import ModuleType
 from typing import Any, cast
 
 from ..constraints import Constraint
+from ..errors import InputError
 from ..grids import Axis, Grid
 from ..models import Model, is_model_factory, model_class
 from ..models.ups_legs import NO_LIMIT
@@ -53,7 +54,7 @@ SECTIONS = (
 )
 
 
-class StudyError(ValueError):
+class StudyError(InputError):
     """A study file that cannot be used, with the file, the key and the value."""
 
 
@@ -86,7 +87,8 @@ class Study:
     fixed : dict of str to float
         ``mechanism.fixed``, in the study's units.
     design : dict of str to Axis
-        The free parameters, in file order.
+        The free parameters, in file order; empty without a [design] section (a study of one
+        design, the model as given).
     workspace : dict of str to Axis
     task_max : tuple of float
     rotation : float, list or None
