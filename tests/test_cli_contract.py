@@ -232,7 +232,7 @@ def test_certify_without_a_pose_enclosure_is_refused_before_the_search(monkeypat
     err = capsys.readouterr().err
     assert "--certify: model 'planar-rrr' has no pose_enclosure()" in err
     assert main(["certify", str(study)]) == 2
-    assert "certify: model 'planar-rrr' has no pose_enclosure()" in capsys.readouterr().err
+    assert "isoscale certify: error: model 'planar-rrr' has no pose_enclosure()" in capsys.readouterr().err
 
 
 def test_a_map_axis_of_one_value_is_refused_before_the_search(monkeypatch, tmp_path, capsys):
@@ -290,6 +290,12 @@ def test_ctrl_c_during_the_start_up_imports_is_not_a_traceback(monkeypatch, caps
     monkeypatch.setattr(builtins, "__import__", interrupted)
     assert _isoscale_entry.main() == 130
     assert capsys.readouterr().err == "isoscale: interrupted\n"
+    # and it is the console script that pip installs
+    import tomllib
+
+    project = tomllib.loads((HERE.parent / "pyproject.toml").read_text(encoding="utf-8"))
+    assert project["project"]["scripts"]["isoscale"] == "_isoscale_entry:main"
+    assert "_isoscale_entry" in project["tool"]["setuptools"]["py-modules"]
 
 
 @pytest.mark.parametrize("delay", [0.3, 1.5])

@@ -76,14 +76,14 @@ def _picture_options(args: argparse.Namespace, study: Study) -> pictures.Picture
     return pictures.check_pictures(study, args.map, args.plane)
 
 
-def _check_certifiable(study: Study, tolerance: float, option: str) -> None:
-    """Refuse, before any work, a certificate the study's model cannot give."""
+def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None:
+    """Refuse, before any work, a certificate the study's model cannot give (``option``: the flag asking)."""
     from ..certification import has_pose_enclosure
 
     if not has_pose_enclosure(study.model):
         raise InputError(
-            f"{option}: model {study.model.name!r} has no pose_enclosure(): its GII can be certified only "
-            f"on grid poses (see the README's list of models with certificates)"
+            f"{option + ': ' if option else ''}model {study.model.name!r} has no pose_enclosure(): its GII "
+            f"can be certified only on grid poses (the README lists the models with a pose enclosure)"
         )
     if not tolerance > 0:
         raise InputError(f"--tolerance must be positive, got {tolerance}")
@@ -333,7 +333,7 @@ class CertifyCommand(Command):
         with input_checks():
             study = load_study(args.study)
             json_path = check_writable_file(args.json, "--json") if args.json is not None else None
-            _check_certifiable(study, args.tolerance, "certify")
+            _check_certifiable(study, args.tolerance)
             values = parse_design_values(study, args.set)
             study.problem(values)
         certificate = certify_study(study, values, tolerance=args.tolerance)
