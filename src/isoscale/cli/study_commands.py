@@ -69,10 +69,9 @@ def _picture_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions | None:
-    """What ``--plot`` draws (with ``--map`` and ``--plane``), checked against the study before any work."""
-    if args.plot is None:
-        return None
+def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions:
+    """What ``--plot`` draws (with ``--map`` and ``--plane``, checked even without ``--plot``),
+    checked against the study before any work."""
     return pictures.check_pictures(study, args.map, args.plane)
 
 
