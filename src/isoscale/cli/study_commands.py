@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..optimizers.result import ONE_DESIGN
 from . import pictures
-from .base import NO_FEASIBLE_DESIGN, Command
+from .base import NO_FEASIBLE_DESIGN, Command, InputError, input_checks
 from .cluster import cluster_arguments, dask_client, run_options
 from .output import (
     check_distinct,
@@ -70,19 +71,22 @@ def _picture_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _picture_options(args: argparse.Namespace, study: Study) -> pictures.PictureOptions:
-    """``--map`` and ``--plane``, checked against the study before any work."""
-    options = pictures.PictureOptions()
-    if args.map is not None:
-        names = list(study.workspace)
-        if len(set(args.map)) != 2 or not set(args.map) <= set(names):
-            raise ValueError(f"--map needs two distinct workspace axes of {names}, got {args.map}")
-        options = options._replace(map_axes=tuple(args.map))
-    if args.plane is not None:
-        names = [c.name for c in study.model.task_coordinates]
-        if len(set(args.plane)) != 2 or not set(args.plane) <= set(names):
-            raise ValueError(f"--plane needs two distinct task coordinates of {names}, got {args.plane}")
-        options = options._replace(plane=tuple(args.plane))
-    return options
+    """What ``--plot`` draws (with ``--map`` and ``--plane``, checked even without ``--plot``),
+    checked against the study before any work."""
+    return pictures.check_pictures(study, args.map, args.plane)
+
+
+def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None:
+    """Refuse, before any work, a certificate the study's model cannot give (``option``: the flag asking)."""
+    from ..certification import has_pose_enclosure
+
+    if not has_pose_enclosure(study.model):
+        raise InputError(
+            f"{option + ': ' if option else ''}model {study.model.name!r} has no pose_enclosure(): its GII "
+            f"can be certified only on grid poses (the README lists the models with a pose enclosure)"
+        )
+    if not tolerance > 0:
+        raise InputError(f"--tolerance must be positive, got {tolerance}")
 
 
 def _outputs(
@@ -137,7 +141,19 @@ def _warn(message: str) -> None:
     print(f"  warning      {message}")
 
 
+def _one_design_line(study: Study, params: Mapping[str, float]) -> str:
+    """The summary line of a study of one design (no [design] axis with several values)."""
+    why = "the study has no free parameter" if not study.design else "every [design] value is fixed"
+    values = study.format_values(params)
+    return f"  design       one design: {why}" + (f" ({values})" if values else "")
+
+
 def _search_line(result: OptimizeResult) -> str:
+    if result.method == ONE_DESIGN:
+        return (
+            f"  rated        1 design x {result.n_poses:,} poses; {result.nfev:,} matrix evaluations; "
+            f"{result.seconds:.2f} s"
+        )
     resumed = f"; {result.resumed:,} blocks from the checkpoint" if result.resumed else ""
     cells = f" and {result.interval_evaluations:,} cell bounds" if result.interval_evaluations else ""
     return (
@@ -148,8 +164,20 @@ def _search_line(result: OptimizeResult) -> str:
 
 
 def _sweep_entry(document: dict) -> dict:
-    """One optimum of a sweep: its ``best`` entries with its ``stats``."""
-    return document["best"] | {"stats": document["stats"]}
+    """One optimum of a sweep: its ``best`` entries, ``stats``, and as ``optimize`` writes them,
+    ``success`` and the ``best`` record."""
+    return document["best"] | {
+        "stats": document["stats"],
+        "success": document["success"],
+        "best": document["best"],
+    }
+
+
+def _boundary_note(result: OptimizeResult) -> str:
+    """The boundary warning of a sweep's row: the optimum at the end of a [design] range."""
+    if not result.on_boundary:
+        return ""
+    return f"  (warning: {', '.join(result.on_boundary)} at the end of the [design] range)"
 
 
 def _method_argument(parser: argparse.ArgumentParser) -> None:
@@ -191,13 +219,18 @@ class OptimizeCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import certify_study, optimize_study
 
-        study = _load_with_method(args)
-        json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
-        drawing = _picture_options(args, study)
-        options = run_options(args)
+        with input_checks():
+            study = _load_with_method(args)
+            json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
+            drawing = _picture_options(args, study)
+            options = run_options(args)
+            if args.certify:
+                _check_certifiable(study, args.tolerance, "--certify")
         with dask_client(args) as client:
             result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
+        if result.method == ONE_DESIGN:
+            print(_one_design_line(study, result.x))
         if not result.success:
             print(f"  result       {result.message}")
             print(_search_line(result))
@@ -205,7 +238,8 @@ class OptimizeCommand(Command):
             if folder is not None:
                 print("  pictures     none: there is no feasible design to draw")
             return NO_FEASIBLE_DESIGN
-        print(f"  optimum      {study.format_values(result.x)}")
+        if result.method != ONE_DESIGN:
+            print(f"  optimum      {study.format_values(result.x)}")
         print(f"  GII          {result.fun:.4f}")
         _print_extremes(study, result.best)
         print(_search_line(result))
@@ -245,18 +279,24 @@ class EvaluateCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
 
-        study = load_study(args.study)
-        json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
-        drawing = _picture_options(args, study)
-        values = parse_design_values(study, args.set)
-        missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
-        if missing:
-            raise ValueError(
-                f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
-            )
+        with input_checks():
+            study = load_study(args.study)
+            json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
+            drawing = _picture_options(args, study)
+            values = parse_design_values(study, args.set)
+            missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
+            if missing:
+                raise InputError(
+                    f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
+                )
+            study.problem(values)  # the design's own checks (a value its model refuses)
         evaluation = evaluate_study(study, values)
         _header(study)
-        print(f"  design       {study.format_values(evaluation.params)}")
+        print(
+            f"  design       {study.format_values(evaluation.params)}"
+            if study.design
+            else _one_design_line(study, evaluation.params)
+        )
         print(
             f"  GII          {evaluation.gii:.4f}"
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
@@ -305,11 +345,12 @@ class CertifyCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..studies import certify_study, evaluate_study, load_study, parse_design_values
 
-        study = load_study(args.study)
-        json_path, _ = _outputs(args, study)
-        if not args.tolerance > 0:
-            raise ValueError(f"--tolerance must be positive, got {args.tolerance}")
-        values = parse_design_values(study, args.set)
+        with input_checks():
+            study = load_study(args.study)
+            json_path, _ = _outputs(args, study)
+            _check_certifiable(study, args.tolerance)
+            values = parse_design_values(study, args.set)
+            study.problem(values)
         certificate = certify_study(study, values, tolerance=args.tolerance)
         evaluation = evaluate_study(study, values)
         _header(study)
@@ -342,12 +383,13 @@ class SweepCommand(Command):
         parser.add_argument("--quiet", action="store_true", help="no progress display")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import parse_variation, sweep_study
+        from ..studies.runner import entry_unit, parse_variation, sweep_study
 
-        study = _load_with_method(args)
-        variations = [parse_variation(text) for text in args.vary]
-        json_path, folder = _outputs(args, study, pictures.SWEEP_PICTURES)
-        options = run_options(args)
+        with input_checks():
+            study = _load_with_method(args)
+            variations = [parse_variation(text) for text in args.vary]
+            json_path, folder = _outputs(args, study, pictures.SWEEP_PICTURES)
+            options = run_options(args)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
@@ -355,14 +397,29 @@ class SweepCommand(Command):
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             if result.success:
-                print(f"  {value}  GII {result.fun:.4f}  {study.format_values(result.x)}")
+                print(
+                    f"  {value}  GII {result.fun:.4f}  {study.format_values(result.x)}{_boundary_note(result)}"
+                )
             else:
                 print(f"  {value}  {result.message}")
+        edges = sum(bool(result.on_boundary) for result in sweep.results)
+        if edges:
+            _warn(
+                f"{edges} of {len(sweep.results)} optima at the end of the [design] range: they may lie "
+                f"beyond it; widen the range to be sure"
+            )
 
         def document() -> dict[str, Any]:
             return {
                 "variations": [
-                    {"path": v.path, "values": v.values, "log": v.log, "unit": v.unit} for v in variations
+                    # (plain numbers are in the study's unit of the entry's kind: say which)
+                    {
+                        "path": v.path,
+                        "values": v.values,
+                        "log": v.log,
+                        "unit": v.unit or entry_unit(study, v.path),
+                    }
+                    for v in variations
                 ],
                 "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
@@ -391,13 +448,14 @@ class ValidateCommand(Command):
         from ..models import Model
         from ..studies import ModelNotImported, load_study
 
-        try:
-            study = load_study(args.study, import_modules=args.import_modules)
-        except ModelNotImported as skipped:
-            _print_not_imported(args.study, skipped)
-            return 0
-        problem = study.problem()
-        axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes)
+        with input_checks():
+            try:
+                study = load_study(args.study, import_modules=args.import_modules)
+            except ModelNotImported as skipped:
+                _print_not_imported(args.study, skipped)
+                return 0
+            problem = study.problem()
+        axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
         poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")

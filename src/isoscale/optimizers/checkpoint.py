@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..files import write_atomic
 from ..problem import DesignProblem
 
@@ -39,7 +40,7 @@ FORMAT = "isoscale-checkpoint"
 VERSION = 2
 
 
-class CheckpointError(ValueError):
+class CheckpointError(InputError):
     """A checkpoint file that cannot be used for this run."""
 
 

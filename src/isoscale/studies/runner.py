@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import re
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,7 @@ from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
 from ..optimizers.blocks import CheckpointRun
 from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
+from ..optimizers.result import ONE_DESIGN, no_allowed_design_result, one_design_result
 from ..problem import DesignProblem
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
@@ -31,7 +33,9 @@ __all__ = [
     "Variation",
     "certify_study",
     "design_warnings",
+    "entry_unit",
     "evaluate_study",
+    "has_one_design",
     "optimize_study",
     "parse_design_values",
     "parse_variation",
@@ -61,7 +65,33 @@ def optimize_study(
             f"{', '.join(given)} run Culling by blocks: {study.source} asks for optimizer.method = "
             f"{study.method!r}"
         )
-    return optimize(study.problem(), study.method, progress=progress, **given)
+    problem = study.problem()
+    if problem.size == 1:  # nothing to search (and no grid axis, maybe): the design is rated as given
+        return _rate_one_design(problem)
+    return optimize(problem, study.method, progress=progress, **given)
+
+
+def has_one_design(study: Study) -> bool:
+    """Whether a study's design space is one design: no [design] axis with several values."""
+    return all(len(axis) == 1 for axis in study.design.values())
+
+
+def _rate_one_design(problem: DesignProblem) -> OptimizeResult:
+    """The :class:`OptimizeResult` of a problem of one design: that design rated over the workspace."""
+    start = time.perf_counter()
+    if not problem.satisfies_constraints(np.array([0]))[0]:
+        return no_allowed_design_result(
+            problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=ONE_DESIGN
+        )
+    design, _ = problem.designs(np.array([0]))
+    rated = evaluate_design(
+        problem.model,
+        dict(zip(problem.model.design_names, design[0].tolist(), strict=True)),
+        problem.workspace,
+        *problem.scalings(0),
+        labels=problem.params(0),
+    )
+    return one_design_result(problem, rated, time.perf_counter() - start)
 
 
 def _one_design(
@@ -249,6 +279,36 @@ def _split_path(path: str) -> list[str | int]:
         steps.append(match.group(1))
         steps.extend(int(i) for i in re.findall(r"\[(\d+)\]", match.group(2)))
     return steps
+
+
+def entry_unit(study: Study, path: str) -> str:
+    """The unit a plain number at ``path`` of the study file is read in (``""`` if none or not known).
+
+    ``"task.max[2]"`` is in the unit of the third task coordinate's kind (``"N*cm"`` in a
+    ``length = "cm"`` study), ``"design.l1.max"`` in that of ``l1``, ``"task.rotation"`` in degrees.
+    """
+    model = study.model
+    kind = None
+    match _split_path(path):
+        case ["task", "max", int(k)] if k < len(model.task_coordinates):
+            kind = model.task_coordinates[k].kind
+        case ["actuators", "max", int(k)] if k < len(model.actuator_coordinates):
+            kind = model.actuator_coordinates[k].kind
+        case ["design" | "workspace", str(name)] | ["mechanism", "fixed", str(name)]:
+            kind = _kind_or_none(study, name)
+        case ["design" | "workspace", str(name), "min" | "max" | "step" | int()]:
+            kind = _kind_or_none(study, name)
+        case ["task", "rotation"]:
+            kind = "angle"
+    unit = study.units.unit_of(kind) if kind is not None else ""
+    return "" if unit == "dimensionless" else unit
+
+
+def _kind_or_none(study: Study, name: str) -> str | None:
+    try:
+        return study.kind_of(name)
+    except ValueError:  # not a coordinate of the model: a unit is not known
+        return None
 
 
 def set_path(data: dict[str, Any], path: str, value: Any) -> None:

@@ -38,6 +38,7 @@ from types import ModuleType
 from typing import TYPE_CHECKING, Any, cast
 
 from ..constraints import Constraint
+from ..errors import InputError
 from ..files import read_limited
 from ..formatting import shown
 from ..grids import Axis, Grid
@@ -68,7 +69,7 @@ SECTIONS = (
 )
 
 
-class StudyError(ValueError):
+class StudyError(InputError):
     """A study file that cannot be used, with the file, the key and the value."""
 
 
@@ -101,7 +102,8 @@ class Study:
     fixed : dict of str to float
         ``mechanism.fixed``, in the study's units.
     design : dict of str to Axis
-        The free parameters, in file order.
+        The free parameters, in file order; empty without a [design] section (a study of one
+        design, the model as given).
     workspace : dict of str to Axis
     task_max : tuple of float
     rotation : float, list or None
@@ -375,9 +377,8 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
             fixed[name] = units.convert(value, kinds[name])
             coordinates[name].check_values(fixed[name])
 
-    design_table = _table(data, "design")
-    if not design_table:
-        raise StudyError("[design]: needs at least one parameter axis")
+    # No [design] (or every value fixed): a study of one design, the model as given.
+    design_table = _table(data, "design", required=False)
     # Defaults with a unit (the paper's 10 g/cm links) keep their physical value.
     for coordinate in model.design_parameters:
         if coordinate.default_unit and coordinate.name not in fixed and coordinate.name not in design_table:
