@@ -86,6 +86,51 @@ def test_quantities_in_any_unit_give_the_same_entry():
     assert c.fixed["l4"] == pytest.approx(20.0)
 
 
+@pytest.mark.parametrize(
+    "entry, value, message",
+    [
+        # Pint reads "Nm" as number_meter (km/kg): never taken as newton metres, but named and fixed.
+        (2, "30 Nm", "task.max[2] (tau_k): '30 Nm' is not a torque: 'Nm' is read as number_meter"),
+        (2, "30 Nm", "for newton metres write '30 N*m'"),
+        (2, "30 nm", "'nm' is read as nanometer (a length); for newton metres write '30 N*m'"),
+        (2, "2 kNm", "for kilonewton metres write '2 kN*m'"),
+        (2, "5 mNm", "for millinewton metres write '5 mN*m'"),
+        (2, "5 Ncm", "cannot read '5 Ncm': 'Ncm' is not a unit; for newton centimetres write '5 N*cm'"),
+        (2, "5 kg*cm", "'kg' is read as kilogram (a mass); for kilograms-force write '5 kgf*cm'"),
+        (2, "5 kgcm", "for kilogram-force centimetres write '5 kgf*cm'"),
+        (2, "5 kgf-cm", "products of units are written with '*'; write '5 kgf*cm'"),
+        (2, "5 N m", "products of units are written with '*'; write '5 N*m'"),
+        (2, "5 kgf", "'kgf' is a force; a torque is a force times a length; for example '5 kgf*cm'"),
+        (2, "5 lbf", "for example '5 lbf*in'"),
+        (2, "5 oz*in", "for ounces-force write '5 ozf*in'"),
+        (2, "10 N", "for example '10 N*cm'"),  # the study's length unit
+        (
+            0,
+            "5 lb",
+            "task.max[0] (f_i): '5 lb' is not a force: 'lb' is read as pound (a mass); for pounds-force write '5 lbf'",
+        ),
+        (0, "5 kg", "for kilograms-force write '5 kgf'"),
+    ],
+)
+def test_common_unit_spellings_get_a_suggestion(entry, value, message, tmp_path, capsys):
+    values = ["1", "5", "10"]
+    values[entry] = f'"{value}"'
+    study = tmp_path / "units.toml"
+    study.write_text(SMALL.read_text().replace("max = [1, 5, 10]", f"max = [{', '.join(values)}]"))
+    assert main(["validate", str(study)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+
+
+def test_unit_suggestions_are_never_taken_silently():
+    # What converts is what was written: "kgf" is a force, "N*m" a torque, "nm" a length.
+    text = SMALL.read_text()
+    study = parse_study_text(text.replace("max = [1, 5, 10]", 'max = ["1 kgf", "5 N", "0.1 N*m"]'))
+    assert study.task_max == pytest.approx((9.80665, 5.0, 10.0))
+    study = parse_study_text(text.replace("fixed = { l4 = 20 }", 'fixed = { l4 = "2e8 nm" }'))
+    assert study.fixed["l4"] == pytest.approx(20.0)
+
+
 def test_mass_defaults_keep_their_physical_value():
     text = """
 [mechanism]

@@ -92,6 +92,11 @@ scalars = st.one_of(
             "1e308 km",
             "1.7e308",
             "-1.7e308",
+            "30 Nm",
+            "5 kgf-cm",
+            "5 kg*cm",
+            "5 N m",
+            "5 lb",
         ]
     ),
     st.sampled_from([1.7e308, -1.7e308, 5e-324]),

@@ -14,6 +14,7 @@ import functools
 import math
 import re
 from collections.abc import Mapping
+from typing import Any
 
 from ..numerics.validation import check_name
 
@@ -102,6 +103,101 @@ def convert_quantity(magnitude: float, unit: str, target: str) -> float:
         raise ValueError(f"{magnitude:g} {unit} cannot be converted to {target!r} ({error})") from None
 
 
+#: Common spellings of units that Pint reads as another unit or not at all, with the unit
+#: meant and its name. They are only suggested, never substituted: "Nm" is Pint's
+#: number_meter (km/kg), and a study that silently meant something else would be wrong.
+_SPELLINGS = {
+    "Nm": ("N*m", "newton metres"),
+    "NM": ("N*m", "newton metres"),
+    "nm": ("N*m", "newton metres"),  # a nanometre, where a torque is meant
+    "kNm": ("kN*m", "kilonewton metres"),
+    "mNm": ("mN*m", "millinewton metres"),
+    "Ncm": ("N*cm", "newton centimetres"),
+    "Nmm": ("N*mm", "newton millimetres"),
+    "kgcm": ("kgf*cm", "kilogram-force centimetres"),
+    "kgfcm": ("kgf*cm", "kilogram-force centimetres"),
+    "kgm": ("kgf*m", "kilogram-force metres"),
+    "kgfm": ("kgf*m", "kilogram-force metres"),
+    "lbin": ("lbf*in", "pound-force inches"),
+    "lbfin": ("lbf*in", "pound-force inches"),
+    "inlb": ("in*lbf", "inch pounds-force"),
+    "lbft": ("lbf*ft", "pound-force feet"),
+    "ftlb": ("ft*lbf", "foot pounds-force"),
+    "ozin": ("ozf*in", "ounce-force inches"),
+    "Kg": ("kg", "kilograms"),
+    "KG": ("kg", "kilograms"),
+    "kp": ("kgf", "kiloponds (kilograms-force)"),
+    # masses where a force is meant (a load "of 5 kg"): their weights
+    "kg": ("kgf", "kilograms-force"),
+    "g": ("gf", "grams-force"),
+    "lb": ("lbf", "pounds-force"),
+    "lbs": ("lbf", "pounds-force"),
+    "oz": ("ozf", "ounces-force"),
+}
+# A force where a torque is meant needs a length: the one its data sheets use.
+_LEVER = {"kgf": "cm", "gf": "cm", "lbf": "in", "ozf": "in"}
+_NAME = re.compile(r"[A-Za-z_°µΩ][A-Za-z0-9_°µΩ]*")
+# Products written with a hyphen, a dot or a space ("N-m", "N.m", "N m"), which Pint does not read.
+_PRODUCT = re.compile(r"(?<=[A-Za-z])\s*[-.]\s*(?=[A-Za-z])|(?<=[A-Za-z])\s+(?=[A-Za-z])")
+
+
+def _dimension(quantity: Any) -> str:
+    """``"a length"`` for a quantity of a coordinate kind, else Pint's dimensionality."""
+    registry = _registry()
+    for kind in _KIND_UNITS:
+        if quantity.dimensionality == registry.Quantity(1, _SI.unit_of(kind)).dimensionality:
+            return "dimensionless" if kind == "dimensionless" else f"a {kind.replace('_', ' ')}"
+    return f"dimension {quantity.dimensionality}"
+
+
+def _suggest(text: str, kind: str, units: StudyUnits) -> str | None:
+    """Why ``text`` is not of ``kind`` and what to write instead, for a common misspelling.
+
+    ``"30 Nm"`` for a torque: ``"'Nm' is read as number_meter (...); for newton metres write
+    '30 N*m'"``. None when no rewrite gives a quantity of ``kind``.
+    """
+    match = re.fullmatch(rf"\s*({_NUMBER})\s*(.*?)\s*", text) if len(text) <= _MAX_TEXT else None
+    if match is None or not match.group(2) or kind in ("angle", "dimensionless"):
+        return None
+    number, written = match.groups()
+    unit = _PRODUCT.sub("*", written)
+    reasons = ["products of units are written with '*'"] if unit != written else []
+    advice = "write"
+    for name in dict.fromkeys(_NAME.findall(unit)):
+        if name in _SPELLINGS and not _has_kind(unit, kind):
+            replacement, meaning = _SPELLINGS[name]
+            unit = re.sub(rf"(?<![\w°µΩ]){re.escape(name)}(?![\w°µΩ])", replacement, unit)
+            reasons.append(_reading(name))
+            advice = f"for {meaning} write"
+    if kind == "torque" and _has_kind(unit, "force"):
+        if not reasons:
+            reasons.append(f"{written!r} is a force")
+        reasons.append("a torque is a force times a length")
+        advice, unit = "for example", f"{unit}*{_LEVER.get(unit, units.units['length'])}"
+    if not reasons or not _has_kind(unit, kind):
+        return None
+    return f"{'; '.join(reasons)}; {advice} '{number} {unit}'"
+
+
+def _reading(name: str) -> str:
+    """How Pint reads a unit name: ``"'Nm' is read as number_meter (a ...)"``."""
+    try:
+        unit = _registry().parse_units(name)
+    except Exception:  # Pint raises several kinds
+        return f"{name!r} is not a unit"
+    return f"{name!r} is read as {unit} ({_dimension(_registry().Quantity(1, name))})"
+
+
+def _has_kind(unit: str, kind: str) -> bool:
+    """Whether the unit expression parses (in the safe form) and is of ``kind``."""
+    try:
+        registry = _registry()
+        quantity = registry.Quantity(1, _check_unit(unit))
+        return quantity.dimensionality == registry.Quantity(1, _SI.unit_of(kind)).dimensionality
+    except Exception:  # Pint raises several kinds
+        return False
+
+
 def _finite(value: float) -> float:
     if not math.isfinite(value):
         raise ValueError(f"must be a finite number, got {value!r}")
@@ -181,13 +277,22 @@ class StudyUnits:
                 raise ValueError(f"is too large for a floating-point number: {str(value)[:20]}...") from None
         if not isinstance(value, str):
             raise ValueError(f"must be a number or a quantity string, got {value!r}")
-        magnitude, unit = parse_quantity(value)
+        try:
+            magnitude, unit = parse_quantity(value)
+        except ValueError:
+            hint = _suggest(value, kind, self)
+            if hint is None:
+                raise
+            raise ValueError(f"cannot read {value!r}: {hint}") from None
         if kind == "angle" and not unit:
             return magnitude  # a bare number in a string: degrees
         registry = _registry()
         quantity = registry.Quantity(magnitude, unit or "dimensionless")
         target = registry.Quantity(1, self.unit_of(kind))
         if not hasattr(quantity, "dimensionality") or quantity.dimensionality != target.dimensionality:
+            hint = _suggest(value, kind, self)
+            if hint is not None:
+                raise ValueError(f"{value!r} is not a {kind.replace('_', ' ')}: {hint}")
             dimension = getattr(quantity, "dimensionality", "none")
             raise ValueError(
                 f"{value!r} is not a {kind.replace('_', ' ')} (expected units like "
@@ -197,3 +302,6 @@ class StudyUnits:
             return _finite(float(quantity.to(self.unit_of(kind)).magnitude))
         except OverflowError:
             raise ValueError(f"{value!r} is too large in {self.unit_of(kind)!r}") from None
+
+
+_SI = StudyUnits()  # the SI units of each kind, for comparing dimensions
