@@ -11,6 +11,7 @@ import pytest
 pytest.importorskip("yourdfpy")
 rtb = pytest.importorskip("roboticstoolbox")
 
+from isoscale.cli.main import main  # noqa: E402
 from isoscale.models import UrdfChain  # noqa: E402
 from isoscale.optimizers import cull, exhaustive_search  # noqa: E402
 from isoscale.studies import StudyError, load_study, parse_study  # noqa: E402
@@ -127,6 +128,21 @@ CLOSED_LOOP = """<?xml version="1.0"?>
     [
         (lambda d: d["mechanism"].update(tip="hand"), r"mechanism: tip: no link 'hand'"),
         (
+            lambda d: d["mechanism"].update(tip="flang"),
+            r"tip: no link 'flang' in 'arm.urdf'; did you mean 'flange'\? \(links: base_link, flange, ",
+        ),
+        (lambda d: d["mechanism"].update(base="Base_Link"), r"base: .*; did you mean 'base_link'\?"),
+        (
+            lambda d: d["mechanism"]["origins"].update(elbo=[0, 0, 1]),
+            r"origins\.elbo: no joint 'elbo' between 'base_link' and 'flange'; did you mean 'elbow'\? "
+            r"\(joints: shoulder_pan, shoulder_lift, elbow, wrist_roll, wrist_pitch, tool_roll, flange_fixed\)",
+        ),
+        (
+            lambda d: d["mechanism"].update(tip="forearm_link", origins={"wrist_roll": [0, 0, 1]}),
+            r"origins\.wrist_roll: joint 'wrist_roll' of 'arm.urdf' is not between 'base_link' and "
+            r"'forearm_link' \(joints: shoulder_pan, shoulder_lift, elbow\)",
+        ),
+        (
             lambda d: d["mechanism"].update(base="forearm_link", tip="shoulder_link"),
             r"tip: link 'shoulder_link' is not below",
         ),
@@ -143,6 +159,37 @@ def test_bad_urdf_studies_name_the_key(edit, message):
     edit(data)
     with pytest.raises(StudyError, match=message):
         _parse(data)
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        (
+            '<origin xyz="0 0.1 0"',
+            '<origin xyz="0 nan 0"',
+            "joint 'shoulder_lift' of 'bad.urdf': <origin> has a NaN",
+        ),
+        ('<origin xyz="0 0 0.4" rpy="0 0 0"', '<origin xyz="0 0 0.4" rpy="0 inf 0"', "joint 'wrist_roll' of"),
+        (
+            '<axis xyz="0 1 0"/>',
+            '<axis xyz="0 -inf 0"/>',
+            "joint 'shoulder_lift' of 'bad.urdf': <axis xyz> is not finite",
+        ),
+        ('lower="-2.6"', 'lower="NaN"', "joint 'elbow' of 'bad.urdf': <limit lower> is NaN"),
+    ],
+)
+def test_non_finite_urdf_numbers_name_the_file_and_joint(old, new, message, tmp_path, capsys):
+    # They once reached the search as "matrices contains non-finite entries", naming neither.
+    text = (EXAMPLES / "arm.urdf").read_text()
+    assert old in text
+    (tmp_path / "bad.urdf").write_text(text.replace(old, new, 1))
+    study = tmp_path / "study.toml"
+    study.write_text((EXAMPLES / "urdf-arm.toml").read_text().replace('"arm.urdf"', '"bad.urdf"'))
+    for command in ("validate", "evaluate"):
+        assert main([command, str(study)]) == 2
+        err = capsys.readouterr().err
+        assert f"{study}: mechanism: file: {message}" in err and err.count("\n") == 1, err
+        assert "Warning" not in err
 
 
 def test_a_closed_loop_is_refused(tmp_path):

@@ -19,6 +19,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..numerics.validation import did_you_mean
 from .base import Coordinate
 from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
 
@@ -99,7 +100,8 @@ class UrdfChain(SerialChain):
         torque_point: ArrayLike | None = None,
         **options: str,
     ) -> None:
-        urdf = _load(Path(file))
+        with np.errstate(all="ignore"):  # NaN or infinite angles warn in the parsing: refused below
+            urdf = _load(Path(file))
         self.file = Path(file)
         self.records = self._chain(urdf, base, tip, dict(origins or {}), float(length_scale))
         movable = [r for r in self.records if r["type"] != "F"]
@@ -153,11 +155,12 @@ class UrdfChain(SerialChain):
     ) -> list[dict[str, Any]]:
         """The joint records from ``base`` to ``tip``: type, origin translation (numbers or names),
         origin rotation, axis and limits (degrees for R, the length unit for P)."""
-        links = {link.name for link in urdf.robot.links}
+        links = sorted(link.name for link in urdf.robot.links)
         for key, link in (("base", base), ("tip", tip)):
             if link not in links:
                 raise ValueError(
-                    f"{key}: no link {link!r} in {self.file.name!r} (links: {', '.join(sorted(links))})"
+                    f"{key}: no link {link!r} in {self.file.name!r}{did_you_mean(link, links)} "
+                    f"(links: {', '.join(links)})"
                 )
         parent_joint: dict[str, Any] = {}
         for joint in urdf.robot.joints:
@@ -177,10 +180,19 @@ class UrdfChain(SerialChain):
             if len(chain) > len(urdf.robot.joints):
                 raise ValueError(f"file: the joints above {tip!r} form a loop")
         chain.reverse()
-        names = {j.name for j in chain}
+        names = [j.name for j in chain]
         for joint in origins:
             if joint not in names:
-                raise ValueError(f"origins.{joint}: no joint {joint!r} between {base!r} and {tip!r}")
+                elsewhere = any(j.name == joint for j in urdf.robot.joints)
+                raise ValueError(
+                    f"origins.{joint}: "
+                    + (
+                        f"joint {joint!r} of {self.file.name!r} is not"
+                        if elsewhere
+                        else f"no joint {joint!r}"
+                    )
+                    + f" between {base!r} and {tip!r}{did_you_mean(joint, names)} (joints: {', '.join(names)})"
+                )
         records = []
         for joint in chain:
             if joint.type not in _KINDS:
@@ -189,6 +201,7 @@ class UrdfChain(SerialChain):
                 )
             kind = _KINDS[joint.type]
             origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            self._check_finite(joint, origin)
             xyz: list[float | str] = [float(v) * scale for v in origin[:3, 3]]
             if joint.name in origins:
                 xyz = list(origins[joint.name])
@@ -215,6 +228,20 @@ class UrdfChain(SerialChain):
                 }
             )
         return records
+
+    def _check_finite(self, joint: Any, origin: NDArray[np.float64]) -> None:
+        """Refuse a NaN or infinity in a joint's origin, axis or limits, naming the file and joint
+        (it would otherwise surface in the search as non-finite matrices, naming neither)."""
+        where = f"file: joint {joint.name!r} of {self.file.name!r}"
+        if not np.isfinite(origin).all():  # (yourdfpy composes xyz and rpy: one NaN spoils all)
+            raise ValueError(f"{where}: <origin> has a NaN or infinite xyz or rpy entry")
+        if joint.axis is not None and not np.isfinite(np.asarray(joint.axis, dtype=float)).all():
+            raise ValueError(f"{where}: <axis xyz> is not finite, got {np.asarray(joint.axis).tolist()}")
+        limit = joint.limit
+        for bound in ("lower", "upper"):
+            value = None if limit is None else getattr(limit, bound)
+            if value is not None and math.isnan(value):
+                raise ValueError(f"{where}: <limit {bound}> is NaN")
 
     # -- kinematics ----------------------------------------------------------------
     def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:

@@ -19,6 +19,7 @@ __all__ = [
     "check_name",
     "check_positive",
     "check_square_matrix",
+    "did_you_mean",
 ]
 
 
@@ -95,9 +96,19 @@ def check_name(value: str, allowed: Iterable[str], name: str) -> str:
     allowed = list(allowed)
     if value in allowed:
         return value
-    close = difflib.get_close_matches(str(value), allowed, n=1)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    raise ValueError(f"unknown {name} {value!r}{hint} (known: {', '.join(allowed)})")
+    raise ValueError(f"unknown {name} {value!r}{did_you_mean(value, allowed)} (known: {', '.join(allowed)})")
+
+
+def did_you_mean(value: str, allowed: Iterable[str]) -> str:
+    """``"; did you mean 'elbow'?"`` for the name of ``allowed`` closest to ``value``, or ``""``.
+
+    A name that differs only in case comes first ("L2" for "l2", which difflib's ratio
+    of 0.5 would miss in names this short).
+    """
+    allowed = [str(a) for a in allowed]
+    same = [a for a in allowed if a.casefold() == str(value).casefold()]
+    close = same or difflib.get_close_matches(str(value), allowed, n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def check_choice(value: str, choices: Iterable[str], name: str) -> str:
