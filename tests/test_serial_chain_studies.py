@@ -119,6 +119,52 @@ def test_a_bad_chain_study_exits_2_on_the_command_line(tmp_path, capsys):
     assert "joints[1].type" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        # The design axis is l2: the typo is in the joint entry, reported there, not at design.l2.
+        (
+            'a = "l2"',
+            'a = "L2"',
+            "mechanism.joints[1].a: 'L2' is neither a [design] axis nor in "
+            "mechanism.fixed; did you mean 'l2'? ([design]: l1, l2, l3)",
+        ),
+        (
+            'a = "l3"',
+            'a = "l3x"',
+            "mechanism.joints[2].a: 'l3x' is neither a [design] axis nor in "
+            "mechanism.fixed; did you mean 'l3'?",
+        ),
+        (
+            "l3 = 0\n",
+            "",
+            "mechanism.joints[2].a: 'l3' is neither a [design] axis nor in mechanism.fixed "
+            "([design]: l1, l2)",
+        ),
+    ],
+)
+def test_a_typo_in_a_joint_entry_is_reported_at_that_entry(old, new, message, tmp_path, capsys):
+    text = (EXAMPLES / "rrr-chain.toml").read_text()
+    assert old in text
+    path = tmp_path / "typo.toml"
+    path.write_text(text.replace(old, new, 1))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: {message}" in err and "design.l" not in err and err.count("\n") == 1, err
+
+
+def test_a_typo_in_a_urdf_origin_is_reported_at_that_entry(capsys, tmp_path):
+    pytest.importorskip("yourdfpy")
+    text = (EXAMPLES / "urdf-arm.toml").read_text()
+    path = tmp_path / "typo.toml"
+    (tmp_path / "arm.urdf").write_bytes((EXAMPLES / "arm.urdf").read_bytes())
+    path.write_text(text.replace('"forearm"]', '"fore_arm"]', 1))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "mechanism.origins.wrist_roll[2]: 'fore_arm' is neither a [design] axis" in err
+    assert "did you mean 'forearm'? ([design]: upper, forearm)" in err
+
+
 def test_the_models_command_explains_the_contract(capsys):
     assert main(["models", "serial-chain"]) == 0
     out = capsys.readouterr().out

@@ -233,6 +233,15 @@ class Model(abc.ABC):
         """
         return cls(**entries)
 
+    def study_entry(self, name: str) -> str | None:
+        """The ``[mechanism]`` entry that names design parameter ``name``, e.g. ``"joints[1].a"``.
+
+        For models whose entries name their design parameters (a joint table):
+        a study reports a parameter it does not give at that entry, where a
+        typo most likely is. None (the default): a parameter of the model itself.
+        """
+        return None
+
     def __init__(self, **options: str) -> None:
         for key in options:
             check_name(key, self.options, f"option of model {self.name!r}")

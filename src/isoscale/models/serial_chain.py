@@ -298,6 +298,14 @@ class SerialChain(Model):
                         )
         return tuple(Coordinate(n, kind) for n, kind in names.items())
 
+    def study_entry(self, name: str) -> str | None:
+        """The first joint entry naming design parameter ``name``: ``"joints[1].a"``."""
+        for k, joint in enumerate(self.joints):
+            for key in JOINT_ENTRIES:
+                if getattr(joint, key) == name:
+                    return f"joints[{k}].{key}"
+        return None
+
     def _joint_labels(self) -> tuple[tuple[str, str], ...]:
         """Per joint, its pose coordinate's name and its actuator's suffix: ``q1`` and ``1``, ..."""
         return tuple((f"q{k + 1}", f"{k + 1}") for k in range(len(self.joints)))

@@ -117,6 +117,13 @@ class UrdfChain(SerialChain):
         names = dict.fromkeys(v for r in self.records for v in r["xyz"] if isinstance(v, str))
         return tuple(Coordinate(n, "length") for n in names)
 
+    def study_entry(self, name: str) -> str | None:
+        """The first ``origins`` entry naming design parameter ``name``: ``"origins.elbow[2]"``."""
+        for record in self.records:
+            if name in record["xyz"]:
+                return f"origins.{record['name']}[{record['xyz'].index(name)}]"
+        return None
+
     def _joint_labels(self) -> tuple[tuple[str, str], ...]:
         """Per movable joint, its URDF name as the pose coordinate and ``_name`` as the actuator suffix."""
         return tuple((name, f"_{name}") for name in self.joint_names)

@@ -32,7 +32,7 @@ from ..grids import Axis, Grid
 from ..models import Model, is_model_factory, model_class
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
-from ..numerics.validation import check_name
+from ..numerics.validation import check_name, did_you_mean
 from ..optimizers import METHOD_NAMES
 from ..problem import DesignProblem
 from .units import StudyUnits
@@ -333,6 +333,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
         for k, entry in enumerate(actuator_max)
         if isinstance(entry, str)
     }
+    _check_named_parameters(model, design_table, fixed, free_kinds)
     design = {}
     for name, spec_value in design_table.items():
         with _at(f"design.{name}"):
@@ -407,6 +408,24 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None) -> Study:
     except ValueError as error:
         raise StudyError(str(error)) from None
     return study
+
+
+def _check_named_parameters(
+    model: Model, design_table: Mapping[str, Any], fixed: Mapping[str, float], free: Mapping[str, str]
+) -> None:
+    """Report a design parameter that a ``[mechanism]`` entry names (a joint's ``a = "L2"``) and
+    that neither [design] nor mechanism.fixed gives at that entry, where the typo most likely is,
+    with the closest [design] name that no entry uses."""
+    unused = [n for n in design_table if n not in model.design_names and n not in free]
+    for coordinate in model.design_parameters:
+        name = coordinate.name
+        entry = model.study_entry(name)
+        if entry is None or name in design_table or name in fixed or coordinate.default is not None:
+            continue
+        raise StudyError(
+            f"mechanism.{entry}: {name!r} is neither a [design] axis nor in mechanism.fixed"
+            f"{did_you_mean(name, unused)} ([design]: {', '.join(design_table) or 'none'})"
+        )
 
 
 def _resolve_model(spec: str, options: dict[str, Any], folder: Path | None, units: StudyUnits) -> Model:
