@@ -105,6 +105,34 @@ def test_study_files_ship_with_the_package():
             assert study_data(example.sweep.study)["task"]["max"]
 
 
+def test_the_reports_time_is_the_consoles(tmp_path, capsys, monkeypatch):
+    # REPORT.md once summed the examples' times (367 s) where the console timed the whole run,
+    # figures included (386 s). A slow figure makes the two measurements differ by 2 s.
+    import re
+    import time
+
+    from isoscale.reproduction.report import ReportWriter
+
+    def slow_figure(self, result):
+        time.sleep(2.0)
+        return []
+
+    monkeypatch.setattr(ReportWriter, "_draw", slow_figure)
+    assert main(["reproduce", "eq42", "--quick", "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    (console,) = re.findall(r"checks within tolerance in (\d+) s", printed)
+    (example,) = re.findall(r"eq42 .* (\d+\.\d) s  ok", printed)
+    document = json.loads((tmp_path / "results.json").read_text())
+    markdown = (tmp_path / "REPORT.md").read_text()
+    page = (tmp_path / "report.html").read_text()
+    seconds = document["examples"][0]["seconds"]
+    assert f"{document['seconds']:.0f}" == console and f"{seconds:.1f}" == example
+    assert document["seconds"] >= seconds + document["figure_seconds"] >= seconds + 2.0
+    (summary,) = re.findall(r"(\d+) s in all \((\d+) s for the examples, (\d+) s for the figures\)", markdown)
+    assert summary == (console, f"{seconds:.0f}", f"{document['figure_seconds']:.0f}")
+    assert f"{console} s in all (" in page
+
+
 def test_unknown_example_is_a_usage_error(capsys, tmp_path):
     assert main(["reproduce", "fig6", "--out", str(tmp_path)]) == 2
     assert "did you mean" in capsys.readouterr().err

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 from .base import Command
@@ -47,7 +46,6 @@ class ReproduceCommand(Command):
         from ..reproduction.report import ReportWriter
 
         writer = ReportWriter(args.out, quick=args.quick, figures=not args.no_figures)
-        start = time.perf_counter()
 
         def done(result):
             writer.add(result)
@@ -68,6 +66,6 @@ class ReproduceCommand(Command):
         reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
         counted = [c for r in writer.results for c in r.checks if not c.informational]
         passed, total = sum(c.passed for c in counted), len(counted)
-        print(f"{passed} of {total} checks within tolerance in {time.perf_counter() - start:.0f} s")
+        print(f"{passed} of {total} checks within tolerance in {writer.seconds:.0f} s")  # the report's time
         print(f"report: {args.out / 'REPORT.md'} and {args.out / 'report.html'} (results.json, figures)")
         return 0

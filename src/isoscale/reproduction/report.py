@@ -12,6 +12,7 @@ import datetime
 import html
 import os
 import platform
+import time
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -65,12 +66,21 @@ class ReportWriter:
         self.figures = figures
         self.results: list[ExampleResult] = []
         self.started = datetime.datetime.now().astimezone()
+        # The run's wall time from this writer's creation to the last example's figure: the one
+        # measurement the report and the console both show (the examples' own times leave out
+        # the figures, and their sum once said 367 s where the console said 386 s).
+        self._clock = time.perf_counter()
+        self.seconds = 0.0
+        self.figure_seconds = 0.0
 
     def add(self, result: ExampleResult) -> None:
         """Record one example: draw its figure and rewrite every file."""
         if self.figures:
+            start = time.perf_counter()
             result.figures = self._draw(result)
+            self.figure_seconds += time.perf_counter() - start
         self.results.append(result)
+        self.seconds = time.perf_counter() - self._clock
         self.write()
 
     # -- files -----------------------------------------------------------------------
@@ -81,6 +91,8 @@ class ReportWriter:
             "mode": "quick" if self.quick else "full",
             "started": self.started.isoformat(timespec="seconds"),
             "machine": self._machine(),
+            "seconds": self.seconds,
+            "figure_seconds": self.figure_seconds,
             "examples": [result.to_dict() for result in self.results],
         }
         write_json(self.folder / "results.json", document)
@@ -120,9 +132,13 @@ class ReportWriter:
             rows.append((check.what, check.published, check.reproduced, difference, status, note))
         return rows
 
-    def _summary(self) -> tuple[int, int, float]:
+    def _summary(self) -> tuple[int, int, str]:
+        """Checks passed, checks counted, and the time in all as the console says it."""
         checks = [c for r in self.results for c in r.checks if not c.informational]
-        return sum(c.passed for c in checks), len(checks), sum(r.seconds for r in self.results)
+        examples = sum(r.seconds for r in self.results)
+        seconds = f"{self.seconds:.0f} s in all ({examples:.0f} s for the examples"
+        seconds += f", {self.figure_seconds:.0f} s for the figures)" if self.figures else ")"
+        return sum(c.passed for c in checks), len(checks), seconds
 
     @staticmethod
     def _counts(result: ExampleResult) -> tuple[int, int]:
@@ -138,7 +154,7 @@ class ReportWriter:
             f"started {self.started:%Y-%m-%d %H:%M %Z}. Every value comes from optimisation over the "
             f"stated grid with the Culling algorithm; none is the published design evaluated.",
             "",
-            f"**{passed} of {total} checks within tolerance**, {seconds:.0f} s in all.",
+            f"**{passed} of {total} checks within tolerance**, {seconds}.",
             "",
             "| example | source | checks | seconds | matrix evaluations | brute force |",
             "|---|---|---:|---:|---:|---:|",
@@ -216,7 +232,7 @@ class ReportWriter:
             "<h1>Reproduction of Stocco, Salcudean and Sassani (1999)</h1>",
             f"<p>Run: <code>isoscale reproduce{' --quick' if self.quick else ''}</code> on "
             f"{html.escape(self._machine())}. Every value comes from optimisation over the stated grid.</p>",
-            f"<p><b>{passed} of {total} checks within tolerance</b>, {seconds:.0f} s in all.</p>",
+            f"<p><b>{passed} of {total} checks within tolerance</b>, {seconds}.</p>",
         ]
         for result in self.results:
             parts.append(
