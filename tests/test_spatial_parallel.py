@@ -159,6 +159,20 @@ def test_unequal_point_lists_exit_2_on_the_command_line(tmp_path, capsys):
     assert "2 base points and 3 platform points" in capsys.readouterr().err
 
 
+def test_a_typo_in_a_leg_point_is_reported_at_that_entry(tmp_path, capsys):
+    text = (EXAMPLES / "tripod.toml").read_text()
+    old = '["-rear_x", "-rear_y", 0]]'
+    assert old in text
+    path = tmp_path / "typo.toml"
+    path.write_text(text.replace(old, '["-rear_x", "-reary", 0]]'))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        "mechanism.base[2][1]: 'reary' is neither a [design] axis nor in mechanism.fixed; "
+        "did you mean 'rear_y'? ([design]: front, rear_x, rear_y)"
+    ) in err, err
+
+
 def test_a_leg_limit_named_in_the_design_space_must_not_be_negative():
     data = _data("tripod")
     data["mechanism"]["leg_max"] = "stroke"

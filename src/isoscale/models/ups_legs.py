@@ -291,6 +291,18 @@ class UpsLegs(LegPlatform):
         )
         self._options = np.array([len(self.base)] + [x for value in entries for x in _encoded(value, names)])
 
+    def study_entry(self, name: str) -> str | None:
+        """The first point entry or leg limit naming design parameter ``name``: ``"base[1][0]"``."""
+        for key, points in (("base", self.base), ("platform", self.platform)):
+            for i, point in enumerate(points):
+                for j, value in enumerate(point):
+                    if isinstance(value, str) and value.removeprefix("-") == name:
+                        return f"{key}[{i}][{j}]"
+        for key, value in zip(("leg_min", "leg_max"), self.leg_limits, strict=True):
+            if value == name:
+                return key
+        return None
+
     @classmethod
     def from_study(cls, entries: Mapping[str, Any], units: Any, folder: Any = None) -> UpsLegs:
         """The legs of a study's ``[mechanism]``: quantities ("0.2 m") read in the study's length unit."""

@@ -415,7 +415,7 @@ def _check_named_parameters(
 ) -> None:
     """Report a design parameter that a ``[mechanism]`` entry names (a joint's ``a = "L2"``) and
     that neither [design] nor mechanism.fixed gives at that entry, where the typo most likely is,
-    with the closest [design] name that no entry uses."""
+    with the closest [design] name (one that no entry uses first)."""
     unused = [n for n in design_table if n not in model.design_names and n not in free]
     for coordinate in model.design_parameters:
         name = coordinate.name
@@ -424,7 +424,8 @@ def _check_named_parameters(
             continue
         raise StudyError(
             f"mechanism.{entry}: {name!r} is neither a [design] axis nor in mechanism.fixed"
-            f"{did_you_mean(name, unused)} ([design]: {', '.join(design_table) or 'none'})"
+            f"{did_you_mean(name, unused) or did_you_mean(name, design_table)} "
+            f"([design]: {', '.join(design_table) or 'none'})"
         )
 
 
