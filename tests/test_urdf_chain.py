@@ -176,9 +176,16 @@ def test_bad_urdf_studies_name_the_key(edit, message):
             "joint 'shoulder_lift' of 'bad.urdf': <axis xyz> is not finite",
         ),
         ('lower="-2.6"', 'lower="NaN"', "joint 'elbow' of 'bad.urdf': <limit lower> is NaN"),
+        ('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>', "joint 'shoulder_lift' of 'bad.urdf' has a zero axis"),
+        ('type="continuous"', 'type="planar"', "joint 'wrist_roll' of 'bad.urdf' is 'planar': only revolute"),
+        (
+            '<child link="shoulder_link"/>',
+            '<child link="upper_arm_link"/>',
+            "link 'upper_arm_link' of 'bad.urdf' has two parent joints",
+        ),
     ],
 )
-def test_non_finite_urdf_numbers_name_the_file_and_joint(old, new, message, tmp_path, capsys):
+def test_bad_urdf_joints_name_the_file_and_joint(old, new, message, tmp_path, capsys):
     # They once reached the search as "matrices contains non-finite entries", naming neither.
     text = (EXAMPLES / "arm.urdf").read_text()
     assert old in text
@@ -190,6 +197,13 @@ def test_non_finite_urdf_numbers_name_the_file_and_joint(old, new, message, tmp_
         err = capsys.readouterr().err
         assert f"{study}: mechanism: file: {message}" in err and err.count("\n") == 1, err
         assert "Warning" not in err
+
+
+def test_a_chain_without_a_movable_joint_names_the_file():
+    with pytest.raises(
+        ValueError, match=r"from 'wrist_3_link' to 'flange' in 'arm.urdf' has no movable joint"
+    ):
+        UrdfChain(EXAMPLES / "arm.urdf", "wrist_3_link", "flange")
 
 
 def test_a_closed_loop_is_refused(tmp_path):

@@ -106,7 +106,7 @@ class UrdfChain(SerialChain):
         self.records = self._chain(urdf, base, tip, dict(origins or {}), float(length_scale))
         movable = [r for r in self.records if r["type"] != "F"]
         if not movable:
-            raise ValueError(f"the chain from {base!r} to {tip!r} has no movable joint")
+            raise ValueError(f"the chain from {base!r} to {tip!r} in {self.file.name!r} has no movable joint")
         joints = [{"type": r["type"]} for r in movable]
         self.joint_names = tuple(r["name"] for r in movable)
         # (The base class builds the coordinates from the hooks below, then checks a planar task.)
@@ -173,7 +173,8 @@ class UrdfChain(SerialChain):
         for joint in urdf.robot.joints:
             if joint.child in parent_joint:
                 raise ValueError(
-                    f"file: link {joint.child!r} has two parent joints, {parent_joint[joint.child].name!r} and "
+                    f"file: link {joint.child!r} of {self.file.name!r} has two parent joints, "
+                    f"{parent_joint[joint.child].name!r} and "
                     f"{joint.name!r}: a closed loop, not a serial chain"
                 )
             parent_joint[joint.child] = joint
@@ -185,7 +186,7 @@ class UrdfChain(SerialChain):
             chain.append(joint)
             link = joint.parent
             if len(chain) > len(urdf.robot.joints):
-                raise ValueError(f"file: the joints above {tip!r} form a loop")
+                raise ValueError(f"file: the joints above {tip!r} in {self.file.name!r} form a loop")
         chain.reverse()
         names = [j.name for j in chain]
         for joint in origins:
@@ -204,7 +205,8 @@ class UrdfChain(SerialChain):
         for joint in chain:
             if joint.type not in _KINDS:
                 raise ValueError(
-                    f"file: joint {joint.name!r} is {joint.type!r}: only revolute, continuous, prismatic and fixed joints"
+                    f"file: joint {joint.name!r} of {self.file.name!r} is {joint.type!r}: only revolute, "
+                    f"continuous, prismatic and fixed joints"
                 )
             kind = _KINDS[joint.type]
             origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
@@ -214,7 +216,7 @@ class UrdfChain(SerialChain):
                 xyz = list(origins[joint.name])
             axis = np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], dtype=float)
             if kind != "F" and not np.linalg.norm(axis) > 0:
-                raise ValueError(f"file: joint {joint.name!r} has a zero axis")
+                raise ValueError(f"file: joint {joint.name!r} of {self.file.name!r} has a zero axis")
             lower, upper = -math.inf, math.inf
             if joint.type in ("revolute", "prismatic") and joint.limit is not None:
                 to = math.degrees if kind == "R" else (lambda v: v * scale)
