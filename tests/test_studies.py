@@ -190,6 +190,21 @@ def test_evaluate_errors(sets, message, capsys):
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (
+            "t1=5 Ncm",
+            "design value 't1=5 Ncm': cannot read '5 Ncm': 'Ncm' is not a unit; for newton centimetres write '5 N*cm'",
+        ),
+        ("t1=5 Nm", "design value 't1=5 Nm': '5 Nm' is not a torque: 'Nm' is read as number_meter"),
+    ],
+)
+def test_evaluate_suggests_units_too(value, message, capsys):
+    assert main(["evaluate", str(EXAMPLES / "rpr.toml"), "--set", value]) == 2
+    assert message in capsys.readouterr().err
+
+
 def test_sweep_along_a_task_value(tmp_path, capsys):
     out = tmp_path / "sweep.json"
     assert main(["sweep", str(SMALL), "--vary", "task.max[2]=1:10:3:log", "--json", str(out), "--quiet"]) == 0

@@ -119,7 +119,11 @@ def parse_design_values(study: Study, items: Sequence[str]) -> dict[str, float]:
             raise StudyError(f"design value {item!r}: expected NAME=VALUE, e.g. 'l1=4.75' or 't2=1 N*m'")
         try:
             check_name(name, study.design, "design parameter (a [design] key)")
-            magnitude, unit = parse_quantity(text)
+            try:
+                magnitude, unit = parse_quantity(text)
+            except ValueError:  # convert says why, with a suggestion for a misspelt unit
+                study.units.convert(text, study.kind_of(name))
+                raise
             # a plain number is in the study's unit; a quantity is converted into it
             values[name] = study.units.convert(text, study.kind_of(name)) if unit else magnitude
         except ValueError as error:
