@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..files import read_limited
+from ..numerics.validation import did_you_mean
 from .base import Coordinate
 from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
 
@@ -107,12 +108,13 @@ class UrdfChain(SerialChain):
         torque_point: ArrayLike | None = None,
         **options: str,
     ) -> None:
-        urdf = _load(Path(file))
+        with np.errstate(all="ignore"):  # NaN or infinite angles warn in the parsing: refused below
+            urdf = _load(Path(file))
         self.file = Path(file)
         self.records = self._chain(urdf, base, tip, dict(origins or {}), float(length_scale))
         movable = [r for r in self.records if r["type"] != "F"]
         if not movable:
-            raise ValueError(f"the chain from {base!r} to {tip!r} has no movable joint")
+            raise ValueError(f"the chain from {base!r} to {tip!r} in {self.file.name!r} has no movable joint")
         joints = [{"type": r["type"]} for r in movable]
         self.joint_names = tuple(r["name"] for r in movable)
         # (The base class builds the coordinates from the hooks below, then checks a planar task.)
@@ -126,6 +128,13 @@ class UrdfChain(SerialChain):
         """The design parameters: the names ``origins`` uses, all lengths."""
         names = dict.fromkeys(v for r in self.records for v in r["xyz"] if isinstance(v, str))
         return tuple(Coordinate(n, "length") for n in names)
+
+    def study_entry(self, name: str) -> str | None:
+        """The first ``origins`` entry naming design parameter ``name``: ``"origins.elbow[2]"``."""
+        for record in self.records:
+            if name in record["xyz"]:
+                return f"origins.{record['name']}[{record['xyz'].index(name)}]"
+        return None
 
     def _joint_labels(self) -> tuple[tuple[str, str], ...]:
         """Per movable joint, its URDF name as the pose coordinate and ``_name`` as the actuator suffix."""
@@ -165,17 +174,19 @@ class UrdfChain(SerialChain):
     ) -> list[dict[str, Any]]:
         """The joint records from ``base`` to ``tip``: type, origin translation (numbers or names),
         origin rotation, axis and limits (degrees for R, the length unit for P)."""
-        links = {link.name for link in urdf.robot.links}
+        links = sorted(link.name for link in urdf.robot.links)
         for key, link in (("base", base), ("tip", tip)):
             if link not in links:
                 raise ValueError(
-                    f"{key}: no link {link!r} in {self.file.name!r} (links: {', '.join(sorted(links))})"
+                    f"{key}: no link {link!r} in {self.file.name!r}{did_you_mean(link, links)} "
+                    f"(links: {', '.join(links)})"
                 )
         parent_joint: dict[str, Any] = {}
         for joint in urdf.robot.joints:
             if joint.child in parent_joint:
                 raise ValueError(
-                    f"file: link {joint.child!r} has two parent joints, {parent_joint[joint.child].name!r} and "
+                    f"file: link {joint.child!r} of {self.file.name!r} has two parent joints, "
+                    f"{parent_joint[joint.child].name!r} and "
                     f"{joint.name!r}: a closed loop, not a serial chain"
                 )
             parent_joint[joint.child] = joint
@@ -187,26 +198,37 @@ class UrdfChain(SerialChain):
             chain.append(joint)
             link = joint.parent
             if len(chain) > len(urdf.robot.joints):
-                raise ValueError(f"file: the joints above {tip!r} form a loop")
+                raise ValueError(f"file: the joints above {tip!r} in {self.file.name!r} form a loop")
         chain.reverse()
-        names = {j.name for j in chain}
+        names = [j.name for j in chain]
         for joint in origins:
             if joint not in names:
-                raise ValueError(f"origins.{joint}: no joint {joint!r} between {base!r} and {tip!r}")
+                elsewhere = any(j.name == joint for j in urdf.robot.joints)
+                raise ValueError(
+                    f"origins.{joint}: "
+                    + (
+                        f"joint {joint!r} of {self.file.name!r} is not"
+                        if elsewhere
+                        else f"no joint {joint!r}"
+                    )
+                    + f" between {base!r} and {tip!r}{did_you_mean(joint, names)} (joints: {', '.join(names)})"
+                )
         records = []
         for joint in chain:
             if joint.type not in _KINDS:
                 raise ValueError(
-                    f"file: joint {joint.name!r} is {joint.type!r}: only revolute, continuous, prismatic and fixed joints"
+                    f"file: joint {joint.name!r} of {self.file.name!r} is {joint.type!r}: only revolute, "
+                    f"continuous, prismatic and fixed joints"
                 )
             kind = _KINDS[joint.type]
             origin = np.eye(4) if joint.origin is None else np.asarray(joint.origin, dtype=float)
+            self._check_finite(joint, origin)
             xyz: list[float | str] = [float(v) * scale for v in origin[:3, 3]]
             if joint.name in origins:
                 xyz = list(origins[joint.name])
             axis = np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], dtype=float)
             if kind != "F" and not np.linalg.norm(axis) > 0:
-                raise ValueError(f"file: joint {joint.name!r} has a zero axis")
+                raise ValueError(f"file: joint {joint.name!r} of {self.file.name!r} has a zero axis")
             lower, upper = -math.inf, math.inf
             if joint.type in ("revolute", "prismatic") and joint.limit is not None:
                 to = math.degrees if kind == "R" else (lambda v: v * scale)
@@ -227,6 +249,20 @@ class UrdfChain(SerialChain):
                 }
             )
         return records
+
+    def _check_finite(self, joint: Any, origin: NDArray[np.float64]) -> None:
+        """Refuse a NaN or infinity in a joint's origin, axis or limits, naming the file and joint
+        (it would otherwise surface in the search as non-finite matrices, naming neither)."""
+        where = f"file: joint {joint.name!r} of {self.file.name!r}"
+        if not np.isfinite(origin).all():  # (yourdfpy composes xyz and rpy: one NaN spoils all)
+            raise ValueError(f"{where}: <origin> has a NaN or infinite xyz or rpy entry")
+        if joint.axis is not None and not np.isfinite(np.asarray(joint.axis, dtype=float)).all():
+            raise ValueError(f"{where}: <axis xyz> is not finite, got {np.asarray(joint.axis).tolist()}")
+        limit = joint.limit
+        for bound in ("lower", "upper"):
+            value = None if limit is None else getattr(limit, bound)
+            if value is not None and math.isnan(value):
+                raise ValueError(f"{where}: <limit {bound}> is NaN")
 
     # -- kinematics ----------------------------------------------------------------
     def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:

@@ -21,6 +21,7 @@ __all__ = [
     "check_name",
     "check_positive",
     "check_square_matrix",
+    "did_you_mean",
 ]
 
 
@@ -97,11 +98,25 @@ def check_name(value: str, allowed: Iterable[str], name: str) -> str:
     allowed = list(allowed)
     if value in allowed:
         return value
-    # (A name far longer than any allowed one has no close match: not worth difflib's time.)
+    raise ValueError(
+        f"unknown {name} {shown(value)}{did_you_mean(value, allowed)} (known: {', '.join(allowed)})"
+    )
+
+
+def did_you_mean(value: str, allowed: Iterable[str]) -> str:
+    """``"; did you mean 'elbow'?"`` for the name of ``allowed`` closest to ``value``, or ``""``.
+
+    A name that differs only in case comes first ("L2" for "l2", which difflib's ratio
+    of 0.5 would miss in names this short); a name far longer than any allowed one has
+    no close match, and is not worth difflib's time.
+    """
+    allowed = [str(a) for a in allowed]
     longest = max((len(a) for a in allowed), default=0)
-    close = difflib.get_close_matches(str(value), allowed, n=1) if len(str(value)) <= 2 * longest else []
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    raise ValueError(f"unknown {name} {shown(value)}{hint} (known: {', '.join(allowed)})")
+    if len(str(value)) > 2 * longest:
+        return ""
+    same = [a for a in allowed if a.casefold() == str(value).casefold()]
+    close = same or difflib.get_close_matches(str(value), allowed, n=1)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def check_choice(value: str, choices: Iterable[str], name: str) -> str:

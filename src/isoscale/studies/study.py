@@ -45,7 +45,7 @@ from ..grids import Axis, Grid
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
-from ..numerics.validation import check_name
+from ..numerics.validation import check_name, did_you_mean
 from ..optimizers import METHOD_NAMES
 from ..problem import DesignProblem
 from .units import StudyUnits
@@ -393,6 +393,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
         for k, entry in enumerate(actuator_max)
         if isinstance(entry, str)
     }
+    _check_named_parameters(model, design_table, fixed, free_kinds)
     design = {}
     for name, spec_value in design_table.items():
         with _at(f"design.{name}"):
@@ -467,6 +468,25 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
     except ValueError as error:
         raise StudyError(str(error)) from None
     return study
+
+
+def _check_named_parameters(
+    model: Model, design_table: Mapping[str, Any], fixed: Mapping[str, float], free: Mapping[str, str]
+) -> None:
+    """Report a design parameter that a ``[mechanism]`` entry names (a joint's ``a = "L2"``) and
+    that neither [design] nor mechanism.fixed gives at that entry, where the typo most likely is,
+    with the closest [design] name (one that no entry uses first)."""
+    unused = [n for n in design_table if n not in model.design_names and n not in free]
+    for coordinate in model.design_parameters:
+        name = coordinate.name
+        entry = model.study_entry(name)
+        if entry is None or name in design_table or name in fixed or coordinate.default is not None:
+            continue
+        raise StudyError(
+            f"mechanism.{entry}: {name!r} is neither a [design] axis nor in mechanism.fixed"
+            f"{did_you_mean(name, unused) or did_you_mean(name, design_table)} "
+            f"([design]: {', '.join(design_table) or 'none'})"
+        )
 
 
 def _resolve_model(
