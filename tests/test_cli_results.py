@@ -1,11 +1,14 @@
 """What the study commands tell a designer: units, the edge of the range, no feasible design, exit codes."""
 
 import json
+import sys
 from pathlib import Path
 
 import pytest
+from terminal import Terminal, screen
 
 from isoscale.cli.main import main
+from isoscale.optimizers import progress
 from isoscale.reproduction import study_path
 
 HERE = Path(__file__).parent
@@ -230,9 +233,30 @@ def test_models_of_a_study_are_listed_in_its_units(capsys):
     assert "tau_k (torque, N*m)" in capsys.readouterr().out  # SI without a study
 
 
-def test_progress_shows_during_the_coarse_pre_pass(capsys):
+def test_progress_shows_during_the_coarse_pre_pass(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stderr", Terminal())
     assert main(["optimize", study_path("fig5a")]) == 0
-    assert "pre-pass on " in capsys.readouterr().err
+    assert "pre-pass on " in sys.stderr.getvalue()
+
+
+def test_progress_on_a_log_is_plain_lines(capsys, monkeypatch):
+    monkeypatch.setattr(progress, "PLAIN_INTERVAL", 0.0)  # a line at each update, as a long run has
+    assert main(["optimize", str(SMALL)]) == 0
+    lines = capsys.readouterr().err.splitlines()
+    assert lines and not any("\r" in line for line in lines)
+    assert all(" elapsed" in line for line in lines)
+    assert lines[-1].startswith("culling: 100.0 % of designs decided, 0 survivors | best GII ")
+
+
+def test_a_sweep_shows_step_k_of_n(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    assert main(["sweep", str(SMALL), "--vary", "task.max[2]=10:20:2"]) == 0
+    # each step's last line stays; the time elapsed is the sweep's
+    lines = [line for line in screen(sys.stderr.getvalue()) if line]
+    assert [line.split(": ")[0] for line in lines] == ["step 1 of 2", "step 2 of 2"]
+    assert all("100.0 % of designs decided, 0 survivors | best GII " in line for line in lines)
+    gii = [line.split("best GII ")[1].split(" ")[0] for line in lines]
+    assert gii == [row.split()[2] for row in capsys.readouterr().out.splitlines() if " GII " in row]
 
 
 def test_a_result_never_replaces_a_device_or_other_special_file(capsys):

@@ -1,5 +1,6 @@
 """Culling agrees with exhaustive search: same design, same GII, far fewer evaluations."""
 
+import sys
 from pathlib import Path
 from unittest import mock
 
@@ -7,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from terminal import Terminal, screen
 
 from isoscale import get_model
 from isoscale.grids import Axis, Grid
@@ -187,12 +189,15 @@ def test_infeasible_everywhere_reports_failure():
     assert result.index == exhaustive_search(problem).index == 0
 
 
-def test_progress_display(capsys):
-    cull(fig5a_problem(step=3), progress=True)
-    err = capsys.readouterr().err
-    assert "survivors" in err and "best GII" in err
+def test_progress_display(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stderr", Terminal())  # the live line is for a terminal
+    result = cull(fig5a_problem(step=3), progress=True)
+    last = screen(sys.stderr.getvalue())[-2]
+    assert last.startswith(f"culling: 100.0 % of designs decided, 0 survivors | best GII {result.fun:.4f} | ")
+    assert last.endswith(" elapsed")
+    monkeypatch.setattr(sys, "stderr", Terminal())
     cull(fig5a_problem(step=3))
-    assert capsys.readouterr().err == ""
+    assert sys.stderr.getvalue() == ""
 
 
 @pytest.mark.parametrize(

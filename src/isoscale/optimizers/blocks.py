@@ -251,8 +251,9 @@ class BlockRun:
         pairs = max(1, scanned * self.problem.workspace.size)
         pruned = 100 * (1 - min(1.0, stats["block_evaluations"] / pairs))
         display.update(
-            f"culling: blocks {done:,}/{self.blocks:,}, best GII {stats['best'][0]:.4f}, "
-            f"{pruned:.2f} % of pairs pruned"
+            f"culling: blocks {done:,}/{self.blocks:,}, {pruned:.2f} % of pairs pruned",
+            fraction=done / self.blocks,
+            best=stats["best"][0],
         )
         if self.solver.callback is not None:
             gii, index = stats["best"]

@@ -27,7 +27,7 @@ from ..problem import DesignProblem
 from .base import Callback, Stopped
 from .culling import Culling, NoAllowedDesign
 from .evaluator import PairEvaluator
-from .progress import Progress
+from .progress import Progress, percent
 from .result import OptimizeResult, no_allowed_design_result
 
 __all__ = ["CellCulling", "cell_culling", "has_design_enclosure"]
@@ -39,6 +39,8 @@ _MARGIN = 1 - 1e-10
 _CAPACITY = 1 << 14
 # Root cells per thread: the depth-first searches of very different cost balance out.
 _ROOTS_PER_THREAD = 64
+# The count of survivors of a root not searched yet (the search writes each root's when done).
+_PENDING = -2
 
 
 def normalized_shape(problem: DesignProblem) -> tuple[int, int]:
@@ -69,7 +71,8 @@ class CellCulling:
     leaf_poses : int
         Poses a one-design cell is evaluated at before it goes to Culling (default 8).
     prepass, max_candidates, chunk_size, progress, callback
-        As for :class:`Culling`.
+        As for :class:`Culling`; the progress display shows the fraction of the design space
+        decided as the cells are searched, then as Culling decides the designs they leave.
     """
 
     def __init__(
@@ -81,7 +84,7 @@ class CellCulling:
         prepass: bool = True,
         max_candidates: int = 16,
         chunk_size: int = 1 << 20,
-        progress: bool = False,
+        progress: bool | Progress = False,
         callback: Callback | None = None,
     ) -> None:
         for name, value in (("cell_poses", cell_poses), ("leaf_poses", leaf_poses)):
@@ -109,15 +112,16 @@ class CellCulling:
         start = time.perf_counter()
         culling = self.culling
         evaluator = PairEvaluator(self.problem, compiled=True)
-        display = Progress(self.progress)
+        display = Progress.of(self.progress)
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         stopped = False
         try:
             probes = culling._start(evaluator, display, stats)
             with display.stage("cells"):
-                blocks, search = self._search(probes, stats["best"][0])
+                blocks, search = self._search(probes, stats["best"][0], display=display)
             stats["interval_evaluations"], stats["cell_evaluations"] = search
-            culling.cull_designs(evaluator, blocks, probes, display, stats)
+            left = sum(block.size for block in blocks)
+            culling.cull_designs(evaluator, blocks, probes, display, stats, decided=self.problem.size - left)
         except NoAllowedDesign:
             return no_allowed_design_result(
                 self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method="cells"
@@ -136,11 +140,12 @@ class CellCulling:
         )
 
     def _search(
-        self, probes: list[int], gii: float, trace: int = 0
+        self, probes: list[int], gii: float, trace: int = 0, display: Progress | None = None
     ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
         """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
         increasing blocks) and the (interval, point) evaluations it made. With ``trace``, the
-        first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests)."""
+        first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests);
+        an enabled ``display`` shows the fraction of the design space decided."""
         import numba
 
         from . import _cell_search, _fused
@@ -172,7 +177,14 @@ class CellCulling:
         assert enclosure is not None  # has_design_enclosure(problem)
         search, cached = _fused.entry_for(_cell_search.CELL_SEARCH, kernel, enclosure)
         functions = () if cached else (kernel, enclosure)
-        with numba.parallel_chunksize(1):
+        display = display if display is not None else Progress(False)
+        root_sizes = np.prod(roots_hi - roots_lo + 1, axis=1)
+        counts[:] = _PENDING
+        # The parallel loop releases the GIL: a thread shows the roots finished while it runs.
+        with (
+            numba.parallel_chunksize(1),
+            display.polling(lambda: self._show(display, root_sizes, counts, gii)),
+        ):
             search(
                 *functions,
                 np.asarray(options, dtype=np.float64),
@@ -194,6 +206,20 @@ class CellCulling:
         step = self.culling.chunk_size
         blocks = [designs[i : i + step] for i in range(0, designs.size, step)]
         return blocks, (int(tallies[:, 0].sum()), int(tallies[:, 1].sum()))
+
+    def _show(
+        self, display: Progress, sizes: NDArray[np.int64], counts: NDArray[np.int64], gii: float
+    ) -> None:
+        """The fraction of the design space decided by the roots searched so far (of ``sizes``
+        designs; ``counts`` survivors each, -1 when they overflowed: all of the root's go to
+        Culling, ``_PENDING`` while the root is searched)."""
+        counts = counts.copy()  # as the search writes it
+        done = counts != _PENDING
+        left = int(np.where(counts[done] < 0, sizes[done], counts[done]).sum())
+        fraction = (int(sizes[done].sum()) - left) / self.problem.size
+        display.update(
+            f"{percent(fraction)} of designs decided, {left:,} survivors", fraction=fraction, best=gii
+        )
 
 
 def cell_weights(problem: DesignProblem) -> NDArray[np.float64]:

@@ -44,7 +44,7 @@ from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, Stopped, notify
 from .blocks import DEFAULT_BLOCK_SIZE, BlockRun, CheckpointRun
 from .evaluator import PairEvaluator, bound_ratio, may_beat
-from .progress import Progress
+from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
 __all__ = ["Culling", "NoAllowedDesign", "cull"]
@@ -76,8 +76,9 @@ class Culling:
         Most designs evaluated over the whole workspace per round.
     chunk_size : int
         Designs per block in the first pass over the design space (bounds memory).
-    progress : bool
-        Show a progress line on stderr (survivors, best GII, evaluations).
+    progress : bool or Progress
+        Show a progress line on stderr (the fraction of designs decided, survivors, best GII,
+        elapsed time); a :class:`~isoscale.optimizers.progress.Progress` is shown on (a sweep's).
     compiled : bool, optional
         Force or forbid the fused compiled pass (default: when available).
     paper : bool
@@ -110,7 +111,7 @@ class Culling:
         prepass: bool = True,
         max_candidates: int = 16,
         chunk_size: int = 1 << 20,
-        progress: bool = False,
+        progress: bool | Progress = False,
         compiled: bool | None = None,
         paper: bool = False,
         callback: Callback | None = None,
@@ -148,7 +149,7 @@ class Culling:
         """Run to the end (or until the callback stops it) and return the optimum."""
         start = time.perf_counter()
         evaluator = PairEvaluator(self.problem, compiled=self.compiled)
-        display = Progress(self.progress)
+        display = Progress.of(self.progress)
         method = "culling (paper)" if self.paper else "culling"
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         stopped = False
@@ -269,7 +270,8 @@ class Culling:
             np.arange(block, min(block + self.chunk_size, stop), dtype=np.int64)
             for block in range(start, stop, self.chunk_size)
         )
-        return self.cull_designs(evaluator, blocks, probes, display, stats)
+        outside = self.problem.size - (stop - start)
+        return self.cull_designs(evaluator, blocks, probes, display, stats, decided=outside)
 
     def cull_designs(
         self,
@@ -278,22 +280,25 @@ class Culling:
         probes: list[int],
         display: Progress,
         stats: dict[str, Any],
+        decided: int = 0,
     ) -> list[int]:
         """Cull the designs of ``blocks`` (arrays of flat indices, increasing) against the
         incumbent ``stats["best"]``, raising it to the best of them that beats it; returns the
-        poses applied, in order."""
+        poses applied, in order. ``decided``: the designs of the space already decided (not in
+        ``blocks``), for the progress display."""
         problem = self.problem
         best = stats["best"]
         # First pass: every design at the probe poses, block by block.
         kept = []
-        scanned = 0
+        left = 0
         for designs in blocks:
-            scanned = int(designs[-1]) + 1 if designs.size else scanned
+            decided += designs.size
             designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
             upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
             kept.append(_survivors(designs, upper, lower, best))
-            display.update(self._status(scanned, sum(len(k[0]) for k in kept), best, evaluator))
+            left += kept[-1][0].size
+            self._status(display, decided - left, left, best)
         if not kept:
             kept.append((np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)))
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept, strict=True))
@@ -333,7 +338,7 @@ class Culling:
             applied.update(dict.fromkeys(new))
             designs, upper, lower = _survivors(designs, upper, lower, best)
             stats["survivors"].append(int(designs.size))
-            display.update(self._status(problem.size, designs.size, best, evaluator))
+            self._status(display, problem.size - designs.size, designs.size, best)
             self._notify(stats, evaluator)
         return list(applied)
 
@@ -386,11 +391,13 @@ class Culling:
                 return int(allowed[0]), []
         raise NoAllowedDesign("no design satisfies the constraints")
 
-    def _status(self, scanned: int, survivors: int, best, evaluator) -> str:
-        fraction = 100 * evaluator.evaluations / self.problem.brute_force_evaluations
-        return (
-            f"culling: {min(scanned, self.problem.size):,}/{self.problem.size:,} scanned, "
-            f"{survivors:,} survivors, best GII {best[0]:.4f}, {fraction:.3f} % of brute force"
+    def _status(self, display: Progress, decided: int, survivors: int, best: tuple[float, int]) -> None:
+        """Show the fraction of the design space decided (culled, or the incumbent) and the survivors."""
+        fraction = decided / self.problem.size
+        display.update(
+            f"culling: {percent(fraction)} of designs decided, {survivors:,} survivors",
+            fraction=fraction,
+            best=best[0],
         )
 
 

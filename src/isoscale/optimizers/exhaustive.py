@@ -10,7 +10,7 @@ import numpy as np
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, Stopped, notify
 from .evaluator import PairEvaluator
-from .progress import Progress
+from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
 __all__ = ["ExhaustiveSearch", "exhaustive_search"]
@@ -27,8 +27,9 @@ class ExhaustiveSearch:
     problem : DesignProblem
     chunk_size : int
         Designs per iteration (memory: about 90 bytes x chunk_size x |W|).
-    progress : bool
-        Show a progress line on stderr.
+    progress : bool or Progress
+        Show a progress line on stderr (designs evaluated, best GII, elapsed time and ETA); a
+        :class:`~isoscale.optimizers.progress.Progress` is shown on (a sweep's).
     compiled : bool, optional
         Force (True) or forbid (False) the fused compiled pass; default: use it
         when the model has one.
@@ -46,7 +47,7 @@ class ExhaustiveSearch:
         problem: DesignProblem,
         *,
         chunk_size: int = 1024,
-        progress: bool = False,
+        progress: bool | Progress = False,
         compiled: bool | None = None,
         stop_after: int | None = None,
         callback: Callback | None = None,
@@ -67,7 +68,7 @@ class ExhaustiveSearch:
         problem = self.problem
         start = time.perf_counter()
         evaluator = PairEvaluator(problem, compiled=self.compiled)
-        display = Progress(self.progress)
+        display = Progress.of(self.progress)
         size = problem.size if self.stop_after is None else min(problem.size, int(self.stop_after))
         best_index, best_gii, iterations, stopped = -1, -np.inf, 0, False
         try:
@@ -80,9 +81,12 @@ class ExhaustiveSearch:
                     k = int(np.argmax(gii))  # first of equal maxima: the lowest index
                     if gii[k] > best_gii:
                         best_index, best_gii = int(indices[k]), float(gii[k])
-                    display.update(
-                        f"exhaustive: {first + indices.size:,}/{size:,} designs, best GII {best_gii:.4f}"
-                    )
+                done = min(first + self.chunk_size, size)
+                display.update(
+                    f"exhaustive: {percent(done / size)} of designs ({done:,}/{size:,})",
+                    fraction=done / size,
+                    best=best_gii if best_index >= 0 else None,
+                )
                 if self.callback is not None and best_index >= 0:
                     state = IntermediateResult(
                         problem.params(best_index), best_gii, best_index, iterations, evaluator.evaluations

@@ -21,6 +21,7 @@ from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimize
 from ..optimizers.blocks import CheckpointRun
 from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
+from ..optimizers.progress import Progress
 from ..problem import DesignProblem
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
@@ -42,7 +43,7 @@ __all__ = [
 def optimize_study(
     study: Study,
     *,
-    progress: bool = False,
+    progress: bool | Progress = False,
     client: Any = None,
     checkpoint: str | Path | CheckpointRun | None = None,
     block_size: int | None = None,
@@ -293,7 +294,7 @@ def sweep_study(
     study: Study,
     variations: Sequence[Variation],
     *,
-    progress: bool = False,
+    progress: bool | Progress = False,
     client: Any = None,
     checkpoint: str | Path | None = None,
     block_size: int | None = None,
@@ -301,7 +302,8 @@ def sweep_study(
     """Re-optimise a study along study values, as the paper does in Fig. 4, 7 and 8.
 
     With ``client``, each step's blocks run on the Dask cluster; with ``checkpoint``, one file
-    keeps every step's finished blocks (a step done is not run again).
+    keeps every step's finished blocks (a step done is not run again). The progress display's
+    lines start with "step k of n".
     """
     if not variations:
         raise StudyError("a sweep needs at least one variation")
@@ -325,8 +327,13 @@ def sweep_study(
         prints = [problem_fingerprint(step.problem(), options) for step in steps]
         combined = Checkpoint(checkpoint, hashlib.sha256("".join(prints).encode()).hexdigest())
         runs = [CheckpointRun(combined, f"step-{k}") for k in range(len(steps))]
-    results = [
-        optimize_study(step, progress=progress, client=client, checkpoint=run, block_size=block_size)
-        for step, run in zip(steps, runs, strict=True)
-    ]
+    # One display for the whole sweep: its lines say which step they are of, the time elapsed
+    # is the sweep's.
+    display = Progress.of(progress)
+    results = []
+    for k, (step, run) in enumerate(zip(steps, runs, strict=True)):
+        with display.stage(f"step {k + 1} of {len(steps)}"):
+            results.append(
+                optimize_study(step, progress=display, client=client, checkpoint=run, block_size=block_size)
+            )
     return SweepResult(list(variations), results)
