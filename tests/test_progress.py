@@ -7,10 +7,13 @@ import struct
 import subprocess
 import sys
 import termios
+import time
 
 import pytest
 from terminal import Terminal, screen
+from test_culling import fig5a_problem
 
+from isoscale.optimizers import cell_culling, cull, exhaustive_search
 from isoscale.optimizers.progress import Progress, percent
 
 
@@ -203,3 +206,76 @@ def test_a_real_terminal_line_is_cut_to_its_width(columns, width):
 )
 def test_percent_says_100_only_when_all_is_done(fraction, text):
     assert percent(fraction) == text
+
+
+def drawn(text):
+    """Every state drawn on a terminal, in order (the texts between carriage returns; a state
+    drawn again, as tqdm does when it closes the line, once)."""
+    states = [part.rstrip() for part in text.replace("\n", "\r").split("\r") if part.strip()]
+    return [s for k, s in enumerate(states) if k == 0 or s != states[k - 1]]
+
+
+def test_polling_shows_a_call_in_progress_and_its_end():
+    term = Terminal()
+    progress = Progress(True, term, interval=0.01)
+    polls = []
+
+    def poll():
+        polls.append(len(polls))
+        progress.update(f"poll {polls[-1]}")
+
+    with progress.polling(poll):
+        time.sleep(0.3)  # releases the GIL, as a parallel Numba loop does
+    assert len(polls) >= 3
+    progress.close()  # the poll after the call is the last state
+    assert drawn(term.getvalue())[-1].startswith(f"poll {polls[-1]} | ")
+    quiet = Progress(False)
+    with quiet.polling(lambda: pytest.fail("a disabled display polls")):
+        time.sleep(0.05)
+
+
+def test_cells_show_the_fraction_decided_and_make_the_same_evaluations():
+    problem = fig5a_problem(step=1)  # 36,000 designs: a pre-pass, then cells prune most
+    plain = cell_culling(problem)
+    term = Terminal()
+    shown = cell_culling(problem, progress=Progress(True, term, interval=0))
+    assert (shown.index, shown.fun, shown.nfev, shown.interval_evaluations) == (
+        plain.index,
+        plain.fun,
+        plain.nfev,
+        plain.interval_evaluations,
+    )
+    states = drawn(term.getvalue())
+    cells = [s for s in states if s.startswith("cells: ")]
+    assert cells and all(" % of designs decided, " in s and " survivors | best GII " in s for s in cells)
+    decided = [float(s.split("cells: ")[1].split(" %")[0]) for s in cells]
+    assert decided == sorted(decided) and 90 < decided[-1] < 100
+    assert states[-1].startswith(
+        f"culling: 100.0 % of designs decided, 0 survivors | best GII {plain.fun:.4f}"
+    )
+
+
+def test_exhaustive_search_shows_the_designs_done():
+    problem = fig5a_problem(step=3)
+    term = Terminal()
+    result = exhaustive_search(problem, chunk_size=500, progress=Progress(True, term, interval=0))
+    states = drawn(term.getvalue())
+    assert states[0].startswith(f"exhaustive: 21.7 % of designs (500/{problem.size:,}) | best GII ")
+    assert states[-1].startswith(
+        f"exhaustive: 100.0 % of designs ({problem.size:,}/{problem.size:,}) | best GII {result.fun:.4f} | "
+    )
+
+
+def test_a_run_by_blocks_shows_the_blocks_done(tmp_path):
+    problem = fig5a_problem(step=3)
+    term = Terminal()
+    result = cull(
+        problem, checkpoint=tmp_path / "ck.json", block_size=1000, progress=Progress(True, term, interval=0)
+    )
+    states = drawn(term.getvalue())
+    assert [s.split(",")[0] for s in states if s.startswith("culling: blocks")] == [
+        "culling: blocks 1/3",
+        "culling: blocks 2/3",
+        "culling: blocks 3/3",
+    ]
+    assert f"best GII {result.fun:.4f}" in states[-1]

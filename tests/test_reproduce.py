@@ -1,8 +1,10 @@
 """`isoscale reproduce --quick`: every example of the paper, from optimisation, in the test suite."""
 
 import json
+import sys
 
 import pytest
+from terminal import Terminal, screen
 
 from isoscale.cli.main import main
 from isoscale.reproduction import EXAMPLES, published_curves, published_designs, study_data
@@ -108,3 +110,11 @@ def test_study_files_ship_with_the_package():
 def test_unknown_example_is_a_usage_error(capsys, tmp_path):
     assert main(["reproduce", "fig6", "--out", str(tmp_path)]) == 2
     assert "did you mean" in capsys.readouterr().err
+
+
+def test_a_reproduced_sweep_shows_step_k_of_n(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    assert main(["reproduce", "fig7", "--quick", "--progress", "--out", str(tmp_path)]) == 0
+    # each step's last line stays, the next step on a line of its own
+    steps = [line.split(": ")[0] for line in screen(sys.stderr.getvalue()) if line.startswith("fig7 step ")]
+    assert steps == [f"fig7 step {k} of 7" for k in range(1, 8)]

@@ -215,10 +215,13 @@ class CellCulling:
         Culling, ``_PENDING`` while the root is searched)."""
         counts = counts.copy()  # as the search writes it
         done = counts != _PENDING
+        searched = int(sizes[done].sum())
         left = int(np.where(counts[done] < 0, sizes[done], counts[done]).sum())
-        fraction = (int(sizes[done].sum()) - left) / self.problem.size
+        # The time left at the rate of the designs searched (the roots are shuffled: alike in cost).
         display.update(
-            f"{percent(fraction)} of designs decided, {left:,} survivors", fraction=fraction, best=gii
+            f"{percent((searched - left) / self.problem.size)} of designs decided, {left:,} survivors",
+            fraction=searched / self.problem.size,
+            best=gii,
         )
 
 

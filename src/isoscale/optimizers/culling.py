@@ -290,7 +290,7 @@ class Culling:
         best = stats["best"]
         # First pass: every design at the probe poses, block by block.
         kept = []
-        left = 0
+        left, first_pass = 0, max(problem.size - decided, 1)
         for designs in blocks:
             decided += designs.size
             designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
@@ -298,7 +298,8 @@ class Culling:
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
             kept.append(_survivors(designs, upper, lower, best))
             left += kept[-1][0].size
-            self._status(display, decided - left, left, best)
+            # the time left is that of the first pass, at its rate; the rounds' cannot be told
+            self._status(display, decided - left, left, best, done=1 - (problem.size - decided) / first_pass)
         if not kept:
             kept.append((np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0)))
         designs, upper, lower = (np.concatenate(parts) for parts in zip(*kept, strict=True))
@@ -391,12 +392,19 @@ class Culling:
                 return int(allowed[0]), []
         raise NoAllowedDesign("no design satisfies the constraints")
 
-    def _status(self, display: Progress, decided: int, survivors: int, best: tuple[float, int]) -> None:
-        """Show the fraction of the design space decided (culled, or the incumbent) and the survivors."""
-        fraction = decided / self.problem.size
+    def _status(
+        self,
+        display: Progress,
+        decided: int,
+        survivors: int,
+        best: tuple[float, int],
+        done: float | None = None,
+    ) -> None:
+        """Show the fraction of the design space decided (culled, or the incumbent) and the
+        survivors; ``done``: the fraction of the pass done, where its time left can be told."""
         display.update(
-            f"culling: {percent(fraction)} of designs decided, {survivors:,} survivors",
-            fraction=fraction,
+            f"culling: {percent(decided / self.problem.size)} of designs decided, {survivors:,} survivors",
+            fraction=done,
             best=best[0],
         )
 

@@ -29,6 +29,8 @@ PLAIN_INTERVAL = 5.0
 _ETA_AFTER = 1.0
 # A terminal narrower than this is taken as one whose size is unknown: the line is not cut.
 _MIN_COLUMNS = 20
+# Seconds between polls at the least (a display redrawn at every update must not spin).
+_MIN_POLL = 0.02
 # Rows tqdm is told the terminal has (it hides lines beyond; this display has one).
 _ROWS = 20
 
@@ -99,9 +101,9 @@ class Progress:
         text : str
             What is being done (after the stage names).
         fraction : float, optional
-            The fraction of the current phase done, in [0, 1], from which the time left is
-            estimated (a phase is a stage: it starts again when the stage changes or the
-            fraction goes down).
+            The fraction of the current phase's work done, in [0, 1], from which its time left
+            is estimated at its rate so far (a phase starts again when the stage changes, the
+            fraction goes down or is not given: then no time left is shown).
         best : float, optional
             The incumbent's GII.
         """
@@ -116,7 +118,7 @@ class Progress:
 
     @contextlib.contextmanager
     def polling(self, poll: Callable[[], None]) -> Iterator[None]:
-        """Call ``poll()`` every ``interval`` seconds from a thread while the block runs, and once
+        """Call ``poll()`` every ``interval`` seconds (at least 0.02 s) from a thread while the block runs, and once
         after it: for a compiled call that releases the GIL (a parallel Numba loop), whose
         progress ``poll`` reads from its output arrays and shows with :meth:`update`."""
         if not self.enabled:
@@ -125,7 +127,7 @@ class Progress:
         stop = threading.Event()
 
         def run() -> None:
-            while not stop.wait(self.interval):
+            while not stop.wait(max(self.interval, _MIN_POLL)):
                 poll()
 
         thread = threading.Thread(target=run, name="isoscale-progress", daemon=True)

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..numerics.validation import check_name
+from ..optimizers.progress import Progress
 from ..studies.runner import optimize_study, set_path
 from ..studies.study import Study, parse_study
 from .published import PublishedDesign, published_curves, published_designs, study_data, study_path
@@ -329,7 +330,8 @@ def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]
     values = list(plan.quick_values if quick else plan.values)
     base = study_data(plan.study)
     points = []
-    for value in values:
+    display = Progress.of(progress)  # one for the sweep: its lines say which step
+    for k, value in enumerate(values):
         changes: dict[str, Any] = {plan.path: value}
         for name in plan.scale:
             axis = dict(base["design"][name])
@@ -338,7 +340,8 @@ def _sweep(example: PaperExample, quick: bool, progress: bool) -> dict[str, Any]
                     axis[key] = example.quick.get(f"design.{name}.{key}", axis[key])
             changes[f"design.{name}"] = {key: axis[key] * value for key in ("min", "max", "step")}
         study = _load(plan.study, quick, example, changes)
-        result = optimize_study(study, progress=progress)
+        with display.stage(f"{example.name} step {k + 1} of {len(values)}"):
+            result = optimize_study(study, progress=display)
         points.append(
             {
                 "value": value,
