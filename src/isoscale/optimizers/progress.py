@@ -242,10 +242,12 @@ def _width(stream: TextIO) -> int | None:
 @functools.cache
 def _tqdm() -> Any:
     """tqdm's class without its monitor thread (it only tunes how often tqdm's own counters
-    redraw, which this display does not use)."""
+    redraw, which this display does not use) and with a thread lock, not tqdm's default
+    multiprocessing lock (a semaphore, and a resource tracker where processes are spawned)."""
     from tqdm import tqdm
 
     class LiveLine(tqdm):
         monitor_interval = 0
 
+    LiveLine.set_lock(threading.RLock())
     return LiveLine
