@@ -78,7 +78,8 @@ class Culling:
         Designs per block in the first pass over the design space (bounds memory).
     progress : bool or Progress
         Show a progress line on stderr (the fraction of designs decided, survivors, best GII,
-        elapsed time); a :class:`~isoscale.optimizers.progress.Progress` is shown on (a sweep's).
+        elapsed time), or on this :class:`~isoscale.optimizers.progress.Progress` (a sweep's,
+        shared by its steps).
     compiled : bool, optional
         Force or forbid the fused compiled pass (default: when available).
     paper : bool

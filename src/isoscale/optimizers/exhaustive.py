@@ -28,8 +28,8 @@ class ExhaustiveSearch:
     chunk_size : int
         Designs per iteration (memory: about 90 bytes x chunk_size x |W|).
     progress : bool or Progress
-        Show a progress line on stderr (designs evaluated, best GII, elapsed time and ETA); a
-        :class:`~isoscale.optimizers.progress.Progress` is shown on (a sweep's).
+        Show a progress line on stderr (designs evaluated, best GII, elapsed time and ETA), or
+        on this :class:`~isoscale.optimizers.progress.Progress` (a sweep's, shared by its steps).
     compiled : bool, optional
         Force (True) or forbid (False) the fused compiled pass; default: use it
         when the model has one.
