@@ -118,9 +118,10 @@ class Progress:
 
     @contextlib.contextmanager
     def polling(self, poll: Callable[[], None]) -> Iterator[None]:
-        """Call ``poll()`` every ``interval`` seconds (at least 0.02 s) from a thread while the block runs, and once
-        after it: for a compiled call that releases the GIL (a parallel Numba loop), whose
-        progress ``poll`` reads from its output arrays and shows with :meth:`update`."""
+        """Call ``poll()`` every ``interval`` seconds (at least 0.02 s) from a thread while the
+        block runs, and once after it: for a compiled call that releases the GIL (a parallel
+        Numba loop), whose progress ``poll`` reads from its output arrays and shows with
+        :meth:`update`. Nothing else may use the display meanwhile."""
         if not self.enabled:
             yield
             return
