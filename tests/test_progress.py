@@ -8,6 +8,7 @@ import subprocess
 import sys
 import termios
 import time
+from pathlib import Path
 
 import pytest
 from terminal import Terminal, screen
@@ -15,6 +16,8 @@ from test_culling import fig5a_problem
 
 from isoscale.optimizers import cell_culling, cull, exhaustive_search
 from isoscale.optimizers.progress import Progress, percent
+
+SMALL = Path(__file__).parent / "studies" / "small.toml"
 
 
 class Clock:
@@ -124,16 +127,18 @@ def test_a_note_before_any_line_and_on_a_plain_stream_is_written_at_once():
 
 def test_a_disabled_display_writes_nothing_and_imports_no_tqdm():
     code = (
-        "import io, sys\n"
-        "from isoscale.optimizers import cull\n"
+        "import contextlib, io, sys\n"
+        "from isoscale.cli.main import main\n"
         "from isoscale.optimizers.progress import Progress\n"
         "stream = io.StringIO()\n"
         "progress = Progress(False, stream)\n"
         "progress.update('culling', fraction=0.5, best=0.1); progress.note('compiling'); progress.close()\n"
-        "print(repr(stream.getvalue()), 'tqdm' in sys.modules)\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    code = main(['optimize', {str(SMALL)!r}, '--quiet'])\n"
+        "print(repr(stream.getvalue()), code, 'tqdm' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.split() == ["''", "False"]
+    assert out.split() == ["''", "0", "False"]
 
 
 def test_the_time_left_is_told_only_where_it_can_be_estimated():
