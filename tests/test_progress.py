@@ -284,3 +284,12 @@ def test_a_run_by_blocks_shows_the_blocks_done(tmp_path):
         "culling: blocks 3/3",
     ]
     assert f"best GII {result.fun:.4f}" in states[-1]
+
+
+def test_no_stderr_is_no_display(monkeypatch):
+    monkeypatch.setattr(sys, "stderr", None)  # as under pythonw
+    progress = Progress(True)
+    progress.update("culling", fraction=0.5)
+    progress.note("compiling")
+    progress.close()
+    assert not progress.enabled

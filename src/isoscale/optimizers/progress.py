@@ -61,8 +61,8 @@ class Progress:
         plain_interval: float | None = None,
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
-        self.enabled = bool(enabled)
         self.stream = stream if stream is not None else sys.stderr
+        self.enabled = bool(enabled) and self.stream is not None  # no stderr (pythonw): nothing
         self.interval = float(interval)
         self.plain_interval = float(PLAIN_INTERVAL if plain_interval is None else plain_interval)
         self._clock = clock
