@@ -41,7 +41,12 @@ _KIND_UNITS = {
 def _registry():
     import pint
 
-    return pint.UnitRegistry()
+    # Pint parses its definitions file anew in every process (about 1 s here) unless it keeps
+    # the parsed result in its cache folder (the user's cache: 0.2 s); without one, parse.
+    try:
+        return pint.UnitRegistry(cache_folder=":auto:")
+    except OSError:
+        return pint.UnitRegistry()
 
 
 # A quantity as a study may write it: a number, then a unit made of names, `*`, `/` and
