@@ -5,8 +5,9 @@ at a new empty temporary folder (a fresh install's cold caches), then once more 
 folders (warm). Numba's event API (``numba:compile``, emitted on a cache miss only) records every
 compilation: the compiled functions, their specialisations (one per type signature) and the
 seconds of each top-level compilation (nested ones are inside it). Prints one table row per
-command: wall time cold and warm, compiling seconds, functions and specialisations compiled, and
-the warm run's ``stats`` (loading and searching seconds) where the command writes a JSON result.
+command: wall and CPU time cold and warm (CPU time varies less on a shared machine), compiling
+seconds, functions and specialisations compiled, and the warm run's ``stats`` (loading and
+searching seconds) where the command writes a JSON result.
 
 Usage::
 
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -74,12 +76,12 @@ def _commands(names: list[str]) -> list[tuple[str, list[str]]]:
     return commands
 
 
-def _run(arguments: list[str], folder: Path, out: Path) -> dict:
+def _run(arguments: list[str], folder: Path, out: Path, source: Path) -> dict:
     """Run once in a subprocess with the caches in ``folder``: wall time, compile records, stats."""
     environment = os.environ | {
         "NUMBA_CACHE_DIR": str(folder / "numba"),
         "XDG_CACHE_HOME": str(folder / "xdg"),
-        "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT / "src"), os.environ.get("PYTHONPATH")])),
+        "PYTHONPATH": os.pathsep.join(filter(None, [str(source), os.environ.get("PYTHONPATH")])),
     }
     records_path, result_path = folder / "records.json", folder / "result.json"
     result_path.unlink(missing_ok=True)
@@ -87,7 +89,7 @@ def _run(arguments: list[str], folder: Path, out: Path) -> dict:
         arguments = [*arguments, "--json", str(result_path)]
     else:
         arguments = [*arguments, "--out", str(out)]
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _children_cpu()
     completed = subprocess.run(
         [sys.executable, "-c", _CHILD, str(records_path), *arguments],
         env=environment,
@@ -95,23 +97,30 @@ def _run(arguments: list[str], folder: Path, out: Path) -> dict:
         capture_output=True,
         text=True,
     )
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, _children_cpu() - cpu
     if completed.returncode not in (0, 3):
         sys.exit(f"{' '.join(arguments)} failed ({completed.returncode}):\n{completed.stderr[-2000:]}")
     stats = json.loads(result_path.read_text())["stats"] if result_path.exists() else {}
-    return {"wall": wall, "records": json.loads(records_path.read_text()), "stats": stats}
+    return {"wall": wall, "cpu": cpu, "records": json.loads(records_path.read_text()), "stats": stats}
+
+
+def _children_cpu() -> float:
+    """CPU seconds of the finished subprocesses: on a shared machine less noisy than wall time."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _load() -> str:
     return "load {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
 
 
-def measure(label: str, arguments: list[str], detail: bool) -> None:
+def measure(label: str, arguments: list[str], detail: bool, source: Path, warm_run: bool) -> None:
     with tempfile.TemporaryDirectory(prefix="isoscale-first-run-") as name:
         folder = Path(name)
         before = _load()
-        cold = _run(arguments, folder, folder / "out")
-        warm = _run(arguments, folder, folder / "out")
+        cold = _run(arguments, folder, folder / "out", source)
+        empty = {"wall": float("nan"), "cpu": float("nan"), "records": [], "stats": {}}
+        warm = _run(arguments, folder, folder / "out", source) if warm_run else empty
     records = cold["records"]
     top = [r for r in records if r["depth"] == 0]
     compiling = sum(r["seconds"] for r in top)
@@ -124,8 +133,9 @@ def measure(label: str, arguments: list[str], detail: bool) -> None:
         else ""
     )
     print(
-        f"| {label} | {cold['wall']:.1f} | {compiling:.1f} | {len(functions)} | {len(records)} | "
-        f"{warm['wall']:.2f} | {search} | {len(warm['records'])} | {before} |",
+        f"| {label} | {cold['wall']:.1f} | {cold['cpu']:.1f} | {compiling:.1f} | {len(functions)} | "
+        f"{len(records)} | {warm['wall']:.2f} | {warm['cpu']:.2f} | {search} | {len(warm['records'])} "
+        f"| {before} |",
         flush=True,
     )
     if detail:
@@ -142,15 +152,22 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("names", nargs="*", help="examples (file stems) and/or 'reproduce'; default all")
     parser.add_argument("--detail", action="store_true", help="each top-level compilation's seconds")
-    args = parser.parse_args()
-    print(f"First run with empty caches, then warm, on {machine()}\n")
-    print(
-        "| command | cold wall s | compiling s | functions | specialisations | warm wall s "
-        "| warm load + search (stats.seconds) | warm compiles | uptime before |"
+    parser.add_argument("--cold-only", action="store_true", help="no warm run")
+    parser.add_argument(
+        "--src",
+        type=Path,
+        default=ROOT / "src",
+        help="the isoscale source folder to measure (default: this one)",
     )
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
+    args = parser.parse_args()
+    print(f"First run with empty caches, then warm, on {machine()}; isoscale from {args.src}\n")
+    print(
+        "| command | cold wall s | cold CPU s | compiling s | functions | specialisations | warm wall s "
+        "| warm CPU s | warm load + search (stats.seconds) | warm compiles | uptime before |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for label, arguments in _commands(args.names):
-        measure(label, arguments, args.detail)
+        measure(label, arguments, args.detail, args.src.resolve(), not args.cold_only)
 
 
 if __name__ == "__main__":
