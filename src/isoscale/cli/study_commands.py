@@ -127,7 +127,8 @@ def _search_line(result: OptimizeResult) -> str:
     return (
         f"  search       {result.method}: {result.n_designs:,} designs x {result.n_poses:,} poses; "
         f"{result.nfev:,} matrix evaluations{cells} = {100 * result.evaluation_fraction:.4f} % of "
-        f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.seconds:.2f} s{resumed}"
+        f"{result.brute_force_evaluations:,}; {result.nit} iterations; {result.search_seconds:.2f} s"
+        f" (+ {result.load_seconds:.2f} s loading the compiled kernels){resumed}"
     )
 
 
@@ -400,8 +401,22 @@ class ValidateCommand(Command):
             estimate += "; Culling usually needs 0.1 to 1 % of them: " + (
                 low if low == high else f"{low} to {high}"
             )
+        compiling = _compile_estimate(problem, cells=method in ("cells", "auto: cells")) if compiled else 0.0
+        if compiling > 0:
+            estimate += (
+                f"; first compiling the {study.model.name} kernels, about {compiling:.0f} s "
+                f"(not in the cache yet; cached afterwards)"
+            )
         print(f"  run time     {estimate}")
         return 0
+
+
+def _compile_estimate(problem: Any, *, cells: bool) -> float:
+    """About how long a run compiles first: 0 when the disk cache holds its kernels."""
+    from ..optimizers.cells import has_design_enclosure
+    from ..optimizers.evaluator import compile_seconds
+
+    return compile_seconds(problem, cells=cells and has_design_enclosure(problem))
 
 
 def _duration(seconds: float) -> str:

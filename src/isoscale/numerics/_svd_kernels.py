@@ -494,10 +494,12 @@ def batch_extremes_3x3(flat, smin, smax):
     _redo_3x3(flat, np.flatnonzero(redo), smin, smax)
 
 
-@njit(parallel=True, fastmath=_FASTMATH, cache=True)
+# Serial: the flagged matrices are few, and a parallel loop around the long robust path
+# doubled the kernel's compile time on first use (benchmarks/bench_first_run.py).
+@njit(fastmath=_FASTMATH, cache=True)
 def _redo_3x3(flat, index, smin, smax):
     """Recompute the matrices ``index`` with :func:`extremes_3x3`."""
-    for k in prange(index.shape[0]):
+    for k in range(index.shape[0]):
         i = index[k]
         j = 9 * i
         smin[i], smax[i] = extremes_3x3(

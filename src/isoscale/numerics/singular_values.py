@@ -11,7 +11,9 @@ vectors go through scaled norms, larger matrices through LAPACK
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -37,6 +39,19 @@ def _small_kernel() -> ModuleType:
     from isoscale.numerics import _svd_small
 
     return _svd_small
+
+
+# Seconds to compile each batch kernel (benchmarks/bench_first_run.py, idle machine).
+_COMPILE_SECONDS = {2: 2.0, 3: 6.0, 0: 10.0}
+
+
+def compiled_kernel(n: int, m: int) -> tuple[Callable[..., Any], float]:
+    """The compiled batch kernel for ``n x m`` matrices (at most 7 x 7) and about how many
+    seconds it takes to compile (imports Numba)."""
+    if (n, m) in ((2, 2), (3, 3)):
+        kernels = _kernels()
+        return (kernels.batch_extremes_2x2 if n == 2 else kernels.batch_extremes_3x3), _COMPILE_SECONDS[n]
+    return _small_kernel().batch_extremes, _COMPILE_SECONDS[0]
 
 
 def extreme_singular_values(matrices: ArrayLike) -> tuple[np.ndarray, np.ndarray]:

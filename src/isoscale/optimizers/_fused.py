@@ -68,8 +68,9 @@ def _normalize(
     """Write the normalised matrix of one pair (n task and m joint coordinates) to ``out[offset:]``.
 
     PARALLEL and VELOCITY give n x m entries, SERIAL m x n, MASS n x n (m == n), row-major.
-    ``n`` and ``m`` are passed as literals 2 or 3 for the square planar cases,
-    so that, once inlined, every loop has a constant trip count and is unrolled.
+    ``n``, ``m`` and ``relation`` are constants in a generated entry (its ``layout``), so
+    that, once inlined, every loop has a constant trip count and is unrolled, and the other
+    relations' loop nests are dropped.
     Returns False (and writes zeros) where the model says the pair is invalid.
     """
     if not _call_matrix(matrix_fn, design, pose, options, raw):
@@ -181,6 +182,7 @@ def fused_problem(problem: Any) -> FusedProblem:
 
 def _normalized_pairs(
     matrix_fn,
+    layout,
     options,
     problem,
     design_indices,
@@ -194,6 +196,10 @@ def _normalized_pairs(
     ----------
     matrix_fn : compiled function
         The model's compiled matrix function (:meth:`isoscale.Model.compiled`).
+    layout : tuple of int
+        ``(n, m, relation)``: task and joint coordinates and the relation code (see
+        :func:`fused_layout`). A generated entry binds it as a constant, so that the loops have
+        constant trip counts (unrolled) and only the relation's own loop nest is compiled.
     options : ndarray, shape (n_options,)
         The model's encoded options.
     problem : FusedProblem
@@ -211,10 +217,10 @@ def _normalized_pairs(
     values, offsets, sizes = problem.values, problem.offsets, problem.sizes
     parameter_axis, parameter_value = problem.parameter_axis, problem.parameter_value
     actuator_axis, actuator_value = problem.actuator_axis, problem.actuator_value
-    relation, task, task_inverse = problem.relation, problem.task, problem.task_inverse
+    task, task_inverse = problem.task, problem.task_inverse
     raw_shape, poses = problem.raw_shape, problem.poses
     n_designs, n_poses = design_indices.size, pose_indices.size
-    n, m = task.shape[0], actuator_axis.size
+    n, m, relation = layout
     size = n * m
     n_chunks = min(n_designs, 256)
     for chunk in prange(n_chunks):
@@ -239,55 +245,26 @@ def _normalized_pairs(
             for j in range(n_poses):
                 pair = i * n_poses + j
                 pose = poses[pose_indices[j]]
-                # The planar square cases with literal sizes (unrolled), the others in general.
-                if n == 3 and m == 3:
-                    valid[pair] = _normalize(
-                        3,
-                        3,
-                        matrix_fn,
-                        options,
-                        design,
-                        pose,
-                        actuators,
-                        relation,
-                        task,
-                        task_inverse,
-                        raw,
-                        out,
-                        9 * pair,
-                    )
-                elif n == 2 and m == 2:
-                    valid[pair] = _normalize(
-                        2,
-                        2,
-                        matrix_fn,
-                        options,
-                        design,
-                        pose,
-                        actuators,
-                        relation,
-                        task,
-                        task_inverse,
-                        raw,
-                        out,
-                        4 * pair,
-                    )
-                else:
-                    valid[pair] = _normalize(
-                        n,
-                        m,
-                        matrix_fn,
-                        options,
-                        design,
-                        pose,
-                        actuators,
-                        relation,
-                        task,
-                        task_inverse,
-                        raw,
-                        out,
-                        size * pair,
-                    )
+                valid[pair] = _normalize(
+                    n,
+                    m,
+                    matrix_fn,
+                    options,
+                    design,
+                    pose,
+                    actuators,
+                    relation,
+                    task,
+                    task_inverse,
+                    raw,
+                    out,
+                    size * pair,
+                )
+
+
+def fused_layout(problem: FusedProblem) -> tuple[int, int, int]:
+    """``(n, m, relation)`` of a :class:`FusedProblem`: task and joint coordinates, relation code."""
+    return int(problem.task.shape[0]), int(problem.actuator_axis.size), int(problem.relation)
 
 
 # For a kernel that cannot be imported by name (defined in __main__ or inside a function):
@@ -303,14 +280,15 @@ class EntryTemplate(NamedTuple):
     function : callable
         The Python source of the entry: its first parameters are the model functions.
     bound : tuple of str
-        Those parameters' names, which the generated module binds as globals instead.
+        Those parameters' names, which the generated module binds as globals instead: first
+        the functions, then any constants (see :func:`entry_for`).
     imports : str
         The import lines its body needs (the helpers it calls).
     prefix : str
         The generated modules' names begin with it.
     uncached : callable
-        The entry compiled with the functions as arguments: used where one cannot be imported
-        by name.
+        The entry compiled with the functions (and constants) as arguments: used where a
+        function cannot be imported by name.
     """
 
     function: Callable[..., Any]
@@ -340,7 +318,7 @@ entry = njit(cache=True, parallel=True)({name})
 
 FUSED = EntryTemplate(
     _normalized_pairs,
-    ("matrix_fn",),
+    ("matrix_fn", "layout"),
     "from isoscale.optimizers._fused import _decode, _normalize",
     "isoscale_fused",
     normalized_pairs_uncached,
@@ -388,8 +366,17 @@ def _sources(*py_funcs: Callable[..., Any], template: EntryTemplate = FUSED) -> 
     return "\n".join(texts) + _ENTRY
 
 
-def entry_for(template: EntryTemplate, *functions: Callable[..., Any]) -> tuple[Callable[..., Any], bool]:
+def entry_for(
+    template: EntryTemplate,
+    *functions: Callable[..., Any],
+    constants: tuple[Any, ...] = (),
+    create: bool = True,
+) -> tuple[Callable[..., Any], bool]:
     """The template's compiled entry for these model functions, and whether it is cached on disk.
+
+    ``constants`` (tuples of int, the template's bound parameters after the functions) are
+    bound as module constants of the generated entry and named in its module's name: each
+    value compiles its own entry, with only the code that value needs.
 
     Every function, built in or a user's, takes the same route: a small module is generated
     (once, in the cache folder) that imports the functions by name and binds them as globals,
@@ -397,7 +384,8 @@ def entry_for(template: EntryTemplate, *functions: Callable[..., Any]) -> tuple[
     The module's name carries the first function's module and name and a hash of every source
     compiled into it (see :func:`_sources`), so an edit anywhere there compiles a new entry. A
     function that cannot be imported by name, or any failure to generate or load the entry,
-    falls back to ``template.uncached`` (which takes the functions as its first arguments).
+    falls back to ``template.uncached`` (which takes the functions as its first arguments), as
+    does an entry not generated yet when not ``create`` (to ask whether a run would compile).
     """
     names, py_funcs = [], []
     for function in functions:
@@ -418,12 +406,15 @@ def entry_for(template: EntryTemplate, *functions: Callable[..., Any]) -> tuple[
                 return template.uncached, False
         digest = hashlib.sha256(_sources(*py_funcs, template=template).encode()).hexdigest()[:16]
         module, name = names[0]
-        key = f"{template.prefix}_{module.replace('.', '_')}_{name}_{digest}"
+        values = "".join(f"_{'_'.join(str(int(v)) for v in c)}" for c in constants)
+        key = f"{template.prefix}_{module.replace('.', '_')}_{name}{values}_{digest}"
         if key not in _ENTRIES:
             folder = _generated_folder()
             if folder is None:
                 return template.uncached, False
             path = folder / f"{key}.py"
+            if not path.exists() and not create:
+                return template.uncached, False
             if not path.exists():  # (two processes may both write it: the same text, atomically)
                 text = _ENTRY.format(
                     prefix=template.prefix,
@@ -431,8 +422,14 @@ def entry_for(template: EntryTemplate, *functions: Callable[..., Any]) -> tuple[
                     digest=digest,
                     imports=template.imports,
                     bindings="\n".join(
-                        f"from {m} import {n} as {bound}"
-                        for (m, n), bound in zip(names, template.bound, strict=True)
+                        [
+                            f"from {m} import {n} as {bound}"
+                            for (m, n), bound in zip(names, template.bound, strict=False)
+                        ]
+                        + [
+                            f"{bound} = {tuple(int(v) for v in c)!r}"
+                            for c, bound in zip(constants, template.bound[len(names) :], strict=True)
+                        ]
                     ),
                     body=_entry_body(template),
                     name=template.function.__name__,
@@ -451,10 +448,25 @@ def entry_for(template: EntryTemplate, *functions: Callable[..., Any]) -> tuple[
     return _ENTRIES[key], True
 
 
-def kernel_for(matrix_fn: Callable[..., Any]) -> tuple[Callable[..., Any], bool]:
-    """The fused pass for one model's compiled matrix function, and whether it is cached on disk
-    (:func:`entry_for` of :data:`FUSED`)."""
-    return entry_for(FUSED, matrix_fn)
+def kernel_for(
+    matrix_fn: Callable[..., Any], layout: tuple[int, int, int], create: bool = True
+) -> tuple[Callable[..., Any], bool]:
+    """The fused pass for one model's compiled matrix function and ``layout`` (see
+    :func:`fused_layout`), and whether it is cached on disk (:func:`entry_for` of :data:`FUSED`)."""
+    return entry_for(FUSED, matrix_fn, constants=(layout,), create=create)
+
+
+def is_compiled(function: Callable[..., Any]) -> bool:
+    """Whether calling the Numba ``function`` compiles nothing: it is compiled in this process,
+    or Numba's disk cache holds it for its current source (its index is not empty)."""
+    if getattr(function, "overloads", None):
+        return True
+    try:
+        return bool(function._cache._cache_file._load_index())  # type: ignore[attr-defined]
+    except AttributeError:  # not cached on disk (no cache=True): compiled in every process
+        return False
+    except Exception:  # an unreadable index: Numba compiles anew
+        return False
 
 
 def _generated_folder() -> Path | None:

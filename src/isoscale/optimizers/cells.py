@@ -26,7 +26,7 @@ from ..numerics.scaling import Relation
 from ..problem import DesignProblem
 from .base import Callback, Stopped
 from .culling import Culling, NoAllowedDesign
-from .evaluator import PairEvaluator
+from .evaluator import CELLS_COMPILE_SECONDS, PairEvaluator, announce_compiling
 from .progress import Progress
 from .result import OptimizeResult, no_allowed_design_result
 
@@ -113,6 +113,14 @@ class CellCulling:
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         stopped = False
         try:
+            loading = time.perf_counter()
+            search, _ = self._entry()
+            kernels = [*evaluator.kernels(), (search, CELLS_COMPILE_SECONDS)]
+            announce_compiling(display, self.problem.model.name, kernels)
+            pass_seconds = evaluator.load()
+            self._search([], 0.0, dry=True)  # load (or compile) the search with the run's types
+            # (the pass's own loading is in evaluator.load_seconds)
+            stats["load_seconds"] = time.perf_counter() - loading - pass_seconds
             probes = culling._start(evaluator, display, stats)
             with display.stage("cells"):
                 blocks, search = self._search(probes, stats["best"][0])
@@ -135,15 +143,26 @@ class CellCulling:
             interval_evaluations=stats.get("interval_evaluations", 0),
         )
 
+    def _entry(self) -> tuple[Any, bool]:
+        """The compiled cell search for the model's functions, and whether it is cached on disk."""
+        from . import _cell_search, _fused
+
+        model = self.problem.model
+        kernel, _ = model.compiled()  # type: ignore[misc]
+        enclosure = model.design_enclosure()
+        assert enclosure is not None  # has_design_enclosure(problem)
+        return _fused.entry_for(_cell_search.CELL_SEARCH, kernel, enclosure)
+
     def _search(
-        self, probes: list[int], gii: float, trace: int = 0
+        self, probes: list[int], gii: float, trace: int = 0, dry: bool = False
     ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
         """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
         increasing blocks) and the (interval, point) evaluations it made. With ``trace``, the
-        first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests)."""
+        first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests).
+        ``dry`` searches no cell: it only loads (or compiles) the search for these types."""
         import numba
 
-        from . import _cell_search, _fused
+        from . import _fused
 
         problem = self.problem
         model = problem.model
@@ -161,6 +180,8 @@ class CellCulling:
         # takes the next root when it is done with one.
         shuffle = np.random.default_rng(0).permutation(len(roots_lo))
         roots_lo, roots_hi = roots_lo[shuffle], roots_hi[shuffle]
+        if dry:
+            roots_lo, roots_hi = roots_lo[:0], roots_hi[:0]
         probed = set(probes)
         rest = [p for p in range(problem.workspace.size) if p not in probed]
         order = np.array([*probes, *rest], dtype=np.int64)
@@ -168,10 +189,8 @@ class CellCulling:
         counts = np.empty(len(roots_lo), dtype=np.int64)
         tallies = np.zeros((len(roots_lo), 4), dtype=np.int64)
         traced = np.zeros((len(roots_lo), trace, 2 * len(weights) + 1))
-        enclosure = model.design_enclosure()
-        assert enclosure is not None  # has_design_enclosure(problem)
-        search, cached = _fused.entry_for(_cell_search.CELL_SEARCH, kernel, enclosure)
-        functions = () if cached else (kernel, enclosure)
+        search, cached = self._entry()
+        functions = () if cached else (kernel, model.design_enclosure())
         with numba.parallel_chunksize(1):
             search(
                 *functions,

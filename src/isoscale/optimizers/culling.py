@@ -43,7 +43,7 @@ from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, Stopped, notify
 from .blocks import DEFAULT_BLOCK_SIZE, BlockRun, CheckpointRun
-from .evaluator import PairEvaluator, bound_ratio, may_beat
+from .evaluator import PairEvaluator, announce_compiling, bound_ratio, may_beat
 from .progress import Progress
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
@@ -149,6 +149,8 @@ class Culling:
         start = time.perf_counter()
         evaluator = PairEvaluator(self.problem, compiled=self.compiled)
         display = Progress(self.progress)
+        announce_compiling(display, self.problem.model.name, evaluator.kernels())
+        evaluator.load()
         method = "culling (paper)" if self.paper else "culling"
         stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
         stopped = False
@@ -162,7 +164,13 @@ class Culling:
                 self._run(evaluator, display, stats)
         except NoAllowedDesign:
             return no_allowed_design_result(
-                self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method=method
+                self.problem,
+                nfev=0,
+                nit=0,
+                candidates=0,
+                seconds=time.perf_counter() - start,
+                load_seconds=evaluator.load_seconds,
+                method=method,
             )
         except Stopped:
             stopped = True
@@ -206,6 +214,7 @@ class Culling:
             candidates=stats["candidates"],
             survivors=stats["survivors"],
             seconds=time.perf_counter() - start,
+            load_seconds=evaluator.load_seconds + stats.get("load_seconds", 0.0),
             method=method,
             **extra,
         )

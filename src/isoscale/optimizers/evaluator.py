@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from typing import Any
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,12 +15,19 @@ from ..numerics.scaling import Relation, joint_scaling
 from ..numerics.singular_values import COMPILED_MAX_SIZE, extreme_singular_values
 from ..problem import DesignProblem
 
-__all__ = ["PairEvaluator", "bound_ratio", "may_beat"]
+if TYPE_CHECKING:
+    from .progress import Progress
+
+__all__ = ["PairEvaluator", "announce_compiling", "bound_ratio", "may_beat"]
 
 # Pairs per NumPy chunk: bounds the temporary (pairs, n, m) arrays of the fallback.
 _NUMPY_CHUNK = 1 << 16
 # Matrix entries per compiled block (2.4 MB): its matrices stay in cache between the two passes.
 _COMPILED_BLOCK_ENTRIES = 9 << 15
+# Seconds to compile the fused pass and the cell search of one model (benchmarks/bench_first_run.py,
+# an idle 2-core machine): what the line before compiling and validate's estimate say.
+_FUSED_COMPILE_SECONDS = 8.0
+CELLS_COMPILE_SECONDS = 15.0
 
 
 class PairEvaluator:
@@ -38,9 +47,12 @@ class PairEvaluator:
         Whether the fused compiled pass is used.
     cached : bool
         Whether that pass is cached on disk (every kernel importable by name).
+    load_seconds : float
+        Seconds spent finding the compiled pass and, in :meth:`load`, loading (or compiling) it.
     """
 
     def __init__(self, problem: DesignProblem, *, compiled: bool | None = None) -> None:
+        start = time.perf_counter()
         self.problem = problem
         self.evaluations = 0
         model = problem.model
@@ -55,12 +67,36 @@ class PairEvaluator:
 
             self._fused = _fused
             # The generated entry point binds the kernel itself; the uncached one takes it first.
-            self._kernel, self.cached = _fused.kernel_for(kernel[0])
+            fused = _fused.fused_problem(problem)
+            layout = _fused.fused_layout(fused)
+            self._kernel, self.cached = _fused.kernel_for(kernel[0], layout)
             options = np.asarray(kernel[1], dtype=np.float64)
-            self._arguments: tuple[Any, ...] = (options,) if self.cached else (kernel[0], options)
-            self._arguments += (_fused.fused_problem(problem),)
+            self._arguments: tuple[Any, ...] = (options,) if self.cached else (kernel[0], layout, options)
+            self._arguments += (fused,)
             self._normalized_shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
         self._poses = np.ascontiguousarray(problem.poses)
+        self.load_seconds = time.perf_counter() - start
+
+    def kernels(self) -> list[tuple[Callable[..., Any], float]]:
+        """The compiled functions the pass calls, each with about how long it takes to compile
+        (seconds on an idle 2-core machine): empty for the NumPy path."""
+        return _pass_kernels(self._kernel, self._normalized_shape) if self.compiled else []
+
+    def load(self) -> float:
+        """Load the compiled pass from the disk cache, or compile it, before the search: one
+        pair is evaluated, with the types the search uses (not counted in ``evaluations``).
+
+        Returns the seconds it took (added to :attr:`load_seconds`)."""
+        start = time.perf_counter()
+        if self.compiled and self.problem.size and len(self._poses):
+            rows, cols = self._normalized_shape
+            out, valid = np.empty(rows * cols), np.empty(1, dtype=bool)
+            first = np.zeros(1, dtype=np.int64)
+            self._kernel(*self._arguments, first, first, out, valid)
+            extreme_singular_values(out.reshape(1, rows, cols))
+        seconds = time.perf_counter() - start
+        self.load_seconds += seconds
+        return seconds
 
     def at_poses(
         self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]
@@ -156,6 +192,51 @@ class PairEvaluator:
             lower = np.maximum(lower_max[live], smax)
             upper_min[live], lower_max[live] = upper, lower
             live = live[~infeasible & may_beat(design_indices[live], bound_ratio(upper, lower), best)]
+
+
+def _pass_kernels(
+    entry: Callable[..., Any], shape: tuple[int, int]
+) -> list[tuple[Callable[..., Any], float]]:
+    """The fused ``entry`` and the singular-value kernel of ``shape``, with their compile seconds."""
+    from ..numerics.singular_values import compiled_kernel
+
+    return [(entry, _FUSED_COMPILE_SECONDS), compiled_kernel(*shape)]
+
+
+def compile_seconds(problem: DesignProblem, *, cells: bool = False) -> float:
+    """About how many seconds a run on ``problem`` compiles before it starts (with ``cells``,
+    cell culling's search too): 0 when every kernel it calls is in the disk cache.
+
+    Writes nothing: an entry point not generated yet counts as not compiled."""
+    model = problem.model
+    n, m = len(model.task_coordinates), len(model.actuator_coordinates)
+    kernel = model.compiled()
+    if kernel is None or max(n, m) > COMPILED_MAX_SIZE:
+        return 0.0
+    from . import _cell_search, _fused
+
+    layout = _fused.fused_layout(_fused.fused_problem(problem))
+    shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
+    kernels = _pass_kernels(_fused.kernel_for(kernel[0], layout, create=False)[0], shape)
+    enclosure = model.design_enclosure() if cells else None
+    if enclosure is not None:
+        search = _fused.entry_for(_cell_search.CELL_SEARCH, kernel[0], enclosure, create=False)[0]
+        kernels.append((search, CELLS_COMPILE_SECONDS))
+    return sum(seconds for function, seconds in kernels if not _fused.is_compiled(function))
+
+
+def announce_compiling(
+    display: Progress, model_name: str, kernels: Sequence[tuple[Callable[..., Any], float]]
+) -> None:
+    """Say on ``display``, before anything compiles, that the kernels of a run will compile
+    (those of ``kernels``, (compiled function, seconds to compile), not in the disk cache)."""
+    from ._fused import is_compiled
+
+    seconds = sum(estimate for function, estimate in kernels if not is_compiled(function))
+    if seconds > 0:
+        display.note(
+            f"compiling the {model_name} kernels on first use, about {seconds:.0f} s; cached afterwards"
+        )
 
 
 def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, Stopped, notify
-from .evaluator import PairEvaluator
+from .evaluator import PairEvaluator, announce_compiling
 from .progress import Progress
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
@@ -68,6 +68,8 @@ class ExhaustiveSearch:
         start = time.perf_counter()
         evaluator = PairEvaluator(problem, compiled=self.compiled)
         display = Progress(self.progress)
+        announce_compiling(display, problem.model.name, evaluator.kernels())
+        evaluator.load()
         size = problem.size if self.stop_after is None else min(problem.size, int(self.stop_after))
         best_index, best_gii, iterations, stopped = -1, -np.inf, 0, False
         try:
@@ -98,6 +100,7 @@ class ExhaustiveSearch:
             "candidates": evaluator.evaluations // problem.workspace.size,
             "survivors": [],
             "seconds": time.perf_counter() - start,
+            "load_seconds": evaluator.load_seconds,
             "method": "exhaustive",
         }
         if best_index < 0:

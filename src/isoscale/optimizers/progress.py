@@ -40,6 +40,16 @@ class Progress:
         finally:
             self._prefix = previous
 
+    def note(self, text: str) -> None:
+        """Show ``text`` as a whole line of its own (e.g. that kernels are compiling)."""
+        if not self.enabled:
+            return
+        if self._shown:  # end the live line first
+            self.stream.write("\n")
+            self._shown = False
+        self.stream.write(text + "\n")
+        self.stream.flush()
+
     def update(self, text: str) -> None:
         """Show ``text`` unless the line was rewritten less than ``interval`` seconds ago."""
         if not self.enabled:

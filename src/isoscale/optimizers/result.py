@@ -46,7 +46,10 @@ class OptimizeResult:
     survivors : list of int
         Designs left after each iteration (the first entry after the first pass).
     seconds : float
-        Wall time.
+        Wall time: ``load_seconds`` and the search's seconds.
+    load_seconds : float
+        Of ``seconds``, the time spent loading the compiled kernels from the disk cache (or
+        compiling them, on first use) before the search.
     method : str
     infeasible : InfeasibleDesigns or None
         When no design is feasible: the designs counted by reason.
@@ -74,6 +77,7 @@ class OptimizeResult:
     candidates: int
     survivors: list[int] = field(default_factory=list)
     seconds: float = 0.0
+    load_seconds: float = 0.0
     method: str = ""
     infeasible: InfeasibleDesigns | None = None
     on_boundary: list[str] = field(default_factory=list)
@@ -90,6 +94,11 @@ class OptimizeResult:
     def fun(self) -> float:
         """Its GII."""
         return self.best.gii
+
+    @property
+    def search_seconds(self) -> float:
+        """``seconds`` without ``load_seconds``: the search itself."""
+        return max(self.seconds - self.load_seconds, 0.0)
 
     @property
     def evaluation_fraction(self) -> float:
@@ -110,6 +119,8 @@ class OptimizeResult:
             "candidates": self.candidates,
             "survivors": list(self.survivors),
             "seconds": self.seconds,
+            "load_seconds": self.load_seconds,
+            "search_seconds": self.search_seconds,
             "infeasible": self.infeasible.to_dict() if self.infeasible is not None else None,
             "blocks": self.blocks,
             "resumed": self.resumed,
