@@ -192,7 +192,8 @@ def _singular_basis(a, work, basis, values, sweeps):
     for i in range(work.shape[0]):
         for j in range(work.shape[1]):
             work[i, j] = _entry(a, i, j, tall)
-    _orthogonalize(work, basis, values, sweeps)
+    # An int64, not the callers' literal 2 or 40: one compiled _orthogonalize, not one per literal.
+    _orthogonalize(work, basis, values, np.int64(sweeps))
 
 
 @njit(cache=True)
