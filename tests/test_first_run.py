@@ -95,8 +95,8 @@ def test_a_cold_cache_is_announced_before_compiling(cold, lines, tmp_path, capsy
     _, output = _optimize(tmp_path, capsys, "--method", "cells")
     notes = [line for line in output.err.splitlines() if "on first use" in line]
     assert len(notes) == lines
-    if cold:  # the pass (8 s), the 3 x 3 singular values (6 s) and the cell search (15 s)
-        assert notes[0] == "compiling the planar-3rpr kernels on first use, about 29 s; cached afterwards"
+    if cold:  # the pass (8 s), the 3 x 3 singular values (25 s) and the cell search (25 s)
+        assert notes[0] == "compiling the planar-3rpr kernels on first use, about 58 s; cached afterwards"
     _, quiet = _optimize(tmp_path, capsys, "--method", "cells", "--quiet")
     assert "on first use" not in quiet.err
 
@@ -104,8 +104,8 @@ def test_a_cold_cache_is_announced_before_compiling(cold, lines, tmp_path, capsy
 @pytest.mark.parametrize(
     ("method", "cold", "said"),
     [
-        ("cells", True, "about 29 s"),
-        ("culling", True, "about 14 s"),
+        ("cells", True, "about 58 s"),
+        ("culling", True, "about 33 s"),
         ("cells", False, None),
     ],
 )

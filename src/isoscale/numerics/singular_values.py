@@ -42,7 +42,7 @@ def _small_kernel() -> ModuleType:
 
 
 # Seconds to compile each batch kernel (benchmarks/bench_first_run.py, idle machine).
-_COMPILE_SECONDS = {2: 2.0, 3: 6.0, 0: 10.0}
+_COMPILE_SECONDS = {2: 3.0, 3: 25.0, 0: 20.0}
 
 
 def compiled_kernel(n: int, m: int) -> tuple[Callable[..., Any], float]:

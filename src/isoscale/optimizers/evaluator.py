@@ -27,7 +27,7 @@ _COMPILED_BLOCK_ENTRIES = 9 << 15
 # Seconds to compile the fused pass and the cell search of one model (benchmarks/bench_first_run.py,
 # an idle 2-core machine): what the line before compiling and validate's estimate say.
 _FUSED_COMPILE_SECONDS = 8.0
-CELLS_COMPILE_SECONDS = 15.0
+CELLS_COMPILE_SECONDS = 25.0
 
 
 class PairEvaluator:
@@ -80,7 +80,7 @@ class PairEvaluator:
     def kernels(self) -> list[tuple[Callable[..., Any], float]]:
         """The compiled functions the pass calls, each with about how long it takes to compile
         (seconds on an idle 2-core machine): empty for the NumPy path."""
-        return _pass_kernels(self._kernel, self._normalized_shape) if self.compiled else []
+        return _pass_functions(self._kernel, self._normalized_shape) if self.compiled else []
 
     def load(self) -> float:
         """Load the compiled pass from the disk cache, or compile it, before the search: one
@@ -194,7 +194,7 @@ class PairEvaluator:
             live = live[~infeasible & may_beat(design_indices[live], bound_ratio(upper, lower), best)]
 
 
-def _pass_kernels(
+def _pass_functions(
     entry: Callable[..., Any], shape: tuple[int, int]
 ) -> list[tuple[Callable[..., Any], float]]:
     """The fused ``entry`` and the singular-value kernel of ``shape``, with their compile seconds."""
@@ -217,7 +217,7 @@ def compile_seconds(problem: DesignProblem, *, cells: bool = False) -> float:
 
     layout = _fused.fused_layout(_fused.fused_problem(problem))
     shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
-    kernels = _pass_kernels(_fused.kernel_for(kernel[0], layout, create=False)[0], shape)
+    kernels = _pass_functions(_fused.kernel_for(kernel[0], layout, create=False)[0], shape)
     enclosure = model.design_enclosure() if cells else None
     if enclosure is not None:
         search = _fused.entry_for(_cell_search.CELL_SEARCH, kernel[0], enclosure, create=False)[0]
