@@ -41,8 +41,10 @@ def _small_kernel() -> ModuleType:
     return _svd_small
 
 
-# Seconds to compile each batch kernel (benchmarks/bench_first_run.py, idle machine).
-_COMPILE_SECONDS = {2: 3.0, 3: 25.0, 0: 20.0}
+# Seconds to compile each batch kernel on an idle 2-core machine: 2 x 2 and 3 x 3 from
+# benchmarks/bench_first_run.py; the general kernel from issue 20's first runs of the SCARA and
+# the hexapod (55 and 67 s of wall time in all), not measured separately yet.
+_COMPILE_SECONDS = {2: 3.0, 3: 25.0, 0: 40.0}
 
 
 def compiled_kernel(n: int, m: int) -> tuple[Callable[..., Any], float]:
