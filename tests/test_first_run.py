@@ -150,3 +150,16 @@ def test_the_fused_entry_is_generated_for_its_layout(tmp_path, monkeypatch):
     assert "\nlayout = (3, 3, 0)\n" in path.read_text()
     other, _ = _fused.kernel_for(kernel, (3, 3, 2))
     assert other is not entry and len(list(tmp_path.glob("isoscale_fused_*.py"))) == 2
+
+
+@pytest.mark.parametrize("cold", [True, False])
+def test_reproduce_says_it_compiles_first(cold, tmp_path, capsys, monkeypatch):
+    from isoscale.optimizers import _fused
+
+    monkeypatch.setattr(_fused, "is_compiled", lambda function: not cold)
+    out = tmp_path / "out"
+    assert main(["reproduce", "fig5a", "--quick", "--no-figures", "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    # (the 3-RPR's pass, 8 s, and the 3 x 3 singular values, 25 s: reproduce runs Culling)
+    said = "compiling the kernels on first use, about 33 s; cached afterwards"
+    assert (said in lines[1:2]) is cold and (said in lines) is cold

@@ -40,6 +40,7 @@ class ReproduceCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..numerics.validation import check_name
         from ..reproduction import EXAMPLES, reproduce
+        from ..reproduction.reproduce import compile_seconds
         from .output import check_writable_folder
 
         names = ["all"] if "all" in args.names else [check_name(n, EXAMPLES, "example") for n in args.names]
@@ -65,6 +66,11 @@ class ReproduceCommand(Command):
             f"{' (quick grids)' if args.quick else ''} into {args.out}/",
             flush=True,
         )
+        compiling = compile_seconds(names, quick=args.quick)
+        if compiling > 0:
+            print(
+                f"compiling the kernels on first use, about {compiling:.0f} s; cached afterwards", flush=True
+            )
         reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
         counted = [c for r in writer.results for c in r.checks if not c.informational]
         passed, total = sum(c.passed for c in counted), len(counted)

@@ -208,11 +208,17 @@ def compile_seconds(problem: DesignProblem, *, cells: bool = False) -> float:
     cell culling's search too): 0 when every kernel it calls is in the disk cache.
 
     Writes nothing: an entry point not generated yet counts as not compiled."""
+    return sum(seconds for _, seconds in pending_kernels(problem, cells=cells))
+
+
+def pending_kernels(problem: DesignProblem, *, cells: bool = False) -> list[tuple[Callable[..., Any], float]]:
+    """The compiled functions a run on ``problem`` will compile first, with their compile seconds
+    (see :func:`compile_seconds`)."""
     model = problem.model
     n, m = len(model.task_coordinates), len(model.actuator_coordinates)
     kernel = model.compiled()
     if kernel is None or max(n, m) > COMPILED_MAX_SIZE:
-        return 0.0
+        return []
     from . import _cell_search, _fused
 
     layout = _fused.fused_layout(_fused.fused_problem(problem))
@@ -222,7 +228,7 @@ def compile_seconds(problem: DesignProblem, *, cells: bool = False) -> float:
     if enclosure is not None:
         search = _fused.entry_for(_cell_search.CELL_SEARCH, kernel[0], enclosure, create=False)[0]
         kernels.append((search, CELLS_COMPILE_SECONDS))
-    return sum(seconds for function, seconds in kernels if not _fused.is_compiled(function))
+    return [(function, seconds) for function, seconds in kernels if not _fused.is_compiled(function)]
 
 
 def announce_compiling(

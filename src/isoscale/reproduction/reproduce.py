@@ -485,6 +485,25 @@ def _fig8_checks(sweep: dict[str, Any], fig7: dict[str, Any] | None) -> list[Che
     return checks
 
 
+def compile_seconds(names: Sequence[str] = ("all",), *, quick: bool = False) -> float:
+    """About how many seconds :func:`reproduce` of ``names`` compiles on first use (0 when the
+    disk cache holds every kernel): each kernel once, however many examples share it."""
+    from ..optimizers.evaluator import pending_kernels
+
+    chosen = set(EXAMPLES) if "all" in names else set(names)
+    pending: dict[tuple[int, str], float] = {}
+    for name in (n for n in EXAMPLES if n in chosen):
+        example = EXAMPLES[name]
+        for target in example.targets:
+            problem = _load(target.name, quick, example).problem()
+            for function, seconds in pending_kernels(problem):
+                # The singular-value kernels serve every model of their shape; a pass is the model's
+                # own (one not generated yet is the same uncached template for every model).
+                shared = getattr(function, "__module__", "").startswith("isoscale.numerics")
+                pending[id(function), "" if shared else problem.model.name] = seconds
+    return sum(pending.values())
+
+
 def reproduce(
     names: Sequence[str] = ("all",),
     *,
