@@ -39,6 +39,7 @@ class ReproduceCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..numerics.validation import check_name
         from ..reproduction import EXAMPLES, reproduce
+        from ..reproduction.reproduce import compile_seconds
         from .output import check_writable_folder
 
         with input_checks():
@@ -66,6 +67,11 @@ class ReproduceCommand(Command):
             f"{' (quick grids)' if args.quick else ''} into {args.out}/",
             flush=True,
         )
+        compiling = compile_seconds(names, quick=args.quick)
+        if compiling > 0:
+            print(
+                f"compiling the kernels on first use, about {compiling:.0f} s; cached afterwards", flush=True
+            )
         reproduce(names, quick=args.quick, progress=args.progress, on_result=done)
         counted = [c for r in writer.results for c in r.checks if not c.informational]
         passed, total = sum(c.passed for c in counted), len(counted)
