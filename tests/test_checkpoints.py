@@ -352,7 +352,7 @@ def test_fuzzed_records_load_or_are_refused_with_a_checkpoint_error(tmp_path, wh
 
 # -- memory before work ------------------------------------------------------------------------
 _HUGE_RUN = """
-import resource, sys
+import resource, sys, tracemalloc
 from isoscale import DesignProblem, get_model
 from isoscale.grids import Axis
 from isoscale.optimizers import cull
@@ -368,9 +368,16 @@ def stop(state):  # after the first block
     states.append(state)
     raise StopIteration
 
+# Compiled first, on a small problem of the same kinds: a cold compile alone takes over a GB.
+small = {n: Axis.from_num(n, 1, 10, 3) for n in ("l1", "l2", "l3")} | {"theta0": Axis.from_num("theta0", 0, 179, 3)}
+warm = DesignProblem(get_model("planar-3rpr"), small, workspace, [1, 5, 10], rotation=30, fixed={"l4": 20})
+cull(warm, checkpoint=path + ".warm", block_size=10, prepass=False, callback=stop)
+states.clear()
+tracemalloc.start()  # NumPy's allocations are traced too
 result = cull(problem, checkpoint=path, block_size=block_size, prepass=False, callback=stop)
+traced = tracemalloc.get_traced_memory()[1] // 2**20
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss // 1024
-print(problem.size, result.blocks, len(states), result.success, peak)
+print(problem.size, result.blocks, len(states), result.success, traced, peak)
 """
 
 
@@ -390,11 +397,13 @@ def test_a_huge_checkpointed_run_starts_its_first_block_in_bounded_memory(
         env=os.environ | {"PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")},
     )
     assert done.returncode == 0, done.stderr
-    size, counted, states, success, peak = done.stdout.split()
+    size, counted, states, success, traced, peak = done.stdout.split()
     assert int(size) == per_axis**4 >= 10**12 and int(counted) == blocks
     assert int(states) == 1 and success == "False"  # stopped after its first block
-    # Measured: 350 MB (10^15) and 212 MB (10^12); the list of pending blocks took > 4 GB.
-    assert int(peak) < 600, f"peak resident set {peak} MB"
+    # The list of pending blocks took > 4 GB; the run's own allocations are those of one block (the
+    # resident set's peak is the compiler's with a cold cache, or about 350 MB warm).
+    assert int(traced) < 400, f"the run allocated {traced} MB"  # measured 133 MB (a block of 2^20)
+    assert int(peak) < 2500, f"peak resident set {peak} MB"
     assert len(json.loads(path.read_text())["runs"]["optimize"]["blocks"]) == 1
 
 

@@ -115,4 +115,5 @@ def test_more_bad_problems(changes, message):
 
 
 def test_constraint_overflow_is_not_an_error():
-    assert Constraint("l1 <= 10 ** 400")({"l1": [1.0]}).tolist() == [True]
+    # 10 ** 400 overflows to inf: a side that is not finite breaks the constraint (issue 20)
+    assert Constraint("l1 <= 10 ** 400")({"l1": [1.0]}).tolist() == [False]
