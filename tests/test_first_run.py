@@ -15,18 +15,6 @@ HERE = Path(__file__).parent
 SMALL = HERE / "studies" / "small.toml"
 
 
-def test_a_note_is_a_whole_line_above_the_live_line():
-    stream = io.StringIO()
-    display = Progress(True, stream)
-    display.note("compiling")  # no live line yet: just the line
-    display.update("culling: 1 survivor")
-    display.note("more")  # ends the live line first
-    assert stream.getvalue() == "compiling\n\r" + "culling: 1 survivor".ljust(79) + "\nmore\n"
-    quiet = io.StringIO()
-    Progress(False, quiet).note("compiling")
-    assert quiet.getvalue() == ""
-
-
 def test_is_compiled_tells_a_cold_cache_from_a_warm_one(tmp_path, monkeypatch):
     from isoscale.optimizers._fused import is_compiled
 

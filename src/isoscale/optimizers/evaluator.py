@@ -208,10 +208,12 @@ def compile_seconds(problem: DesignProblem, *, cells: bool = False) -> float:
     cell culling's search too): 0 when every kernel it calls is in the disk cache.
 
     Writes nothing: an entry point not generated yet counts as not compiled."""
-    return sum(seconds for _, seconds in pending_kernels(problem, cells=cells))
+    return sum(seconds for _, seconds in pending_compiles(problem, cells=cells))
 
 
-def pending_kernels(problem: DesignProblem, *, cells: bool = False) -> list[tuple[Callable[..., Any], float]]:
+def pending_compiles(
+    problem: DesignProblem, *, cells: bool = False
+) -> list[tuple[Callable[..., Any], float]]:
     """The compiled functions a run on ``problem`` will compile first, with their compile seconds
     (see :func:`compile_seconds`)."""
     model = problem.model

@@ -491,7 +491,7 @@ def _fig8_checks(sweep: dict[str, Any], fig7: dict[str, Any] | None) -> list[Che
 def compile_seconds(names: Sequence[str] = ("all",), *, quick: bool = False) -> float:
     """About how many seconds :func:`reproduce` of ``names`` compiles on first use (0 when the
     disk cache holds every kernel): each kernel once, however many examples share it."""
-    from ..optimizers.evaluator import pending_kernels
+    from ..optimizers.evaluator import pending_compiles
 
     chosen = set(EXAMPLES) if "all" in names else set(names)
     pending: dict[tuple[int, str], float] = {}
@@ -499,7 +499,7 @@ def compile_seconds(names: Sequence[str] = ("all",), *, quick: bool = False) -> 
         example = EXAMPLES[name]
         for target in example.targets:
             problem = _load(target.name, quick, example).problem()
-            for function, seconds in pending_kernels(problem):
+            for function, seconds in pending_compiles(problem):
                 # The singular-value kernels serve every model of their shape; a pass is the model's
                 # own (one not generated yet is the same uncached template for every model).
                 shared = getattr(function, "__module__", "").startswith("isoscale.numerics")
