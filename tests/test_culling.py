@@ -293,6 +293,7 @@ def test_the_cached_entry_is_renamed_when_a_helper_of_the_kernel_changes(tmp_pat
     import importlib
     import sys
 
+    from isoscale import codegen
     from isoscale.optimizers import _fused
 
     (tmp_path / "entry_helpers.py").write_text(
@@ -307,7 +308,7 @@ def test_the_cached_entry_is_renamed_when_a_helper_of_the_kernel_changes(tmp_pat
     def digest():
         for name in ("entry_kernel", "entry_helpers"):
             sys.modules.pop(name, None)
-        return _fused._sources(importlib.import_module("entry_kernel").kernel.py_func)
+        return codegen._sources(_fused.FUSED, importlib.import_module("entry_kernel").kernel.py_func)
 
     before = digest()
     (tmp_path / "entry_helpers.py").write_text(

@@ -114,22 +114,22 @@ def test_validate_adds_compiling_when_the_cache_is_cold(method, cold, said, tmp_
 
 
 def test_validate_writes_nothing_to_the_cache(tmp_path, capsys, monkeypatch):
-    from isoscale.optimizers import _fused
+    from isoscale import codegen
 
     folder = tmp_path / "cache"
-    monkeypatch.setattr(_fused, "_generated_folder", lambda: folder.mkdir(exist_ok=True) or folder)
-    monkeypatch.setattr(_fused, "_ENTRIES", {})
+    monkeypatch.setattr(codegen, "_generated_folder", lambda: folder.mkdir(exist_ok=True) or folder)
+    monkeypatch.setattr(codegen, "_ENTRIES", {})
     assert main(["validate", str(SMALL)]) == 0
     assert "first compiling the planar-3rpr kernels" in capsys.readouterr().out
     assert list(folder.iterdir()) == []
 
 
 def test_the_fused_entry_is_generated_for_its_layout(tmp_path, monkeypatch):
-    from isoscale import get_model
+    from isoscale import codegen, get_model
     from isoscale.optimizers import _fused
 
-    monkeypatch.setattr(_fused, "_generated_folder", lambda: tmp_path)
-    monkeypatch.setattr(_fused, "_ENTRIES", {})
+    monkeypatch.setattr(codegen, "_generated_folder", lambda: tmp_path)
+    monkeypatch.setattr(codegen, "_ENTRIES", {})
     kernel = get_model("planar-3rpr").compiled()[0]
     entry, cached = _fused.kernel_for(kernel, (3, 3, 0))
     assert cached

@@ -1,14 +1,14 @@
 """The compiled pass of :func:`isoscale.certify_gii` for 3 x 3 normalised matrices.
 
 Compiled for each model's pair of functions (its matrix and its pose enclosure) as a generated
-entry point (:func:`isoscale.optimizers._fused.entry_for`), cached on disk for any model.
+entry point (:func:`isoscale.codegen.entry_for`), cached on disk for any model.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from .codegen import EntryTemplate
 from .numerics._cell_bounds import normalized_enclosure, point_extremes
-from .optimizers._fused import EntryTemplate
 
 
 def _pose_cells(
@@ -52,10 +52,4 @@ def _pose_cells(
             out[k, 2], out[k, 3] = 0.0, 0.0
 
 
-POSE_CELLS = EntryTemplate(
-    _pose_cells,
-    ("matrix_fn", "enclosure_fn"),
-    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes",
-    "isoscale_certify",
-    njit(parallel=True)(_pose_cells),
-)
+POSE_CELLS = EntryTemplate(_pose_cells, functions=("matrix_fn", "enclosure_fn"), prefix="isoscale_certify")

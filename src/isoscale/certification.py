@@ -120,8 +120,8 @@ def _compiled_pass(model: Model, design, task_scaling, joint_scaling):
     ):
         return None
     from ._certification_kernels import POSE_CELLS
+    from .codegen import entry_for
     from .numerics.scaling import RELATION_CODES
-    from .optimizers._fused import entry_for
 
     cells, cached = entry_for(POSE_CELLS, kernel[0], enclosure)
     functions = () if cached else (kernel[0], enclosure)

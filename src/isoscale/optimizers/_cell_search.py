@@ -13,15 +13,15 @@ the greatest lower bound, bounds the GII of every design of the cell (eq. 6-8); 
 when that is below the incumbent's.
 
 The search is compiled for each model's pair of functions (its matrix and its design enclosure)
-as a generated entry point (:func:`~._fused.entry_for`), so that it is cached on disk for any
+as a generated entry point (:func:`isoscale.codegen.entry_for`), so that it is cached on disk for any
 model, built in or a user's. This module imports Numba; it is loaded only when cell culling runs.
 """
 
 import numpy as np
 from numba import njit, prange
 
+from ..codegen import EntryTemplate
 from ..numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds, vector_bounds_any
-from ._fused import EntryTemplate
 
 
 @njit(cache=True, inline="always")
@@ -241,12 +241,4 @@ def _cell_search(
         tallies[root, 2], tallies[root, 3] = cells, pruned_cells
 
 
-CELL_SEARCH = EntryTemplate(
-    _cell_search,
-    ("matrix_fn", "enclosure_fn"),
-    "from isoscale.optimizers._cell_search import _next_pose, _ranges\n"
-    "from isoscale.numerics._cell_bounds import normalized_enclosure, point_extremes, vector_bounds, "
-    "vector_bounds_any",
-    "isoscale_cells",
-    njit(parallel=True)(_cell_search),
-)
+CELL_SEARCH = EntryTemplate(_cell_search, functions=("matrix_fn", "enclosure_fn"), prefix="isoscale_cells")
