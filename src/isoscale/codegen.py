@@ -314,10 +314,12 @@ def _load(template: EntryTemplate, key: str, text: str, create: bool) -> Callabl
         raise OSError("no writable cache folder (NUMBA_CACHE_DIR, XDG_CACHE_HOME or ~/.cache)")
     path = folder / f"{key}.py"
     data = text.encode()
-    try:  # (bounded by the text expected: a larger file is not it)
-        existing: bytes | None = read_limited(path, "generated entry module", limit=len(data))
-    except ValueError:  # missing, unreadable or too large
-        existing = None
+    existing: bytes | None = None
+    if path.exists():
+        try:  # (bounded by the text expected: a larger file is not it)
+            existing = read_limited(path, "generated entry module", limit=len(data))
+        except ValueError:  # unreadable, not a regular file or larger: not the text either
+            existing = b""
     if existing != data:
         if not create:
             return None
