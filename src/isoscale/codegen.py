@@ -281,7 +281,8 @@ def entry_for(
         py_funcs.append(py_func)
     values = tuple(tuple(int(v) for v in c) for c in constants)
     module, name = names[0]
-    stem = f"{template.prefix}_{module.replace('.', '_')}_{name}{''.join(f'_{_join(c)}' for c in values)}"
+    suffix = "".join("_" + "_".join(str(v) for v in c) for c in values)
+    stem = f"{template.prefix}_{module.replace('.', '_')}_{name}{suffix}"
     key = ""
     try:
         for function, (module, name) in zip(functions, names, strict=True):
@@ -290,7 +291,7 @@ def entry_for(
         digest = hashlib.sha256(_sources(template, *py_funcs).encode()).hexdigest()[:_DIGEST]
         key = f"{stem}_{digest}"
         if key not in _ENTRIES:
-            entry = _load(template, key, render(template, names, values, digest), create)
+            entry = _load(key, render(template, names, values, digest), create)
             if entry is None:
                 return template.uncached, False
             _ENTRIES[key] = entry
@@ -302,11 +303,7 @@ def entry_for(
     return _ENTRIES[key], True
 
 
-def _join(values: tuple[int, ...]) -> str:
-    return "_".join(str(v) for v in values)
-
-
-def _load(template: EntryTemplate, key: str, text: str, create: bool) -> Callable[..., Any] | None:
+def _load(key: str, text: str, create: bool) -> Callable[..., Any] | None:
     """The entry of the module ``key`` with ``text``, written first if missing or different
     (None when that is needed and not ``create``)."""
     folder = _generated_folder()
