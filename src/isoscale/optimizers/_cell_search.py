@@ -13,8 +13,9 @@ the greatest lower bound, bounds the GII of every design of the cell (eq. 6-8); 
 when that is below the incumbent's.
 
 The search is compiled for each model's pair of functions (its matrix and its design enclosure)
-as a generated entry point (:func:`isoscale.codegen.entry_for`), so that it is cached on disk for any
-model, built in or a user's. This module imports Numba; it is loaded only when cell culling runs.
+as a generated entry point (:func:`isoscale.codegen.entry_for`), so that it is cached on disk for
+any model, built in or a user's. This module imports Numba; it is loaded only when cell culling
+runs.
 """
 
 import numpy as np
