@@ -1,0 +1,116 @@
+"""The warm command's fixed cost: wall time of ``isoscale optimize`` against the search it runs.
+
+Each example is run once to fill the caches (Numba's, the generated entry modules', Pint's),
+then ``--runs`` times in fresh subprocesses. A run's ``stats`` (its ``--json`` result) say how
+long the search took (``search_seconds``) and how long loading the compiled kernels took
+(``load_seconds``); the rest of the wall time is the process's start: Python, imports, reading the
+study. Prints, per source tree and example, the medians of the wall time, ``search_seconds``,
+``load_seconds`` and of ``wall - search`` (the fixed cost; the target is at most 0.5 s), then the
+largest imports of one warm command (``python -X importtime``).
+
+Several ``--src`` trees (e.g. the code before and after a change) are measured alternately,
+run by run, so that the load of a shared machine falls on both alike.
+
+Usage::
+
+    python benchmarks/bench_warm_run.py                          # fig5a and rpr, this tree
+    python benchmarks/bench_warm_run.py --src /tmp/old/src --src src --runs 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from common import machine  # this script's folder is on the path
+
+ROOT = Path(__file__).resolve().parent.parent
+_IMPORT_LINE = re.compile(r"import time:\s*(\d+) \|\s*(\d+) \|( *)(\S+)")
+
+
+def _command(example: str, out: Path) -> list[str]:
+    return [sys.executable, "-m", "isoscale", "optimize", str(ROOT / "examples" / f"{example}.toml"),
+            "--quiet", "--json", str(out)]  # fmt: skip
+
+
+def _environment(src: Path) -> dict[str, str]:
+    return os.environ | {"PYTHONPATH": str(src)}
+
+
+def run_once(src: Path, example: str) -> dict[str, float]:
+    """One warm command in a fresh process: its wall time and its result's ``stats`` seconds."""
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder) / "result.json"
+        start = time.perf_counter()
+        subprocess.run(_command(example, out), env=_environment(src), check=True, stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - start
+        stats = json.loads(out.read_text())["stats"]
+    return {"wall": wall, "search": stats["search_seconds"], "load": stats["load_seconds"]}
+
+
+def import_times(src: Path, example: str, top: int = 12) -> list[tuple[str, float, float]]:
+    """``(module, cumulative s, self s)`` of the ``top`` slowest imports at the top of the tree.
+
+    Only the imports made directly by the command (the tree's first level, such as ``numba`` or
+    ``pint``) are listed: their cumulative time includes what they import.
+    """
+    with tempfile.TemporaryDirectory() as folder:
+        command = _command(example, Path(folder) / "result.json")
+        command[1:1] = ["-X", "importtime"]
+        done = subprocess.run(command, env=_environment(src), check=True, capture_output=True, text=True)
+    rows = []
+    for line in done.stderr.splitlines():
+        match = _IMPORT_LINE.match(line)
+        if match and len(match.group(3)) <= 1:  # one space: imported by the command itself
+            rows.append((match.group(4), int(match.group(2)) / 1e6, int(match.group(1)) / 1e6))
+    return sorted(rows, key=lambda row: -row[1])[:top]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("examples", nargs="*", default=["fig5a", "rpr"], help="examples/<name>.toml")
+    parser.add_argument("--src", type=Path, action="append", help="a source tree (default: this one's)")
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    sources = [path.resolve() for path in args.src or [ROOT / "src"]]
+    print(machine())
+    print("(a shared machine: other work may run at the same time; trees are measured alternately)\n")
+    for src in sources:
+        for example in args.examples:
+            run_once(src, example)  # fills the caches
+    runs: dict[tuple[Path, str], list[dict[str, float]]] = {
+        (s, e): [] for s in sources for e in args.examples
+    }
+    for _ in range(args.runs):
+        for example in args.examples:
+            for src in sources:
+                runs[src, example].append(run_once(src, example))
+    print(f"| tree | example | wall s | search s | load s | wall - search s |  (medians of {args.runs})")
+    print("|---|---|---:|---:|---:|---:|")
+    for (src, example), rows in runs.items():
+        median = {key: statistics.median(row[key] for row in rows) for key in ("wall", "search", "load")}
+        fixed = statistics.median(row["wall"] - row["search"] for row in rows)
+        print(
+            f"| {src} | {example} | {median['wall']:.2f} | {median['search']:.2f} | "
+            f"{median['load']:.2f} | {fixed:.2f} |"
+        )
+    for src in sources:
+        example = args.examples[0]
+        print(f"\nlargest imports of `optimize {example}` ({src}), python -X importtime:")
+        print("| module | cumulative s | self s |\n|---|---:|---:|")
+        for module, cumulative, own in import_times(src, example):
+            print(f"| {module} | {cumulative:.3f} | {own:.3f} |")
+
+
+if __name__ == "__main__":
+    main()
