@@ -12,11 +12,10 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..certification import Certificate, certify_gii
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..formatting import shown
 from ..numerics.validation import check_name
@@ -28,6 +27,9 @@ from ..optimizers.result import ONE_DESIGN, no_allowed_design_result, one_design
 from ..problem import DesignProblem
 from .study import Study, StudyError, parse_study
 from .units import convert_quantity, parse_quantity
+
+if TYPE_CHECKING:
+    from ..certification import Certificate
 
 __all__ = [
     "SweepResult",
@@ -138,6 +140,8 @@ def certify_study(
 
     ``values`` as for :func:`evaluate_study`; see :func:`~isoscale.certification.certify_gii`.
     """
+    from ..certification import certify_gii  # only when certifying: not at every command's start
+
     problem, params = _one_design(study, values, "certify")
     return certify_gii(problem.model, params, problem.workspace, *problem.scalings(0), tolerance=tolerance)
 

@@ -5,15 +5,24 @@ mass = "g" }``; SI where not given; angles are always degrees). A value may
 also be a quantity string such as ``"50 N*cm"``: it is parsed with Pint,
 checked against the physical kind the model declares for that entry, and
 converted into the study's units. Pint is imported only when a study uses
-units.
+units that no earlier run has read: its answers (a unit is one of length, a
+quantity's value in a unit) are kept in the user's cache folder, keyed by the
+Pint installation, so that a warm run reads them back instead of importing
+Pint (about 1 s here, with the Dask it imports).
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import hashlib
+import importlib.util
+import json
 import math
+import os
 import re
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 from ..formatting import shown
@@ -49,6 +58,69 @@ def _registry():
         return pint.UnitRegistry(cache_folder=":auto:")
     except OSError:
         return pint.UnitRegistry()
+
+
+class _Answers:
+    """Pint's answers of earlier processes on this machine, read back without importing Pint.
+
+    Only successful answers are kept (a unit of the right kind, a converted value); every error
+    and suggestion comes from Pint itself. The file is named by a hash of the Pint installation
+    (its files' paths, sizes and times), so another Pint version answers anew.
+    """
+
+    def __init__(self) -> None:
+        self._answers: dict[str, Any] | None = None
+        self._path: Path | None = None
+
+    def _load(self) -> dict[str, Any]:
+        if self._answers is None:
+            self._path = _answers_path()
+            self._answers = {}
+            if self._path is not None:
+                # (a missing, unreadable or malformed file: Pint answers again and rewrites it)
+                with contextlib.suppress(OSError, ValueError):
+                    answers = json.loads(self._path.read_text(encoding="utf-8"))
+                    if isinstance(answers, dict):
+                        self._answers = answers
+        return self._answers
+
+    def get(self, *key: str) -> Any:
+        return self._load().get("\n".join(key))
+
+    def put(self, value: Any, *key: str) -> None:
+        answers = self._load()
+        answers["\n".join(key)] = value
+        if self._path is not None:
+            from ..files import write_atomic
+
+            # A cache: a folder that cannot be written only means that Pint answers next time too.
+            with contextlib.suppress(OSError, ValueError):
+                self._path.parent.mkdir(parents=True, exist_ok=True)
+                write_atomic(self._path, json.dumps(answers, indent=0, sort_keys=True).encode("utf-8"))
+
+
+def _answers_path() -> Path | None:
+    """``<cache>/isoscale/units/pint-<hash>.json``, or None without Pint or a cache folder."""
+    spec = importlib.util.find_spec("pint")
+    if spec is None or spec.origin is None:
+        return None
+    package = Path(spec.origin).parent
+    identity = []
+    for name in ("__init__.py", "default_en.txt", "constants_en.txt"):
+        with contextlib.suppress(OSError):
+            info = (package / name).stat()
+            identity.append(f"{package / name}:{info.st_size}:{info.st_mtime_ns}")
+    base = os.environ.get("XDG_CACHE_HOME")
+    if not base or not os.path.isabs(base):
+        try:
+            base = str(Path.home() / ".cache")
+        except RuntimeError:  # no home folder
+            return None
+    digest = hashlib.sha256("\n".join(identity).encode()).hexdigest()[:16]
+    return Path(base) / "isoscale" / "units" / f"pint-{digest}.json"
+
+
+_ANSWERS = _Answers()
 
 
 # A quantity as a study may write it: a number, then a unit made of names, `*`, `/` and
@@ -91,22 +163,28 @@ def parse_quantity(text: str) -> tuple[float, str]:
         ``text`` is neither a number nor a quantity, or names an unknown unit.
     """
     magnitude, unit = _read(text)
-    if unit:
+    if unit and not _ANSWERS.get("unit", unit):
         try:
             _registry().parse_units(unit)
         except Exception as error:  # Pint raises several kinds
             raise ValueError(f"cannot read {text!r}: {unit!r} is not a unit ({error})") from None
+        _ANSWERS.put(True, "unit", unit)
     return magnitude, unit
 
 
 def convert_quantity(magnitude: float, unit: str, target: str) -> float:
     """``magnitude`` in ``unit`` expressed in ``target``; a ValueError if they do not convert."""
+    known = _ANSWERS.get("to", repr(float(magnitude)), unit, target)
+    if isinstance(known, float):
+        return known
     try:
-        return _finite(
+        value = _finite(
             float(_registry().Quantity(magnitude, _check_unit(unit)).to(_check_unit(target)).magnitude)
         )
     except Exception as error:  # Pint's DimensionalityError and others
         raise ValueError(f"{magnitude:g} {unit} cannot be converted to {target!r} ({error})") from None
+    _ANSWERS.put(value, "to", repr(float(magnitude)), unit, target)
+    return value
 
 
 #: Common spellings of units that Pint reads as another unit or not at all, with the unit
@@ -229,19 +307,21 @@ class StudyUnits:
             if not isinstance(unit, str):
                 raise ValueError(f"{key}.{name} must be a unit name such as 'cm', got {shown(unit)}")
             self.units[name] = unit
-        if units:
+        for name, unit in (units or {}).items():
+            if _ANSWERS.get("base", name, unit):  # an earlier run found it a unit of its kind
+                continue
             registry = _registry()
-            for name, unit in units.items():
-                try:
-                    parsed = registry.Quantity(1, _check_unit(unit))
-                except Exception as error:  # Pint raises several kinds
-                    raise ValueError(f"{key}.{name}: {shown(unit)} is not a unit ({error})") from None
-                expected = registry.Quantity(1, BASE_UNITS[name]).dimensionality
-                if parsed.dimensionality != expected:
-                    raise ValueError(
-                        f"{key}.{name}: {shown(unit)} is not a unit of {name} "
-                        f"(it has dimension {parsed.dimensionality})"
-                    )
+            try:
+                parsed = registry.Quantity(1, _check_unit(unit))
+            except Exception as error:  # Pint raises several kinds
+                raise ValueError(f"{key}.{name}: {shown(unit)} is not a unit ({error})") from None
+            expected = registry.Quantity(1, BASE_UNITS[name]).dimensionality
+            if parsed.dimensionality != expected:
+                raise ValueError(
+                    f"{key}.{name}: {shown(unit)} is not a unit of {name} "
+                    f"(it has dimension {parsed.dimensionality})"
+                )
+            _ANSWERS.put(True, "base", name, unit)
 
     def unit_of(self, kind: str) -> str:
         """The unit plain numbers of ``kind`` are taken in, as a Pint expression."""
@@ -283,6 +363,9 @@ class StudyUnits:
                 raise ValueError(f"is too large for a floating-point number: {str(value)[:20]}...") from None
         if not isinstance(value, str):
             raise ValueError(f"must be a number or a quantity string, got {shown(value)}")
+        known = _ANSWERS.get("convert", value, self.unit_of(kind))
+        if isinstance(known, float):  # what Pint answered an earlier run
+            return known
         try:
             magnitude, unit = parse_quantity(value)
         except ValueError:
@@ -305,9 +388,11 @@ class StudyUnits:
                 f"{self.unit_of(kind)!r}, got dimension {dimension})"
             )
         try:
-            return _finite(float(quantity.to(self.unit_of(kind)).magnitude))
+            converted = _finite(float(quantity.to(self.unit_of(kind)).magnitude))
         except OverflowError:
             raise ValueError(f"{value!r} is too large in {self.unit_of(kind)!r}") from None
+        _ANSWERS.put(converted, "convert", value, self.unit_of(kind))
+        return converted
 
 
 _SI = StudyUnits()  # the SI units of each kind, for comparing dimensions
