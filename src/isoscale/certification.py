@@ -23,16 +23,18 @@ from __future__ import annotations
 import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .evaluation import problem_design
 from .grids import Grid
 from .models.base import Model
 from .numerics.scaling import normalization_factors, normalized_matrix
 from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_positive
+from .problem import DesignProblem
 
 __all__ = ["Certificate", "certify_gii", "has_pose_enclosure"]
 
@@ -140,6 +142,18 @@ def _compiled_pass(model: Model, design, task_scaling, joint_scaling):
     return run
 
 
+@overload
+def certify_gii(
+    model: DesignProblem,
+    params: int | Mapping[str, float],
+    /,
+    *,
+    tolerance: float = 1e-3,
+    max_cells: int = 20_000_000,
+) -> Certificate: ...
+
+
+@overload
 def certify_gii(
     model: Model,
     params: Mapping[str, float],
@@ -149,14 +163,31 @@ def certify_gii(
     *,
     tolerance: float = 1e-3,
     max_cells: int = 20_000_000,
+) -> Certificate: ...
+
+
+def certify_gii(
+    model: Model | DesignProblem,
+    params: int | Mapping[str, float],
+    workspace: Grid | None = None,
+    task_scaling: ArrayLike | None = None,
+    joint_scaling: ArrayLike | None = None,
+    *,
+    tolerance: float = 1e-3,
+    max_cells: int = 20_000_000,
 ) -> Certificate:
     """Certified bounds on the GII of one design over the continuous workspace box.
 
+    Called as ``certify_gii(problem, design)`` or ``certify_gii(model, params, workspace, S_T, S_J)``.
+
     Parameters
     ----------
-    model : Model
-        A model with :meth:`~isoscale.Model.pose_enclosure` (:func:`has_pose_enclosure`).
-    params : mapping of str to float
+    model : Model or DesignProblem
+        A model with :meth:`~isoscale.Model.pose_enclosure` (:func:`has_pose_enclosure`). A
+        problem gives the model, the workspace and the scalings; ``params`` is then one of its
+        designs (:func:`~isoscale.evaluation.problem_design`: a flat index, or values by name
+        such as ``OptimizeResult.x``).
+    params : mapping of str to float, or int
         The design by parameter name.
     workspace : Grid
         Its axes' minima and maxima span the box; its points are the first poses evaluated.
@@ -171,6 +202,19 @@ def certify_gii(
     -------
     Certificate
     """
+    if isinstance(model, DesignProblem):
+        if workspace is not None or task_scaling is not None or joint_scaling is not None:
+            raise TypeError("certify_gii(problem, design) takes no workspace or scalings")
+        problem = model
+        params, task_scaling, joint_scaling, _ = problem_design(problem, params)
+        model, workspace = problem.model, problem.workspace
+    if (
+        isinstance(params, (int, np.integer))
+        or workspace is None
+        or task_scaling is None
+        or joint_scaling is None
+    ):
+        raise TypeError("certify_gii(model, params, workspace, task_scaling, joint_scaling) needs all five")
     if not has_pose_enclosure(model):
         raise ValueError(
             f"model {model.name!r} has no pose_enclosure(): its GII can be certified only on grid poses"

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -30,9 +30,11 @@ from .numerics.isotropy import (
     isotropy_from_extremes,
     local_isotropy,
 )
+from .numerics.scaling import joint_scaling as joint_scaling_matrix
 from .numerics.scaling import normalized_matrix
 from .numerics.singular_values import extreme_singular_values
-from .numerics.validation import check_finite
+from .numerics.validation import check_finite, check_name
+from .problem import DesignProblem, _pick
 
 __all__ = [
     "DesignEvaluation",
@@ -42,6 +44,7 @@ __all__ = [
     "normalized_design_matrices",
     "pose_array",
     "pose_singular_values",
+    "problem_design",
 ]
 
 
@@ -255,6 +258,62 @@ class DesignEvaluation(RatedDesign):
     local_isotropy: NDArray[np.float64] = field(default_factory=lambda: np.empty(0), repr=False)
 
 
+def problem_design(
+    problem: DesignProblem, design: int | Mapping[str, float]
+) -> tuple[dict[str, float], NDArray[np.float64], NDArray[np.float64], dict[str, float]]:
+    """One design of ``problem`` as the model's parameters, its scalings and its named values.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    design : int or mapping of str to float
+        A flat index into ``problem.design_space``, or the design by name: a value for every
+        design-space axis (free actuator sizes included; on the grid or not), optionally with
+        the problem's fixed parameters at their fixed values (as in ``OptimizeResult.x``).
+
+    Returns
+    -------
+    params : dict of str to float
+        The model's design parameters by name.
+    task_scaling, joint_scaling : ndarray
+        ``S_T`` and ``S_J`` of the design (its free actuator sizes applied).
+    labels : dict of str to float
+        The design as :meth:`DesignProblem.params` names it: design-space axes, then fixed values.
+    """
+    model = problem.model
+    if isinstance(design, (int, np.integer)) and not isinstance(design, bool):
+        index = int(design)
+        if not 0 <= index < problem.size:
+            raise ValueError(f"design index {index} is outside the design space (0 to {problem.size - 1})")
+        vector, _ = problem.designs(np.array([index]))
+        params = dict(zip(model.design_names, vector[0].tolist(), strict=True))
+        return params, *problem.scalings(index), problem.params(index)
+    if not isinstance(design, Mapping):
+        raise ValueError(f"design must be a flat index or a mapping of names to values, got {design!r}")
+    names = problem.design_space.names
+    for name in design:
+        check_name(name, [*names, *problem.fixed], "design parameter of the problem:")
+        if name in problem.fixed and float(design[name]) != problem.fixed[name]:
+            raise ValueError(
+                f"{name!r} is fixed at {problem.fixed[name]:g} in the problem, got {design[name]!r}"
+            )
+    missing = [name for name in names if name not in design]
+    if missing:
+        raise ValueError(f"design needs a value for each design-space axis; missing {missing}")
+    point = np.array([[float(check_finite(design[name], name)) for name in names]])
+    # (the columns of a design, as problem.designs takes them from the grid's points)
+    parameters = _pick(point, problem.parameter_axis, problem.parameter_value)[0]
+    actuators = _pick(point, problem.actuator_axis, problem.actuator_value)[0]
+    labels = {**dict(zip(names, point[0].tolist(), strict=True)), **problem.fixed}
+    params = dict(zip(model.design_names, parameters.tolist(), strict=True))
+    return params, problem.task_scaling, joint_scaling_matrix(actuators), labels
+
+
+@overload
+def evaluate_design(model: DesignProblem, params: int | Mapping[str, float], /) -> DesignEvaluation: ...
+
+
+@overload
 def evaluate_design(
     model: Model,
     params: Mapping[str, float],
@@ -263,13 +322,30 @@ def evaluate_design(
     joint_scaling: ArrayLike,
     *,
     labels: Mapping[str, float] | None = None,
+) -> DesignEvaluation: ...
+
+
+def evaluate_design(
+    model: Model | DesignProblem,
+    params: int | Mapping[str, float],
+    workspace: Grid | ArrayLike | None = None,
+    task_scaling: ArrayLike | None = None,
+    joint_scaling: ArrayLike | None = None,
+    *,
+    labels: Mapping[str, float] | None = None,
 ) -> DesignEvaluation:
     """GII of one named design over a workspace, with its extreme poses.
 
+    Called as ``evaluate_design(problem, design)`` or
+    ``evaluate_design(model, params, workspace, S_T, S_J)``.
+
     Parameters
     ----------
-    model : Model
-    params : mapping of str to float
+    model : Model or DesignProblem
+        A problem gives the model, the workspace and the scalings; ``design`` is then one of
+        its designs (see :func:`problem_design`: a flat index, or values by name such as
+        ``OptimizeResult.x``) and the record's ``params`` name it as :meth:`DesignProblem.params`.
+    params : mapping of str to float, or int
         Design parameters by name; parameters with defaults may be left out.
     workspace : Grid or array_like, shape (n_poses, n_pose)
         Angles in degrees.
@@ -286,6 +362,26 @@ def evaluate_design(
     -------
     DesignEvaluation
     """
+    if isinstance(model, DesignProblem):
+        if (
+            workspace is not None
+            or task_scaling is not None
+            or joint_scaling is not None
+            or labels is not None
+        ):
+            raise TypeError("evaluate_design(problem, design) takes no workspace, scalings or labels")
+        problem = model
+        params, task_scaling, joint_scaling, labels = problem_design(problem, params)
+        model, workspace = problem.model, problem.workspace
+    if (
+        isinstance(params, (int, np.integer))
+        or workspace is None
+        or task_scaling is None
+        or joint_scaling is None
+    ):
+        raise TypeError(
+            "evaluate_design(model, params, workspace, task_scaling, joint_scaling) needs all five"
+        )
     design = model.single_design(params)
     poses = pose_array(model, workspace)
     sigma_min, sigma_max, valid = pose_singular_values(model, design, poses, task_scaling, joint_scaling)

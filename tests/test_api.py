@@ -1,0 +1,195 @@
+"""The public surface: lazy names of the package, what a command imports, problem-form calls."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import isoscale
+from isoscale import optimizers
+from isoscale.certification import certify_gii
+from isoscale.evaluation import evaluate_design, problem_design
+from isoscale.studies import units
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+HEAVY = ("numba", "pint", "matplotlib", "dask")
+
+# Runs in a fresh interpreter: the command line (or nothing), then which heavy modules it imported.
+_PROBE = """
+import json, sys
+if sys.argv[1:]:
+    from isoscale.cli.main import main
+    try:
+        code = main(sys.argv[1:])
+    except SystemExit as done:  # argparse's --help
+        code = done.code
+else:
+    import isoscale
+    code = 0
+print(json.dumps({"code": code, "imported": [m for m in HEAVY if m in sys.modules]}))
+""".replace("HEAVY", repr(HEAVY))
+
+
+def _imported(*arguments: str, env: dict[str, str] | None = None) -> list[str]:
+    run = subprocess.run(
+        [sys.executable, "-c", _PROBE, *arguments],
+        capture_output=True,
+        text=True,
+        env=os.environ | (env or {}),
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    report = json.loads(run.stdout.splitlines()[-1])
+    assert report["code"] == 0, run.stdout
+    return report["imported"]
+
+
+def test_import_isoscale_imports_no_heavy_dependency():
+    assert _imported() == []
+
+
+def test_help_imports_no_heavy_dependency():
+    assert _imported("--help") == []
+
+
+def test_validate_imports_no_pint_once_the_units_are_known(tmp_path):
+    # The first validate asks Pint and keeps its answers in the cache folder; the second reads
+    # them. (validate imports Numba: its run-time estimate asks Numba's cache what would compile.)
+    env = {"XDG_CACHE_HOME": str(tmp_path)}
+    first = _imported("validate", str(EXAMPLES / "fig5a.toml"), env=env)
+    assert "pint" in first and "matplotlib" not in first
+    second = _imported("validate", str(EXAMPLES / "fig5a.toml"), env=env)
+    assert [m for m in second if m != "numba"] == []
+
+
+def test_public_names_load_on_first_use_and_are_the_modules_objects():
+    assert sorted(isoscale.__all__) == sorted(isoscale._MODULES)
+    for name in isoscale.__all__:
+        module = sys.modules.get(f"isoscale{isoscale._MODULES[name]}") or __import__(
+            f"isoscale{isoscale._MODULES[name]}", fromlist=[name]
+        )
+        assert getattr(isoscale, name) is getattr(module, name), name
+    assert set(isoscale.__all__) <= set(dir(isoscale))
+    assert isoscale.CellCulling is optimizers.CellCulling and isoscale.cell_culling is optimizers.cell_culling
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        isoscale.nonexistent
+    namespace: dict[str, object] = {}
+    exec("from isoscale import *", namespace)
+    assert {"CellCulling", "cell_culling", "evaluate_design"} <= set(namespace)
+
+
+def _rpr_problem():
+    """A small RPR problem with free actuator sizes (S_J depends on the design)."""
+    return isoscale.DesignProblem(
+        isoscale.get_model("planar-rpr"),
+        {"l": np.linspace(1, 4, 4), "t1": [0.5, 1.0, 2.0], "f2": [0.5, 1.5]},
+        {"x": np.linspace(5, 10, 4), "y": np.linspace(-3, 3, 4), "theta": np.linspace(-40, 40, 3)},
+        task_max=[1, 3, 5],
+        rotation=20,
+        actuator_max=["t1", "f2", 1],
+    )
+
+
+def test_evaluate_design_takes_a_problem_and_a_design():
+    problem = _rpr_problem()
+    index = 17
+    params, *_ = problem_design(problem, index)
+    old = evaluate_design(
+        problem.model, params, problem.workspace, *problem.scalings(index), labels=problem.params(index)
+    )
+    by_index = evaluate_design(problem, index)
+    by_name = isoscale.evaluate_design(problem, problem.params(index))
+    for new in (by_index, by_name):
+        assert new.to_dict() == old.to_dict()
+        assert np.array_equal(new.local_isotropy, old.local_isotropy) and np.array_equal(new.poses, old.poses)
+    # a design off the grid, by name: the same as the five-argument form with its own S_J
+    off = {"l": 2.5, "t1": 0.7, "f2": 1.1}
+    new = evaluate_design(problem, off)
+    old = evaluate_design(
+        problem.model, {"l": 2.5}, problem.workspace, problem.task_scaling,
+        isoscale.joint_scaling([0.7, 1.1, 1]), labels=off,
+    )  # fmt: skip
+    assert new.to_dict() == old.to_dict()
+
+
+def test_the_problem_form_matches_an_optimum():
+    problem = _rpr_problem()
+    result = isoscale.optimize(problem, method="exhaustive")
+    by_name, by_index = evaluate_design(problem, result.x), evaluate_design(problem, result.index)
+    assert by_name.to_dict() == by_index.to_dict()
+    # (the search's record comes from the compiled pass: the same design, rounded otherwise)
+    assert by_name.params == result.x and by_name.worst_poses == result.best.worst_poses
+    assert by_name.gii == pytest.approx(result.fun, rel=1e-12)
+
+
+def test_problem_designs_are_checked():
+    problem = _rpr_problem()
+    with pytest.raises(ValueError, match="outside the design space"):
+        problem_design(problem, problem.size)
+    with pytest.raises(ValueError, match="missing \\['f2'\\]"):
+        problem_design(problem, {"l": 1, "t1": 1})
+    with pytest.raises(ValueError, match="'ll'"):
+        problem_design(problem, {"ll": 1, "t1": 1, "f2": 1})
+    with pytest.raises(TypeError, match="takes no workspace"):
+        evaluate_design(problem, 0, problem.workspace)  # type: ignore[call-overload]
+    with pytest.raises(TypeError, match="needs all five"):
+        evaluate_design(problem.model, {"l": 1.0})  # type: ignore[call-overload]
+
+
+def test_certify_gii_takes_a_problem_and_a_design():
+    problem = isoscale.DesignProblem(
+        isoscale.get_model("planar-rpr"),
+        {"l": [3.0]},
+        {"x": np.linspace(5, 15, 5), "y": np.linspace(-5, 5, 5), "theta": np.linspace(-60, 60, 5)},
+        task_max=[1, 3, 5],
+        rotation=20,
+        actuator_max=[1, 2, 1],
+    )
+    old = certify_gii(
+        problem.model, {"l": 3.0}, problem.workspace, *problem.scalings(0), tolerance=2e-3
+    ).to_dict()
+    assert certify_gii(problem, 0, tolerance=2e-3).to_dict() == old
+    assert isoscale.certify_gii(problem, {"l": 3.0}, tolerance=2e-3).to_dict() == old
+
+
+def test_pint_answers_are_kept_and_read_back(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    study_units = units.StudyUnits({"length": "cm"})
+    assert study_units.convert("50 N*cm", "torque") == 50.0
+    assert units.convert_quantity(2.0, "m", "cm") == 200.0
+    (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
+    kept = json.loads(path.read_text())
+    assert kept == {
+        "base\nlength\ncm": True,
+        "convert\n50 N*cm\nN*cm": 50.0,
+        "unit\nN*cm": True,
+        "to\n2.0\nm\ncm": 200.0,
+    }
+    # a new process's view: the same answers without asking Pint
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    monkeypatch.setattr(units, "_registry", lambda: pytest.fail("Pint was asked"))
+    assert units.StudyUnits({"length": "cm"}).convert("50 N*cm", "torque") == 50.0
+    assert units.convert_quantity(2.0, "m", "cm") == 200.0
+    # errors are never kept: Pint says what is wrong each time
+    monkeypatch.undo()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    with pytest.raises(ValueError, match="is not a torque"):
+        units.StudyUnits({"length": "cm"}).convert("50 N", "torque")
+    assert "convert\n50 N\nN*cm" not in json.loads(path.read_text())
+
+
+def test_a_malformed_answers_file_is_ignored(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    metres = units.StudyUnits().convert("5 cm", "length")
+    (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
+    path.write_text("[not json")
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    assert units.StudyUnits().convert("5 cm", "length") == metres == pytest.approx(0.05)
+    assert json.loads(path.read_text()) == {"convert\n5 cm\nm": metres, "unit\ncm": True}
