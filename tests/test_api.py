@@ -193,3 +193,16 @@ def test_a_malformed_answers_file_is_ignored(tmp_path, monkeypatch):
     monkeypatch.setattr(units, "_ANSWERS", units._Answers())
     assert units.StudyUnits().convert("5 cm", "length") == metres == pytest.approx(0.05)
     assert json.loads(path.read_text()) == {"convert\n5 cm\nm": metres, "unit\ncm": True}
+
+
+def test_one_formatter_of_named_values():
+    from isoscale.formatting import format_values
+
+    values = {"l1": 4.75, "theta0": 77.0, "ratio": 0.5, "leg_max": 1e30}
+    assert format_values(values, ".4g", skip=("leg_max",)) == "l1=4.75 theta0=77 ratio=0.5"
+    units = {"l1": "cm", "theta0": "deg", "ratio": "", "leg_max": "cm"}
+    assert format_values(values, units=units, no_limit=1e30) == (
+        "l1 = 4.75 cm, theta0 = 77 deg, ratio = 0.5, leg_max = no limit"
+    )
+    study = isoscale.load_study(EXAMPLES / "fig5a.toml")
+    assert study.format_values({"l1": 4.75, "theta0": 77}) == "l1 = 4.75 cm, theta0 = 77 deg"

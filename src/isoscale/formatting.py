@@ -13,9 +13,43 @@ SHOWN_LIMIT = 200
 _CONTROL = {code: repr(chr(code))[1:-1] for code in (*range(32), 127)}
 
 
-def format_values(values: Mapping[str, float], spec: str = ".6g", skip: Collection[str] = ()) -> str:
-    """``"l1=4.75 l2=1.75"``: each value with the format ``spec``, leaving out ``skip``."""
-    return " ".join(f"{name}={value:{spec}}" for name, value in values.items() if name not in skip)
+def format_values(
+    values: Mapping[str, float],
+    spec: str = ".6g",
+    skip: Collection[str] = (),
+    *,
+    units: Mapping[str, str] | None = None,
+    no_limit: float | None = None,
+) -> str:
+    """Named values as text: the one formatter of the command line, the reports and the results.
+
+    Without ``units``, compact (tables, reports): ``"l1=4.75 l2=1.75"``. With ``units``, as the
+    command line prints a design: ``"l1 = 4.75 cm, theta0 = 77 deg"``.
+
+    Parameters
+    ----------
+    values : mapping of str to float
+    spec : str
+        The format of each value (``".6g"``, ``".4g"``).
+    skip : collection of str
+        Names left out.
+    units : mapping of str to str, optional
+        Each name's unit (``""``: none, such as a ratio).
+    no_limit : float, optional
+        Values at or above it are written ``"no limit"`` (a default upper limit such as a
+        hexapod's ``leg_max``).
+    """
+    shown_values = {name: value for name, value in values.items() if name not in skip}
+    if units is None:
+        return " ".join(f"{name}={value:{spec}}" for name, value in shown_values.items())
+    parts = []
+    for name, value in shown_values.items():
+        if no_limit is not None and value >= no_limit:
+            parts.append(f"{name} = no limit")
+        else:
+            unit = units.get(name, "")
+            parts.append(f"{name} = {value:{spec}}" + (f" {unit}" if unit else ""))
+    return ", ".join(parts)
 
 
 def shown(value: object, *, quote: bool = True, limit: int = SHOWN_LIMIT) -> str:

@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any, cast
 from ..constraints import Constraint
 from ..errors import InputError
 from ..files import read_limited
-from ..formatting import shown
+from ..formatting import format_values, shown
 from ..grids import Axis, Grid
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
@@ -211,14 +211,8 @@ class Study:
 
     def format_values(self, values: Mapping[str, float], spec: str = ".6g") -> str:
         """``"l1 = 4.75 cm, theta0 = 77 deg"``: named values with their units in this study."""
-        parts = []
-        for name, value in values.items():
-            unit = self.unit_of(name)
-            if value >= NO_LIMIT:  # a default upper limit such as a hexapod's leg_max
-                parts.append(f"{name} = no limit")
-            else:
-                parts.append(f"{name} = {value:{spec}}" + (f" {unit}" if unit else ""))
-        return ", ".join(parts)
+        units = {name: self.unit_of(name) for name in values}
+        return format_values(values, spec, units=units, no_limit=NO_LIMIT)
 
     def units_read(self) -> str:
         """The units plain numbers of this study are read in, kind by kind: ``"length cm, torque N*cm, ..."``."""
