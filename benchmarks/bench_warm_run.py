@@ -35,6 +35,25 @@ from common import machine  # this script's folder is on the path
 ROOT = Path(__file__).resolve().parent.parent
 _IMPORT_LINE = re.compile(r"import time:\s*(\d+) \|\s*(\d+) \|( *)(\S+)")
 
+# The floor of any command that runs a compiled kernel: Python, NumPy, Numba's import and its
+# first load of a cached function (Numba's target context and LLVM start there).
+_FLOOR = """
+import json, time
+start = time.perf_counter()
+import numpy
+numpy_done = time.perf_counter()
+import numba
+numba_done = time.perf_counter()
+
+@numba.njit(cache=True)
+def one(x):
+    return x + 1.0
+
+one(1.0)
+loaded = time.perf_counter()
+print(json.dumps({"numpy": numpy_done - start, "numba": numba_done - numpy_done, "load": loaded - numba_done}))
+"""
+
 
 def _command(example: str, out: Path) -> list[str]:
     return [sys.executable, "-m", "isoscale", "optimize", str(ROOT / "examples" / f"{example}.toml"),
@@ -74,6 +93,15 @@ def import_times(src: Path, example: str, top: int = 12) -> list[tuple[str, floa
     return sorted(rows, key=lambda row: -row[1])[:top]
 
 
+def floor_once(folder: Path) -> dict[str, float]:
+    """The floor's parts in a fresh process, with the wall time of the whole process."""
+    script = folder / "floor.py"  # a file: Numba caches only functions defined in one
+    script.write_text(_FLOOR)
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, str(script)], check=True, capture_output=True, text=True)
+    return json.loads(done.stdout) | {"wall": time.perf_counter() - start}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -104,6 +132,15 @@ def main() -> None:
             f"| {src} | {example} | {median['wall']:.2f} | {median['search']:.2f} | "
             f"{median['load']:.2f} | {fixed:.2f} |"
         )
+    with tempfile.TemporaryDirectory() as folder:
+        floor_once(Path(folder))  # compiles and caches the one function
+        floors = [floor_once(Path(folder)) for _ in range(args.runs)]
+    part = {key: statistics.median(row[key] for row in floors) for key in ("wall", "numpy", "numba", "load")}
+    print(
+        f"\nfloor (python, import numpy, import numba, first load of one cached function), medians of "
+        f"{args.runs}: {part['wall']:.2f} s wall = numpy {part['numpy']:.2f} + numba {part['numba']:.2f} "
+        f"+ first load {part['load']:.2f} + the interpreter's start"
+    )
     for src in sources:
         example = args.examples[0]
         print(f"\nlargest imports of `optimize {example}` ({src}), python -X importtime:")
