@@ -31,7 +31,7 @@ else:
     import isoscale
     code = 0
 print(json.dumps({"code": code, "imported": [m for m in HEAVY if m in sys.modules]}))
-""".replace("HEAVY", repr(HEAVY))
+""".replace("HEAVY", repr((*HEAVY, "numpy")))
 
 
 def _imported(*arguments: str, env: dict[str, str] | None = None) -> list[str]:
@@ -45,11 +45,11 @@ def _imported(*arguments: str, env: dict[str, str] | None = None) -> list[str]:
     assert run.returncode == 0, run.stderr
     report = json.loads(run.stdout.splitlines()[-1])
     assert report["code"] == 0, run.stdout
-    return report["imported"]
+    return [name for name in report["imported"] if name != "numpy" or not arguments]
 
 
 def test_import_isoscale_imports_no_heavy_dependency():
-    assert _imported() == []
+    assert _imported() == []  # not even NumPy: the public names load on first use
 
 
 def test_help_imports_no_heavy_dependency():

@@ -163,7 +163,7 @@ def parse_quantity(text: str) -> tuple[float, str]:
         ``text`` is neither a number nor a quantity, or names an unknown unit.
     """
     magnitude, unit = _read(text)
-    if unit and not _ANSWERS.get("unit", unit):
+    if unit and _ANSWERS.get("unit", unit) is not True:
         try:
             _registry().parse_units(unit)
         except Exception as error:  # Pint raises several kinds
@@ -174,7 +174,7 @@ def parse_quantity(text: str) -> tuple[float, str]:
 
 def convert_quantity(magnitude: float, unit: str, target: str) -> float:
     """``magnitude`` in ``unit`` expressed in ``target``; a ValueError if they do not convert."""
-    known = _ANSWERS.get("to", repr(float(magnitude)), unit, target)
+    known = _ANSWERS.get("to", repr(magnitude), unit, target)
     if isinstance(known, float):
         return known
     try:
@@ -183,7 +183,7 @@ def convert_quantity(magnitude: float, unit: str, target: str) -> float:
         )
     except Exception as error:  # Pint's DimensionalityError and others
         raise ValueError(f"{magnitude:g} {unit} cannot be converted to {target!r} ({error})") from None
-    _ANSWERS.put(value, "to", repr(float(magnitude)), unit, target)
+    _ANSWERS.put(value, "to", repr(magnitude), unit, target)
     return value
 
 
@@ -308,7 +308,7 @@ class StudyUnits:
                 raise ValueError(f"{key}.{name} must be a unit name such as 'cm', got {shown(unit)}")
             self.units[name] = unit
         for name, unit in (units or {}).items():
-            if _ANSWERS.get("base", name, unit):  # an earlier run found it a unit of its kind
+            if _ANSWERS.get("base", name, unit) is True:  # an earlier run found it a unit of its kind
                 continue
             registry = _registry()
             try:
