@@ -141,19 +141,26 @@ def test_problem_designs_are_checked():
 
 
 def test_certify_gii_takes_a_problem_and_a_design():
+    from isoscale.models import Planar3RPR
+
+    class NumPyOnly(Planar3RPR):  # the NumPy cell pass: nothing to compile for this test
+        def compiled_enclosure(self):
+            return None
+
+    # test_certification's small box around the Fig. 5a optimum
     problem = isoscale.DesignProblem(
-        isoscale.get_model("planar-rpr"),
-        {"l": [3.0]},
-        {"x": np.linspace(5, 15, 5), "y": np.linspace(-5, 5, 5), "theta": np.linspace(-60, 60, 5)},
-        task_max=[1, 3, 5],
-        rotation=20,
-        actuator_max=[1, 2, 1],
+        NumPyOnly(),
+        {"l1": [4.75], "l2": [1.75], "l3": [7.75], "theta0": [77]},
+        {"x": np.linspace(-5, -3, 3), "y": np.linspace(3, 5, 3), "theta": np.linspace(-30, -20, 3)},
+        task_max=[1, 5, 10],
+        rotation=30,
+        fixed={"l4": 20},
     )
-    old = certify_gii(
-        problem.model, {"l": 3.0}, problem.workspace, *problem.scalings(0), tolerance=2e-3
-    ).to_dict()
-    assert certify_gii(problem, 0, tolerance=2e-3).to_dict() == old
-    assert isoscale.certify_gii(problem, {"l": 3.0}, tolerance=2e-3).to_dict() == old
+    params = {"l1": 4.75, "l2": 1.75, "l3": 7.75, "theta0": 77, "l4": 20}
+    old = certify_gii(problem.model, params, problem.workspace, *problem.scalings(0), tolerance=1e-2)
+    assert old.success
+    assert certify_gii(problem, 0, tolerance=1e-2).to_dict() == old.to_dict()
+    assert isoscale.certify_gii(problem, params, tolerance=1e-2).to_dict() == old.to_dict()
 
 
 def test_pint_answers_are_kept_and_read_back(tmp_path, monkeypatch):
