@@ -23,6 +23,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -65,14 +66,21 @@ def _environment(src: Path) -> dict[str, str]:
 
 
 def run_once(src: Path, example: str) -> dict[str, float]:
-    """One warm command in a fresh process: its wall time and its result's ``stats`` seconds."""
+    """One warm command in a fresh process: its wall and CPU time and its result's ``stats`` seconds.
+
+    (CPU time, user and system, varies less than wall time on a shared machine: the same search
+    does the same work, so a difference in CPU time between two trees is work cut.)
+    """
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "result.json"
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run(_command(example, out), env=_environment(src), check=True, stdout=subprocess.DEVNULL)
         wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
         stats = json.loads(out.read_text())["stats"]
-    return {"wall": wall, "search": stats["search_seconds"], "load": stats["load_seconds"]}
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    return {"wall": wall, "cpu": cpu, "search": stats["search_seconds"], "load": stats["load_seconds"]}
 
 
 def import_times(src: Path, example: str, top: int = 12) -> list[tuple[str, float, float]]:
@@ -123,13 +131,17 @@ def main() -> None:
         for example in args.examples:
             for src in sources:
                 runs[src, example].append(run_once(src, example))
-    print(f"| tree | example | wall s | search s | load s | wall - search s |  (medians of {args.runs})")
-    print("|---|---|---:|---:|---:|---:|")
+    print(
+        f"| tree | example | wall s | CPU s | search s | load s | wall - search s |  (medians of {args.runs})"
+    )
+    print("|---|---|---:|---:|---:|---:|---:|")
     for (src, example), rows in runs.items():
-        median = {key: statistics.median(row[key] for row in rows) for key in ("wall", "search", "load")}
+        median = {
+            key: statistics.median(row[key] for row in rows) for key in ("wall", "cpu", "search", "load")
+        }
         fixed = statistics.median(row["wall"] - row["search"] for row in rows)
         print(
-            f"| {src} | {example} | {median['wall']:.2f} | {median['search']:.2f} | "
+            f"| {src} | {example} | {median['wall']:.2f} | {median['cpu']:.2f} | {median['search']:.2f} | "
             f"{median['load']:.2f} | {fixed:.2f} |"
         )
     with tempfile.TemporaryDirectory() as folder:
