@@ -67,7 +67,8 @@ def test_every_built_in_model_passes_check_model(name, options, rng):
 def test_check_model_names_the_first_entry_a_wrong_kernel_gets_wrong(rng):
     from numba import njit
 
-    from isoscale.models import PlanarRRR, _kernels
+    from isoscale.models import PlanarRRR
+    from isoscale.models.planar_serial import kernel as _kernels
     from isoscale.testing import check_model
 
     @njit
@@ -125,7 +126,7 @@ def test_check_model_catches_a_kernel_that_leaves_entries_unwritten(rng):
         out[0, 0], out[1, 1] = full[0, 0], full[1, 1]
         return ok
 
-    from isoscale.models import _kernels
+    from isoscale.models.planar_serial import kernel as _kernels
 
     class Partial(PlanarRR):
         name = "partial-rr"

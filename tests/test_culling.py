@@ -215,7 +215,8 @@ def test_bad_options(options, message):
 def test_a_compiled_kernel_defined_inside_a_function_takes_the_uncached_entry():
     from numba import njit
 
-    from isoscale.models import PlanarRRR, _kernels
+    from isoscale.models import PlanarRRR
+    from isoscale.models.planar_serial import kernel as _kernels
     from isoscale.optimizers import _fused
     from isoscale.optimizers.evaluator import PairEvaluator
 

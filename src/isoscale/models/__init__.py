@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
 from .delta import Delta
-from .gough_stewart import GoughStewart
 from .planar_3rpr import Planar3RPR
-from .planar_rpr import PlanarRPR
-from .planar_rr_mass import PlanarRRMass
-from .planar_rrr import PlanarRRR
+from .planar_serial.rpr import PlanarRPR
+from .planar_serial.rr_mass import PlanarRRMass
+from .planar_serial.rrr import PlanarRRR
 from .serial_chain import SerialChain
+from .serial_chain.urdf import UrdfChain
 from .ups_legs import UpsLegs
-from .urdf_chain import UrdfChain
+from .ups_legs.gough_stewart import GoughStewart
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, columns
-from .planar_serial import PLANAR_POSE, PLANAR_TASK, PlanarSerialArm
+from ...numerics.scaling import Relation
+from ..base import Coordinate, MechanismGeometry, columns
+from . import PLANAR_POSE, PLANAR_TASK, PlanarSerialArm
 
 __all__ = ["PlanarRPR"]
 
@@ -101,19 +101,19 @@ class PlanarRPR(PlanarSerialArm):
     prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
 
     def compiled_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_rpr_poses
 
-        return _enclosures.planar_rpr_poses
+        return planar_rpr_poses
 
     def design_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_rpr_designs
 
-        return _enclosures.planar_rpr_designs
+        return planar_rpr_designs
 
     def compiled(self):
-        from . import _kernels
+        from .kernel import planar_rpr
 
-        return _kernels.planar_rpr, np.zeros(1)
+        return planar_rpr, np.zeros(1)
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

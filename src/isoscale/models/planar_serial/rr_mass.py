@@ -7,9 +7,9 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, Model, columns
-from .planar_serial import BRANCHES, elbow_sign, planar_jacobian, serial_geometry, two_link_inverse
+from ...numerics.scaling import Relation
+from ..base import Coordinate, MechanismGeometry, Model, columns
+from . import BRANCHES, elbow_sign, planar_jacobian, serial_geometry, two_link_inverse
 
 __all__ = ["PlanarRRMass"]
 
@@ -89,14 +89,14 @@ class PlanarRRMass(Model):
         )
 
     def design_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_rr_mass_designs
 
-        return _enclosures.planar_rr_mass_designs
+        return planar_rr_mass_designs
 
     def compiled(self):
-        from . import _kernels
+        from .kernel import planar_rr_mass
 
-        return _kernels.planar_rr_mass, np.array([elbow_sign(self.option_values["branch"])])
+        return planar_rr_mass, np.array([elbow_sign(self.option_values["branch"])])
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, Model, columns
-from .planar_serial import PLANAR_TASK
+from ...numerics.scaling import Relation
+from ..base import Coordinate, MechanismGeometry, Model, columns
+from ..planar_serial import PLANAR_TASK
 
 __all__ = ["Planar3RPR"]
 
-_H = np.sqrt(3.0) / 2.0  # the paper's 0.866: 120 deg between attachment points
+# The paper's 0.866 (120 deg between attachment points): its one definition, which the kernel and
+# the enclosures import.
+_H = math.sqrt(3.0) / 2.0
 
 
 class Planar3RPR(Model):
@@ -72,37 +76,37 @@ class Planar3RPR(Model):
             Leg i, ``d_i = p - b_i + C r_i``, has the row ``[cos alpha_i, sin alpha_i,
             l_i sin(alpha_i - psi_i)]`` with ``alpha_i`` its direction and ``psi_i`` that of
             ``C r_i``: the bounds come from the exact range of ``alpha_i`` over the box (that of
-            the box's corners' arcs), rounded outward (:mod:`isoscale.models._enclosures`).
+            the box's corners' arcs), rounded outward (:mod:`.enclosures`).
         unbounded : ndarray of bool, shape (k,)
             Boxes where a leg may have zero length: no bound there.
         """
-        from . import _enclosures
+        from .enclosures import planar_3rpr_poses
 
         design = np.ascontiguousarray(design, dtype=float)
         lower = np.ascontiguousarray(lower, dtype=float)
         upper = np.ascontiguousarray(upper, dtype=float)
         lo, hi = np.empty((len(lower), 3, 3)), np.empty((len(lower), 3, 3))
         bounded = np.empty(len(lower), dtype=bool)
-        _enclosures.planar_3rpr_poses(design, lower, upper, lo, hi, bounded)
+        planar_3rpr_poses(design, lower, upper, lo, hi, bounded)
         return lo, hi, ~bounded
 
     def compiled_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_3rpr
 
-        return _enclosures.planar_3rpr
+        return planar_3rpr
 
     single_valued_in_cells = ("l4",)
     prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
 
     def design_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_3rpr_designs
 
-        return _enclosures.planar_3rpr_designs
+        return planar_3rpr_designs
 
     def compiled(self):
-        from . import _kernels
+        from .kernel import planar_3rpr
 
-        return _kernels.planar_3rpr, np.zeros(1)
+        return planar_3rpr, np.zeros(1)
 
     def _legs(self, design: NDArray[np.float64], poses: NDArray[np.float64]):
         """Leg vectors ``d_i`` and rotated platform points ``C r_i``, each (3, 2, ...)."""

@@ -17,9 +17,9 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, Model, SpatialGeometry, columns
-from .serial_chain import TASK_POSES, TASKS
+from ...numerics.scaling import Relation
+from ..base import Coordinate, Model, SpatialGeometry, columns
+from ..serial_chain import TASK_POSES, TASKS
 
 __all__ = ["NO_LIMIT", "LegPlatform", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
 
@@ -342,11 +342,11 @@ class UpsLegs(LegPlatform):
         return legs[..., 0, :], legs[..., 1, :], table[..., 0], table[..., 1]
 
     def design_enclosure(self):
-        from ._enclosures import ups_legs_designs
+        from .enclosures import ups_legs_designs
 
         return ups_legs_designs
 
     def compiled(self):
-        from ._parallel_kernels import ups_legs
+        from .kernel import ups_legs
 
         return ups_legs, self._options

@@ -20,10 +20,10 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..files import read_limited
-from ..numerics.validation import did_you_mean
-from .base import Coordinate
-from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
+from ...files import read_limited
+from ...numerics.validation import did_you_mean
+from ..base import Coordinate
+from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
 
 __all__ = ["UrdfChain"]
 
@@ -321,12 +321,12 @@ class UrdfChain(SerialChain):
         return poses, self._within_limits(poses)
 
     def compiled(self):
-        from ._chain_kernel import urdf_chain
+        from .kernel import urdf_chain
 
         return urdf_chain, self.encoded_options()
 
     def encoded_options(self) -> NDArray[np.float64]:
-        """The chain as the flat array :func:`._chain_kernel.urdf_chain` reads."""
+        """The chain as the flat array :func:`.kernel.urdf_chain` reads."""
         head = [len(self.records), TASK_CODES[self.option_values["task"]], *self._reference_point]
         body: list[float] = []
         names = self.design_names

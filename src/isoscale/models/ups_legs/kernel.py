@@ -1,14 +1,16 @@
-"""Compiled per-pair inverse Jacobians of the spatial parallel robots.
+"""Compiled inverse Jacobians of platforms on UPS legs: the Gough-Stewart hexapod and any set of
+n legs, one (design, pose) at a time.
 
-See :mod:`.gough_stewart`, :mod:`.ups_legs` and :mod:`.delta` for the formulas and the NumPy
-versions the tests hold these to.
+See :mod:`isoscale.models.ups_legs` and :mod:`.gough_stewart` for the formulas and the NumPy
+versions the tests hold these to. This module imports Numba: the models import it only when a
+compiled kernel is needed.
 """
 
 import math
 
 from numba import njit
 
-from ._chain_kernel import _rotation_rpy
+from .._geometry import pose_rotation
 
 
 @njit(cache=True)
@@ -40,7 +42,7 @@ def gough_stewart(design, pose, options, out):
     ``pose``: x, y, z, roll, pitch, yaw (deg).
     """
     rb, rp, sb, sp, leg_min, leg_max = design[0], design[1], design[2], design[3], design[4], design[5]
-    r = _rotation_rpy(math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5]))
+    r = pose_rotation(pose)
     t = (pose[0], pose[1], pose[2])
     for i in range(6):
         k = 120.0 * (i // 2)
@@ -64,6 +66,14 @@ def _entry(design, options, k):
     return options[2 * k + 2] * design[int(source)] if source >= 0.0 else options[2 * k + 2]
 
 
+@njit(cache=True, inline="always")
+def legs_at(pose, options):
+    """What :func:`ups_legs` and its enclosure read first: the number of legs n, whether the pose is
+    spatial (rows ``[u_i, (R p_i) x u_i]``) or a position (rows ``u_i``, the platform level), and
+    the platform's rotation R (row-major)."""
+    return int(options[0]), pose.shape[0] == 6, pose_rotation(pose)
+
+
 @njit(cache=True)
 def ups_legs(design, pose, options, out):
     """The n x 6 (spatial) or n x 3 (position) inverse Jacobian of n UPS legs.
@@ -71,12 +81,7 @@ def ups_legs(design, pose, options, out):
     ``options``: ``[n, (source, value) of leg_min, of leg_max, then of the 6n coordinates of
     the base and platform points, leg by leg]``; position poses are x, y, z with R = I.
     """
-    n = int(options[0])
-    spatial = pose.shape[0] == 6
-    if spatial:
-        r = _rotation_rpy(math.radians(pose[3]), math.radians(pose[4]), math.radians(pose[5]))
-    else:
-        r = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    n, spatial, r = legs_at(pose, options)
     t = (pose[0], pose[1], pose[2])
     leg_min, leg_max = _entry(design, options, 0), _entry(design, options, 1)
     for i in range(n):
@@ -85,39 +90,4 @@ def ups_legs(design, pose, options, out):
         p = (_entry(design, options, k + 3), _entry(design, options, k + 4), _entry(design, options, k + 5))
         if not _leg_row(out, i, b, p, r, t, leg_min, leg_max, spatial):
             return False
-    return True
-
-
-@njit(cache=True)
-def delta(design, pose, options, out):
-    """The 3 x 3 ``J = J_q^-1 J_x`` of the Delta robot; False where an arm cannot reach.
-
-    ``design``: base_radius, platform_radius, upper_arm, forearm; ``pose``: x, y, z.
-    """
-    big_r, small_r, upper, forearm = design[0], design[1], design[2], design[3]
-    for i in range(3):
-        phi = math.radians(120.0 * i)
-        c, s = math.cos(phi), math.sin(phi)
-        # The platform joint in the arm's frame, relative to the motor axis.
-        x = c * pose[0] + s * pose[1] + small_r - big_r
-        y = -s * pose[0] + c * pose[1]
-        z = pose[2]
-        # |(x - L_a cos q, y, z + L_a sin q)| = L_b:  a cos q + b sin q = k
-        a, b = -2.0 * upper * x, 2.0 * upper * z
-        k = forearm * forearm - upper * upper - x * x - y * y - z * z
-        norm = math.hypot(a, b)
-        if norm == 0.0 or abs(k) > norm:
-            return False
-        # The two solutions are atan2(b, a) +- acos(k / norm); elbow out: the larger cos q.
-        centre, half = math.atan2(b, a), math.acos(k / norm)
-        q = centre + half if math.cos(centre + half) >= math.cos(centre - half) else centre - half
-        cq, sq = math.cos(q), math.sin(q)
-        # s_i = P_i - E_i and dE_i/dq in the arm frame; J_x rows are s_i turned back by Rz(phi).
-        sx, sy, sz = x - upper * cq, y, z + upper * sq
-        jq = sx * (-upper * sq) + sz * (-upper * cq)
-        if jq == 0.0:
-            return False
-        out[i, 0] = (c * sx - s * sy) / jq
-        out[i, 1] = (s * sx + c * sy) / jq
-        out[i, 2] = sz / jq
     return True

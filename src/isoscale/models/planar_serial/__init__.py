@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .base import Coordinate, MechanismGeometry, Model
+from ..base import Coordinate, MechanismGeometry, Model
 
 __all__ = [
     "BRANCHES",

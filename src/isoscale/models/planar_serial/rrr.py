@@ -7,9 +7,9 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, MechanismGeometry, columns
-from .planar_serial import (
+from ...numerics.scaling import Relation
+from ..base import Coordinate, MechanismGeometry, columns
+from . import (
     BRANCHES,
     PLANAR_POSE,
     PLANAR_TASK,
@@ -94,14 +94,14 @@ class PlanarRRR(PlanarSerialArm):
         return serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
     def design_enclosure(self):
-        from . import _enclosures
+        from .enclosures import planar_rrr_designs
 
-        return _enclosures.planar_rrr_designs
+        return planar_rrr_designs
 
     def compiled(self):
-        from . import _kernels
+        from .kernel import planar_rrr
 
-        return _kernels.planar_rrr, np.array([elbow_sign(self.option_values["branch"])])
+        return planar_rrr, np.array([elbow_sign(self.option_values["branch"])])
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]

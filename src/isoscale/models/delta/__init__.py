@@ -16,9 +16,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, Model, SpatialGeometry, columns
-from .serial_chain import TASK_POSES, TASKS
+from ...numerics.scaling import Relation
+from ..base import Coordinate, Model, SpatialGeometry, columns
+from ..serial_chain import TASK_POSES, TASKS
 
 __all__ = ["ARM_ANGLES", "Delta"]
 
@@ -136,11 +136,11 @@ class Delta(Model):
         )
 
     def design_enclosure(self):
-        from ._enclosures import delta_designs
+        from .enclosures import delta_designs
 
         return delta_designs
 
     def compiled(self):
-        from ._parallel_kernels import delta
+        from .kernel import delta
 
         return delta, np.zeros(1)

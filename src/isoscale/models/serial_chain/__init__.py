@@ -19,9 +19,9 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..numerics.scaling import Relation
-from ..numerics.validation import check_finite
-from .base import Coordinate, Model
+from ...numerics.scaling import Relation
+from ...numerics.validation import check_finite
+from ..base import Coordinate, Model
 
 __all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
 
@@ -541,7 +541,7 @@ class SerialChain(Model):
         a square chain, if det J changes sign on the way: the path crossed a
         singularity, and the solution would be on another branch than the seed's.
         """
-        from ._chain_kernel import batch_inverse_kinematics
+        from .kernel import batch_inverse_kinematics
 
         design, poses = self._task_poses(design, poses)
         batch = poses.shape[:-1]
@@ -600,12 +600,12 @@ class SerialChain(Model):
         return poses, np.ones(poses.shape[:-1], dtype=bool)
 
     def compiled(self):
-        from ._chain_kernel import serial_chain
+        from .kernel import serial_chain
 
         return serial_chain, self.encoded_options()
 
     def encoded_options(self) -> NDArray[np.float64]:
-        """The chain as the flat array the compiled kernel reads (see :mod:`._chain_kernel`)."""
+        """The chain as the flat array the compiled kernel reads (see :mod:`.kernel`)."""
         head = [
             len(self.joints),
             CONVENTIONS.index(self.option_values["convention"]),

@@ -1,4 +1,5 @@
-"""The compiled per-pair Jacobian and inverse kinematics of :class:`~isoscale.models.serial_chain.SerialChain`.
+"""The compiled per-pair Jacobian and inverse kinematics of :class:`~isoscale.models.SerialChain` and
+:class:`~isoscale.models.UrdfChain`.
 
 The chain travels as the flat array of :meth:`SerialChain.encoded_options`:
 ``[n, convention (0 dh, 1 mdh), task (0 spatial, 1 position, 2 planar),
@@ -14,6 +15,8 @@ import math
 
 import numpy as np
 from numba import njit
+
+from .._geometry import rotation_rpy
 
 _HEAD = 10
 _PER_JOINT = 11
@@ -121,24 +124,6 @@ def _column(work, k, revolute, cx, cy, cz, task, out):
         out[2, k] = vz
     else:
         out[2, k] = wz
-
-
-@njit(cache=True, inline="always")
-def _rotation_rpy(roll, pitch, yaw):
-    """``Rz(yaw) Ry(pitch) Rx(roll)`` (radians), row-major."""
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(roll),
-        math.sin(roll),
-        math.cos(pitch),
-        math.sin(pitch),
-        math.cos(yaw),
-        math.sin(yaw),
-    )
-    return (
-        cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-        sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-        -sp, cp * sr, cp * cr,
-    )  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -298,7 +283,7 @@ def inverse_kinematics(options, design, target, q):
     step = np.empty(n)
     r0, start = _chain(options, design, q, options[6], options[7], options[8], task, jacobian, False)
     if task == 0:
-        goal_r = _rotation_rpy(math.radians(target[3]), math.radians(target[4]), math.radians(target[5]))
+        goal_r = rotation_rpy(math.radians(target[3]), math.radians(target[4]), math.radians(target[5]))
         goal_p = (target[0], target[1], target[2])
     elif task == 1:
         goal_r = r0
@@ -321,7 +306,7 @@ def inverse_kinematics(options, design, target, q):
             start[2] + t * (goal_p[2] - start[2]),
         )
         if task == 2:
-            via_r = _matmul(_rotation_rpy(0.0, 0.0, t * turn[2]), r0)
+            via_r = _matmul(rotation_rpy(0.0, 0.0, t * turn[2]), r0)
         else:
             via_r = _matmul(r0, _exp(t * turn[0], t * turn[1], t * turn[2]))
         last = s == IK_STEPS

@@ -16,10 +16,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ..numerics.scaling import Relation
-from .base import Coordinate, columns
-from .serial_chain import TASK_POSES, TASKS
-from .ups_legs import NO_LIMIT, LegPlatform
+from ...numerics.scaling import Relation
+from ..base import Coordinate, columns
+from ..serial_chain import TASK_POSES, TASKS
+from . import NO_LIMIT, LegPlatform
 
 __all__ = ["GoughStewart", "leg_angles"]
 
@@ -73,11 +73,11 @@ class GoughStewart(LegPlatform):
         return base, local, design[..., 4], design[..., 5]
 
     def design_enclosure(self):
-        from ._enclosures import gough_stewart_designs
+        from .enclosures import gough_stewart_designs
 
         return gough_stewart_designs
 
     def compiled(self):
-        from ._parallel_kernels import gough_stewart
+        from .kernel import gough_stewart
 
         return gough_stewart, np.zeros(1)

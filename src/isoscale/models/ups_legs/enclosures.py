@@ -1,0 +1,161 @@
+"""Compiled enclosures of the legs' inverse Jacobians over design boxes at one pose (cell culling):
+the Gough-Stewart hexapod and any set of n UPS legs (:func:`_leg_bounds` serves both)."""
+
+import math
+
+from numba import njit
+
+from ...numerics import _interval_kernels as iv
+from .._geometry import DEG, ROUNDING, pose_rotation
+from .kernel import legs_at
+
+
+@njit(cache=True, inline="always")
+def _scaled_cosine(r0, r1, a0, a1):
+    """``[r0, r1] x cos([a0, a1])`` for radii ``r0 >= 0``."""
+    c0, c1 = iv.cos(a0, a1)
+    return iv.mul(r0, r1, c0, c1)
+
+
+@njit(cache=True, inline="always")
+def _nearest(lo, hi):
+    """The least ``|v|`` over ``[lo, hi]``."""
+    return 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
+
+
+@njit(cache=True, inline="always")
+def _cross(a0, a1, b0, b1, c0, c1, d0, d1):
+    """``[a] [b] - [c] [d]``."""
+    p0, p1 = iv.mul(a0, a1, b0, b1)
+    q0, q1 = iv.mul(c0, c1, d0, d1)
+    return iv.sub(p0, p1, q0, q1)
+
+
+@njit(cache=True, inline="always")
+def _arm_coordinate(amplitude, phase, rp0, rp1, tp0, tp1):
+    """Coordinate j of ``R p`` for ``p = r_p u(theta_p)``: ``r_p A_j cos(theta_p - phi_j)`` with
+    ``(R_j0, R_j1) = A_j (cos phi_j, sin phi_j)``, a product of two independent ranges."""
+    a0, a1 = _scaled_cosine(rp0, rp1, tp0 - phase, tp1 - phase)
+    a0, a1 = iv.scale(a0, a1, amplitude)
+    size = ROUNDING * (abs(a0) + abs(a1))
+    return a0 - size, a1 + size
+
+
+@njit(cache=True)
+def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
+    """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
+    over boxes of ``R p`` (``a``) and ``b``: the leg's box, its direction ``u = L / |L|`` within
+    ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the convex
+    box). False where the leg may have zero length."""
+    lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
+    lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
+    ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
+    ly0, ly1 = iv.add(ly0, ly1, t[1], t[1])
+    lz0, lz1 = iv.sub(az0, az1, bz0, bz1)
+    lz0, lz1 = iv.add(lz0, lz1, t[2], t[2])
+    shortest = _nearest(lx0, lx1) ** 2 + _nearest(ly0, ly1) ** 2 + _nearest(lz0, lz1) ** 2
+    spread = 0.25 * ((lx1 - lx0) ** 2 + (ly1 - ly0) ** 2 + (lz1 - lz0) ** 2)
+    cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
+    shortest, centre_norm = math.sqrt(shortest) * (1.0 - ROUNDING), math.sqrt(cx * cx + cy * cy + cz * cz)
+    if not (shortest > 0.0 and centre_norm > 0.0):
+        return False
+    radius = math.sqrt(spread) / shortest * (1.0 + ROUNDING) + ROUNDING
+    ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
+    uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
+    uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
+    out_lo[i, 0], out_hi[i, 0] = ux0, ux1
+    out_lo[i, 1], out_hi[i, 1] = uy0, uy1
+    out_lo[i, 2], out_hi[i, 2] = uz0, uz1
+    if spatial:  # (R p) x u, coordinate by coordinate
+        out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
+        out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
+        out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+    return True
+
+
+@njit(cache=True)
+def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the hexapod's 6 x 6 inverse Jacobian over a design box at one pose.
+
+    ``(base_radius, platform_radius, base_spread, platform_spread [deg], leg_min, leg_max)``.
+    Row i, ``[u_i, (R p_i) x u_i]``, depends on the design only through leg i's two joints: each
+    coordinate of ``b_i = r_b u(theta_b)`` and of ``R p_i = r_p (R_j0 cos theta_p + R_j1 sin
+    theta_p)_j = r_p A_j cos(theta_p - phi_j)`` is a product of two independent ranges (exact),
+    so the leg ``L_i = t + R p_i - b_i`` lies in a box; its direction ``u_i = L_i / |L_i|`` is
+    within ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the
+    box, which is convex). The leg limits only decide which designs are feasible: the bounds hold
+    for all. False where a leg may have zero length.
+    """
+    r = pose_rotation(pose)
+    amplitude = (math.hypot(r[0], r[1]), math.hypot(r[3], r[4]), math.hypot(r[6], r[7]))
+    phase = (math.atan2(r[1], r[0]), math.atan2(r[4], r[3]), math.atan2(r[7], r[6]))
+    rb0, rb1, rp0, rp1 = lower[0], upper[0], lower[1], upper[1]
+    for i in range(6):
+        k = 120.0 * (i // 2)
+        if i % 2 == 0:
+            tb0, tb1 = k - 0.5 * upper[2], k - 0.5 * lower[2]
+            tp0, tp1 = k - 60.0 + 0.5 * lower[3], k - 60.0 + 0.5 * upper[3]
+        else:
+            tb0, tb1 = k + 0.5 * lower[2], k + 0.5 * upper[2]
+            tp0, tp1 = k + 60.0 - 0.5 * upper[3], k + 60.0 - 0.5 * lower[3]
+        widen = ROUNDING * (1.0 + abs(k))
+        tb0, tb1 = tb0 * DEG - widen, tb1 * DEG + widen
+        tp0, tp1 = tp0 * DEG - widen, tp1 * DEG + widen
+        ax0, ax1 = _arm_coordinate(amplitude[0], phase[0], rp0, rp1, tp0, tp1)
+        ay0, ay1 = _arm_coordinate(amplitude[1], phase[1], rp0, rp1, tp0, tp1)
+        az0, az1 = _arm_coordinate(amplitude[2], phase[2], rp0, rp1, tp0, tp1)
+        bx0, bx1 = _scaled_cosine(rb0, rb1, tb0, tb1)
+        by0, by1 = _scaled_cosine(rb0, rb1, tb0 - 0.5 * math.pi, tb1 - 0.5 * math.pi)
+        if not _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, 0.0, 0.0, pose, True
+        ):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _point_coordinate(lower, upper, options, k):
+    """The range of entry k of the ups-legs table (a constant, or a factor times a design
+    parameter; see :func:`.kernel.ups_legs`)."""
+    source, factor = options[2 * k + 1], options[2 * k + 2]
+    if source < 0.0:
+        return factor, factor
+    return iv.scale(lower[int(source)], upper[int(source)], factor)
+
+
+@njit(cache=True)
+def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
+    """Entrywise bounds of the n UPS legs' inverse Jacobian over a design box at one pose.
+
+    Row i depends on the design only through leg i's base and platform points, whose coordinates
+    are constants or (signed) design parameters: ``R p`` by interval products, then the leg's box
+    and direction as for the Gough-Stewart platform (:func:`_leg_bounds`). Position tasks keep
+    the platform level (``R = I``, rows ``u_i``).
+    """
+    n, spatial, r = legs_at(pose, options)
+    for i in range(n):
+        k = 2 + 6 * i
+        bx0, bx1 = _point_coordinate(lower, upper, options, k)
+        by0, by1 = _point_coordinate(lower, upper, options, k + 1)
+        bz0, bz1 = _point_coordinate(lower, upper, options, k + 2)
+        px0, px1 = _point_coordinate(lower, upper, options, k + 3)
+        py0, py1 = _point_coordinate(lower, upper, options, k + 4)
+        pz0, pz1 = _point_coordinate(lower, upper, options, k + 5)
+        ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
+        ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
+        az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
+        if not _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, pose, spatial
+        ):
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
+def _rotated(r0, r1, r2, px0, px1, py0, py1, pz0, pz1):
+    """``r0 [p_x] + r1 [p_y] + r2 [p_z]`` (a row of R times the point's box)."""
+    a0, a1 = iv.scale(px0, px1, r0)
+    b0, b1 = iv.scale(py0, py1, r1)
+    a0, a1 = iv.add(a0, a1, b0, b1)
+    b0, b1 = iv.scale(pz0, pz1, r2)
+    return iv.add(a0, a1, b0, b1)
