@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import abc
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..numerics.scaling import Relation
 from ..numerics.validation import check_choice, check_finite, check_name
 
-__all__ = ["KINDS", "Coordinate", "MechanismGeometry", "Model", "SpatialGeometry"]
+__all__ = ["KINDS", "ConfiguredModel", "Coordinate", "MechanismGeometry", "Model", "SpatialGeometry"]
 
 #: Physical kinds a coordinate may have, with the SI unit each is measured in.
 #: Angles are in degrees at the user-facing surface.
@@ -557,6 +557,36 @@ class Model(abc.ABC):
         matrix : ndarray, shape (..., rows, cols)
         valid : ndarray of bool, shape (...)
         """
+
+
+class ConfiguredModel(Model):
+    """A model whose coordinates depend on its arguments: a joint table, a list of legs.
+
+    Its class holds empty coordinates (so that the class itself can be listed and inspected);
+    ``__init__`` sets the instance's with :meth:`_set_coordinates`, once it has read its arguments.
+    """
+
+    design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
+    pose_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+    task_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+    actuator_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
+
+    def _set_coordinates(
+        self,
+        design: Sequence[Coordinate],
+        poses: Sequence[Coordinate],
+        task: Sequence[Coordinate],
+        actuators: Sequence[Coordinate],
+    ) -> None:
+        """Set this instance's design parameters, pose, task and actuator coordinates."""
+        # (setattr: on the instance, they shadow the class's empty ones; mypy sees them as ClassVar.)
+        for key, value in (
+            ("design_parameters", design),
+            ("pose_coordinates", poses),
+            ("task_coordinates", task),
+            ("actuator_coordinates", actuators),
+        ):
+            setattr(self, key, tuple(value))
 
 
 def columns(array: NDArray[np.float64]) -> list[NDArray[np.float64]]:

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...numerics.scaling import Relation
 from ...numerics.validation import check_finite
-from ..base import Coordinate, Model
+from ..base import ConfiguredModel, Coordinate
 
 __all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
 
@@ -180,7 +180,7 @@ def read_points(entries: dict[str, Any], units: Any, frame: str) -> None:
                 raise ValueError(f"{key}: {error}") from None
 
 
-class SerialChain(Model):
+class SerialChain(ConfiguredModel):
     """A serial arm from its Denavit-Hartenberg table, any number of R and P joints.
 
     Parameters
@@ -224,11 +224,6 @@ class SerialChain(Model):
     }
     study_entries: ClassVar[tuple[str, ...]] = ("joints", "tool", "torque_point", "seed")
     study_contract = STUDY_CONTRACT
-    # Per instance (set in __init__): the coordinates depend on the table.
-    design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
-    pose_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
-    task_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
-    actuator_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
 
     def __init__(
         self,
@@ -247,14 +242,13 @@ class SerialChain(Model):
         if torque_point is not None and task == "position":
             raise ValueError("torque_point needs a task with torques ('spatial' or 'planar')")
         self.torque_point = None if torque_point is None else _point(torque_point, "torque_point")
-        self.design_parameters = self._design_coordinates()  # type: ignore[misc]
+        design = self._design_coordinates()
         labels = self._joint_labels()
         joint_coordinates = tuple(
             Coordinate(pose, "angle" if j.type == "R" else "length")
             for (pose, _), j in zip(labels, self.joints, strict=True)
         )
         self.task_space = self.option_values.get("poses") == "task"
-        self.pose_coordinates = TASK_POSES[task] if self.task_space else joint_coordinates  # type: ignore[misc]
         if self.task_space:
             if len(self.joints) < len(TASKS[task][0]):
                 raise ValueError(
@@ -275,10 +269,14 @@ class SerialChain(Model):
         self.seed = np.zeros(len(self.joints)) if seed is None else seed
         self.relation = RELATIONS[self.option_values.get("relation", "force")]  # type: ignore[misc]
         velocity = self.relation is Relation.VELOCITY
-        self.task_coordinates = (VELOCITY_TASKS if velocity else {t: c for t, (_, c) in TASKS.items()})[task]  # type: ignore[misc]
-        self.actuator_coordinates = tuple(  # type: ignore[misc]
-            self._actuator(suffix, j.type, velocity)
-            for (_, suffix), j in zip(labels, self.joints, strict=True)
+        self._set_coordinates(
+            design=design,
+            poses=TASK_POSES[task] if self.task_space else joint_coordinates,
+            task=(VELOCITY_TASKS if velocity else {t: c for t, (_, c) in TASKS.items()})[task],
+            actuators=tuple(
+                self._actuator(suffix, j.type, velocity)
+                for (_, suffix), j in zip(labels, self.joints, strict=True)
+            ),
         )
         self._table, self._sources = self._encode()
         if task == "planar":
@@ -449,13 +447,7 @@ class SerialChain(Model):
                 position = position + a[..., None] * rotation[..., :, 0]
                 rotation = rotation @ _rot_x(alpha)
             links.append(position)
-        return {
-            "axes": np.stack(axes, axis=-2),
-            "origins": np.stack(origins, axis=-2),
-            "rotation": rotation,
-            "position": position,
-            "links": np.stack(links, axis=-2),
-        }
+        return stack_frames(axes, origins, rotation, position, links)
 
     def chain_points(self, design: ArrayLike, joints: ArrayLike) -> dict[str, NDArray[np.float64]]:
         """The chain at one pose, for drawing in 3-D (see :func:`isoscale.plots.plot_chain`).
@@ -625,6 +617,34 @@ class SerialChain(Model):
                 np.sin(alpha),
             ]
         return np.array(head + body + list(self.seed), dtype=np.float64)
+
+
+def stack_frames(
+    axes: list[NDArray[np.float64]],
+    origins: list[NDArray[np.float64]],
+    rotation: NDArray[np.float64],
+    position: NDArray[np.float64],
+    links: list[NDArray[np.float64]],
+) -> dict[str, NDArray[np.float64]]:
+    """The chain geometry :meth:`SerialChain.frames` returns, from a walk from base to tip.
+
+    Parameters
+    ----------
+    axes, origins : list of ndarray, each shape (..., 3)
+        Each movable joint's axis and a point on it, in the base frame.
+    rotation : ndarray, shape (..., 3, 3)
+    position : ndarray, shape (..., 3)
+        The last link frame.
+    links : list of ndarray, each shape (..., 3)
+        The frame origins from the base to the tip.
+    """
+    return {
+        "axes": np.stack(axes, axis=-2),
+        "origins": np.stack(origins, axis=-2),
+        "rotation": rotation,
+        "position": position,
+        "links": np.stack(links, axis=-2),
+    }
 
 
 def _rot_x(angle: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...files import read_limited
 from ...numerics.validation import did_you_mean
 from ..base import Coordinate
-from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
+from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points, stack_frames
 
 __all__ = ["UrdfChain"]
 
@@ -300,13 +300,7 @@ class UrdfChain(SerialChain):
                     position = position + q[..., None] * axis
                 column += 1
             links.append(position)
-        return {
-            "axes": np.stack(axes, axis=-2),
-            "origins": np.stack(origins, axis=-2),
-            "rotation": rotation,
-            "position": position,
-            "links": np.stack(links, axis=-2),
-        }
+        return stack_frames(axes, origins, rotation, position, links)
 
     def _within_limits(self, joints: NDArray[np.float64]) -> NDArray[np.bool_]:
         movable = [r for r in self.records if r["type"] != "F"]

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...numerics.scaling import Relation
-from ..base import Coordinate, Model, SpatialGeometry, columns
+from ..base import ConfiguredModel, Coordinate, Model, SpatialGeometry, columns
 from ..serial_chain import TASK_POSES, TASKS
 
 __all__ = ["NO_LIMIT", "LegPlatform", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
@@ -217,7 +217,7 @@ class LegPlatform(Model):
         return legs_geometry(parts, pose, bool(valid))
 
 
-class UpsLegs(LegPlatform):
+class UpsLegs(LegPlatform, ConfiguredModel):
     """n prismatic UPS legs between base points and platform points, any of them design parameters.
 
     Parameters
@@ -244,11 +244,6 @@ class UpsLegs(LegPlatform):
     options: ClassVar[dict[str, tuple[str, ...]]] = {"task": LEG_TASKS}
     study_entries: ClassVar[tuple[str, ...]] = ("base", "platform", "leg_min", "leg_max")
     study_contract = STUDY_CONTRACT
-    # Per instance (set in __init__): they depend on the point lists.
-    design_parameters: ClassVar[tuple[Coordinate, ...]] = ()
-    pose_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
-    task_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
-    actuator_coordinates: ClassVar[tuple[Coordinate, ...]] = ()
 
     def __init__(
         self,
@@ -280,14 +275,12 @@ class UpsLegs(LegPlatform):
         names = list(
             dict.fromkeys(v.removeprefix("-") for v in entries[2:] + entries[:2] if isinstance(v, str))
         )
-        self.design_parameters = tuple(  # type: ignore[misc]
-            Coordinate(n, "length", minimum=0.0 if n in self.leg_limits else None) for n in names
-        )
         task = self.option_values["task"]
-        self.pose_coordinates = TASK_POSES[task]  # type: ignore[misc]
-        self.task_coordinates = TASKS[task][1]  # type: ignore[misc]
-        self.actuator_coordinates = tuple(  # type: ignore[misc]
-            Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(len(self.base))
+        self._set_coordinates(
+            design=[Coordinate(n, "length", minimum=0.0 if n in self.leg_limits else None) for n in names],
+            poses=TASK_POSES[task],
+            task=TASKS[task][1],
+            actuators=[Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(len(self.base))],
         )
         self._options = np.array([len(self.base)] + [x for value in entries for x in _encoded(value, names)])
 
