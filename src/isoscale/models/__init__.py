@@ -5,6 +5,13 @@ model class (a :class:`Model` subclass) can be registered with
 :func:`register_model` or passed directly wherever a model is expected.
 Installed packages offer models to study files under the entry-point group
 ``isoscale.models`` (:func:`installed_models`).
+
+Each built-in mechanism lives in one package (or one per family that shares code:
+``planar_serial``, ``serial_chain``, ``ups_legs``): its ``__init__.py`` or model modules
+are the NumPy models; ``kernel.py`` (the compiled matrices) and ``enclosures.py`` (their
+compiled enclosures) import Numba, and the models import them only inside their methods,
+so that importing a model does not. ``_geometry.py`` holds the compiled geometry several
+packages share. Adding a mechanism adds its package and its entry below.
 """
 
 from __future__ import annotations

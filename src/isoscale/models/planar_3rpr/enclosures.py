@@ -10,9 +10,9 @@ from ...numerics import _interval_kernels as iv
 from .._geometry import DEG, ROUNDING, cosine_range, direction_range, leg_turn_range, sine_range
 from . import _H
 
-# The 3-RPR's base and platform points of leg i lie along the same directions.
+# The 3-RPR's base and platform points of leg i lie along the same directions: these angles,
+# and these unit points (the base points for l4 = 1).
 _LEG_DIRECTIONS = (-0.5 * math.pi, math.pi / 6.0, 5.0 * math.pi / 6.0)
-
 _BASE_POINTS = ((0.0, -1.0), (_H, 0.5), (-_H, 0.5))
 
 
