@@ -5,6 +5,13 @@ model class (a :class:`Model` subclass) can be registered with
 :func:`register_model` or passed directly wherever a model is expected.
 Installed packages offer models to study files under the entry-point group
 ``isoscale.models`` (:func:`installed_models`).
+
+Each built-in mechanism lives in one package (or one per family that shares code:
+``planar_serial``, ``serial_chain``, ``ups_legs``): its ``__init__.py`` or model modules
+are the NumPy models; ``kernel.py`` (the compiled matrices) and ``enclosures.py`` (their
+compiled enclosures) import Numba, and the models import them only inside their methods,
+so that importing a model does not. ``_geometry.py`` holds the compiled geometry several
+packages share. Adding a mechanism adds its package and its entry below.
 """
 
 from __future__ import annotations
@@ -15,14 +22,14 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
 from .delta import Delta
-from .gough_stewart import GoughStewart
 from .planar_3rpr import Planar3RPR
-from .planar_rpr import PlanarRPR
-from .planar_rr_mass import PlanarRRMass
-from .planar_rrr import PlanarRRR
+from .planar_serial.rpr import PlanarRPR
+from .planar_serial.rr_mass import PlanarRRMass
+from .planar_serial.rrr import PlanarRRR
 from .serial_chain import SerialChain
+from .serial_chain.urdf import UrdfChain
 from .ups_legs import UpsLegs
-from .urdf_chain import UrdfChain
+from .ups_legs.gough_stewart import GoughStewart
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint

@@ -20,10 +20,10 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..files import read_limited
-from ..numerics.validation import did_you_mean
-from .base import Coordinate
-from .serial_chain import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points
+from ...files import read_limited
+from ...numerics.validation import did_you_mean
+from ..base import Coordinate
+from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points, stack_frames
 
 __all__ = ["UrdfChain"]
 
@@ -300,13 +300,7 @@ class UrdfChain(SerialChain):
                     position = position + q[..., None] * axis
                 column += 1
             links.append(position)
-        return {
-            "axes": np.stack(axes, axis=-2),
-            "origins": np.stack(origins, axis=-2),
-            "rotation": rotation,
-            "position": position,
-            "links": np.stack(links, axis=-2),
-        }
+        return stack_frames(axes, origins, rotation, position, links)
 
     def _within_limits(self, joints: NDArray[np.float64]) -> NDArray[np.bool_]:
         movable = [r for r in self.records if r["type"] != "F"]
@@ -321,12 +315,12 @@ class UrdfChain(SerialChain):
         return poses, self._within_limits(poses)
 
     def compiled(self):
-        from ._chain_kernel import urdf_chain
+        from .kernel import urdf_chain
 
         return urdf_chain, self.encoded_options()
 
     def encoded_options(self) -> NDArray[np.float64]:
-        """The chain as the flat array :func:`._chain_kernel.urdf_chain` reads."""
+        """The chain as the flat array :func:`.kernel.urdf_chain` reads."""
         head = [len(self.records), TASK_CODES[self.option_values["task"]], *self._reference_point]
         body: list[float] = []
         names = self.design_names
