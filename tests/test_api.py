@@ -202,6 +202,19 @@ def test_a_malformed_answers_file_is_ignored(tmp_path, monkeypatch):
     assert json.loads(path.read_text()) == {"convert\n5 cm\nm": metres, "unit\ncm": True}
 
 
+def test_the_answers_file_is_bounded_and_a_forged_value_is_not_used(tmp_path, monkeypatch):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(units, "_MAX_ANSWERS", 3)
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    for magnitude in (1.0, 2.0, 3.0, 4.0):
+        assert units.convert_quantity(magnitude, "m", "cm") == 100 * magnitude
+    (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
+    assert json.loads(path.read_text()) == {"to\n4.0\nm\ncm": 400.0}  # started over at the bound
+    path.write_text('{"to\\n4.0\\nm\\ncm": NaN}')
+    monkeypatch.setattr(units, "_ANSWERS", units._Answers())
+    assert units.convert_quantity(4.0, "m", "cm") == 400.0  # Pint asked again, not NaN
+
+
 def test_one_formatter_of_named_values():
     from isoscale.formatting import format_values
 

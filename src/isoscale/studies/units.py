@@ -60,6 +60,11 @@ def _registry():
         return pint.UnitRegistry()
 
 
+# Each quantity a study writes is one answer: bound the file, whatever the studies read.
+_MAX_ANSWERS = 4096
+_ANSWERS_BYTES = 2_000_000
+
+
 class _Answers:
     """Pint's answers of earlier processes on this machine, read back without importing Pint.
 
@@ -78,17 +83,25 @@ class _Answers:
             self._answers = {}
             if self._path is not None:
                 # (a missing, unreadable or malformed file: Pint answers again and rewrites it)
+                from ..files import read_limited
+
                 with contextlib.suppress(OSError, ValueError):
-                    answers = json.loads(self._path.read_text(encoding="utf-8"))
+                    answers = json.loads(read_limited(self._path, "Pint answers file", _ANSWERS_BYTES))
                     if isinstance(answers, dict):
                         self._answers = answers
         return self._answers
 
     def get(self, *key: str) -> Any:
-        return self._load().get("\n".join(key))
+        answer = self._load().get("\n".join(key))
+        # A float read back must be a value Pint could have given (JSON also reads NaN and Infinity).
+        if isinstance(answer, float) and not math.isfinite(answer):
+            return None
+        return answer
 
     def put(self, value: Any, *key: str) -> None:
         answers = self._load()
+        if len(answers) >= _MAX_ANSWERS:  # a cache, not a log: it starts over rather than grow
+            answers.clear()
         answers["\n".join(key)] = value
         if self._path is not None:
             from ..files import write_atomic
