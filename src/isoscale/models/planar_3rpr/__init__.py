@@ -2,20 +2,15 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...numerics.scaling import Relation
 from ..base import Coordinate, MechanismGeometry, Model, columns
 from ..planar_serial import PLANAR_TASK
+from .triangle import _H
 
 __all__ = ["Planar3RPR"]
-
-# The paper's 0.866 (120 deg between attachment points): its one definition, which the kernel and
-# the enclosures import.
-_H = math.sqrt(3.0) / 2.0
 
 
 class Planar3RPR(Model):

@@ -8,7 +8,7 @@ from numba import njit
 
 from ...numerics import _interval_kernels as iv
 from .._geometry import DEG, ROUNDING, cosine_range, direction_range, leg_turn_range, sine_range
-from . import _H
+from .triangle import _H
 
 # The 3-RPR's base and platform points of leg i lie along the same directions: these angles,
 # and these unit points (the base points for l4 = 1).

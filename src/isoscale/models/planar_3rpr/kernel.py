@@ -9,7 +9,7 @@ import math
 
 from numba import njit
 
-from . import _H
+from .triangle import _H
 
 _DEG = math.pi / 180.0
 
