@@ -30,6 +30,7 @@ it (it sits above every layer).
 from __future__ import annotations
 
 import ast
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -230,10 +231,15 @@ def describe_circles(found: list[Import]) -> list[str]:
 # -- the package ------------------------------------------------------------------------------------
 
 TODAY = (
-    "today's code has two circles (models/_kernels.py <-> models/planar_3rpr.py, optimizers/culling.py "
-    "<-> optimizers/blocks.py) and arrows up (optimizers/checkpoint.py imports the package root; "
-    "certification imports optimizers._fused): issue 21 removes them; remove this xfail once merged"
+    "issue 21 removes today's circles (models/_kernels.py <-> models/planar_3rpr.py, optimizers/culling.py "
+    "<-> optimizers/blocks.py) and arrows up (optimizers/checkpoint.py -> the package root, certification -> "
+    "optimizers._fused): remove this xfail once it is merged"
 )
+
+
+@functools.cache
+def package_imports() -> list[Import]:
+    return imports()
 
 
 def test_every_module_has_a_layer():
@@ -243,13 +249,13 @@ def test_every_module_has_a_layer():
 
 @pytest.mark.xfail(reason=TODAY, strict=False)
 def test_no_module_imports_from_a_layer_above():
-    violations = layer_violations(imports())
+    violations = layer_violations(package_imports())
     assert not violations, "imports from a layer above the importer's:\n" + "\n".join(violations)
 
 
 @pytest.mark.xfail(reason=TODAY, strict=False)
 def test_no_import_circles():
-    found = describe_circles(imports())
+    found = describe_circles(package_imports())
     assert not found, "\n".join(found)
 
 
