@@ -175,6 +175,7 @@ def test_rr_mass_design_enclosure_holds_at_sampled_designs(branch):
     assert bounded > 100
 
 
+@pytest.mark.slow
 def test_gough_stewart_design_enclosure_holds_at_sampled_designs():
     rng = np.random.default_rng(8)
     model = get_model("gough-stewart")
@@ -195,6 +196,7 @@ def _tripod():
     return load_study(Path(__file__).resolve().parents[1] / "examples" / "tripod.toml")
 
 
+@pytest.mark.slow
 def test_ups_legs_design_enclosure_holds_at_sampled_designs():
     rng = np.random.default_rng(9)
     study = _tripod()
@@ -218,6 +220,7 @@ def test_ups_legs_design_enclosure_holds_at_sampled_designs():
     assert bounded > 300
 
 
+@pytest.mark.slow
 def test_delta_design_enclosure_holds_at_sampled_designs():
     rng = np.random.default_rng(10)
     model = get_model("delta")
@@ -293,6 +296,7 @@ def test_cells_match_exhaustive_search_on_random_rr_mass_problems(seed, branch):
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", range(2))
 def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     rng = np.random.default_rng(seed)
@@ -318,6 +322,7 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
 
 
+@pytest.mark.slow
 def test_cells_match_exhaustive_search_on_a_delta_robot():
     problem = DesignProblem(
         get_model("delta"),
@@ -338,6 +343,7 @@ def test_cells_match_exhaustive_search_on_a_delta_robot():
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
 
 
+@pytest.mark.slow
 def test_cells_match_exhaustive_search_on_the_tripod():
     problem = _tripod().problem()
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))

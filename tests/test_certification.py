@@ -160,6 +160,7 @@ def test_certify_over_a_box_holding_a_base_joint_on_the_command_line(tmp_path):
     assert certificate["lower"] == 0.0 < certificate["upper"] <= 1e-2 and certificate["cells"] < 10_000
 
 
+@pytest.mark.slow
 def test_certify_on_the_command_line(tmp_path, capsys):
     study = (EXAMPLES / "fig5a.toml").read_text()
     for old, new in (

@@ -50,6 +50,7 @@ def write_study(tmp_path, text, name="study.toml"):
     return path
 
 
+@pytest.mark.slow
 def test_a_task_space_scara_is_drawn_at_the_joints_reaching_the_pose(tmp_path, capsys):
     # (the bug: its task-space pose x, y, z was drawn as if it were the 4 joint values)
     study = write_study(tmp_path, SCARA)
@@ -136,6 +137,7 @@ def test_a_built_in_model_without_design_is_rated_as_given(tmp_path, capsys):
     assert "  design       one design: the study has no free parameter" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_study_whose_design_values_are_all_fixed_is_one_design(capsys):
     assert main(["optimize", str(EXAMPLES / "rrr-chain.toml"), "--quiet"]) == 0
     printed = capsys.readouterr().out
@@ -143,6 +145,7 @@ def test_a_study_whose_design_values_are_all_fixed_is_one_design(capsys):
     assert "  GII          0.1045" in printed
 
 
+@pytest.mark.slow
 def test_a_urdf_is_rated_as_shipped(tmp_path, capsys):
     pytest.importorskip("yourdfpy")
     urdf = (HERE / "data" / "planar_rrr.urdf").as_posix()

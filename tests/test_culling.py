@@ -272,6 +272,7 @@ print(evaluator.cached, sum(evaluator._kernel.stats.cache_hits.values()))
 """
 
 
+@pytest.mark.slow
 def test_a_users_kernel_importable_by_name_is_cached_on_disk_across_processes(tmp_path):
     import os
     import subprocess
@@ -316,6 +317,7 @@ def test_the_cached_entry_is_renamed_when_a_helper_of_the_kernel_changes(tmp_pat
     assert digest() != before  # an edited helper names a new entry: no stale cached code
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ToyRedundantArm", "ToyRedundantDrive"])
 def test_the_fused_pass_serves_non_square_and_larger_matrices(name):
     import user_models

@@ -19,6 +19,9 @@ from isoscale.optimizers import cull, exhaustive_search
 from isoscale.optimizers.checkpoint import CheckpointError
 from isoscale.studies import load_study, optimize_study
 
+# Slow: a Dask cluster of 2 worker processes, runs killed and resumed, Culling by blocks of fig5a and fig5d.
+pytestmark = pytest.mark.slow
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 WORKSPACE = {
     "x": Axis.from_num("x", -5, 5, 11),

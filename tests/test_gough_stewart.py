@@ -50,6 +50,7 @@ def test_inverse_jacobian_against_finite_differences_of_the_leg_lengths():
             np.testing.assert_allclose(matrix[:, 3 + j], numeric, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_the_compiled_kernel_and_the_numpy_model_agree():
     rng = np.random.default_rng(2)
     designs = np.array([DESIGN, [0.5, 0.4, 0.0, 0.0, 0.2, 1.2], [0.7, 0.2, 100.0, 10.0, 0.0, 1e30]])
@@ -139,6 +140,7 @@ def test_bad_hexapod_studies_name_the_key(edit, message):
         parse_study(data)
 
 
+@pytest.mark.slow
 def test_its_kernel_takes_the_cached_fused_pass():
     # The kernel names the math module, which has no Python source to hash: once this sent
     # every kernel using math directly to the uncached entry, compiled in each process.

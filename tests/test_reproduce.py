@@ -20,12 +20,14 @@ def report(tmp_path_factory):
     return folder, json.loads((folder / "results.json").read_text())
 
 
+@pytest.mark.slow
 def test_every_example_ran(report):
     _, document = report
     assert [e["name"] for e in document["examples"]] == list(EXAMPLES)
     assert document["mode"] == "quick"
 
 
+@pytest.mark.slow
 def test_every_check_is_within_tolerance(report):
     _, document = report
     failed = [
@@ -37,6 +39,7 @@ def test_every_check_is_within_tolerance(report):
     assert failed == []
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["fig5a", "fig5b", "fig5c", "fig5d", "eq42", "rpr"])
 def test_published_gii_from_optimisation(report, name):
     _, document = report
@@ -48,6 +51,7 @@ def test_published_gii_from_optimisation(report, name):
     assert row["designs"] > 10_000 and 0 < row["evaluations"] < row["brute_force_evaluations"]
 
 
+@pytest.mark.slow
 def test_table1_rows(report):
     _, document = report
     (example,) = [e for e in document["examples"] if e["name"] == "table1"]
@@ -62,6 +66,7 @@ def test_table1_rows(report):
         assert gii == pytest.approx(published.gii, abs=0.005)
 
 
+@pytest.mark.slow
 def test_curves(report):
     _, document = report
     sweeps = {e["name"]: e["sweep"]["points"] for e in document["examples"] if e["sweep"]}
@@ -77,6 +82,7 @@ def test_curves(report):
         assert radius == pytest.approx(point["value"] / CURVES["fig4"]["radius_ratio"], rel=0.25)
 
 
+@pytest.mark.slow
 def test_report_files(report):
     folder, document = report
     markdown = (folder / "REPORT.md").read_text()
@@ -107,6 +113,7 @@ def test_study_files_ship_with_the_package():
             assert study_data(example.sweep.study)["task"]["max"]
 
 
+@pytest.mark.slow
 def test_the_reports_time_is_the_consoles(tmp_path, capsys, monkeypatch):
     # REPORT.md once summed the examples' times (367 s) where the console timed the whole run,
     # figures included (386 s). A slow figure makes the two measurements differ by 2 s.
@@ -140,6 +147,7 @@ def test_unknown_example_is_a_usage_error(capsys, tmp_path):
     assert "did you mean" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_reproduced_sweep_shows_step_k_of_n(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "stderr", Terminal())
     assert main(["reproduce", "fig7", "--quick", "--progress", "--out", str(tmp_path)]) == 0

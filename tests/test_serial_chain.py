@@ -60,6 +60,7 @@ ROBOTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(ROBOTS))
 def test_jacobian_agrees_with_the_robotics_toolbox(name):
     make, convention = ROBOTS[name]
@@ -135,6 +136,7 @@ def test_task_rows_and_coordinates():
     assert [c.name for c in spatial.task_coordinates] == ["f_x", "f_y", "f_z", "tau_x", "tau_y", "tau_z"]
 
 
+@pytest.mark.slow
 def test_torque_point_gives_the_moments_about_it():
     # Joint torques for a wrench given as a force f and the torque tau_c about the point c:
     # directly, tau_p = tau_c + (c - p) x f at the tool point p, and J_p^T (f, tau_p).
@@ -220,6 +222,7 @@ def _rotation(rpy):
     return rz @ ry @ rx
 
 
+@pytest.mark.slow
 def test_inverse_kinematics_round_trip_of_a_spatial_arm():
     chain = SerialChain(PUMA_JOINTS, tool=[0, 0, 0.1], poses="task", seed=PUMA_SEED)
     joints = SerialChain(PUMA_JOINTS, tool=[0, 0, 0.1])
@@ -364,6 +367,7 @@ def test_the_papers_rpr_as_a_serial_chain_gives_the_planar_rpr_gii():
     assert reference == pytest.approx(published_designs()["rpr"].gii, abs=1e-3)
 
 
+@pytest.mark.slow
 def test_check_model_checks_the_kinematics_by_finite_differences(monkeypatch):
     from isoscale.testing import check_model
 

@@ -21,6 +21,7 @@ def _data(name):
         return tomllib.load(f)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CHAIN_EXAMPLES)
 def test_culling_finds_the_exhaustive_optimum_of_each_example(name):
     study = parse_study(_data(name))
@@ -172,6 +173,7 @@ def test_the_models_command_explains_the_contract(capsys):
         assert word in out
 
 
+@pytest.mark.slow
 def test_the_redundant_arm_uses_its_sixth_singular_value():
     study = parse_study(_data("redundant-7r"))
     evaluation = evaluate_study(study, {"upper": 0.3, "forearm": 0.4})
@@ -185,6 +187,7 @@ def test_the_redundant_arm_uses_its_sixth_singular_value():
     assert evaluation.gii == pytest.approx(s[..., 5].min() / s[..., 0].max(), rel=1e-10)
 
 
+@pytest.mark.slow
 def test_the_rrr_chain_study_gives_the_planar_rrr_gii_of_eq42():
     from isoscale.studies import load_study
 
@@ -268,6 +271,7 @@ def test_velocity_units_are_checked():
         parse_study(data)
 
 
+@pytest.mark.slow
 def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeypatch):
     from isoscale.cli import pictures
 
@@ -293,6 +297,7 @@ def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeyp
         assert message in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_readme_tables_of_chain_and_parallel_examples_are_what_they_give():
     import re
 

@@ -79,6 +79,7 @@ def test_leg_rows_against_finite_differences_of_the_leg_lengths():
         np.testing.assert_allclose(matrix, np.column_stack(numeric), atol=1e-8)
 
 
+@pytest.mark.slow
 def test_the_compiled_kernel_and_the_numpy_model_agree():
     rng = np.random.default_rng(6)
     designs = np.array([TRIPOD_DESIGN, [0.3, 0.1, 0.25, 0.0]])
@@ -107,6 +108,7 @@ def _hexapod_as_legs(design):
     return parse_study(data), parse_study(legs)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("design", [[0.6, 0.25, 0.0, 0.0], [0.7, 0.35, 30.0, 50.0], [0.45, 0.4, 110.0, 5.0]])
 def test_gough_stewart_written_as_ups_legs_gives_the_same_gii(design):
     gough, legs = _hexapod_as_legs(design)
@@ -217,6 +219,7 @@ def test_delta_motor_angles_close_the_forearms_on_the_elbow_out_branch():
     assert np.all(np.cos(arms["theta"]) >= np.cos(other) - 1e-12)
 
 
+@pytest.mark.slow
 def test_delta_compiled_kernel_and_numpy_agree():
     rng = np.random.default_rng(10)
     designs = np.array([DELTA, [0.15, 0.03, 0.25, 0.6], [0.3, 0.09, 0.2, 0.5]])
@@ -239,6 +242,7 @@ def test_delta_symmetry_by_hand():
         np.testing.assert_allclose(a, b, rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_delta_whose_forearm_cannot_reach_is_infeasible():
     study = parse_study(_data("delta"))
     values = {"base_radius": 0.2, "platform_radius": 0.05, "upper_arm": 0.3, "forearm": 0.6}
@@ -280,6 +284,7 @@ def test_delta_in_millimetres_gives_the_same_gii():
 
 
 # -- the examples, pictures and the command line -----------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["hexapod", "delta", "tripod"])
 def test_culling_finds_the_exhaustive_optimum_of_each_example(name):
     study = parse_study(_data(name))
@@ -290,6 +295,7 @@ def test_culling_finds_the_exhaustive_optimum_of_each_example(name):
     assert numpy_path.gii == pytest.approx(reference.fun, rel=1e-10)
 
 
+@pytest.mark.slow
 def test_an_end_a_parameter_cannot_pass_is_no_boundary_warning():
     result = cull(parse_study(_data("hexapod")).problem())
     assert result.x["base_spread"] == 0.0 and "base_spread" not in result.on_boundary
@@ -319,6 +325,7 @@ def test_spatial_geometry_of_legs_and_arms():
     assert not Delta().spatial_geometry(DELTA, [0.0, 0.0, -2.0]).reachable
 
 
+@pytest.mark.slow
 def test_plot_spatial_mechanism_draws_the_legs():
     matplotlib = pytest.importorskip("matplotlib")
     matplotlib.use("Agg")
@@ -350,6 +357,7 @@ def test_plot_spatial_mechanism_draws_the_legs():
         )
 
 
+@pytest.mark.slow
 def test_the_delta_example_on_the_command_line_draws_it(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     assert main(["optimize", str(EXAMPLES / "delta.toml"), "--quiet", "--plot", str(tmp_path)]) == 0
@@ -365,6 +373,7 @@ def test_the_models_command_explains_ups_legs(capsys):
         assert word in out
 
 
+@pytest.mark.slow
 def test_the_hexapod_isotropy_map_on_two_chosen_axes(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     args = ["optimize", str(EXAMPLES / "hexapod.toml"), "--quiet", "--plot", str(tmp_path)]

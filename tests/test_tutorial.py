@@ -25,6 +25,7 @@ def cases(rng):
     return designs, poses
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", [fivebar.FiveBar(), fivebar.CompiledFiveBar()])
 def test_both_versions_pass_check_model(model, cases):
     check_model(model, *cases)
@@ -50,6 +51,7 @@ def forget_module(monkeypatch, name):
     del sys.modules[name]
 
 
+@pytest.mark.slow
 def test_the_study_file_beside_its_module_optimises_and_draws(tmp_path, capsys, monkeypatch):
     out, pictures = tmp_path / "fivebar.json", tmp_path / "pictures"
     assert (
@@ -113,6 +115,7 @@ def install_as_pip_would(project, site):
         (site / f"{module}.py").write_text((EXAMPLES / f"{module}.py").read_text())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["fivebar", "fivebar:make_compiled"])
 def test_the_installed_plugin_serves_a_study_in_any_folder(name, tmp_path, monkeypatch, capsys):
     # the tutorial's pyproject.toml, as pip would install it (importlib.metadata reads the

@@ -28,6 +28,7 @@ def _rtb_robot(path):
         return rtb.Robot.URDF(str(path))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path, tip", [(MIXED, "flange"), (EXAMPLES / "arm.urdf", "flange")])
 def test_jacobian_agrees_with_the_robotics_toolbox(path, tip):
     chain = UrdfChain(path, "base_link", tip)
@@ -88,6 +89,7 @@ def _parse(data):
     return parse_study(data, source=str(EXAMPLES / "urdf-arm.toml"), folder=EXAMPLES)
 
 
+@pytest.mark.slow
 def test_culling_finds_the_exhaustive_optimum_of_the_example():
     problem = load_study(EXAMPLES / "urdf-arm.toml").problem()
     reference, result = exhaustive_search(problem), cull(problem)
@@ -213,6 +215,7 @@ def test_a_closed_loop_is_refused(tmp_path):
         UrdfChain(path, "a", "c")
 
 
+@pytest.mark.slow
 def test_urdf_chains_pass_check_model():
     from isoscale.testing import check_model
 
