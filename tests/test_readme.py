@@ -43,9 +43,13 @@ def fenced_blocks(path: Path = README) -> list[Block]:
 
 PYTHON_BLOCKS = [block for block in fenced_blocks() if block.language == "python"]
 PYTHON_IDS = [f"block{i}-line{b.line}" for i, b in enumerate(PYTHON_BLOCKS, start=1)]
+# A block that starts a Dask cluster (worker processes that load the kernels anew) is slow.
+PYTHON_PARAMS = [
+    pytest.param(b, marks=pytest.mark.slow) if "LocalCluster" in b.code else b for b in PYTHON_BLOCKS
+]
 
 
-@pytest.mark.parametrize("block", PYTHON_BLOCKS, ids=PYTHON_IDS)
+@pytest.mark.parametrize("block", PYTHON_PARAMS, ids=PYTHON_IDS)
 def test_python_block_runs(block: Block, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The block runs in a fresh namespace, in an empty folder (nothing lands in the repo)."""
     monkeypatch.chdir(tmp_path)
