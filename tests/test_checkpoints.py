@@ -381,7 +381,6 @@ print(problem.size, result.blocks, len(states), result.success, traced, peak)
 """
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(
     "per_axis, block_size, blocks",
     [(5623, 0, 953_394_014), (1000, 1000, 10**9)],  # 10^15 designs by 2^20; 10^12 by 1,000
