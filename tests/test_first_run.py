@@ -140,6 +140,7 @@ def test_the_fused_entry_is_generated_for_its_layout(tmp_path, monkeypatch):
     assert other is not entry and len(list(tmp_path.glob("isoscale_fused_*.py"))) == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cold", [True, False])
 def test_reproduce_says_it_compiles_first(cold, tmp_path, capsys, monkeypatch):
     from isoscale.optimizers import _fused
