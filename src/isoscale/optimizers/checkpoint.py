@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .._version import __version__
 from ..errors import InputError
 from ..files import write_atomic
 from ..problem import DesignProblem
@@ -51,8 +52,6 @@ def problem_fingerprint(problem: DesignProblem, options: dict[str, Any]) -> str:
     model without a kernel, its pickled state), the design space, workspace, scalings, fixed
     values, constraints, the ``options`` given and the isoscale version.
     """
-    from .. import __version__
-
     model = problem.model
     compiled = model.compiled()
     if compiled is not None:
