@@ -22,6 +22,7 @@ from bench_culling import fig5a  # this script's folder is on the path
 from common import machine
 
 from isoscale.optimizers import CellCulling, cell_culling
+from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
 from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.optimizers.progress import Progress
 
@@ -43,9 +44,9 @@ def main() -> None:
     problem, _ = fig5a(False)
     solver = CellCulling(problem)
     evaluator = PairEvaluator(problem, compiled=True)
-    stats = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
-    probes = solver.culling._start(evaluator, Progress(False), stats)
-    gii = stats["best"][0]
+    state = RunState()
+    probes = CullingEngine(problem, evaluator, Rounds()).start(state)
+    gii = state.incumbent[0]
     solver._search(probes, gii)  # compiled and warm
     search: dict[bool, list[float]] = {False: [], True: []}
     whole: dict[bool, list[float]] = {False: [], True: []}

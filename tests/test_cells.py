@@ -11,8 +11,8 @@ from isoscale.cli.main import main
 from isoscale.grids import Axis
 from isoscale.optimizers import CellCulling, cell_culling, exhaustive_search, optimize
 from isoscale.optimizers.cells import has_design_enclosure
+from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
 from isoscale.optimizers.evaluator import PairEvaluator
-from isoscale.optimizers.progress import Progress
 from isoscale.problem import DesignProblem
 
 WORKSPACE = {
@@ -380,8 +380,7 @@ def _pruned_cells(problem, threshold):
     """The cells a search against ``threshold`` prunes, with their bounds, and the GII of every design."""
     solver = CellCulling(problem)
     evaluator = PairEvaluator(problem, compiled=True)
-    stats = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
-    probes = solver.culling._start(evaluator, Progress(False), stats)
+    probes = CullingEngine(problem, evaluator, Rounds()).start(RunState())
     solver._search(probes, threshold, trace=100_000)
     gii = evaluator.global_isotropy(np.arange(problem.size)).gii.reshape(problem.design_space.shape)
     return solver.pruned_cells, gii

@@ -12,7 +12,7 @@ from terminal import Terminal, screen
 
 from isoscale import get_model
 from isoscale.grids import Axis, Grid
-from isoscale.optimizers import Culling, cull, culling, exhaustive_search
+from isoscale.optimizers import Culling, cull, engine, exhaustive_search
 from isoscale.problem import DesignProblem
 from isoscale.reproduction import published_designs
 
@@ -109,7 +109,7 @@ def test_culling_with_prepass_matches_exhaustive_search(problem):
     except ValueError:
         return
     # Make even these small problems take the coarse pre-pass.
-    with mock.patch.object(culling, "_PREPASS_MIN_DESIGNS", 4):
+    with mock.patch.object(engine, "_PREPASS_MIN_DESIGNS", 4):
         assert_same_optimum(reference, cull(problem))
 
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-__all__ = ["Callback", "IntermediateResult", "Stopped", "notify"]
+from ..problem import DesignProblem
+
+__all__ = ["Callback", "IntermediateResult", "Stopped", "check_problem", "notify"]
 
 
 @dataclass(frozen=True)
@@ -49,3 +51,10 @@ def notify(callback: Callback, state: IntermediateResult) -> None:
         callback(state)
     except StopIteration:
         raise Stopped from None
+
+
+def check_problem(problem: object) -> DesignProblem:
+    """``problem``, checked to be a :class:`~isoscale.problem.DesignProblem` (every optimiser's first argument)."""
+    if not isinstance(problem, DesignProblem):
+        raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
+    return problem

@@ -16,23 +16,22 @@ from __future__ import annotations
 import asyncio
 import uuid
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..problem import DesignProblem
 from .base import IntermediateResult, notify
 from .checkpoint import Checkpoint, CheckpointError, check_run, problem_fingerprint
-from .evaluator import PairEvaluator
-from .progress import Progress
-
-if TYPE_CHECKING:
-    from .culling import Culling
+from .engine import CullingEngine, Rounds, RunState
+from .evaluator import DesignRecord, PairEvaluator
 
 __all__ = [
     "DEFAULT_BLOCK_SIZE",
     "WORKER_CONFIG",
+    "BlockOptions",
     "BlockRun",
     "CheckpointRun",
     "SchedulerLost",
@@ -108,9 +107,45 @@ class CheckpointRun:
         return self.checkpoint.path
 
 
-def _better(a: tuple[float, int], b: tuple[float, int]) -> tuple[float, int]:
-    """The better of two (GII, flat index) pairs: greater GII, ties to the lower index."""
-    return a if a[0] > b[0] or (a[0] == b[0] and a[1] < b[1]) else b
+@dataclass(frozen=True)
+class BlockOptions:
+    """The block runner's options, checked when given (see :class:`~isoscale.optimizers.Culling`).
+
+    Attributes
+    ----------
+    client : distributed.Client or None
+        Run the blocks on its cluster.
+    checkpoint : str, Path, CheckpointRun or None
+        Record the finished blocks there.
+    block_size : int or None
+        Designs per block (None: :data:`DEFAULT_BLOCK_SIZE`).
+    checkpoint_interval : float
+        Seconds between writes of the checkpoint.
+    """
+
+    client: Any = None
+    checkpoint: str | Path | CheckpointRun | None = None
+    block_size: int | None = None
+    checkpoint_interval: float = 2.0
+
+    def __post_init__(self) -> None:
+        size = self.block_size
+        if size is not None and (isinstance(size, bool) or int(size) < 1):
+            raise ValueError(f"block_size must be a positive number of designs, got {size!r}")
+        if not float(self.checkpoint_interval) >= 0:
+            raise ValueError(
+                f"checkpoint_interval must be a number of seconds >= 0, got {self.checkpoint_interval!r}"
+            )
+
+    @property
+    def wanted(self) -> bool:
+        """Whether the run goes by blocks: on a cluster, or with a checkpoint."""
+        return self.client is not None or self.checkpoint is not None
+
+    @property
+    def size(self) -> int:
+        """Designs per block."""
+        return DEFAULT_BLOCK_SIZE if self.block_size is None else int(self.block_size)
 
 
 # One evaluator per problem per process: a Dask worker keeps the scattered problem, so the
@@ -127,6 +162,27 @@ def _evaluator(problem: DesignProblem, compiled: bool | None) -> PairEvaluator:
     return _EVALUATORS[key][1]
 
 
+def _cull(
+    engine: CullingEngine, block: int, start: int, stop: int, best: tuple[float, int], probes: list[int]
+) -> tuple[dict[str, Any], DesignRecord | None]:
+    """Cull block ``block`` (designs ``start <= index < stop``) with ``engine`` against ``best``:
+    its result (see :func:`cull_block`) and, if it found a better design, that design's record."""
+    before = engine.evaluator.evaluations
+    state = RunState(best=(float(best[0]), int(best[1])))
+    engine.cull_range(state, start, stop, list(probes))
+    # The incumbent is raised only by a design of the block that beats it.
+    own = state.incumbent != tuple(best)
+    result = {
+        "block": block,
+        "best": [float(state.incumbent[0]), int(state.incumbent[1])] if own else None,
+        "evaluations": engine.evaluator.evaluations - before,
+        "candidates": state.candidates,
+        "iterations": state.iterations,
+        "survivors": state.survivors[0],
+    }
+    return result, state.record if own else None
+
+
 def cull_block(
     problem: DesignProblem,
     block: int,
@@ -134,9 +190,11 @@ def cull_block(
     stop: int,
     best: tuple[float, int],
     probes: list[int],
-    options: dict[str, Any],
+    rounds: Rounds,
+    threads: int | None = None,
 ) -> dict[str, Any]:
-    """Cull designs ``start <= index < stop`` against the incumbent ``best`` (a Dask task).
+    """Cull designs ``start <= index < stop`` against the incumbent ``best`` (a Dask task), on
+    ``threads`` cores of the calling thread (None: as they are).
 
     Returns
     -------
@@ -147,96 +205,90 @@ def cull_block(
     """
     import numba
 
-    from .culling import Culling
-
-    options = dict(options)
-    threads = options.pop("threads", None)
-    solver = Culling(problem, **options)
-    evaluator = _evaluator(problem, solver.compiled)
-    before = evaluator.evaluations
-    stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "best": tuple(best)}
+    engine = CullingEngine(problem, _evaluator(problem, rounds.compiled), rounds, prepass=False)
     previous = numba.get_num_threads()
     if threads is not None:  # per calling thread: each worker thread runs its block on `threads` cores
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
     try:
-        solver._cull_range(evaluator, start, stop, list(probes), Progress(False), stats)
+        return _cull(engine, block, start, stop, best, probes)[0]
     finally:
         numba.set_num_threads(previous)
-    # The incumbent is raised only by a design of the block that beats it.
-    own = stats["best"] != tuple(best)
-    return {
-        "block": block,
-        "best": [float(stats["best"][0]), int(stats["best"][1])] if own else None,
-        "evaluations": evaluator.evaluations - before,
-        "candidates": stats["candidates"],
-        "iterations": stats["iterations"],
-        "survivors": stats["survivors"][0],
-    }
 
 
 class BlockRun:
-    """Culling block by block for :class:`~isoscale.optimizers.Culling` (``client`` or ``checkpoint``).
+    """Culling block by block (a ``client`` or a ``checkpoint``): the pre-pass and the first
+    candidate with the run's ``engine``, then every block against the incumbent of its start.
 
     Parameters
     ----------
-    solver : Culling
-    client : distributed.Client or None
-        Run the blocks on its cluster; None: one after the other in this process.
+    engine : CullingEngine
+        The run's: its problem, evaluator, rounds, display and callback.
+    options : BlockOptions
     checkpoint : CheckpointRun or None
-    block_size : int
+        The record of ``options.checkpoint``.
     """
 
     def __init__(
-        self, solver: Culling, client: Any, checkpoint: CheckpointRun | None, block_size: int
+        self, engine: CullingEngine, options: BlockOptions, checkpoint: CheckpointRun | None
     ) -> None:
-        self.solver = solver
-        self.problem = solver.problem
-        self.client = client
+        self.engine = engine
+        self.problem = engine.problem
+        self.client = options.client
         self.checkpoint = checkpoint
-        self.block_size = int(block_size)
+        self.block_size = options.size
         self.blocks = -(-self.problem.size // self.block_size)  # exact beyond 2**53 designs
 
-    def run(self, evaluator: PairEvaluator, display: Progress, stats: dict[str, Any]) -> None:
-        """Fill ``stats`` as :meth:`Culling._run` does, plus ``blocks``, ``resumed`` and the
+    def run(self, state: RunState) -> None:
+        """Fill ``state`` as :meth:`CullingEngine.run` does, with ``blocks``, ``resumed`` and the
         evaluations made by the blocks (``block_evaluations``)."""
+        evaluator = self.engine.evaluator
         record = self.checkpoint.record if self.checkpoint is not None else {"start": None, "blocks": {}}
         if self.checkpoint is not None:  # before anything runs or is written: a refused file stays as it is
             self._verify(record)
         if record["start"] is None:
-            probes = self.solver._start(evaluator, display, stats)
+            probes = self.engine.start(state)
             record["start"] = {
-                "best": list(stats["best"]),
+                "best": list(state.incumbent),
                 "probes": probes,
-                "evaluations": evaluator.evaluations + stats["prepass_evaluations"],
-                "candidates": stats["candidates"],
+                "evaluations": evaluator.evaluations + state.prepass_evaluations,
+                "candidates": state.candidates,
             }
             self._save(force=True)
         else:  # resumed: the pre-pass and the first candidate as recorded
             start = record["start"]
             probes = [int(p) for p in start["probes"]]
-            stats["best"] = (float(start["best"][0]), int(start["best"][1]))
-            stats["prepass_evaluations"] += int(start["evaluations"])
-            stats["candidates"] += int(start["candidates"])
+            state.best = (float(start["best"][0]), int(start["best"][1]))
+            state.prepass_evaluations += int(start["evaluations"])
+            state.candidates += int(start["candidates"])
         finished: dict[str, Any] = record["blocks"]
-        stats.update(blocks=self.blocks, resumed=len(finished), block_evaluations=0, survivors=[0])
+        state.blocks, state.resumed, state.block_evaluations, state.survivors = (
+            self.blocks,
+            len(finished),
+            0,
+            [0],
+        )
         for result in finished.values():
-            self._merge(result, stats)
+            self._merge(result, state)
         # Lazily: memory independent of the number of blocks (10^9 blocks of a 10^12-design grid).
         pending = (k for k in range(self.blocks) if str(k) not in finished)
 
-        def finish(result: dict[str, Any]) -> None:
+        def finish(result: dict[str, Any], found: DesignRecord | None = None) -> None:
             finished[str(result["block"])] = result
-            self._merge(result, stats)
+            self._merge(result, state, found)
             self._save()
-            self._report(display, stats, len(finished))
+            self._report(state, len(finished))
 
         try:
             if self.client is None:
+                # The blocks share the run's compiled pass, their evaluations counted apart.
+                engine = CullingEngine(
+                    self.problem, evaluator.counting_apart(), self.engine.rounds, prepass=False
+                )
                 for k in pending:
                     start, stop = self._range(k)
-                    finish(cull_block(self.problem, k, start, stop, stats["best"], probes, self._options()))
+                    finish(*_cull(engine, k, start, stop, state.incumbent, probes))
             else:
-                self._on_cluster(pending, probes, stats, finish)
+                self._on_cluster(pending, probes, state, finish)
         finally:
             self._save(force=True)
 
@@ -278,7 +330,7 @@ class BlockRun:
     def _reevaluate(self, claims: list[tuple[str, float, int]], where: str) -> None:
         """Evaluate every claimed design again: it must satisfy the constraints and rate its GII
         to :data:`CLAIM_TOLERANCE` (one design per finished block that improved, and the start)."""
-        evaluator = _evaluator(self.problem, self.solver.compiled)  # not counted in the run's nfev
+        evaluator = self.engine.evaluator.counting_apart()  # not counted in the run's nfev
         for first in range(0, len(claims), _CLAIMS_PER_PASS):
             chunk = claims[first : first + _CLAIMS_PER_PASS]
             indices = np.array([index for _, _, index in chunk], dtype=np.int64)
@@ -303,42 +355,39 @@ class BlockRun:
         start = block * self.block_size
         return start, min(start + self.block_size, self.problem.size)
 
-    def _options(self) -> dict[str, Any]:
-        """What a block's solver needs: the rounds' settings, not the run's."""
-        return self.solver.round_settings() | {"prepass": False}
-
-    def _merge(self, result: dict[str, Any], stats: dict[str, Any]) -> None:
+    def _merge(self, result: dict[str, Any], state: RunState, found: DesignRecord | None = None) -> None:
+        """Add a block's ``result`` (and the record of the design it ``found``, if known) to ``state``."""
         if result["best"] is not None:  # None: nothing in the block beat its incumbent
-            stats["best"] = _better((float(result["best"][0]), int(result["best"][1])), stats["best"])
-        stats["block_evaluations"] += int(result["evaluations"])
-        stats["candidates"] += int(result["candidates"])
-        stats["iterations"] += int(result["iterations"])
-        stats["survivors"][0] += int(result["survivors"])
+            state.offer(float(result["best"][0]), int(result["best"][1]), found)
+        state.block_evaluations += int(result["evaluations"])
+        state.candidates += int(result["candidates"])
+        state.iterations += int(result["iterations"])
+        state.survivors[0] += int(result["survivors"])
 
     def _save(self, force: bool = False) -> None:
         if self.checkpoint is not None:
             self.checkpoint.save(force)
 
-    def _report(self, display: Progress, stats: dict[str, Any], done: int) -> None:
+    def _report(self, state: RunState, done: int) -> None:
         scanned = min(done * self.block_size, self.problem.size)  # about: blocks finish in any order
         pairs = max(1, scanned * self.problem.workspace.size)
-        pruned = 100 * (1 - min(1.0, stats["block_evaluations"] / pairs))
-        display.update(
+        pruned = 100 * (1 - min(1.0, state.block_evaluations / pairs))
+        gii, index = state.incumbent
+        self.engine.display.update(
             f"culling: blocks {done:,}/{self.blocks:,}, {pruned:.2f} % of pairs pruned",
             fraction=done / self.blocks,
-            best=stats["best"][0],
+            best=gii,
         )
-        if self.solver.callback is not None:
-            gii, index = stats["best"]
-            nfev = stats["prepass_evaluations"] + stats["block_evaluations"]
-            state = IntermediateResult(self.problem.params(index), gii, index, done, nfev, None)
-            notify(self.solver.callback, state)
+        callback = self.engine.callback
+        if callback is not None:
+            nfev = state.prepass_evaluations + state.block_evaluations
+            notify(callback, IntermediateResult(self.problem.params(index), gii, index, done, nfev, None))
 
     def _on_cluster(
         self,
         pending: Iterator[int],
         probes: list[int],
-        stats: dict[str, Any],
+        state: RunState,
         finish: Callable[[dict[str, Any]], None],
     ) -> None:
         from distributed import as_completed
@@ -346,7 +395,7 @@ class BlockRun:
         client = self.client
         # One core per block: a worker's tasks run on its threads side by side, and a worker
         # process that imported Numba before its environment was set would use every core.
-        options, run = self._options() | {"threads": 1}, uuid.uuid4().hex[:12]
+        rounds, run = self.engine.rounds, uuid.uuid4().hex[:12]
         try:
             [problem] = client.scatter([self.problem], broadcast=True, hash=False)
             workers = max(1, sum(client.nthreads().values()))
@@ -366,9 +415,10 @@ class BlockRun:
                         block,
                         start,
                         stop,
-                        stats["best"],
+                        state.incumbent,
                         probes,
-                        options,
+                        rounds,
+                        1,
                         key=f"isoscale-block-{run}-{block}",
                         retries=2,
                     )

@@ -24,8 +24,9 @@ from numpy.typing import NDArray
 from ..models.base import Model
 from ..numerics.scaling import Relation
 from ..problem import DesignProblem
-from .base import Callback, Stopped
-from .culling import Culling, NoAllowedDesign
+from .base import Callback, Stopped, check_problem
+from .culling import Culling, refuse_culling_options
+from .engine import CullingEngine, NoAllowedDesign, Rounds, RunState, run_result
 from .evaluator import CELLS_COMPILE_SECONDS, PairEvaluator, announce_compiling
 from .progress import Progress, percent
 from .result import OptimizeResult, no_allowed_design_result
@@ -73,6 +74,9 @@ class CellCulling:
     prepass, max_candidates, chunk_size, progress, callback
         As for :class:`Culling`; the progress display shows the fraction of the design space
         decided as the cells are searched, then as Culling decides the designs they leave.
+    **culling_options
+        Options of per-design Culling only (``client``, ``checkpoint``, ``paper``, ...): taken
+        at their defaults, which ask for nothing; any other value is a ValueError.
     """
 
     def __init__(
@@ -86,65 +90,76 @@ class CellCulling:
         chunk_size: int = 1 << 20,
         progress: bool | Progress = False,
         callback: Callback | None = None,
+        **culling_options: Any,
     ) -> None:
         for name, value in (("cell_poses", cell_poses), ("leaf_poses", leaf_poses)):
             if isinstance(value, bool) or int(value) < 1:
                 raise ValueError(f"{name} must be a positive number of poses, got {value!r}")
-        self.culling = Culling(
-            problem,
-            prepass=prepass,
-            max_candidates=max_candidates,
-            chunk_size=chunk_size,
-            progress=progress,
-            callback=callback,
-        )
-        self.problem = problem
+        refuse_culling_options("cells", culling_options)
+        self.problem = check_problem(problem)
+        self.rounds = Rounds.checked(max_candidates, chunk_size)
+        self.prepass = prepass
         self.cell_poses = int(cell_poses)
         self.leaf_poses = int(leaf_poses)
         self.progress = progress
+        self.callback = callback
 
     def solve(self) -> OptimizeResult:
         """Run to the end (or until the callback stops it) and return the optimum."""
-        if not has_design_enclosure(self.problem):
-            result = self.culling.solve()
-            result.method = f"culling (model {self.problem.model.name!r} has no design enclosure for cells)"
+        problem = self.problem
+        if not has_design_enclosure(problem):
+            result = Culling(
+                problem,
+                prepass=self.prepass,
+                max_candidates=self.rounds.max_candidates,
+                chunk_size=self.rounds.chunk_size,
+                progress=self.progress,
+                callback=self.callback,
+            ).solve()
+            result.method = f"culling (model {problem.model.name!r} has no design enclosure for cells)"
             return result
-        start = time.perf_counter()
-        culling = self.culling
-        evaluator = PairEvaluator(self.problem, compiled=True)
+        started = time.perf_counter()
+        evaluator = PairEvaluator(problem, compiled=True)
         display = Progress.of(self.progress)
-        stats: dict[str, Any] = {"iterations": 0, "candidates": 0, "survivors": [], "prepass_evaluations": 0}
+        engine = CullingEngine(
+            problem, evaluator, self.rounds, prepass=self.prepass, display=display, callback=self.callback
+        )
+        state = RunState()
         stopped = False
         try:
             loading = time.perf_counter()
             search, _ = self._entry()
             kernels = [*evaluator.kernels(), (search, CELLS_COMPILE_SECONDS)]
-            announce_compiling(display, self.problem.model.name, kernels)
+            announce_compiling(display, problem.model.name, kernels)
             pass_seconds = evaluator.load()
-            self._search([], 0.0, dry=True)  # load (or compile) the search with the run's types
-            # (the pass's own loading is in evaluator.load_seconds)
-            stats["load_seconds"] = time.perf_counter() - loading - pass_seconds
-            probes = culling._start(evaluator, display, stats)
+            # Load (or compile) the search with the run's types (the pass's own loading is in
+            # evaluator.load_seconds).
+            self._search([], 0.0, dry=True, fused=evaluator.fused)
+            state.load_seconds = time.perf_counter() - loading - pass_seconds
+            probes = engine.start(state)
             with display.stage("cells"):
-                blocks, search = self._search(probes, stats["best"][0], display=display)
-            stats["interval_evaluations"], stats["cell_evaluations"] = search
+                blocks, counts = self._search(
+                    probes, state.incumbent[0], display=display, fused=evaluator.fused
+                )
+            state.interval_evaluations, state.cell_evaluations = counts
             left = sum(block.size for block in blocks)
-            culling.cull_designs(evaluator, blocks, probes, display, stats, decided=self.problem.size - left)
+            engine.cull_designs(state, blocks, probes, decided=problem.size - left)
         except NoAllowedDesign:
             return no_allowed_design_result(
-                self.problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - start, method="cells"
+                problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - started, method="cells"
             )
         except Stopped:
             stopped = True
         finally:
             display.close()
-        return culling.result(
+        return run_result(
+            problem,
             evaluator,
-            stats,
-            start,
+            state,
+            started,
             stopped,
             "cells",
-            interval_evaluations=stats.get("interval_evaluations", 0),
+            interval_evaluations=state.interval_evaluations,
         )
 
     def _entry(self) -> tuple[Any, bool]:
@@ -164,12 +179,14 @@ class CellCulling:
         trace: int = 0,
         display: Progress | None = None,
         dry: bool = False,
+        fused: Any = None,
     ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
         """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
         increasing blocks) and the (interval, point) evaluations it made. With ``trace``, the
         first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests);
         an enabled ``display`` shows the fraction of the design space decided. ``dry`` searches
-        no cell: it only loads (or compiles) the search for these types."""
+        no cell: it only loads (or compiles) the search for these types. ``fused``: the
+        problem's :class:`~._fused.FusedProblem` (the run evaluator's; default: built here)."""
         import numba
 
         from . import _fused
@@ -177,7 +194,7 @@ class CellCulling:
         problem = self.problem
         model = problem.model
         kernel, options = model.compiled()  # type: ignore[misc]
-        fused = _fused.fused_problem(problem)
+        fused = fused if fused is not None else _fused.fused_problem(problem)
         shape = np.array(normalized_shape(problem), dtype=np.int64)
         # One-design cells are evaluated in the search where the closed forms serve (2 x 2,
         # 3 x 3); larger ones go to the batch kernels of Culling, as do all where constraints
@@ -227,7 +244,7 @@ class CellCulling:
         # A root whose survivors overflowed: all its designs go to Culling.
         kept += [box_designs(problem, roots_lo[k], roots_hi[k]) for k in np.flatnonzero(counts < 0)]
         designs = np.unique(np.concatenate(kept)) if kept else np.zeros(0, dtype=np.int64)
-        step = self.culling.chunk_size
+        step = self.rounds.chunk_size
         blocks = [designs[i : i + step] for i in range(0, designs.size, step)]
         return blocks, (int(tallies[:, 0].sum()), int(tallies[:, 1].sum()))
 

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..evaluation import pose_singular_values
-from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes
+from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes, local_isotropy
 from ..numerics.scaling import Relation, joint_scaling
 from ..numerics.singular_values import COMPILED_MAX_SIZE, extreme_singular_values
 from ..problem import DesignProblem
@@ -18,7 +20,14 @@ from ..problem import DesignProblem
 if TYPE_CHECKING:
     from .progress import Progress
 
-__all__ = ["PairEvaluator", "announce_compiling", "bound_ratio", "may_beat"]
+__all__ = [
+    "DesignRecord",
+    "PairEvaluator",
+    "WorkspaceValues",
+    "announce_compiling",
+    "bound_ratio",
+    "may_beat",
+]
 
 # Pairs per NumPy chunk: bounds the temporary (pairs, n, m) arrays of the fallback.
 _NUMPY_CHUNK = 1 << 16
@@ -28,6 +37,45 @@ _COMPILED_BLOCK_ENTRIES = 9 << 15
 # an idle 2-core machine): what the line before compiling and validate's estimate say.
 _FUSED_COMPILE_SECONDS = 8.0
 CELLS_COMPILE_SECONDS = 25.0
+
+
+@dataclass(frozen=True)
+class DesignRecord:
+    """One design's extreme singular values at every workspace pose: its whole record.
+
+    Attributes
+    ----------
+    index : int
+        Its flat index in the design space.
+    sigma_min, sigma_max : ndarray, shape (n_poses,)
+    valid : ndarray of bool, shape (n_poses,)
+    """
+
+    index: int
+    sigma_min: NDArray[np.float64]
+    sigma_max: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+
+    def isotropy(self) -> GlobalIsotropy:
+        """Its GII and extremes, batch shape (1,): as :meth:`PairEvaluator.global_isotropy` gives them."""
+        return isotropy_from_extremes(self.sigma_min[None], self.sigma_max[None], self.valid[None])
+
+    def local_isotropy(self) -> NDArray[np.float64]:
+        """``sigma_min / sigma_max`` at each pose, 0 where invalid (as an isotropy map draws it)."""
+        return np.where(self.valid, local_isotropy(self.sigma_min, self.sigma_max), 0.0)
+
+
+@dataclass(frozen=True)
+class WorkspaceValues:
+    """Designs' extreme singular values at every workspace pose, shape (k, n_poses) each."""
+
+    sigma_min: NDArray[np.float64]
+    sigma_max: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+
+    def row(self, k: int, index: int) -> DesignRecord:
+        """Design ``k`` of the batch (flat index ``index``), copied out of it."""
+        return DesignRecord(index, self.sigma_min[k].copy(), self.sigma_max[k].copy(), self.valid[k].copy())
 
 
 class PairEvaluator:
@@ -49,6 +97,9 @@ class PairEvaluator:
         Whether that pass is cached on disk (every kernel importable by name).
     load_seconds : float
         Seconds spent finding the compiled pass and, in :meth:`load`, loading (or compiling) it.
+    fused : FusedProblem or None
+        The problem's arrays for the compiled passes (:func:`._fused.fused_problem`), built once
+        per evaluator: the cell search takes them too. None on the NumPy path.
     """
 
     def __init__(self, problem: DesignProblem, *, compiled: bool | None = None) -> None:
@@ -59,15 +110,15 @@ class PairEvaluator:
         n, m = len(model.task_coordinates), len(model.actuator_coordinates)
         kernel = model.compiled() if compiled is not False else None
         self.compiled = kernel is not None and max(n, m) <= COMPILED_MAX_SIZE
+        self.fused: Any = None
         if compiled and not self.compiled:
             raise ValueError(f"model {model.name!r} has no compiled kernel for a {n} x {m} matrix")
         if self.compiled:
             assert kernel is not None  # self.compiled implies a kernel
             from . import _fused
 
-            self._fused = _fused
             # The generated entry point binds the kernel itself; the uncached one takes it first.
-            fused = _fused.fused_problem(problem)
+            self.fused = fused = _fused.fused_problem(problem)
             layout = _fused.fused_layout(fused)
             self._kernel, self.cached = _fused.kernel_for(kernel[0], layout)
             options = np.asarray(kernel[1], dtype=np.float64)
@@ -76,6 +127,13 @@ class PairEvaluator:
             self._normalized_shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
         self._poses = np.ascontiguousarray(problem.poses)
         self.load_seconds = time.perf_counter() - start
+
+    def counting_apart(self) -> PairEvaluator:
+        """This evaluator (its compiled pass, its problem's arrays) with a count of its own,
+        from 0: for work counted apart from the run's, such as a block of designs."""
+        other = copy.copy(self)
+        other.evaluations = 0
+        return other
 
     def kernels(self) -> list[tuple[Callable[..., Any], float]]:
         """The compiled functions the pass calls, each with about how long it takes to compile
@@ -139,8 +197,13 @@ class PairEvaluator:
 
     def global_isotropy(self, design_indices: NDArray[np.int64]) -> GlobalIsotropy:
         """The GII of each design over the whole workspace, batch shape (k,)."""
+        return self.over_workspace(design_indices)[0]
+
+    def over_workspace(self, design_indices: NDArray[np.int64]) -> tuple[GlobalIsotropy, WorkspaceValues]:
+        """The GII of each design over the whole workspace (batch shape (k,)) and the values it
+        comes from, from which a design's record is kept without evaluating it again."""
         smin, smax, valid = self.at_poses(design_indices, np.arange(len(self._poses)))
-        return isotropy_from_extremes(smin, smax, valid)
+        return isotropy_from_extremes(smin, smax, valid), WorkspaceValues(smin, smax, valid)
 
     def _numpy_at_poses(
         self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]

@@ -8,8 +8,9 @@ from typing import Any
 import numpy as np
 
 from ..problem import DesignProblem
-from .base import Callback, IntermediateResult, Stopped, notify
-from .evaluator import PairEvaluator, announce_compiling
+from .base import Callback, IntermediateResult, Stopped, check_problem, notify
+from .culling import refuse_culling_options
+from .evaluator import DesignRecord, PairEvaluator, announce_compiling
 from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
 
@@ -40,6 +41,9 @@ class ExhaustiveSearch:
         :class:`~isoscale.optimizers.base.IntermediateResult`); raising
         ``StopIteration`` ends the run with the best design so far and
         ``success=False``.
+    **culling_options
+        Options of per-design Culling only (``client``, ``checkpoint``, ``paper``, ...): taken
+        at their defaults, which ask for nothing; any other value is a ValueError.
     """
 
     def __init__(
@@ -51,12 +55,12 @@ class ExhaustiveSearch:
         compiled: bool | None = None,
         stop_after: int | None = None,
         callback: Callback | None = None,
+        **culling_options: Any,
     ) -> None:
-        if not isinstance(problem, DesignProblem):
-            raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
+        refuse_culling_options("exhaustive", culling_options)
+        self.problem = check_problem(problem)
         if int(chunk_size) < 1:
             raise ValueError(f"chunk_size must be at least 1, got {chunk_size!r}")
-        self.problem = problem
         self.chunk_size = int(chunk_size)
         self.progress = progress
         self.compiled = compiled
@@ -73,16 +77,18 @@ class ExhaustiveSearch:
         evaluator.load()
         size = problem.size if self.stop_after is None else min(problem.size, int(self.stop_after))
         best_index, best_gii, iterations, stopped = -1, -np.inf, 0, False
+        record: DesignRecord | None = None  # the best design's, from its chunk
         try:
             for first in range(0, size, self.chunk_size):
                 indices = np.arange(first, min(first + self.chunk_size, size), dtype=np.int64)
                 indices = indices[problem.satisfies_constraints(indices)]
                 iterations += 1
                 if indices.size:
-                    gii = evaluator.global_isotropy(indices).gii
-                    k = int(np.argmax(gii))  # first of equal maxima: the lowest index
-                    if gii[k] > best_gii:
-                        best_index, best_gii = int(indices[k]), float(gii[k])
+                    isotropy, values = evaluator.over_workspace(indices)
+                    k = int(np.argmax(isotropy.gii))  # first of equal maxima: the lowest index
+                    if isotropy.gii[k] > best_gii:
+                        best_index, best_gii = int(indices[k]), float(isotropy.gii[k])
+                        record = values.row(k, best_index)
                 done = min(first + self.chunk_size, size)
                 display.update(
                     f"exhaustive: {percent(done / size)} of designs ({done:,}/{size:,})",
@@ -107,10 +113,16 @@ class ExhaustiveSearch:
             "load_seconds": evaluator.load_seconds,
             "method": "exhaustive",
         }
-        if best_index < 0:
+        if record is None:
             return no_allowed_design_result(problem, **stats)
-        isotropy = evaluator.global_isotropy(np.array([best_index]))
-        result = best_design_result(problem, isotropy, best_index, analyse_infeasible=not stopped, **stats)
+        result = best_design_result(
+            problem,
+            record.isotropy(),
+            best_index,
+            analyse_infeasible=not stopped,
+            local_isotropy=record.local_isotropy(),
+            **stats,
+        )
         return stopped_by_callback(result) if stopped else result
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..evaluation import RatedDesign
 from ..numerics.isotropy import STATUS_MESSAGES, UNREACHABLE
@@ -74,6 +75,10 @@ class OptimizeResult:
     interval_evaluations : int
         Enclosures of a cell of designs at one pose (cell culling; 0 for the other methods).
         ``nfev`` counts point evaluations only.
+    local_isotropy : ndarray of shape (n_poses,), or None
+        The best design's ``sigma_min / sigma_max`` at each workspace pose (0 where invalid),
+        kept from the run that found it (for an isotropy map; not in :meth:`to_dict`); None
+        when the run did not hold it.
     """
 
     best: RatedDesign
@@ -95,6 +100,7 @@ class OptimizeResult:
     blocks: int = 0
     resumed: int = 0
     interval_evaluations: int = 0
+    local_isotropy: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
 
     @property
     def x(self) -> dict[str, float]:
@@ -177,11 +183,17 @@ def no_allowed_design_result(problem: DesignProblem, **stats: Any) -> OptimizeRe
     )
 
 
-def one_design_result(problem: DesignProblem, rated: RatedDesign, seconds: float) -> OptimizeResult:
+def one_design_result(
+    problem: DesignProblem,
+    rated: RatedDesign,
+    seconds: float,
+    local_isotropy: NDArray[np.float64] | None = None,
+) -> OptimizeResult:
     """The result of a ``problem`` of one design (``problem.size == 1``), rated over its workspace.
 
-    ``rated`` is that design's record (its ``params`` as :meth:`DesignProblem.params`); nothing
-    was searched, so the counts are those of one design and ``method`` is :data:`ONE_DESIGN`.
+    ``rated`` is that design's record (its ``params`` as :meth:`DesignProblem.params`), with its
+    ``local_isotropy`` at each pose if known; nothing was searched, so the counts are those of
+    one design and ``method`` is :data:`ONE_DESIGN`.
     """
     feasible = rated.gii > 0
     unreachable = rated.status == STATUS_MESSAGES[UNREACHABLE]
@@ -202,6 +214,7 @@ def one_design_result(problem: DesignProblem, rated: RatedDesign, seconds: float
         seconds=seconds,
         method=ONE_DESIGN,
         infeasible=infeasible,
+        local_isotropy=local_isotropy,
     )
 
 
@@ -237,12 +250,14 @@ def best_design_result(
     index: int,
     *,
     analyse_infeasible: bool = True,
+    local_isotropy: NDArray[np.float64] | None = None,
     **stats: Any,
 ) -> OptimizeResult:
     """An :class:`OptimizeResult` for design ``index`` of ``problem``.
 
     ``isotropy`` is the :class:`~isoscale.numerics.isotropy.GlobalIsotropy` of
-    that one design (batch shape (1,)); ``stats`` fill the counting fields.
+    that one design (batch shape (1,)), ``local_isotropy`` its value at each pose if known;
+    ``stats`` fill the counting fields.
     When that design is infeasible and ``analyse_infeasible`` (the search was
     complete, so no design is feasible), the designs are counted by reason.
     """
@@ -266,5 +281,6 @@ def best_design_result(
         brute_force_evaluations=problem.brute_force_evaluations,
         n_designs=problem.size,
         n_poses=problem.workspace.size,
+        local_isotropy=local_isotropy,
         **stats,
     )
