@@ -184,9 +184,10 @@ def _boundary_note(result: OptimizeResult) -> str:
 def _method_argument(parser: argparse.ArgumentParser) -> None:
     from ..optimizers import METHOD_NAMES
 
+    # (checked with the study, as its optimizer.method is: Study.with_method)
     parser.add_argument(
         "--method",
-        choices=METHOD_NAMES,
+        metavar="{" + ",".join(METHOD_NAMES) + "}",
         help="the optimiser, instead of the study's optimizer.method (auto: cells where the model "
         "has a design enclosure, else culling; all give the same optimum)",
     )
@@ -447,6 +448,7 @@ class ValidateCommand(Command):
 
     def run(self, args: argparse.Namespace) -> int:
         from ..models import Model
+        from ..optimizers import auto_method
         from ..studies import ModelNotImported, load_study
 
         with input_checks():
@@ -467,15 +469,12 @@ class ValidateCommand(Command):
         print(f"  units        {study.units_read()}")
         print(f"  designs      {problem.size:,} ({axes})")
         print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
-        # (whether the model overrides the methods, not calls: those would load Numba)
-        enclosure = type(study.model).design_enclosure is not Model.design_enclosure
-        method = study.method
-        if method == "auto" and enclosure and study.model.prefers_cells:
-            method = "auto: cells"
-        elif method == "auto":
-            why = "Culling is faster for this model" if enclosure else "the model has no design enclosure"
-            method = f"auto: culling ({why})"
-        print(f"  method       {method}")
+        # (the rule optimize follows, as it will run: no cluster option is known here)
+        method, line = study.method, study.method
+        if method == "auto":
+            method, why = auto_method(problem)
+            line = "auto: cells" if method == "cells" else f"auto: culling ({why})"
+        print(f"  method       {line}")
         pairs = problem.brute_force_evaluations
         compiled = type(study.model).compiled is not Model.compiled
         rate = _COMPILED_PAIRS_PER_SECOND if compiled else _NUMPY_PAIRS_PER_SECOND
@@ -485,7 +484,7 @@ class ValidateCommand(Command):
             estimate += "; Culling usually needs 0.1 to 1 % of them: " + (
                 low if low == high else f"{low} to {high}"
             )
-        compiling = _compile_estimate(problem, cells=method in ("cells", "auto: cells")) if compiled else 0.0
+        compiling = _compile_estimate(problem, cells=method == "cells") if compiled else 0.0
         if compiling > 0:
             estimate += (
                 f"; first compiling the {study.model.name} kernels, about {compiling:.0f} s "

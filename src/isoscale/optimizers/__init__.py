@@ -8,13 +8,14 @@ options, whose ``solve()`` returns an :class:`OptimizeResult`; :func:`cull` and
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
-from ..numerics.validation import check_name
+from ..numerics.validation import check_choice, check_name
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult
 from .cells import CellCulling, cell_culling, has_design_enclosure
-from .culling import Culling, cull
+from .culling import Culling, cull, culling_options_asked
 from .exhaustive import ExhaustiveSearch, exhaustive_search
 from .result import OptimizeResult
 
@@ -26,10 +27,13 @@ __all__ = [
     "ExhaustiveSearch",
     "IntermediateResult",
     "OptimizeResult",
+    "auto_method",
     "cell_culling",
+    "check_method",
     "cull",
     "exhaustive_search",
     "optimize",
+    "optimizer",
     "resolve_method",
 ]
 
@@ -42,32 +46,50 @@ METHODS: dict[str, type[Culling] | type[CellCulling] | type[ExhaustiveSearch]] =
 #: Every method name: "auto" is cell culling where it applies, else Culling (:func:`resolve_method`).
 METHOD_NAMES = ("auto", *METHODS)
 
-# Options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint), as the
-# paper writes it, or with the compiled pass switched off.
-_CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
+
+def check_method(method: str, key: str | None = None) -> str:
+    """``method``, checked to be a name of :data:`METHOD_NAMES` (the one check of a method's name).
+
+    Raises
+    ------
+    ValueError
+        ``"unknown optimisation method ..."`` with the closest name; with ``key`` (where the
+        name was read, e.g. ``"optimizer.method"``), ``"<key> must be one of [...]"``.
+    """
+    if key is not None:
+        return check_choice(method, METHOD_NAMES, key)
+    return check_name(method, METHOD_NAMES, "optimisation method")
 
 
-def _culling_options(options: dict[str, Any]) -> list[str]:
-    """The options among ``options`` whose values ask for per-design Culling (not its defaults)."""
-    asked = [k for k in ("client", "checkpoint", "block_size") if options.get(k) is not None]
-    if options.get("paper"):
-        asked.append("paper")
-    if options.get("compiled") is False:
-        asked.append("compiled")
-    return asked
+def auto_method(problem: DesignProblem, options: Mapping[str, Any] | None = None) -> tuple[str, str]:
+    """The method ``"auto"`` stands for on ``problem`` with ``options``, and why.
+
+    ``"cells"`` when no option asks for per-design Culling's own (a cluster, a checkpoint, ...),
+    the model has a design enclosure (:func:`has_design_enclosure`) and prefers cells
+    (``Model.prefers_cells``: where the benchmarks show them faster); else ``"culling"``.
+    """
+    asked = culling_options_asked(options or {})
+    if asked:
+        return "culling", f"{', '.join(asked)} ask for it"
+    if not has_design_enclosure(problem):
+        return "culling", "the model has no design enclosure"
+    if not problem.model.prefers_cells:
+        return "culling", "Culling is faster for this model"
+    return "cells", "the model has a design enclosure and prefers cells"
 
 
-def resolve_method(method: str, problem: DesignProblem, options: dict[str, Any] | None = None) -> str:
-    """The method ``"auto"`` stands for: ``"cells"`` when ``problem``'s model has a design
-    enclosure (:func:`has_design_enclosure`), prefers cells (``Model.prefers_cells``: where the
-    benchmarks show them faster) and no option asks for Culling's own (a cluster, a checkpoint,
-    ...), else ``"culling"``; any other name is checked and returned."""
-    check_name(method, METHOD_NAMES, "optimisation method")
-    if method != "auto":
-        return method
-    given = _culling_options(options or {})
-    cells = not given and problem.model.prefers_cells and has_design_enclosure(problem)
-    return "cells" if cells else "culling"
+def resolve_method(method: str, problem: DesignProblem, options: Mapping[str, Any] | None = None) -> str:
+    """The method ``method`` runs on ``problem`` with ``options``: for ``"auto"`` that of
+    :func:`auto_method`; any other name is checked and returned."""
+    check_method(method)
+    return auto_method(problem, options)[0] if method == "auto" else method
+
+
+def optimizer(
+    problem: DesignProblem, method: str = "auto", *, callback: Callback | None = None, **options: Any
+) -> Culling | CellCulling | ExhaustiveSearch:
+    """The optimiser :func:`optimize` runs, made (its options checked) but not run."""
+    return METHODS[resolve_method(method, problem, options)](problem, callback=callback, **options)
 
 
 def optimize(
@@ -91,19 +113,11 @@ def optimize(
         far); raising ``StopIteration`` ends the run with that design and
         ``success=False``.
     **options
-        The method's options (see its class).
+        The method's options (see its class; each method checks its own, and takes those of
+        per-design Culling only at their defaults).
 
     Returns
     -------
     OptimizeResult
     """
-    method = resolve_method(method, problem, options)
-    if method == "cells":
-        given = _culling_options(options)
-        if given:
-            raise ValueError(
-                f"method 'cells' runs in one process and takes no {', '.join(given)}: "
-                f"use method 'culling' (or 'auto') for them"
-            )
-        options = {k: v for k, v in options.items() if k not in _CULLING_ONLY}  # their defaults
-    return METHODS[method](problem, callback=callback, **options).solve()
+    return optimizer(problem, method, callback=callback, **options).solve()

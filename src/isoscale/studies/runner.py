@@ -20,7 +20,7 @@ from ..certification import Certificate, certify_gii
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..formatting import shown
 from ..numerics.validation import check_name
-from ..optimizers import OptimizeResult, optimize
+from ..optimizers import OptimizeResult, optimizer, resolve_method
 from ..optimizers.blocks import CheckpointRun
 from ..optimizers.checkpoint import Checkpoint, problem_fingerprint
 from ..optimizers.progress import Progress
@@ -57,19 +57,17 @@ def optimize_study(
 
     ``client`` (a Dask client), ``checkpoint`` (a file) and ``block_size`` run Culling block by
     block (see :class:`~isoscale.optimizers.Culling`; ``"auto"`` is then Culling); cell culling and
-    exhaustive search take none of them.
+    exhaustive search take none of them (a :class:`StudyError`).
     """
     blocks = {"client": client, "checkpoint": checkpoint, "block_size": block_size}
-    given = {k: v for k, v in blocks.items() if v is not None}
-    if given and study.method not in ("culling", "auto"):
-        raise StudyError(
-            f"{', '.join(given)} run Culling by blocks: {study.source} asks for optimizer.method = "
-            f"{study.method!r}"
-        )
     problem = study.problem()
+    try:  # the method checks its options before any work
+        solver = optimizer(problem, study.method, progress=progress, **blocks)
+    except ValueError as error:
+        raise StudyError(f"{study.source} (optimizer.method = {study.method!r}): {error}") from None
     if problem.size == 1:  # nothing to search (and no grid axis, maybe): the design is rated as given
         return _rate_one_design(problem)
-    return optimize(problem, study.method, progress=progress, **given)
+    return solver.solve()
 
 
 def has_one_design(study: Study) -> bool:
@@ -92,7 +90,7 @@ def _rate_one_design(problem: DesignProblem) -> OptimizeResult:
         *problem.scalings(0),
         labels=problem.params(0),
     )
-    return one_design_result(problem, rated, time.perf_counter() - start)
+    return one_design_result(problem, rated, time.perf_counter() - start, rated.local_isotropy)
 
 
 def _one_design(
@@ -387,9 +385,14 @@ def sweep_study(
         steps.append(parse_study(data, label, study.folder))
     runs: list[CheckpointRun | None] = [None] * len(steps)
     if checkpoint is not None:
-        # (with a checkpoint "auto" runs Culling: the fingerprint of files that name no method)
-        options = {"block_size": block_size, "method": "culling" if study.method == "auto" else study.method}
-        prints = [problem_fingerprint(step.problem(), options) for step in steps]
+        prints = []
+        for step in steps:
+            problem = step.problem()
+            # (the method the step runs: with a checkpoint "auto" is Culling)
+            method = resolve_method(
+                step.method, problem, {"checkpoint": checkpoint, "block_size": block_size}
+            )
+            prints.append(problem_fingerprint(problem, {"block_size": block_size, "method": method}))
         combined = Checkpoint(checkpoint, hashlib.sha256("".join(prints).encode()).hexdigest())
         runs = [CheckpointRun(combined, f"step-{k}") for k in range(len(steps))]
     # One display for the whole sweep: its lines say which step they are of, the time elapsed

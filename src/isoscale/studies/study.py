@@ -46,7 +46,7 @@ from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factor
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name, did_you_mean
-from ..optimizers import METHOD_NAMES
+from ..optimizers import check_method
 from ..problem import DesignProblem
 from .units import StudyUnits
 
@@ -140,8 +140,10 @@ class Study:
 
     def with_method(self, method: str) -> Study:
         """This study with ``optimizer.method`` set to ``method`` (a name of ``METHOD_NAMES``)."""
-        if method not in METHOD_NAMES:
-            raise StudyError(f"the method must be one of {list(METHOD_NAMES)}, got {shown(method)}")
+        try:
+            check_method(method, "the method")
+        except ValueError as error:
+            raise StudyError(str(error)) from None
         data = copy.deepcopy(self.data)
         data.setdefault("optimizer", {})["method"] = method
         return dataclasses.replace(self, method=method, data=data)
@@ -440,8 +442,10 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
     optimizer = _table(data, "optimizer", required=False)
     _check_keys(optimizer, ("method",), "optimizer")
     method = optimizer.get("method", "auto")
-    if method not in METHOD_NAMES:
-        raise StudyError(f"optimizer.method must be one of {list(METHOD_NAMES)}, got {shown(method)}")
+    try:
+        check_method(method, "optimizer.method")
+    except ValueError as error:
+        raise StudyError(str(error)) from None
 
     study = Study(
         source=source,
