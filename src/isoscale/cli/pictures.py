@@ -183,8 +183,24 @@ def evaluation_pictures(
 def optimum_pictures(
     study: Study, result: OptimizeResult, folder: Path, options: PictureOptions | None = None
 ) -> list[Path]:
-    """The pictures of :func:`evaluation_pictures` for an optimum."""
-    evaluation = evaluate_study(study, {name: result.x[name] for name in study.design})
+    """The pictures of :func:`evaluation_pictures` for an optimum.
+
+    The optimum's value at every pose is the run's (``result.local_isotropy``); only a run that
+    did not keep it has the design evaluated again."""
+    if result.local_isotropy is None:
+        evaluation = evaluate_study(study, {name: result.x[name] for name in study.design})
+    else:
+        best = result.best
+        evaluation = DesignEvaluation(
+            params=dict(best.params),
+            gii=best.gii,
+            sigma_min=best.sigma_min,
+            sigma_max=best.sigma_max,
+            worst_poses=best.worst_poses,
+            status=best.status,
+            poses=study.workspace_grid().points(),
+            local_isotropy=result.local_isotropy,
+        )
     return evaluation_pictures(study, evaluation, folder, options)
 
 
