@@ -13,9 +13,9 @@ from typing import Any
 
 from ..numerics.validation import check_choice, check_name
 from ..problem import DesignProblem
-from .base import Callback, IntermediateResult
+from .base import Callback, IntermediateResult, culling_options_asked
 from .cells import CellCulling, cell_culling, has_design_enclosure
-from .culling import Culling, cull, culling_options_asked
+from .culling import Culling, cull
 from .exhaustive import ExhaustiveSearch, exhaustive_search
 from .result import OptimizeResult
 

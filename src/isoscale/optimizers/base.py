@@ -1,13 +1,24 @@
-"""What every optimiser shares: the intermediate result its callback receives, and stopping."""
+"""What every optimiser shares: the intermediate result its callback receives, stopping, and
+the options that only per-design Culling takes (which the other methods refuse)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from ..problem import DesignProblem
 
-__all__ = ["Callback", "IntermediateResult", "Stopped", "check_problem", "notify"]
+__all__ = [
+    "CULLING_ONLY",
+    "Callback",
+    "IntermediateResult",
+    "Stopped",
+    "check_problem",
+    "culling_options_asked",
+    "notify",
+    "refuse_culling_options",
+]
 
 
 @dataclass(frozen=True)
@@ -58,3 +69,37 @@ def check_problem(problem: object) -> DesignProblem:
     if not isinstance(problem, DesignProblem):
         raise ValueError(f"problem must be a DesignProblem, got {problem!r}")
     return problem
+
+
+#: The options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint), as the
+#: paper writes it, or with the compiled pass switched off.
+CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
+# Of them, those that run Culling by blocks.
+_BLOCK_OPTIONS = ("client", "checkpoint", "block_size")
+
+
+def culling_options_asked(options: Mapping[str, Any]) -> list[str]:
+    """The options among ``options`` whose values ask for per-design Culling (not its defaults)."""
+    asked = [k for k in _BLOCK_OPTIONS if options.get(k) is not None]
+    if options.get("paper"):
+        asked.append("paper")
+    if options.get("compiled") is False:
+        asked.append("compiled")
+    return asked
+
+
+def refuse_culling_options(method: str, options: Mapping[str, Any]) -> None:
+    """Check ``options``, options of per-design Culling given to ``method``, which takes none of
+    them: any other name is a TypeError, at their defaults they ask for nothing (ignored), other
+    values are a ValueError."""
+    unknown = [k for k in options if k not in CULLING_ONLY]
+    if unknown:
+        raise TypeError(f"method {method!r} got an unexpected keyword argument {unknown[0]!r}")
+    asked = culling_options_asked(options)
+    if asked:
+        blocks = [k for k in asked if k in _BLOCK_OPTIONS]
+        why = f" ({', '.join(blocks)} run Culling by blocks)" if blocks else ""
+        raise ValueError(
+            f"method {method!r} runs in one process and takes no {', '.join(asked)}{why}: "
+            f"use method 'culling' (or 'auto') for them"
+        )

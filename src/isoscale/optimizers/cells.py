@@ -24,8 +24,8 @@ from numpy.typing import NDArray
 from ..models.base import Model
 from ..numerics.scaling import Relation
 from ..problem import DesignProblem
-from .base import Callback, Stopped, check_problem
-from .culling import Culling, refuse_culling_options
+from .base import Callback, Stopped, check_problem, refuse_culling_options
+from .culling import Culling
 from .engine import CullingEngine, NoAllowedDesign, Rounds, RunState, run_result
 from .evaluator import CELLS_COMPILE_SECONDS, PairEvaluator, announce_compiling
 from .progress import Progress, percent

@@ -2,14 +2,12 @@
 
 The front-end over :mod:`.engine` (where the algorithm and its improvements are written): it
 owns and checks Culling's options, and runs the engine in one piece or, with a cluster or a
-checkpoint, block by block (:mod:`.blocks`). Per-design Culling's own options, which no other
-method takes, are named here too (:data:`CULLING_ONLY`, :func:`refuse_culling_options`).
+checkpoint, block by block (:mod:`.blocks`).
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -21,47 +19,7 @@ from .evaluator import PairEvaluator, announce_compiling
 from .progress import Progress
 from .result import OptimizeResult, no_allowed_design_result
 
-__all__ = [
-    "CULLING_ONLY",
-    "Culling",
-    "NoAllowedDesign",
-    "cull",
-    "culling_options_asked",
-    "refuse_culling_options",
-]
-
-#: The options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint), as the
-#: paper writes it, or with the compiled pass switched off.
-CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
-# Of them, those that run Culling by blocks.
-_BLOCK_OPTIONS = ("client", "checkpoint", "block_size")
-
-
-def culling_options_asked(options: Mapping[str, Any]) -> list[str]:
-    """The options among ``options`` whose values ask for per-design Culling (not its defaults)."""
-    asked = [k for k in _BLOCK_OPTIONS if options.get(k) is not None]
-    if options.get("paper"):
-        asked.append("paper")
-    if options.get("compiled") is False:
-        asked.append("compiled")
-    return asked
-
-
-def refuse_culling_options(method: str, options: Mapping[str, Any]) -> None:
-    """Check ``options``, options of per-design Culling given to ``method``, which takes none of
-    them: any other name is a TypeError, at their defaults they ask for nothing (ignored), other
-    values are a ValueError."""
-    unknown = [k for k in options if k not in CULLING_ONLY]
-    if unknown:
-        raise TypeError(f"method {method!r} got an unexpected keyword argument {unknown[0]!r}")
-    asked = culling_options_asked(options)
-    if asked:
-        blocks = [k for k in asked if k in _BLOCK_OPTIONS]
-        why = f" ({', '.join(blocks)} run Culling by blocks)" if blocks else ""
-        raise ValueError(
-            f"method {method!r} runs in one process and takes no {', '.join(asked)}{why}: "
-            f"use method 'culling' (or 'auto') for them"
-        )
+__all__ = ["Culling", "NoAllowedDesign", "cull"]
 
 
 class Culling:

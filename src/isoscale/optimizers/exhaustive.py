@@ -8,8 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..problem import DesignProblem
-from .base import Callback, IntermediateResult, Stopped, check_problem, notify
-from .culling import refuse_culling_options
+from .base import Callback, IntermediateResult, Stopped, check_problem, notify, refuse_culling_options
 from .evaluator import DesignRecord, PairEvaluator, announce_compiling
 from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, no_allowed_design_result, stopped_by_callback
