@@ -107,3 +107,23 @@ def test_a_stop_at_an_infeasible_incumbent_does_not_analyse_the_whole_space(prob
 
     result = optimize(problem, "culling", prepass=False, callback=stop)
     assert not result.success and result.infeasible is None
+
+
+@pytest.mark.parametrize("method", list(METHODS))
+def test_a_run_builds_its_fused_problem_once_and_keeps_the_best_designs_record(problem, method, monkeypatch):
+    import numpy as np
+
+    from isoscale.optimizers import _fused
+
+    built = []
+    fused_problem = _fused.fused_problem
+    monkeypatch.setattr(_fused, "fused_problem", lambda p: built.append(p) or fused_problem(p))
+    result = optimize(problem, method)
+    assert sum(p is problem for p in built) == 1  # (a pre-pass's sub-grid is a problem of its own)
+    # The record at every pose is the run's: as the design evaluated again, to rounding.
+    params = {name: result.x[name] for name in problem.model.design_names}
+    again = isoscale.evaluate_design(
+        problem.model, params, problem.workspace, *problem.scalings(result.index)
+    )
+    assert result.fun == pytest.approx(again.gii, rel=1e-9)
+    np.testing.assert_allclose(result.local_isotropy, again.local_isotropy, rtol=1e-9, atol=1e-12)
