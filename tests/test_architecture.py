@@ -34,8 +34,6 @@ import functools
 from dataclasses import dataclass
 from pathlib import Path
 
-import pytest
-
 SOURCE = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = "isoscale"
 
@@ -230,12 +228,6 @@ def describe_circles(found: list[Import]) -> list[str]:
 
 # -- the package ------------------------------------------------------------------------------------
 
-TODAY = (
-    "issue 21 removes today's circles (models/_kernels.py <-> models/planar_3rpr.py, optimizers/culling.py "
-    "<-> optimizers/blocks.py) and arrows up (optimizers/checkpoint.py -> the package root, certification -> "
-    "optimizers._fused): remove this xfail once it is merged"
-)
-
 
 @functools.cache
 def package_imports() -> list[Import]:
@@ -247,13 +239,11 @@ def test_every_module_has_a_layer():
     assert not unplaced, "modules in no layer of LAYERS in tests/test_architecture.py: " + ", ".join(unplaced)
 
 
-@pytest.mark.xfail(reason=TODAY, strict=False)
 def test_no_module_imports_from_a_layer_above():
     violations = layer_violations(package_imports())
     assert not violations, "imports from a layer above the importer's:\n" + "\n".join(violations)
 
 
-@pytest.mark.xfail(reason=TODAY, strict=False)
 def test_no_import_circles():
     found = describe_circles(package_imports())
     assert not found, "\n".join(found)
