@@ -28,7 +28,7 @@ from typing import Any, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .evaluation import problem_design
+from .evaluation import design_arguments
 from .grids import Grid
 from .models.base import Model
 from .numerics.scaling import normalization_factors, normalized_matrix
@@ -202,19 +202,9 @@ def certify_gii(
     -------
     Certificate
     """
-    if isinstance(model, DesignProblem):
-        if workspace is not None or task_scaling is not None or joint_scaling is not None:
-            raise TypeError("certify_gii(problem, design) takes no workspace or scalings")
-        problem = model
-        params, task_scaling, joint_scaling, _ = problem_design(problem, params)
-        model, workspace = problem.model, problem.workspace
-    if (
-        isinstance(params, (int, np.integer))
-        or workspace is None
-        or task_scaling is None
-        or joint_scaling is None
-    ):
-        raise TypeError("certify_gii(model, params, workspace, task_scaling, joint_scaling) needs all five")
+    model, params, workspace, task_scaling, joint_scaling, _ = design_arguments(
+        "certify_gii", model, params, workspace, task_scaling, joint_scaling
+    )
     if not has_pose_enclosure(model):
         raise ValueError(
             f"model {model.name!r} has no pose_enclosure(): its GII can be certified only on grid poses"

@@ -309,6 +309,37 @@ def problem_design(
     return params, problem.task_scaling, joint_scaling_matrix(actuators), labels
 
 
+def design_arguments(
+    function: str,
+    model: Any,
+    params: Any,
+    workspace: Any,
+    task_scaling: Any,
+    joint_scaling: Any,
+    labels: Mapping[str, float] | None = None,
+) -> tuple[Any, Any, Any, Any, Any, Mapping[str, float] | None]:
+    """The five-argument form of ``function``'s call, from either of its two forms.
+
+    ``function(problem, design)`` (a :class:`DesignProblem` and a design as
+    :func:`problem_design` reads it) becomes ``(model, params, workspace, task_scaling,
+    joint_scaling, labels)``; the five-argument form is returned as given, once checked to be
+    complete. A TypeError names ``function`` and the form it needs.
+    """
+    if isinstance(model, DesignProblem):
+        if any(value is not None for value in (workspace, task_scaling, joint_scaling, labels)):
+            raise TypeError(
+                f"{function}(problem, design) takes no workspace or scalings (they are the problem's)"
+            )
+        problem = model
+        params, task_scaling, joint_scaling, labels = problem_design(problem, params)
+        model, workspace = problem.model, problem.workspace
+    if isinstance(params, (int, np.integer)) or any(
+        value is None for value in (workspace, task_scaling, joint_scaling)
+    ):
+        raise TypeError(f"{function}(model, params, workspace, task_scaling, joint_scaling) needs all five")
+    return model, params, workspace, task_scaling, joint_scaling, labels
+
+
 @overload
 def evaluate_design(model: DesignProblem, params: int | Mapping[str, float], /) -> DesignEvaluation: ...
 
@@ -362,26 +393,9 @@ def evaluate_design(
     -------
     DesignEvaluation
     """
-    if isinstance(model, DesignProblem):
-        if (
-            workspace is not None
-            or task_scaling is not None
-            or joint_scaling is not None
-            or labels is not None
-        ):
-            raise TypeError("evaluate_design(problem, design) takes no workspace, scalings or labels")
-        problem = model
-        params, task_scaling, joint_scaling, labels = problem_design(problem, params)
-        model, workspace = problem.model, problem.workspace
-    if (
-        isinstance(params, (int, np.integer))
-        or workspace is None
-        or task_scaling is None
-        or joint_scaling is None
-    ):
-        raise TypeError(
-            "evaluate_design(model, params, workspace, task_scaling, joint_scaling) needs all five"
-        )
+    model, params, workspace, task_scaling, joint_scaling, labels = design_arguments(
+        "evaluate_design", model, params, workspace, task_scaling, joint_scaling, labels
+    )
     design = model.single_design(params)
     poses = pose_array(model, workspace)
     sigma_min, sigma_max, valid = pose_singular_values(model, design, poses, task_scaling, joint_scaling)
