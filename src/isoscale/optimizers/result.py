@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..evaluation import RatedDesign
+from ..formatting import format_values
 from ..numerics.isotropy import STATUS_MESSAGES, UNREACHABLE
 from .infeasible import InfeasibleDesigns, infeasible_designs
 
@@ -157,7 +158,7 @@ class OptimizeResult:
         return {"success": self.success, "best": best, "stats": self.stats()}
 
     def __str__(self) -> str:
-        design = " ".join(f"{k}={v:g}" for k, v in self.x.items())
+        design = format_values(self.x, "g")
         return (
             f"{self.method}: GII {self.fun:.4f} at {design}\n"
             f"  {self.nfev:,} matrix evaluations of {self.brute_force_evaluations:,} "
