@@ -141,6 +141,14 @@ def _warn(message: str) -> None:
     print(f"  warning      {message}")
 
 
+def _print_limits(study: Study, params: Mapping[str, float] | None) -> None:
+    """The joint limits that make workspace poses unreachable (serial chains), one line each."""
+    from ..studies import limit_notes
+
+    for note in limit_notes(study, params):
+        print(f"  limits       {note}")
+
+
 def _one_design_line(study: Study, params: Mapping[str, float]) -> str:
     """The summary line of a study of one design (no [design] axis with several values)."""
     why = "the study has no free parameter" if not study.design else "every [design] value is fixed"
@@ -236,6 +244,7 @@ class OptimizeCommand(Command):
         if not result.success:
             print(f"  result       {result.message}")
             print(_search_line(result))
+            _print_limits(study, None)
             _write_outputs(json_path, lambda: result_json(result, study), None, lambda _: ())
             if folder is not None:
                 print("  pictures     none: there is no feasible design to draw")
@@ -245,6 +254,7 @@ class OptimizeCommand(Command):
         print(f"  GII          {result.fun:.4f}")
         _print_extremes(study, result.best)
         print(_search_line(result))
+        _print_limits(study, result.best.params)
         certificate = None
         if args.certify:
             certificate = certify_study(
@@ -304,6 +314,7 @@ class EvaluateCommand(Command):
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
         )
         _print_extremes(study, evaluation)
+        _print_limits(study, evaluation.params)
         for warning in design_warnings(study, values):
             _warn(warning)
         _write_outputs(
@@ -449,7 +460,7 @@ class ValidateCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         from ..models import Model
         from ..optimizers import auto_method
-        from ..studies import ModelNotImported, load_study
+        from ..studies import ModelNotImported, limit_notes, load_study
 
         with input_checks():
             try:
@@ -469,6 +480,8 @@ class ValidateCommand(Command):
         print(f"  units        {study.units_read()}")
         print(f"  designs      {problem.size:,} ({axes})")
         print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
+        for note in limit_notes(study):  # (joint-space poses beyond a joint's limits)
+            _warn(note)
         # (the rule optimize follows, as it will run: no cluster option is known here)
         method, line = study.method, study.method
         if method == "auto":

@@ -30,6 +30,7 @@ from .units import convert_quantity, parse_quantity
 
 if TYPE_CHECKING:
     from ..certification import Certificate
+    from ..models.serial_chain import SerialChain
 
 __all__ = [
     "SweepResult",
@@ -39,6 +40,7 @@ __all__ = [
     "entry_unit",
     "evaluate_study",
     "has_one_design",
+    "limit_notes",
     "optimize_study",
     "parse_design_values",
     "parse_variation",
@@ -180,6 +182,64 @@ def design_warnings(study: Study, values: Mapping[str, float]) -> list[str]:
     params = problem.params(0)
     warnings += [f"the design breaks the constraint {c.text!r}" for c in problem.constraints if not c(params)]
     return warnings
+
+
+def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list[str]:
+    """Joint limits that make workspace poses unreachable: which joint, which limit, how many poses.
+
+    For joint-space poses the workspace axes themselves are checked (no design needed); for
+    task-space poses the joint values of the inverse kinematics at the design ``params``
+    (model parameters; without them, nothing is said).
+    """
+    from ..models.serial_chain import SerialChain, widened
+
+    model = study.model
+    if not isinstance(model, SerialChain) or not model.has_limits:  # (serial chains only)
+        return []
+
+    grid = study.workspace_grid()
+    total = grid.size
+    if model.task_space:
+        if params is None:
+            return []
+        design = model.single_design({n: params[n] for n in model.design_names})
+        joints, reachable = model.inverse_kinematics(design, grid.points())
+    notes = []
+    for k, (low, high) in enumerate(model.joint_limits()):
+        lower, upper = widened(low, high)
+        if not (np.isfinite(low) or np.isfinite(high)):
+            continue
+        joint = model.joint_label(k)
+        unit = study.unit_of(model.pose_names[k]) if not model.task_space else _joint_unit(study, model, k)
+        limit = f"{low:g} to {high:g} {unit}".rstrip() + f" ({model.limit_entry(k)})"
+        if not model.task_space:
+            values = grid.axes[k].values
+            outside = values[(values < lower) | (values > upper)]
+            if outside.size:
+                count = outside.size * (total // values.size)
+                shown_values = ", ".join(f"{v:g}" for v in outside[:3]) + (
+                    ", ..." if outside.size > 3 else ""
+                )
+                notes.append(
+                    f"workspace {grid.axes[k].name} = {shown_values} {unit} is beyond the limits of joint "
+                    f"{joint}, {limit}: {count:,} of {total:,} poses unreachable"
+                )
+            continue
+        beyond = reachable & ((joints[:, k] < lower) | (joints[:, k] > upper))
+        if beyond.any():
+            notes.append(
+                f"joint {joint} is beyond its limits, {limit}, at {int(beyond.sum()):,} of {total:,} "
+                f"poses (unreachable; it would need {joints[beyond, k].min():g} to "
+                f"{joints[beyond, k].max():g} {unit})"
+            )
+    return notes
+
+
+def _joint_unit(study: Study, model: SerialChain, k: int) -> str:
+    """The unit of joint ``k``'s values in this study (task-space poses are not joint values)."""
+    kind = "angle" if model.joints[k].type == "R" else "length"
+    unit = study.units.unit_of(kind)
+    return "" if unit == "dimensionless" else unit
 
 
 _STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\d+\])*)$")

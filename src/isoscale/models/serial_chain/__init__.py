@@ -23,7 +23,7 @@ from ...numerics.scaling import Relation
 from ...numerics.validation import check_finite
 from ..base import ConfiguredModel, Coordinate
 
-__all__ = ["JOINT_ENTRIES", "TASKS", "ChainJoint", "SerialChain"]
+__all__ = ["JOINT_ENTRIES", "LIMIT_TOLERANCE", "TASKS", "ChainJoint", "SerialChain", "widened"]
 
 #: The entries of a joint, in the order of the encoded table: lengths a, d; angles alpha, theta (deg).
 JOINT_ENTRIES = ("a", "alpha", "d", "theta")
@@ -81,6 +81,9 @@ VELOCITY_TASKS: dict[str, tuple[Coordinate, ...]] = {
         Coordinate("w_z", "angular_velocity"),
     ),
 }
+#: Joint limits hold within this fraction of the joint's range (as constraints do): a URDF limit
+#: written as pi/2 to 11 decimals admits 90 deg.
+LIMIT_TOLERANCE = 1e-9
 CONVENTIONS = ("dh", "mdh")
 RELATIONS = {"force": Relation.SERIAL, "velocity": Relation.VELOCITY}
 TASK_CODES = {name: code for code, name in enumerate(TASKS)}
@@ -105,6 +108,8 @@ joints = [               # base to tip
 ]
 Joint entries: type ("R" or "P"), a and d (lengths), alpha and theta (degrees); missing ones are 0;
 numbers are in the study's units, quantities ("0.2 m", "90 deg") are converted.
+qlim = [min, max] (optional): the joint's range (degrees for R, the length unit for P); a pose that
+needs the joint beyond it (by more than 1e-9 of the range) is unreachable.
 Design parameters: the names the joint entries use (a [design] axis that no entry uses is an error).
 Workspace: joint space, axes q1 ... qn (degrees for R, the length unit for P).
 Actuators (S_J order): tau_i (torque) for a revolute joint i, f_i (force) for a prismatic one.
@@ -128,6 +133,27 @@ class ChainJoint:
     alpha: float | str = 0.0
     d: float | str = 0.0
     theta: float | str = 0.0
+    qlim: tuple[float, float] | None = None
+
+
+def widened(lower: float, upper: float) -> tuple[float, float]:
+    """A joint's limits widened by :data:`LIMIT_TOLERANCE` of its range (infinite ones unchanged)."""
+    slack = LIMIT_TOLERANCE * (upper - lower) if math.isfinite(upper - lower) else 0.0
+    return lower - slack, upper + slack
+
+
+def _limits(value: Any, where: str) -> tuple[float, float]:
+    """A joint's ``qlim``: two finite numbers, min <= max."""
+    if (
+        not isinstance(value, (list, tuple))
+        or len(value) != 2
+        or any(isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) for v in value)
+    ):
+        raise ValueError(f"{where}.qlim must be [min, max], two finite numbers, got {value!r}")
+    lower, upper = float(value[0]), float(value[1])
+    if lower > upper:
+        raise ValueError(f"{where}.qlim: min {lower:g} is greater than max {upper:g}, got {value!r}")
+    return lower, upper
 
 
 def _joint(entry: Any, index: int) -> ChainJoint:
@@ -136,10 +162,10 @@ def _joint(entry: Any, index: int) -> ChainJoint:
         return entry
     if not isinstance(entry, Mapping):
         raise ValueError(f'{where} must be a table like {{ type = "R", a = 0.4 }}, got {entry!r}')
-    unknown = [key for key in entry if key not in ("type", *JOINT_ENTRIES)]
+    unknown = [key for key in entry if key not in ("type", *JOINT_ENTRIES, "qlim")]
     if unknown:
         raise ValueError(
-            f"{where}.{unknown[0]}: unknown entry (a joint has type, {', '.join(JOINT_ENTRIES)})"
+            f"{where}.{unknown[0]}: unknown entry (a joint has type, {', '.join(JOINT_ENTRIES)}, qlim)"
         )
     if "type" not in entry:
         raise ValueError(f'{where}.type: missing ("R" for revolute or "P" for prismatic)')
@@ -157,7 +183,8 @@ def _joint(entry: Any, index: int) -> ChainJoint:
                 f"{where}.{key} must be a finite number or a design parameter name, got {value!r}"
             )
         values[key] = value if isinstance(value, str) else float(value)
-    return ChainJoint(kind, **values)
+    qlim = None if entry.get("qlim") is None else _limits(entry["qlim"], where)
+    return ChainJoint(kind, **values, qlim=qlim)
 
 
 def _point(value: Any, name: str) -> NDArray[np.float64]:
@@ -333,6 +360,13 @@ class SerialChain(ConfiguredModel):
                     converted[key] = units.convert(value, _ENTRY_KINDS[key])
                 except ValueError as error:
                     raise ValueError(f"joints[{k}].{key}: {error}") from None
+            qlim = joint.get("qlim")
+            if isinstance(qlim, list) and len(qlim) == 2:  # (other shapes: refused by _limits)
+                kind = "angle" if joint.get("type") == "R" else "length"
+                try:
+                    converted["qlim"] = [units.convert(v, kind) if isinstance(v, str) else v for v in qlim]
+                except ValueError as error:
+                    raise ValueError(f"joints[{k}].qlim: {error}") from None
             read.append(converted)
         if "seed" in entries:
             value = entries["seed"]
@@ -588,8 +622,34 @@ class SerialChain(ConfiguredModel):
         """The joint values of the poses and where they are valid: the poses themselves in joint
         space, the inverse kinematics' solutions in task space."""
         if self.task_space:
-            return self.inverse_kinematics(design, poses)
-        return poses, np.ones(poses.shape[:-1], dtype=bool)
+            joints, reachable = self.inverse_kinematics(design, poses)
+        else:
+            joints, reachable = poses, np.ones(poses.shape[:-1], dtype=bool)
+        if self.has_limits:
+            reachable = reachable & self._within_limits(joints)
+        return joints, reachable
+
+    def joint_limits(self) -> tuple[tuple[float, float], ...]:
+        """Each joint's limits as written (degrees for R, the length unit for P; infinite: none)."""
+        return tuple((-math.inf, math.inf) if j.qlim is None else j.qlim for j in self.joints)
+
+    def joint_label(self, k: int) -> str:
+        """The name of joint ``k`` in messages: ``q2``, or its URDF name."""
+        return self._joint_labels()[k][0]
+
+    def limit_entry(self, k: int) -> str:
+        """Where joint ``k``'s limits are written, for messages: ``mechanism.joints[1].qlim``."""
+        return f"mechanism.joints[{k}].qlim"
+
+    @property
+    def has_limits(self) -> bool:
+        """Whether a joint has a finite limit (a chain without any keeps its old encoding)."""
+        return any(math.isfinite(v) for limits in self.joint_limits() for v in limits)
+
+    def _within_limits(self, joints: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """Where every joint value lies within its limits, widened by :data:`LIMIT_TOLERANCE`."""
+        lower, upper = np.array([widened(*limits) for limits in self.joint_limits()]).T
+        return np.all((joints >= lower) & (joints <= upper), axis=-1)
 
     def compiled(self):
         from .kernel import serial_chain
@@ -616,7 +676,9 @@ class SerialChain(ConfiguredModel):
                 np.cos(alpha),
                 np.sin(alpha),
             ]
-        return np.array(head + body + list(self.seed), dtype=np.float64)
+        # Limits only where a joint has one: the kernel checks them if the array holds them.
+        limits = [v for limits in self.joint_limits() for v in widened(*limits)] if self.has_limits else []
+        return np.array(head + body + list(self.seed) + limits, dtype=np.float64)
 
 
 def stack_frames(

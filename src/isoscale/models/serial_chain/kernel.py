@@ -6,7 +6,8 @@ The chain travels as the flat array of :meth:`SerialChain.encoded_options`:
 reference point x y z (where the task's torques are taken), tool point x y z,
 poses (0 joint, 1 task)]``, then, per joint, ``[type (0 R, 1 P), a, alpha, d,
 theta, and the design column of each of the four (-1: the constant)]``
-(angles in radians), then the seed of the inverse kinematics (joint values).
+(angles in radians), then the seed of the inverse kinematics (joint values), then, if a
+joint has limits, every joint's lower and upper limit (widened by the tolerance).
 A joint-space pair keeps every frame in scalars (no allocation): a first pass
 finds the task point, a second builds the columns.
 """
@@ -382,9 +383,26 @@ def serial_chain(design, pose, options, out):
         q = np.empty(int(options[0]))
         if not inverse_kinematics(options, design, pose, q):
             return False
+        if not _within_limits(options, q):
+            return False
         _chain(options, design, q, options[3], options[4], options[5], task, out, True)
         return True
+    if not _within_limits(options, pose):
+        return False
     _chain(options, design, pose, options[3], options[4], options[5], task, out, True)
+    return True
+
+
+@njit(cache=True)
+def _within_limits(options, q):
+    """Whether joint values ``q`` lie within the limits at the end of ``options`` (none: True)."""
+    n = int(options[0])
+    limits = _HEAD + _PER_JOINT * n + n
+    if options.shape[0] < limits + 2 * n:
+        return True
+    for k in range(n):  # noqa: SIM110 (a loop: Numba compiles no generator into all())
+        if not (options[limits + 2 * k] <= q[k] <= options[limits + 2 * k + 1]):
+            return False
     return True
 
 

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...files import read_limited
 from ...numerics.validation import did_you_mean
 from ..base import Coordinate
-from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points, stack_frames
+from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points, stack_frames, widened
 
 __all__ = ["UrdfChain"]
 
@@ -302,11 +302,13 @@ class UrdfChain(SerialChain):
             links.append(position)
         return stack_frames(axes, origins, rotation, position, links)
 
-    def _within_limits(self, joints: NDArray[np.float64]) -> NDArray[np.bool_]:
-        movable = [r for r in self.records if r["type"] != "F"]
-        lower = np.array([r["limits"][0] for r in movable])
-        upper = np.array([r["limits"][1] for r in movable])
-        return np.all((joints >= lower) & (joints <= upper), axis=-1)
+    def limit_entry(self, k: int) -> str:
+        """Where joint ``k``'s limits are written, for messages: its ``<limit>`` in the file."""
+        return f"its <limit> in {self.file.name}"
+
+    def joint_limits(self) -> tuple[tuple[float, float], ...]:
+        """Each movable joint's ``<limit>`` (degrees for R, the length unit for P; infinite: none)."""
+        return tuple(r["limits"] for r in self.records if r["type"] != "F")
 
     def _joints_at(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
@@ -328,7 +330,7 @@ class UrdfChain(SerialChain):
             xyz = [0.0 if isinstance(v, str) else v for v in record["xyz"]]
             sources = [names.index(v) if isinstance(v, str) else -1 for v in record["xyz"]]
             body += [{"R": 0.0, "P": 1.0, "F": 2.0}[record["type"]], *xyz, *sources]
-            body += [*np.ravel(record["rotation"]), *record["axis"], *record["limits"]]
+            body += [*np.ravel(record["rotation"]), *record["axis"], *widened(*record["limits"])]
         return np.array(head + body, dtype=np.float64)
 
 
