@@ -5,7 +5,8 @@ along its ``<axis>``: revolute and continuous joints turn, prismatic ones slide,
 carry their transform. ``origins = { joint = [x, y, z] }`` replaces the translation of a joint's
 origin, and any of its entries may name a design parameter (the link lengths a designer varies).
 URDF lengths are metres and angles radians; here poses are in degrees and the study's length unit.
-Joint limits make the poses outside them unreachable. The design matrix, its task rows and
+Joint limits make the poses outside them unreachable (within 1e-9 of the range: see
+:func:`~isoscale.models.serial_chain.widened`). The design matrix, its task rows and
 ``tool``/``torque_point`` are those of :class:`~isoscale.models.serial_chain.SerialChain`.
 """
 
@@ -42,7 +43,8 @@ relation = "force"           # or "velocity", as serial-chain
 Joints: revolute and continuous (R), prismatic (P), fixed (no column); other types are refused.
 URDF lengths are metres and angles radians: they are converted to the study's length unit and to
 degrees. Workspace: joint space, one axis per movable joint, named as in the URDF (degrees for R,
-the length unit for P); poses outside a joint's <limit> are unreachable.
+the length unit for P); poses outside a joint's <limit> (by more than 1e-9 of its range) are
+unreachable.
 Actuators (S_J order): tau_<joint> (torque) for R, f_<joint> (force) for P.
 """
 
