@@ -197,3 +197,16 @@ def test_a_pose_beyond_a_urdf_limit_is_named(urdf_studies, capsys):
     out = capsys.readouterr().out
     assert "no feasible design" in out and f"  limits       {URDF_NOTE}\n" in out
     assert limit_notes(parse_study(tomllib.loads(BEYOND), folder=beyond.parent)) == [URDF_NOTE]
+
+
+def test_a_limited_chain_passes_check_model_in_joint_and_task_space():
+    from isoscale.testing import check_model
+
+    joint_space = _limited_chain([-30, 120])
+    check_model(joint_space, np.zeros((1, 0)), np.array([[10.0, q] for q in (-60, -30, 0, 90, 120, 150)]))
+    study = _study()
+    grid = study.workspace_grid()
+    designs = [{"l1": l1, "l2": l2} for l1 in (6.0, 9.0, 12.0) for l2 in (4.0, 5.0, 10.0)]
+    check_model(study.model, designs, grid.points())
+    valid = study.model.design_matrix(study.model.design_vector({"l1": 9.0, "l2": 5.0}), grid.points())[1]
+    assert 0 < (~valid).sum() < valid.size  # some poses within, some beyond the elbow's limits
