@@ -137,6 +137,16 @@ def test_a_built_in_model_without_design_is_rated_as_given(tmp_path, capsys):
     assert "  design       one design: the study has no free parameter" in capsys.readouterr().out
 
 
+def test_validate_says_a_study_of_one_design_is_rated_without_a_search(tmp_path, capsys):
+    # (it once estimated the compile time of a search over no design axis and failed with exit 1)
+    study = write_study(tmp_path, RRR.replace("{design}", ""))
+    assert main(["validate", str(study)]) == 0
+    printed = capsys.readouterr().out
+    assert "  designs      1 (no free parameter)\n" in printed
+    assert "  method       one design: rated over the workspace, no search\n" in printed
+    assert "  run time     27 matrix evaluations, under a second here\n" in printed
+
+
 @pytest.mark.slow
 def test_a_study_whose_design_values_are_all_fixed_is_one_design(capsys):
     assert main(["optimize", str(EXAMPLES / "rrr-chain.toml"), "--quiet"]) == 0

@@ -461,6 +461,7 @@ class ValidateCommand(Command):
         from ..models import Model
         from ..optimizers import auto_method
         from ..studies import ModelNotImported, limit_notes, load_study
+        from ..studies.runner import has_one_design
 
         with input_checks():
             try:
@@ -482,13 +483,19 @@ class ValidateCommand(Command):
         print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
         for note in limit_notes(study):  # (joint-space poses beyond a joint's limits)
             _warn(note)
+        pairs = problem.brute_force_evaluations
+        if has_one_design(study):  # (optimize rates it in NumPy, compiling nothing)
+            print(f"  method       {ONE_DESIGN}: rated over the workspace, no search")
+            print(
+                f"  run time     {pairs:,} matrix evaluations, {_duration(pairs / _NUMPY_PAIRS_PER_SECOND)} here"
+            )
+            return 0
         # (the rule optimize follows, as it will run: no cluster option is known here)
         method, line = study.method, study.method
         if method == "auto":
             method, why = auto_method(problem)
             line = "auto: cells" if method == "cells" else f"auto: culling ({why})"
         print(f"  method       {line}")
-        pairs = problem.brute_force_evaluations
         compiled = type(study.model).compiled is not Model.compiled
         rate = _COMPILED_PAIRS_PER_SECOND if compiled else _NUMPY_PAIRS_PER_SECOND
         estimate = f"exhaustive search {pairs:,} matrix evaluations, {_duration(pairs / rate)} here"
