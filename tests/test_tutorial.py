@@ -140,3 +140,25 @@ def test_the_installed_plugin_serves_a_study_in_any_folder(name, tmp_path, monke
     capsys.readouterr()
     assert main(["validate", str(study)]) == 0
     assert f"imports      module fivebar ({site / 'fivebar.py'}) for {name}" in capsys.readouterr().out
+
+
+def test_isoscale_models_lists_the_installed_plugins_and_shows_one(tmp_path, monkeypatch, capsys):
+    site = tmp_path / "site-packages"
+    install_as_pip_would(tomllib.loads(tutorial_block("toml", '"isoscale.models"')), site)
+    monkeypatch.syspath_prepend(str(site))
+    forget_module(monkeypatch, "fivebar")
+    assert main(["models"]) == 0
+    printed = capsys.readouterr().out
+    assert "planar-3rpr: " in printed  # the built-in models first
+    listed = printed.split("installed models (packages registering isoscale.models;", 1)[1]
+    assert "  fivebar              fivebar:make_compiled (package isoscale-fivebar)\n" in listed
+    assert "  fivebar-numpy        fivebar:make (package isoscale-fivebar)\n" in listed
+    assert "fivebar" not in sys.modules  # listed from the package's metadata, nothing imported
+    assert main(["models", "fivebar-numpy"]) == 0
+    shown = capsys.readouterr().out
+    assert shown.startswith("fivebar: ")
+    assert (
+        "  design parameters    a1 (length, m), a2 (length, m), b1 (length, m), b2 (length, m), d (length, m)\n"
+        in (shown)
+    )
+    assert sys.modules["fivebar"].__file__ == str(site / "fivebar.py")  # the installed copy

@@ -1,4 +1,4 @@
-"""``isoscale models``: the built-in models and what they expect, in SI or in a study's units."""
+"""``isoscale models``: the built-in and installed models and what they expect, in SI or in a study's units."""
 
 from __future__ import annotations
 
@@ -21,9 +21,10 @@ class ModelsCommand(Command):
         )
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..models import KINDS, get_model, model_class, model_names
+        from ..models import KINDS, get_model, installed_models, model_class, model_names
 
         unit_of: Callable[[str], str] = KINDS.__getitem__
+        plugins: dict = {}
         if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
             from ..studies import load_study
 
@@ -38,8 +39,16 @@ class ModelsCommand(Command):
             print(f"{study.model.name} as {study.source} uses it (units: {study.units_read()})")
         else:
             models = []
+            plugins = installed_models()  # (read from the packages' metadata: nothing imported)
             with input_checks():
-                classes = {name: model_class(name) for name in ([args.name] if args.name else model_names())}
+                if args.name and args.name not in model_names() and args.name in plugins:
+                    from ..studies import installed_model
+
+                    models.append(installed_model(args.name))  # (code the user installed)
+                    classes = {}
+                else:
+                    names = [args.name] if args.name else model_names()
+                    classes = {name: model_class(name) for name in names}
             for name, cls in classes.items():
                 if cls.study_contract:  # built from a table in the study: explain the table
                     print(f"{cls.name}: {cls.summary}\n  relation             {cls.relation.value}")
@@ -70,4 +79,12 @@ class ModelsCommand(Command):
             for option, choices in model.options.items():
                 print(f"  option {option:<13} {' | '.join(choices)} (default {choices[0]})")
             print()
+        listed = {name: point for name, point in plugins.items() if name not in model_names()}
+        if not args.name and listed:
+            print(
+                "installed models (packages registering isoscale.models; 'isoscale models NAME' imports one):"
+            )
+            for name, point in listed.items():
+                package = f" (package {point.dist.name})" if point.dist is not None else ""
+                print(f"  {name:<20} {point.value}{package}")
         return 0

@@ -12,7 +12,7 @@ from .runner import (
     parse_variation,
     sweep_study,
 )
-from .study import ModelNotImported, Study, StudyError, load_study, parse_study
+from .study import ModelNotImported, Study, StudyError, installed_model, load_study, parse_study
 
 __all__ = [
     "ModelNotImported",
@@ -23,6 +23,7 @@ __all__ = [
     "certify_study",
     "design_warnings",
     "evaluate_study",
+    "installed_model",
     "limit_notes",
     "load_study",
     "optimize_study",

@@ -523,6 +523,20 @@ def _resolve_model(
         return _make_model(spec, _attribute(module, module_name, attribute), options)
 
 
+def installed_model(name: str) -> Model:
+    """The model an installed package registers as ``name`` (entry-point group ``isoscale.models``).
+
+    Imports that package (code the user installed) and makes the model with its default options,
+    checked as a study's ``model = "name"`` is. A StudyError names a model that no package
+    registers, or a package whose entry point is not a model.
+    """
+    plugins = installed_models()
+    if name not in plugins:
+        with _at("model"):
+            check_name(name, [*model_names(), *plugins], "model")
+    return _make_model(name, _load_plugin(plugins[name]), {})
+
+
 def _make_model(spec: str, target: Any, options: dict[str, Any]) -> Model:
     """Call ``target`` with the study's options, once it is known to be a model class or factory."""
     # Checked before anything is called: only a Model subclass or a marked factory may be named.
