@@ -41,7 +41,7 @@ from typing import Any
 
 from numba import njit
 
-from .files import read_limited, write_atomic
+from .files import cache_folder, read_limited, write_atomic
 
 __all__ = ["EntryTemplate", "entry_for", "is_compiled", "render"]
 
@@ -395,17 +395,4 @@ def is_compiled(function: Callable[..., Any]) -> bool:
 
 def _generated_folder() -> Path | None:
     """The first writable folder for generated entry modules: in NUMBA_CACHE_DIR, the user's cache folder."""
-    candidates = [os.environ.get("NUMBA_CACHE_DIR"), os.environ.get("XDG_CACHE_HOME")]
-    with contextlib.suppress(RuntimeError):  # no home folder
-        candidates.append(str(Path.home() / ".cache"))
-    for base in candidates:
-        if not base or not os.path.isabs(base):
-            continue
-        folder = Path(base) / "isoscale" / "fused"
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            continue
-        if os.access(folder, os.W_OK):
-            return folder
-    return None
+    return cache_folder("fused", os.environ.get("NUMBA_CACHE_DIR"))

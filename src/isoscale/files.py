@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
@@ -160,3 +161,25 @@ def json_text(document: Any) -> str:
 def write_json(path: str | Path, document: Any) -> Path:
     """Write ``document`` as JSON to ``path`` atomically."""
     return write_atomic(path, json_text(document).encode("utf-8"))
+
+
+def cache_folder(name: str, *first: str | None) -> Path | None:
+    """The first writable ``<base>/isoscale/<name>`` folder, created if need be, or None.
+
+    The bases, in order: ``first`` (such as ``$NUMBA_CACHE_DIR``), ``$XDG_CACHE_HOME``, then
+    ``~/.cache``; a base that is unset or not an absolute path is passed over.
+    """
+    candidates = [*first, os.environ.get("XDG_CACHE_HOME")]
+    with contextlib.suppress(RuntimeError):  # no home folder
+        candidates.append(str(Path.home() / ".cache"))
+    for base in candidates:
+        if not base or not os.path.isabs(base):
+            continue
+        folder = Path(base) / "isoscale" / name
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(folder, os.W_OK):
+            return folder
+    return None

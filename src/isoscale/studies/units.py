@@ -19,7 +19,6 @@ import hashlib
 import importlib.util
 import json
 import math
-import os
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -123,14 +122,13 @@ def _answers_path() -> Path | None:
         with contextlib.suppress(OSError):
             info = (package / name).stat()
             identity.append(f"{package / name}:{info.st_size}:{info.st_mtime_ns}")
-    base = os.environ.get("XDG_CACHE_HOME")
-    if not base or not os.path.isabs(base):
-        try:
-            base = str(Path.home() / ".cache")
-        except RuntimeError:  # no home folder
-            return None
+    from ..files import cache_folder
+
+    folder = cache_folder("units")
+    if folder is None:
+        return None
     digest = hashlib.sha256("\n".join(identity).encode()).hexdigest()[:16]
-    return Path(base) / "isoscale" / "units" / f"pint-{digest}.json"
+    return folder / f"pint-{digest}.json"
 
 
 _ANSWERS = _Answers()
