@@ -169,6 +169,7 @@ def test_pint_answers_are_kept_and_read_back(tmp_path, monkeypatch):
     study_units = units.StudyUnits({"length": "cm"})
     assert study_units.convert("50 N*cm", "torque") == 50.0
     assert units.convert_quantity(2.0, "m", "cm") == 200.0
+    units.save_answers()  # (as parse_study does once it has read a study)
     (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
     kept = json.loads(path.read_text())
     assert kept == {
@@ -188,6 +189,7 @@ def test_pint_answers_are_kept_and_read_back(tmp_path, monkeypatch):
     monkeypatch.setattr(units, "_ANSWERS", units._Answers())
     with pytest.raises(ValueError, match="is not a torque"):
         units.StudyUnits({"length": "cm"}).convert("50 N", "torque")
+    units.save_answers()
     assert "convert\n50 N\nN*cm" not in json.loads(path.read_text())
 
 
@@ -195,10 +197,12 @@ def test_a_malformed_answers_file_is_ignored(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.setattr(units, "_ANSWERS", units._Answers())
     metres = units.StudyUnits().convert("5 cm", "length")
+    units.save_answers()
     (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
     path.write_text("[not json")
     monkeypatch.setattr(units, "_ANSWERS", units._Answers())
     assert units.StudyUnits().convert("5 cm", "length") == metres == pytest.approx(0.05)
+    units.save_answers()
     assert json.loads(path.read_text()) == {"convert\n5 cm\nm": metres, "unit\ncm": True}
 
 
@@ -208,6 +212,7 @@ def test_the_answers_file_is_bounded_and_a_forged_value_is_not_used(tmp_path, mo
     monkeypatch.setattr(units, "_ANSWERS", units._Answers())
     for magnitude in (1.0, 2.0, 3.0, 4.0):
         assert units.convert_quantity(magnitude, "m", "cm") == 100 * magnitude
+    units.save_answers()
     (path,) = (tmp_path / "isoscale" / "units").glob("pint-*.json")
     assert json.loads(path.read_text()) == {"to\n4.0\nm\ncm": 400.0}  # started over at the bound
     path.write_text('{"to\\n4.0\\nm\\ncm": NaN}')

@@ -48,7 +48,7 @@ from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name, did_you_mean
 from ..optimizers import check_method
 from ..problem import DesignProblem
-from .units import StudyUnits
+from .units import StudyUnits, save_answers
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint
@@ -322,6 +322,8 @@ def parse_study(
         return _parse(dict(data), source, folder, import_modules)
     except StudyError as error:
         raise StudyError(f"{source}: {str(error).translate(_CONTROL)}") from None
+    finally:
+        save_answers()  # the units Pint read, for the next process (once, whatever happened)
 
 
 def _table(data: Mapping[str, Any], key: str, *, required: bool = True) -> dict[str, Any]:

@@ -75,6 +75,7 @@ class _Answers:
     def __init__(self) -> None:
         self._answers: dict[str, Any] | None = None
         self._path: Path | None = None
+        self._changed = False
 
     def _load(self) -> dict[str, Any]:
         if self._answers is None:
@@ -102,13 +103,23 @@ class _Answers:
         if len(answers) >= _MAX_ANSWERS:  # a cache, not a log: it starts over rather than grow
             answers.clear()
         answers["\n".join(key)] = value
-        if self._path is not None:
-            from ..files import write_atomic
+        self._changed = True
 
-            # A cache: a folder that cannot be written only means that Pint answers next time too.
-            with contextlib.suppress(OSError, ValueError):
-                self._path.parent.mkdir(parents=True, exist_ok=True)
-                write_atomic(self._path, json.dumps(answers, indent=0, sort_keys=True).encode("utf-8"))
+    def save(self) -> None:
+        """Write the answers if this process added any: once per study read, not once per answer."""
+        if not self._changed or self._path is None or self._answers is None:
+            return
+        from ..files import write_atomic
+
+        # A cache: a folder that cannot be written only means that Pint answers next time too.
+        with contextlib.suppress(OSError, ValueError):
+            write_atomic(self._path, json.dumps(self._answers, indent=0, sort_keys=True).encode("utf-8"))
+        self._changed = False
+
+
+def save_answers() -> None:
+    """Keep Pint's new answers for later processes (:func:`~isoscale.studies.parse_study` calls it)."""
+    _ANSWERS.save()
 
 
 def _answers_path() -> Path | None:
