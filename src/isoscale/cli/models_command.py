@@ -24,7 +24,7 @@ class ModelsCommand(Command):
         from ..models import KINDS, get_model, installed_models, model_class, model_names
 
         unit_of: Callable[[str], str] = KINDS.__getitem__
-        plugins: dict = {}
+        plugins = installed_models()  # (read from the packages' metadata: nothing imported)
         if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
             from ..studies import load_study
 
@@ -39,7 +39,6 @@ class ModelsCommand(Command):
             print(f"{study.model.name} as {study.source} uses it (units: {study.units_read()})")
         else:
             models = []
-            plugins = installed_models()  # (read from the packages' metadata: nothing imported)
             with input_checks():
                 if args.name and args.name not in model_names() and args.name in plugins:
                     from ..studies import installed_model
@@ -80,7 +79,7 @@ class ModelsCommand(Command):
                 print(f"  option {option:<13} {' | '.join(choices)} (default {choices[0]})")
             print()
         listed = {name: point for name, point in plugins.items() if name not in model_names()}
-        if not args.name and listed:
+        if not args.name and listed:  # (the installed ones after the built-in ones)
             print(
                 "installed models (packages registering isoscale.models; 'isoscale models NAME' imports one):"
             )
