@@ -13,7 +13,7 @@ The layers, bottom up (a module may import from its own layer and the layers bel
 - ``grids``, ``constraints``: the design and workspace grids, the design constraints;
 - ``models``: the mechanisms, each with its NumPy model, compiled kernel and enclosures;
 - ``problem``: a design problem (a model, its grids, the scaling matrices, the constraints);
-- ``evaluation``, ``certification``, ``_certification_kernels``, ``testing``: rating one design
+- ``evaluation``, ``certification``, ``_certification_kernels``, ``testing``, ``sizing``: rating one design
   (GII over the workspace, certified bounds) and checking a model (``testing.check_model``
   compares a model's NumPy and compiled Jacobians: it needs the models and ``evaluation``, nothing
   of the optimisers);
@@ -44,7 +44,7 @@ LAYERS: list[tuple[str, frozenset[str]]] = [
     ("grids", frozenset({"grids", "constraints"})),
     ("models", frozenset({"models"})),
     ("problem", frozenset({"problem"})),
-    ("evaluation", frozenset({"evaluation", "certification", "_certification_kernels", "testing"})),
+    ("evaluation", frozenset({"evaluation", "certification", "_certification_kernels", "testing", "sizing"})),
     ("optimizers", frozenset({"optimizers"})),
     ("studies", frozenset({"studies"})),
     ("drawing", frozenset({"plots", "visuals"})),
