@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike, NDArray
 from .formatting import shown
 from .numerics.validation import check_name
 
-__all__ = ["RELATIVE_TOLERANCE", "Constraint"]
+__all__ = ["RELATIVE_TOLERANCE", "Constraint", "Expression"]
 
 #: Comparisons hold within this fraction of the magnitude of the numbers compared.
 RELATIVE_TOLERANCE = 1e-9
@@ -65,42 +65,31 @@ _FUNCTIONS: dict[str, Callable[..., Any]] = {
 }
 
 
-class Constraint:
-    """A parsed inequality on named design parameters.
+class _Formula:
+    """Text parsed with :mod:`ast` into an expression of numbers and parameter names, never run as
+    code: what :class:`Constraint` and :class:`Expression` share.
 
-    Parameters
-    ----------
-    text : str
-        For example ``"l1 + l2 <= 15"``.
-    names : iterable of str, optional
-        The parameter names the expression may use; an unknown name raises
-        a ValueError that suggests the closest one.
-
-    Attributes
-    ----------
-    text : str
-    names : frozenset of str
-        The parameter names the expression uses.
+    ``what`` names the formula in messages (``"constraint"``, ``"cost"``).
     """
 
+    what = "formula"
+    #: What the allowed list adds for this kind of formula, in messages.
+    comparisons = ""
+
     def __init__(self, text: str, names: Iterable[str] | None = None) -> None:
+        what = self.what
         if not isinstance(text, str) or not text.strip():
-            raise ValueError(f"constraint must be a non-empty string, got {shown(text)}")
+            raise ValueError(f"{what} must be a non-empty string, got {shown(text)}")
         if len(text) > MAX_LENGTH:
-            raise ValueError(
-                f"constraint {text[:40]!r}... has {len(text):,} characters; at most {MAX_LENGTH:,}"
-            )
+            raise ValueError(f"{what} {text[:40]!r}... has {len(text):,} characters; at most {MAX_LENGTH:,}")
         self.text = text
         try:
             tree = ast.parse(text.strip(), mode="eval").body
         except SyntaxError as error:
-            raise ValueError(f"constraint {shown(text)} is not a valid expression: {error.msg}") from None
+            raise ValueError(f"{what} {shown(text)} is not a valid expression: {error.msg}") from None
         except (RecursionError, MemoryError):
-            raise ValueError(f"constraint {text[:40]!r}... is nested too deeply") from None
-        if not isinstance(tree, ast.Compare) or not all(type(op) in _COMPARE for op in tree.ops):
-            raise ValueError(
-                f"constraint {shown(text)} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
-            )
+            raise ValueError(f"{what} {text[:40]!r}... is nested too deeply") from None
+        self._check_top(tree)
         self._tree = tree
         used: set[str] = set()
         self._check(tree, used, 0)
@@ -108,16 +97,19 @@ class Constraint:
         if names is not None:
             known = list(names)
             for name in sorted(self.names):
-                check_name(name, known, f"parameter in constraint {shown(text)}:")
+                check_name(name, known, f"parameter in {what} {shown(text)}:")
+
+    def _check_top(self, tree: ast.expr) -> None:
+        """Refuse a formula of the wrong form (a constraint must compare, a cost must not)."""
 
     def __repr__(self) -> str:
-        return f"Constraint({self.text!r})"
+        return f"{type(self).__name__}({self.text!r})"
 
     def _check(self, node: ast.AST, used: set[str], depth: int) -> None:
         if depth > MAX_DEPTH:
-            raise ValueError(f"constraint {self.text[:40]!r}: nested more than {MAX_DEPTH} deep")
+            raise ValueError(f"{self.what} {self.text[:40]!r}: nested more than {MAX_DEPTH} deep")
         depth += 1
-        if isinstance(node, ast.Compare):
+        if isinstance(node, ast.Compare) and depth == 1:  # (a comparison only at the top)
             for child in [node.left, *node.comparators]:
                 self._check(child, used, depth)
         elif isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
@@ -138,7 +130,7 @@ class Constraint:
                 finite = False
             if not finite:
                 raise ValueError(
-                    f"constraint {self.text[:40]!r}: the number {str(node.value)[:20]}... is too large"
+                    f"{self.what} {self.text[:40]!r}: the number {str(node.value)[:20]}... is too large"
                 )
         elif (
             isinstance(node, ast.Call)
@@ -152,23 +144,9 @@ class Constraint:
         else:
             piece = ast.unparse(node) if isinstance(node, ast.expr) else type(node).__name__
             raise ValueError(
-                f"constraint {shown(self.text)}: {shown(piece)} is not allowed (use numbers, parameter "
-                f"names, + - * / **, abs, min, max, sqrt and comparisons)"
+                f"{self.what} {shown(self.text)}: {shown(piece)} is not allowed (use numbers, parameter "
+                f"names, + - * / **, abs, min, max, sqrt{self.comparisons})"
             )
-
-    def __call__(self, values: Mapping[str, ArrayLike]) -> NDArray[np.bool_]:
-        """True where the constraint holds.
-
-        Parameters
-        ----------
-        values : mapping of str to array_like
-            At least the parameters in :attr:`names`; arrays broadcast.
-        """
-        missing = self.names - set(values)
-        if missing:
-            raise ValueError(f"constraint {shown(self.text)} needs values for {sorted(missing)}")
-        with np.errstate(all="ignore"):
-            return np.asarray(self._evaluate(self._tree, values)[0], dtype=bool)
 
     def _evaluate(self, node: ast.AST, values: Mapping[str, ArrayLike]) -> tuple[Any, Any]:
         """``(value, scale)``: the value of ``node`` and the largest magnitude that went into it.
@@ -210,6 +188,90 @@ class Constraint:
         assert isinstance(node, ast.Constant) and isinstance(node.value, int | float)  # by _check
         value = np.float64(node.value)  # NumPy arithmetic: overflow gives inf, not an error
         return value, np.abs(value)
+
+
+class Constraint(_Formula):
+    """A parsed inequality on named design parameters.
+
+    Parameters
+    ----------
+    text : str
+        For example ``"l1 + l2 <= 15"``.
+    names : iterable of str, optional
+        The parameter names the expression may use; an unknown name raises
+        a ValueError that suggests the closest one.
+
+    Attributes
+    ----------
+    text : str
+    names : frozenset of str
+        The parameter names the expression uses.
+    """
+
+    what = "constraint"
+    comparisons = " and comparisons"
+
+    def _check_top(self, tree: ast.expr) -> None:
+        if not isinstance(tree, ast.Compare) or not all(type(op) in _COMPARE for op in tree.ops):
+            raise ValueError(
+                f"constraint {shown(self.text)} must be a comparison with <, <=, > or >=, e.g. 'l1 + l2 <= 15'"
+            )
+
+    def __call__(self, values: Mapping[str, ArrayLike]) -> NDArray[np.bool_]:
+        """True where the constraint holds.
+
+        Parameters
+        ----------
+        values : mapping of str to array_like
+            At least the parameters in :attr:`names`; arrays broadcast.
+        """
+        missing = self.names - set(values)
+        if missing:
+            raise ValueError(f"constraint {shown(self.text)} needs values for {sorted(missing)}")
+        with np.errstate(all="ignore"):
+            return np.asarray(self._evaluate(self._tree, values)[0], dtype=bool)
+
+
+class Expression(_Formula):
+    """A parsed expression of named design parameters, such as a cost ``"l1 + l2 + l3"``.
+
+    It accepts what a constraint's sides accept (numbers, parameter names, ``+ - * / **``,
+    ``abs``, ``min``, ``max``, ``sqrt``), and no comparison.
+
+    Parameters
+    ----------
+    text : str
+    names : iterable of str, optional
+        The parameter names it may use.
+    what : str
+        What it is, in messages (default ``"expression"``).
+    """
+
+    what = "expression"
+
+    def __init__(self, text: str, names: Iterable[str] | None = None, what: str = "expression") -> None:
+        self.what = what
+        super().__init__(text, names)
+
+    def _check_top(self, tree: ast.expr) -> None:
+        if isinstance(tree, ast.Compare):
+            raise ValueError(
+                f"{self.what} {shown(self.text)} must be an expression such as 'l1 + l2', not a comparison"
+            )
+
+    def __call__(self, values: Mapping[str, ArrayLike]) -> NDArray[np.float64]:
+        """Its value at each design (NaN or infinite where the expression is not finite there).
+
+        Parameters
+        ----------
+        values : mapping of str to array_like
+            At least the parameters in :attr:`names`; arrays broadcast.
+        """
+        missing = self.names - set(values)
+        if missing:
+            raise ValueError(f"{self.what} {shown(self.text)} needs values for {sorted(missing)}")
+        with np.errstate(all="ignore"):
+            return np.asarray(self._evaluate(self._tree, values)[0], dtype=np.float64)
 
 
 def _finite(scale: Any) -> Any:

@@ -1,0 +1,222 @@
+"""Exact Pareto fronts of the GII against a cost: what a better design costs.
+
+The front of a gridded design space against a cost expression (``"l1 + l2 + l3"``, parsed as
+constraints are, never run as code) is every design that no other design beats on both: no design
+is as cheap and at least as good with one of the two strictly better. Ties: of designs of equal
+cost (within :data:`~isoscale.constraints.RELATIVE_TOLERANCE` of their magnitude) the front keeps
+the best, the lowest flat index among equals; a design no better than a cheaper one is not on it.
+
+It is found without evaluating every design, as Culling finds the optimum (eq. 6-8): designs are
+visited in order of cost, the best GII of the cheaper designs is the incumbent, and a design whose
+GII bound (from the poses evaluated so far) cannot beat it is dominated and culled; only a design
+that may beat it is evaluated over the whole workspace. The extreme poses of each new front design
+are the probe poses of the designs after it.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..constraints import RELATIVE_TOLERANCE, Expression
+from ..problem import DesignProblem
+from .evaluator import PairEvaluator, bound_ratio
+
+__all__ = ["MAX_PARETO_DESIGNS", "ParetoPoint", "ParetoResult", "pareto"]
+
+#: Costs of every design are held in memory (8 bytes each, and their order): at most this many.
+MAX_PARETO_DESIGNS = 50_000_000
+# At most this many probe poses: the extreme poses of the front designs found so far.
+_MAX_PROBES = 8
+# Designs bounded at the probe poses at a time (whole cost levels).
+_CHUNK = 1 << 14
+
+
+@dataclass(frozen=True)
+class ParetoPoint:
+    """One design of the front.
+
+    Attributes
+    ----------
+    index : int
+        Its flat index in the design space.
+    params : dict of str to float
+        The design by parameter name (design-space axes, then fixed values).
+    cost : float
+        The cost expression's value.
+    gii : float
+        Its GII over the workspace (eq. 4).
+    """
+
+    index: int
+    params: dict[str, float]
+    cost: float
+    gii: float
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"index": self.index, "params": self.params, "cost": self.cost, "gii": self.gii}
+
+
+@dataclass
+class ParetoResult:
+    """The exact front of the GII against a cost, cheapest first.
+
+    Attributes
+    ----------
+    front : list of ParetoPoint
+        Increasing in cost and in GII.
+    cost : str
+        The cost expression.
+    nfev : int
+        Matrix evaluations (design-pose pairs) made.
+    brute_force_evaluations : int
+        What evaluating every design would cost.
+    candidates : int
+        Designs evaluated over the whole workspace.
+    n_designs : int
+        Designs of the space; ``excluded`` of them broke a constraint or had no finite cost.
+    seconds : float
+    """
+
+    front: list[ParetoPoint]
+    cost: str
+    nfev: int
+    brute_force_evaluations: int
+    candidates: int
+    n_designs: int
+    excluded: int
+    seconds: float
+    message: str = field(default="")
+
+    @property
+    def success(self) -> bool:
+        """Whether the front has a design (a feasible one exists)."""
+        return bool(self.front)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The plain values a JSON result holds."""
+        return {
+            "cost": self.cost,
+            "front": [point.as_dict() for point in self.front],
+            "success": self.success,
+            "message": self.message,
+            "nfev": self.nfev,
+            "brute_force_evaluations": self.brute_force_evaluations,
+            "candidates": self.candidates,
+            "n_designs": self.n_designs,
+            "excluded": self.excluded,
+            "seconds": self.seconds,
+        }
+
+
+def design_costs(problem: DesignProblem, cost: Expression, indices: NDArray[np.int64]) -> NDArray[np.float64]:
+    """The cost of the designs at flat ``indices`` (design-space axes and fixed values by name)."""
+    points = problem.design_space.points(indices)
+    values: dict[str, Any] = {name: points[..., k] for k, name in enumerate(problem.design_space.names)}
+    values.update(problem.fixed)
+    return np.broadcast_to(cost(values), indices.shape).astype(np.float64)
+
+
+def _levels(costs: NDArray[np.float64]) -> NDArray[np.int64]:
+    """Start positions of the runs of equal cost in sorted ``costs`` (equal within the tolerance of
+    constraints, so that a cost gives the same levels in metres or millimetres), and the end."""
+    gaps = np.diff(costs) > RELATIVE_TOLERANCE * np.maximum(np.abs(costs[1:]), np.abs(costs[:-1]))
+    return np.concatenate([[0], np.flatnonzero(gaps) + 1, [costs.size]]).astype(np.int64)
+
+
+def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | None = None) -> ParetoResult:
+    """The exact Pareto front of ``problem``'s designs: the greatest GII at each cost.
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    cost : str or Expression
+        An expression of the design-space axes and fixed parameters, e.g. ``"l1 + l2 + l3"``
+        (the parameters' units are the study's).
+    compiled : bool or None
+        Force or forbid the compiled evaluation pass (None: when available).
+
+    Returns
+    -------
+    ParetoResult
+        Its front equals that of evaluating every design, design by design.
+    """
+    start = time.perf_counter()
+    names = [*problem.design_space.names, *problem.fixed]
+    expression = cost if isinstance(cost, Expression) else Expression(cost, names, what="cost")
+    if problem.size > MAX_PARETO_DESIGNS:
+        raise ValueError(
+            f"a Pareto front holds every design's cost in memory: at most {MAX_PARETO_DESIGNS:,} designs, "
+            f"got {problem.size:,}"
+        )
+    indices = np.arange(problem.size, dtype=np.int64)
+    costs = design_costs(problem, expression, indices)
+    allowed = problem.satisfies_constraints(indices) & np.isfinite(costs)
+    indices, costs = indices[allowed], costs[allowed]
+    order = np.lexsort((indices, costs))
+    indices, costs = indices[order], costs[order]
+    levels = _levels(costs) if costs.size else np.zeros(1, dtype=np.int64)
+
+    evaluator = PairEvaluator(problem, compiled=compiled)
+    evaluator.load()
+    front: list[ParetoPoint] = []
+    best = 0.0  # an infeasible design (GII 0) is on no front
+    probes: list[int] = []
+    candidates = 0
+    level = 0
+    while level < len(levels) - 1:
+        # A chunk of whole cost levels, bounded at the probe poses against the incumbent.
+        last = int(np.searchsorted(levels, levels[level] + _CHUNK, side="right")) - 1
+        last = max(last, level + 1)
+        chunk = indices[levels[level] : levels[last]]
+        upper, lower = np.full(chunk.size, np.inf), np.zeros(chunk.size)
+        evaluator.tighten(chunk, np.array(probes, dtype=np.int64), upper, lower, (best, -1))
+        for k in range(level, last):
+            lo, hi = levels[k] - levels[level], levels[k + 1] - levels[level]
+            maybe = np.flatnonzero(bound_ratio(upper[lo:hi], lower[lo:hi]) > best) + lo
+            if maybe.size == 0:
+                continue
+            isotropy, _ = evaluator.over_workspace(chunk[maybe])
+            candidates += maybe.size
+            gii = isotropy.gii
+            tied = np.flatnonzero(gii == gii.max())
+            top = int(tied[np.argmin(chunk[maybe[tied]])])  # equals: the lowest flat index
+            if not gii[top] > best:
+                continue
+            best = float(gii[top])
+            index = int(chunk[maybe[top]])
+            cost_value = float(costs[levels[level] + maybe[top]])
+            front.append(ParetoPoint(index, problem.params(index), cost_value, best))
+            new = [
+                int(isotropy.sigma_min_pose_index[top]),
+                int(isotropy.sigma_max_pose_index[top]),
+            ]
+            new = [p for p in dict.fromkeys(new) if p not in probes]
+            if new:  # the rest of the chunk is bounded at them too
+                probes = (new + probes)[:_MAX_PROBES]
+                rest = slice(hi, chunk.size)
+                evaluator.tighten(
+                    chunk[rest], np.array(new, dtype=np.int64), upper[rest], lower[rest], (best, -1)
+                )
+        level = last
+    excluded = problem.size - int(indices.size)
+    message = (
+        f"{len(front)} designs on the front of GII against cost {expression.text!r}"
+        if front
+        else "no feasible design: every allowed design has GII 0"
+    )
+    return ParetoResult(
+        front=front,
+        cost=expression.text,
+        nfev=evaluator.evaluations,
+        brute_force_evaluations=problem.brute_force_evaluations,
+        candidates=candidates,
+        n_designs=problem.size,
+        excluded=excluded,
+        seconds=time.perf_counter() - start,
+        message=message,
+    )

@@ -1,0 +1,122 @@
+"""Exact Pareto fronts against the definition applied to every design's GII (exhaustive)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from isoscale import DesignProblem, Grid
+from isoscale.grids import Axis
+from isoscale.models import get_model
+from isoscale.optimizers.evaluator import PairEvaluator
+from isoscale.optimizers.pareto import design_costs, pareto
+
+
+def front_by_definition(problem, cost):
+    """Every design that no other beats on both (cost no greater, GII no smaller, one of them
+    strictly or, equal in both, a lower index), among allowed designs of GII > 0: O(n^2)."""
+    from isoscale.constraints import Expression
+
+    indices = np.arange(problem.size)
+    gii = PairEvaluator(problem).global_isotropy(indices).gii
+    costs = design_costs(problem, Expression(cost), indices)
+    allowed = problem.satisfies_constraints(indices) & (gii > 0)
+    front = []
+    for d in np.flatnonzero(allowed):
+        others = allowed & (costs <= costs[d]) & (gii >= gii[d])
+        strictly = (costs < costs[d]) | (gii > gii[d]) | (indices < d)
+        others[d] = False
+        if not np.any(others & strictly):
+            front.append(int(d))
+    return sorted(front, key=lambda d: (costs[d], d)), gii, costs
+
+
+def fig5a_like(rng, constraints=()):
+    def values(low, high, n):
+        return np.sort(rng.choice(np.arange(low, high, 0.25), n, replace=False))
+
+    return DesignProblem(
+        get_model("planar-3rpr"),
+        {
+            "l1": values(1, 10, 4),
+            "l2": values(1, 10, 4),
+            "l3": values(1, 10, 3),
+            "theta0": [30.0, 60.0, 90.0],
+        },
+        Grid(
+            [Axis.from_num("x", -5, 5, 5), Axis.from_num("y", -5, 5, 5), Axis.from_num("theta", -30, 30, 3)]
+        ),
+        task_max=[5.0, 25.0, 50.0],
+        rotation=30,
+        fixed={"l4": 20.0},
+        constraints=constraints,
+    )
+
+
+def rrr_problem(rng):
+    return DesignProblem(
+        get_model("planar-rrr"),
+        {
+            "l1": np.arange(6, 11, 1.0),
+            "l2": np.arange(4, 9, 1.0),
+            "l3": [0.0, 1.0, 2.0],
+            "t3": [0.5, 1.0, 2.0],
+        },
+        Grid(
+            [Axis.from_num("x", -4, 4, 3), Axis.from_num("y", 6, 10, 3), Axis.from_num("theta", -60, 60, 3)]
+        ),
+        task_max=[1.0, 3.0, 5.0],
+        actuator_max=[4.0, 2.0, "t3"],
+    )
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("cost", ["l1 + l2 + l3", "max(l1, l2) * 2 - l3"])
+def test_front_equals_the_definition_3rpr(seed, cost):
+    problem = fig5a_like(np.random.default_rng(seed))
+    result = pareto(problem, cost)
+    expected, gii, costs = front_by_definition(problem, cost)
+    assert [p.index for p in result.front] == expected
+    for point in result.front:
+        assert point.gii == gii[point.index] and point.cost == costs[point.index]
+        assert point.params == problem.params(point.index)
+    assert np.all(np.diff([p.cost for p in result.front]) > 0)
+    assert np.all(np.diff([p.gii for p in result.front]) > 0)
+    assert result.nfev < result.brute_force_evaluations
+
+
+def test_front_with_constraints_ties_and_free_actuators():
+    # Integer lengths: many designs share a cost; a free actuator size enters no cost.
+    problem = rrr_problem(np.random.default_rng(0))
+    result = pareto(problem, "l1 + l2 + l3")
+    expected, _, _ = front_by_definition(problem, "l1 + l2 + l3")
+    assert [p.index for p in result.front] == expected
+    constrained = fig5a_like(np.random.default_rng(4), constraints=["l1 + l2 <= 12"])
+    result = pareto(constrained, "l3 + theta0 / 30")
+    expected, _, _ = front_by_definition(constrained, "l3 + theta0 / 30")
+    assert [p.index for p in result.front] == expected
+    assert result.excluded == int((~constrained.satisfies_constraints(np.arange(constrained.size))).sum())
+
+
+def test_a_cost_of_fixed_parameters_only_is_one_level():
+    # Every design costs the same: the front is the GII optimum alone (the lowest index of equals).
+    problem = fig5a_like(np.random.default_rng(1))
+    result = pareto(problem, "l4 * 2")
+    gii = PairEvaluator(problem).global_isotropy(np.arange(problem.size)).gii
+    assert [p.index for p in result.front] == [int(np.argmax(gii))]
+
+
+def test_bad_costs_are_refused_with_the_parameter_named():
+    problem = fig5a_like(np.random.default_rng(0))
+    with pytest.raises(ValueError, match="unknown parameter in cost"):
+        pareto(problem, "l1 + l9")
+    with pytest.raises(ValueError, match="not a comparison"):
+        pareto(problem, "l1 <= 3")
+    with pytest.raises(ValueError, match="is not allowed"):
+        pareto(problem, "__import__('os').getcwd()")
+
+
+def test_designs_without_a_finite_cost_are_left_out():
+    problem = fig5a_like(np.random.default_rng(2))
+    result = pareto(problem, "1 / (l1 - l1)")
+    assert result.front == [] and result.excluded == problem.size and not result.success
