@@ -120,3 +120,72 @@ def test_designs_without_a_finite_cost_are_left_out():
     problem = fig5a_like(np.random.default_rng(2))
     result = pareto(problem, "1 / (l1 - l1)")
     assert result.front == [] and result.excluded == problem.size and not result.success
+
+
+def test_the_front_picture_shows_the_front_and_the_optimum():
+    from isoscale import plots
+
+    problem = fig5a_like(np.random.default_rng(0))
+    result = pareto(problem, "l1 + l2 + l3")
+    with plots.offscreen():
+        ax = plots.plot_pareto_front(result, labels=3)
+    (front,) = [line for line in ax.get_lines() if line.get_gid() == "pareto-front"]
+    np.testing.assert_array_equal(front.get_xdata(), [p.cost for p in result.front])
+    np.testing.assert_array_equal(front.get_ydata(), [p.gii for p in result.front])
+    (optimum,) = [line for line in ax.get_lines() if line.get_gid() == "pareto-optimum"]
+    assert (optimum.get_xdata()[0], optimum.get_ydata()[0]) == (result.front[-1].cost, result.front[-1].gii)
+    assert len(ax.texts) == min(3, len(result.front))
+    assert ax.get_xlabel() == "cost: l1 + l2 + l3"
+
+
+def test_pareto_command(tmp_path, capsys):
+    import json
+
+    from isoscale.cli.main import main
+
+    study = tmp_path / "study.toml"
+    study.write_text(
+        """title = "small 3-RPR"
+units = { length = "cm" }
+[mechanism]
+model = "planar-3rpr"
+fixed = { l4 = 20 }
+[design]
+l1 = { min = 2, max = 5, step = 1 }
+l2 = { min = 1, max = 3, step = 1 }
+l3 = { min = 3, max = 8, step = 1 }
+theta0 = [60, 80]
+[workspace]
+x = { min = -5, max = 5, num = 3 }
+y = { min = -5, max = 5, num = 3 }
+theta = { min = -30, max = 30, num = 3 }
+[task]
+max = ["5 N", "25 N", "50 N*cm"]
+rotation = 30
+"""
+    )
+    code = main(
+        [
+            "pareto",
+            str(study),
+            "--cost",
+            "l1 + l2 + l3",
+            "--json",
+            str(tmp_path / "f.json"),
+            "--plot",
+            str(tmp_path),
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0
+    document = json.loads((tmp_path / "f.json").read_text())
+    assert {"cost", "front", "nfev", "success", "study"} <= set(document)
+    assert {"index", "params", "cost", "gii"} == set(document["front"][0])
+    assert (tmp_path / "pareto-front.png").stat().st_size > 0
+    assert f"{len(document['front'])} designs on the front" in out
+    # A cost naming an unknown parameter, or a comparison: bad input, exit 2, nothing written.
+    assert main(["pareto", str(study), "--cost", "l1 + l7"]) == 2
+    assert "unknown parameter in --cost" in capsys.readouterr().err
+    assert main(["pareto", str(study), "--cost", "l1 < 2"]) == 2
+    assert main(["pareto", str(study), "--cost", "l1", "--json", str(study)]) == 2
+    assert study.read_text().startswith('title = "small 3-RPR"')

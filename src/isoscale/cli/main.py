@@ -12,6 +12,7 @@ from ..optimizers.blocks import SchedulerLost
 from .base import BAD_INPUT, CLUSTER_LOST, ERROR, EXIT_CODES, INTERRUPTED, OK, Command, InputError
 from .models_command import ModelsCommand
 from .paper_design import PaperDesignCommand
+from .pareto_command import ParetoCommand
 from .reproduce_command import ReproduceCommand
 from .study_commands import CertifyCommand, EvaluateCommand, OptimizeCommand, SweepCommand, ValidateCommand
 
@@ -23,6 +24,7 @@ COMMANDS: tuple[type[Command], ...] = (
     EvaluateCommand,
     CertifyCommand,
     SweepCommand,
+    ParetoCommand,
     ValidateCommand,
     ModelsCommand,
     PaperDesignCommand,

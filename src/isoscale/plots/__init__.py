@@ -13,7 +13,8 @@ library's objects, computes what it draws with the plotting-free helpers of
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
   (Fig. 4, 7, 8);
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
-  inner and outer circles (Fig. 1d, 2).
+  inner and outer circles (Fig. 1d, 2);
+- :func:`plot_pareto_front`: the exact front of the GII against a cost.
 
 To write files, draw inside :func:`offscreen` (plain matplotlib Figures, no
 pyplot state) and save with :func:`save_figure` (atomic PNG)::
@@ -31,6 +32,7 @@ from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_map
 from ._mechanism import plot_mechanism
+from ._pareto import plot_pareto_front
 from ._spatial import plot_spatial_mechanism
 from ._sweep import plot_sweep
 
@@ -41,6 +43,7 @@ __all__ = [
     "plot_force_ellipses",
     "plot_isotropy_map",
     "plot_mechanism",
+    "plot_pareto_front",
     "plot_spatial_mechanism",
     "plot_sweep",
     "save_figure",

@@ -1,0 +1,69 @@
+"""``isoscale pareto``: the exact front of the GII against a cost."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .base import NO_FEASIBLE_DESIGN, Command, input_checks
+from .study_commands import _header, _outputs, _study_argument, _write_outputs
+
+__all__ = ["PICTURE", "ParetoCommand"]
+
+#: The picture ``--plot`` writes.
+PICTURE = "pareto-front.png"
+
+
+class ParetoCommand(Command):
+    name = "pareto"
+    help = "the exact Pareto front of the GII against a cost expression of the design parameters"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        _study_argument(parser)
+        parser.add_argument(
+            "--cost",
+            required=True,
+            metavar="EXPRESSION",
+            help='the cost, e.g. "l1 + l2 + l3" (design and fixed parameters in the study\'s units; '
+            "numbers, + - * / **, abs, min, max, sqrt)",
+        )
+        parser.add_argument("--json", type=Path, metavar="OUT.json", help="write the front as JSON")
+        parser.add_argument("--plot", type=Path, metavar="DIR", help=f"write {PICTURE} to DIR")
+
+    def run(self, args: argparse.Namespace) -> int:
+        from ..constraints import Expression
+        from ..optimizers.pareto import pareto
+
+        with input_checks():
+            from ..studies import load_study
+
+            study = load_study(args.study)
+            json_path, folder = _outputs(args, study, (PICTURE,))
+            problem = study.problem()
+            cost = Expression(args.cost, [*problem.design_space.names, *problem.fixed], what="--cost")
+        result = pareto(problem, cost)
+        _header(study)
+        print(f"  cost         {cost.text}")
+        print(f"  front        {result.message}")
+        for point in result.front:
+            print(f"  {point.cost:>12.6g}  GII {point.gii:.4f}  {study.format_values(point.params)}")
+        share = result.nfev / max(result.brute_force_evaluations, 1)
+        print(
+            f"  search       {result.nfev:,} matrix evaluations ({100 * share:.3g} % of exhaustive search), "
+            f"{result.candidates:,} designs rated over the whole workspace, {result.seconds:.2f} s"
+        )
+        if result.excluded:
+            print(f"  excluded     {result.excluded:,} designs break a constraint or have no finite cost")
+
+        def document():
+            return result.as_dict() | {"study": study.as_dict()}
+
+        def draw(folder: Path) -> list[Path]:
+            from .. import plots
+
+            with plots.offscreen():
+                ax = plots.plot_pareto_front(result)
+            return [plots.save_figure(ax, folder / PICTURE)]
+
+        _write_outputs(json_path, document, folder if result.front else None, draw)
+        return 0 if result.front else NO_FEASIBLE_DESIGN
