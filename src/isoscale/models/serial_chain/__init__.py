@@ -425,7 +425,7 @@ class SerialChain(ConfiguredModel):
         joints = rng.uniform(-180.0, 180.0, (16, len(self.joints)))
         frames = self.frames(design, joints)
         axes = frames["axes"]
-        kinds = np.array([j.type for j in self.joints])
+        kinds = self._axis_types()
         revolute_ok = np.allclose(np.abs(axes[..., kinds == "R", 2]), 1.0, atol=1e-9)
         prismatic_ok = np.allclose(axes[..., kinds == "P", 2], 0.0, atol=1e-9)
         if not (revolute_ok and prismatic_ok):
@@ -505,8 +505,13 @@ class SerialChain(ConfiguredModel):
             "links": np.vstack([frames["links"][0], tool[None]]),
             "joints": frames["origins"][0],
             "axes": frames["axes"][0],
-            "revolute": np.array([j.type == "R" for j in self.joints]),
+            "revolute": self._axis_types() == "R",
         }
+
+    def _axis_types(self) -> NDArray[np.str_]:
+        """The type ("R" or "P") of each joint whose axis :meth:`frames` gives: every joint here
+        (a URDF chain adds its mimic joints)."""
+        return np.array([j.type for j in self.joints])
 
     def _joint_values(
         self, design: ArrayLike, joints: ArrayLike
@@ -534,7 +539,7 @@ class SerialChain(ConfiguredModel):
         frames = self.frames(design, joints)
         reference = frames["position"] + frames["rotation"] @ self._reference_point
         axes, origins = frames["axes"], frames["origins"]
-        revolute = np.array([j.type == "R" for j in self.joints])
+        revolute = self._axis_types() == "R"
         linear = np.where(revolute[:, None], np.cross(axes, reference[..., None, :] - origins), axes)
         angular = np.where(revolute[:, None], axes, 0.0)
         return np.swapaxes(np.concatenate([linear, angular], axis=-1), -1, -2)
