@@ -416,10 +416,13 @@ def batch_inverse_kinematics(options, designs, targets, q, valid):
 
 # -- URDF chains ---------------------------------------------------------------------------------
 # UrdfChain.encoded_options: [n_records, task, reference point x y z], then per joint record
-# [type (0 R, 1 P, 2 fixed), origin x y z, the design column of each (-1: the constant),
-# origin rotation (9, row-major), axis (3, in the joint frame), lower and upper limit].
+# [type (0 R, 1 P, 2 fixed, 3 a mimic joint's leader outside the chain: its limits only), origin
+# x y z, the design column of each (-1: the constant), origin rotation (9, row-major), axis (3, in
+# the joint frame), lower and upper limit, then the coordinate it follows (-1: fixed), the
+# multiplier and offset of its value (multiplier * pose[coordinate] + offset) and the factor of its
+# column in the coordinate's (an independent joint: its own coordinate, 1, 0, 1)].
 _URDF_HEAD = 5
-_URDF_RECORD = 21
+_URDF_RECORD = 25
 
 
 @njit(cache=True)
@@ -432,18 +435,40 @@ def _urdf_translation(options, design, base, e):
 def urdf_chain(design, pose, options, out):
     """The task rows of the geometric Jacobian of a URDF chain at one design and joint pose.
 
-    Parameters are those of :func:`serial_chain` (the pose: joint values, degrees for R);
-    returns False where a joint value is outside its limits.
+    Parameters are those of :func:`serial_chain` (the pose: the coordinates' values, degrees for
+    R; a mimic joint's follows its leader's); returns False where a joint value, a mimic joint's
+    included, is outside its limits.
     """
     n = int(options[0])
     task = int(options[1])
     columns = out.shape[1]
-    work = out if task == 0 else np.empty((6, columns))
+    # Mimic joints: every movable joint gets its own column, then added into its coordinate's.
+    movable = 0
+    coupled = False
+    for k in range(n):
+        base = _URDF_HEAD + _URDF_RECORD * k
+        kind = options[base]
+        if kind == 3.0 or (kind != 2.0 and (options[base + 21] != movable or options[base + 24] != 1.0)):
+            coupled = True
+        if kind == 0.0 or kind == 1.0:
+            movable += 1
+    if coupled:
+        work = np.empty((6, movable))
+        full = work if task == 0 else np.empty((out.shape[0], movable))
+    else:
+        work = out if task == 0 else np.empty((6, columns))
+        full = out
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     column = 0
     for k in range(n):
         base = _URDF_HEAD + _URDF_RECORD * k
+        kind = options[base]
+        if kind == 3.0:  # a leader outside the chain: its limits
+            q = pose[int(options[base + 21])]
+            if not (options[base + 19] <= q <= options[base + 20]):
+                return False
+            continue
         x = _urdf_translation(options, design, base, 0)
         y = _urdf_translation(options, design, base, 1)
         z = _urdf_translation(options, design, base, 2)
@@ -464,10 +489,9 @@ def urdf_chain(design, pose, options, out):
             r20 * options[o + 1] + r21 * options[o + 4] + r22 * options[o + 7],
             r20 * options[o + 2] + r21 * options[o + 5] + r22 * options[o + 8],
         )
-        kind = options[base]
         if kind == 2.0:  # fixed: the transform only
             continue
-        q = pose[column]
+        q = options[base + 22] * pose[int(options[base + 21])] + options[base + 23]
         if not (options[base + 19] <= q <= options[base + 20]):
             return False
         ux, uy, uz = options[base + 16], options[base + 17], options[base + 18]
@@ -500,10 +524,19 @@ def urdf_chain(design, pose, options, out):
         pz + r20 * tx + r21 * ty + r22 * tz,
     )
     column = 0
+    if coupled:
+        for i in range(out.shape[0]):
+            for j in range(columns):
+                out[i, j] = 0.0
     for k in range(n):
-        kind = options[_URDF_HEAD + _URDF_RECORD * k]
-        if kind == 2.0:
+        base = _URDF_HEAD + _URDF_RECORD * k
+        kind = options[base]
+        if kind == 2.0 or kind == 3.0:
             continue
-        _column(work, column, kind == 0.0, cx, cy, cz, task, out)
+        _column(work, column, kind == 0.0, cx, cy, cz, task, full)
+        if coupled:  # (the chain rule: a mimic joint's column, times its multiplier, into its leader's)
+            leader, factor = int(options[base + 21]), options[base + 24]
+            for i in range(out.shape[0]):
+                out[i, leader] += factor * full[i, column]
         column += 1
     return True

@@ -6,7 +6,10 @@ carry their transform. ``origins = { joint = [x, y, z] }`` replaces the translat
 origin, and any of its entries may name a design parameter (the link lengths a designer varies).
 URDF lengths are metres and angles radians; here poses are in degrees and the study's length unit.
 Joint limits make the poses outside them unreachable (within 1e-9 of the range: see
-:func:`~isoscale.models.serial_chain.widened`). The design matrix, its task rows and
+:func:`~isoscale.models.serial_chain.widened`). A mimic joint (``<mimic joint="leader" multiplier="m"
+offset="c"/>``) follows its leader, ``m * q + c``: it is neither a pose coordinate nor an actuator,
+and the leader's Jacobian column gains ``m`` times the mimic joint's own (the chain rule); a leader
+outside the chain (the other finger of a gripper) is the chain's coordinate all the same. The design matrix, its task rows and
 ``tool``/``torque_point`` are those of :class:`~isoscale.models.serial_chain.SerialChain`.
 """
 
@@ -45,6 +48,10 @@ URDF lengths are metres and angles radians: they are converted to the study's le
 degrees. Workspace: joint space, one axis per movable joint, named as in the URDF (degrees for R,
 the length unit for P); poses outside a joint's <limit> (by more than 1e-9 of its range) are
 unreachable.
+Mimic joints (<mimic joint="leader" multiplier="m" offset="c"/>) follow their leader, m * q + c: not
+workspace axes nor actuators; the leader's column gains m times theirs, their own <limit> holds too.
+A leader outside the chain (a gripper's other finger) is its axis all the same; a mimic of a mimic
+follows the first leader that is none.
 Actuators (S_J order): tau_<joint> (torque) for R, f_<joint> (force) for P.
 """
 
@@ -117,8 +124,13 @@ class UrdfChain(SerialChain):
         movable = [r for r in self.records if r["type"] != "F"]
         if not movable:
             raise ValueError(f"the chain from {base!r} to {tip!r} in {self.file.name!r} has no movable joint")
-        joints = [{"type": r["type"]} for r in movable]
-        self.joint_names = tuple(r["name"] for r in movable)
+        self.coordinates = self._couple(urdf, movable, float(length_scale))
+        joints = [{"type": c["type"]} for c in self.coordinates]
+        self.joint_names = tuple(c["name"] for c in self.coordinates)
+        #: Each movable joint's column of the chain's Jacobian, as columns of the coordinates.
+        self._coupling = np.zeros((len(movable), len(self.coordinates)))
+        for j, record in enumerate(movable):
+            self._coupling[j, record["leader"]] = record["factor"]
         # (The base class builds the coordinates from the hooks below, then checks a planar task.)
         super().__init__(joints, tool=tool, torque_point=torque_point, **options)
 
@@ -231,15 +243,6 @@ class UrdfChain(SerialChain):
             axis = np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], dtype=float)
             if kind != "F" and not np.linalg.norm(axis) > 0:
                 raise ValueError(f"file: joint {joint.name!r} of {self.file.name!r} has a zero axis")
-            lower, upper = -math.inf, math.inf
-            if joint.type in ("revolute", "prismatic") and joint.limit is not None:
-                to = math.degrees if kind == "R" else (lambda v: v * scale)
-                if (
-                    joint.limit.lower is not None
-                    and joint.limit.upper is not None
-                    and joint.limit.lower < joint.limit.upper
-                ):
-                    lower, upper = to(joint.limit.lower), to(joint.limit.upper)
             records.append(
                 {
                     "name": joint.name,
@@ -247,10 +250,79 @@ class UrdfChain(SerialChain):
                     "xyz": xyz,
                     "rotation": origin[:3, :3],
                     "axis": axis / (np.linalg.norm(axis) or 1.0),
-                    "limits": (lower, upper),
+                    "limits": _limits(joint, kind, scale),
                 }
             )
         return records
+
+    def _couple(self, urdf: Any, movable: list[dict[str, Any]], scale: float) -> list[dict[str, Any]]:
+        """The chain's coordinates (its independent joints, and the leaders outside the chain of its
+        mimic joints), with each movable record's ``leader`` (its coordinate), ``multiplier`` and
+        ``offset`` (its value ``multiplier * q + offset`` in the chain's units: degrees for R, the
+        length unit for P), ``factor`` (its column's share of its leader's, per radian for R and
+        per length unit for P) and ``mimic`` (the leader's name and the URDF's multiplier and offset,
+        or None)."""
+        joints = {j.name: j for j in urdf.robot.joints}
+        in_chain = {r["name"]: r for r in movable}
+        unit = {"R": (180.0 / math.pi, 1.0), "P": (scale, scale)}  # (values, columns) per SI unit
+        keys = []
+        for record in movable:
+            leader, m, c = self._leader(joints, record["name"])
+            record["mimic"] = None if leader == record["name"] else (leader, m, c)
+            kind = _KINDS[joints[leader].type]
+            values, columns = unit[record["type"]][0] / unit[kind][0], unit[record["type"]][1] / unit[kind][1]
+            record["multiplier"], record["offset"] = m * values, c * unit[record["type"]][0]
+            record["factor"] = m * columns
+            record["leader_name"] = leader
+            keys.append(leader)
+        # A coordinate's place: its joint's in the chain, or (a leader outside it) its first follower's.
+        place: dict[str, int] = {}
+        for k, (record, leader) in enumerate(zip(movable, keys, strict=True)):
+            place.setdefault(leader, k)
+            if leader == record["name"]:
+                place[leader] = k
+        coordinates = []
+        for leader in sorted(place, key=place.__getitem__):
+            if leader in in_chain:  # (a leader of the chain is independent: the last of its mimics)
+                record = in_chain[leader]
+                coordinates.append({"name": leader, "type": record["type"], "limits": record["limits"]})
+            else:
+                joint = joints[leader]
+                kind = _KINDS[joint.type]
+                self._check_finite(joint, np.eye(4))
+                coordinates.append({"name": leader, "type": kind, "limits": _limits(joint, kind, scale)})
+        index = {c["name"]: k for k, c in enumerate(coordinates)}
+        for record in movable:
+            record["leader"] = index[record.pop("leader_name")]
+        return coordinates
+
+    def _leader(self, joints: dict[str, Any], name: str) -> tuple[str, float, float]:
+        """The joint that ``name`` follows, through mimics of mimics, and the multiplier and offset
+        of ``name``'s value (URDF units): ``(name, 1, 0)`` for an independent joint."""
+        multiplier, offset, seen = 1.0, 0.0, [name]
+        joint = joints[name]
+        while joint.mimic is not None:
+            where = f"file: joint {joint.name!r} of {self.file.name!r} mimics"
+            leader, m, c = joint.mimic.joint, joint.mimic.multiplier, joint.mimic.offset
+            m, c = 1.0 if m is None else float(m), 0.0 if c is None else float(c)
+            if not (math.isfinite(m) and math.isfinite(c)):
+                raise ValueError(f"{where} {leader!r} with a NaN or infinite multiplier or offset")
+            if leader not in joints:
+                raise ValueError(
+                    f"{where} {leader!r}, which is no joint of the file{did_you_mean(leader, list(joints))}"
+                )
+            if joints[leader].type not in ("revolute", "continuous", "prismatic"):
+                raise ValueError(
+                    f"{where} {leader!r}, a {joints[leader].type} joint: a leader turns or slides"
+                )
+            if leader in seen:
+                raise ValueError(
+                    f"{where} {leader!r}: the mimic joints {' -> '.join([*seen, leader])} form a loop"
+                )
+            multiplier, offset = multiplier * m, multiplier * c + offset
+            seen.append(leader)
+            joint = joints[leader]
+        return joint.name, multiplier, offset
 
     def _check_finite(self, joint: Any, origin: NDArray[np.float64]) -> None:
         """Refuse a NaN or infinity in a joint's origin, axis or limits, naming the file and joint
@@ -287,7 +359,6 @@ class UrdfChain(SerialChain):
         rotation = np.broadcast_to(np.eye(3), (*batch, 3, 3)).copy()
         position = np.zeros((*batch, 3))
         axes, origins, links = [], [], [position.copy()]
-        column = 0
         for record in self.records:
             position = position + np.einsum("...ij,...j->...i", rotation, self._translation(record, design))
             rotation = rotation @ record["rotation"]
@@ -295,28 +366,61 @@ class UrdfChain(SerialChain):
                 axis = rotation @ record["axis"]
                 axes.append(axis)
                 origins.append(position)
-                q = joints[..., column]
+                q = record["multiplier"] * joints[..., record["leader"]] + record["offset"]
                 if record["type"] == "R":
                     rotation = rotation @ _axis_rotation(record["axis"], np.deg2rad(q))
                 else:
                     position = position + q[..., None] * axis
-                column += 1
             links.append(position)
         return stack_frames(axes, origins, rotation, position, links)
+
+    def _axis_types(self) -> NDArray[np.str_]:
+        """The type of each movable joint of the chain, mimic joints included."""
+        return np.array([r["type"] for r in self.records if r["type"] != "F"])
+
+    def jacobian(self, design: ArrayLike, joints: ArrayLike) -> NDArray[np.float64]:
+        """As :meth:`SerialChain.jacobian`: one column per coordinate, a leader's holding its mimic
+        joints' columns times their multipliers (``frames``' axes: every movable joint)."""
+        return super().jacobian(design, joints) @ self._coupling
+
+    def mimic_joints(self) -> tuple[tuple[str, str, float, float], ...]:
+        """Each mimic joint of the chain: its name, its leader's and its value's ``multiplier`` and
+        ``offset`` (value = multiplier * leader + offset, degrees for R and the length unit for P)."""
+        return tuple(
+            (r["name"], self.joint_names[r["leader"]], r["multiplier"], r["offset"])
+            for r in self.records
+            if r["type"] != "F" and r["mimic"] is not None
+        )
+
+    def mimic_values(self, joints: ArrayLike) -> NDArray[np.float64]:
+        """The values of the mimic joints (in :meth:`mimic_joints`' order) at ``joints``."""
+        joints = np.asarray(joints, dtype=float)
+        mimics = [r for r in self.records if r["type"] != "F" and r["mimic"] is not None]
+        return (
+            np.stack([r["multiplier"] * joints[..., r["leader"]] + r["offset"] for r in mimics], axis=-1)
+            if mimics
+            else np.zeros((*joints.shape[:-1], 0))
+        )
 
     def limit_entry(self, k: int) -> str:
         """Where joint ``k``'s limits are written, for messages: its ``<limit>`` in the file."""
         return f"its <limit> in {self.file.name}"
 
     def joint_limits(self) -> tuple[tuple[float, float], ...]:
-        """Each movable joint's ``<limit>`` (degrees for R, the length unit for P; infinite: none)."""
-        return tuple(r["limits"] for r in self.records if r["type"] != "F")
+        """Each coordinate's ``<limit>`` (degrees for R, the length unit for P; infinite: none)."""
+        return tuple(c["limits"] for c in self.coordinates)
 
     def _joints_at(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Joint-space poses, valid within every joint's limits."""
-        return poses, self._within_limits(poses)
+        """Joint-space poses, valid within every joint's limits (a mimic joint's too)."""
+        valid = self._within_limits(poses)
+        limits = [r["limits"] for r in self.records if r["type"] != "F" and r["mimic"] is not None]
+        if limits:
+            lower, upper = np.array([widened(*pair) for pair in limits]).T
+            values = self.mimic_values(poses)
+            valid = valid & np.all((values >= lower) & (values <= upper), axis=-1)
+        return poses, valid
 
     def compiled(self):
         from .kernel import urdf_chain
@@ -325,7 +429,10 @@ class UrdfChain(SerialChain):
 
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array :func:`.kernel.urdf_chain` reads."""
+        # A leader outside the chain: a record of type 3 after the chain's, for its limits only.
+        outside = [c for c in self.coordinates if c["name"] not in {r["name"] for r in self.records}]
         head = [len(self.records), TASK_CODES[self.option_values["task"]], *self._reference_point]
+        head[0] += len(outside)
         body: list[float] = []
         names = self.design_names
         for record in self.records:
@@ -333,7 +440,30 @@ class UrdfChain(SerialChain):
             sources = [names.index(v) if isinstance(v, str) else -1 for v in record["xyz"]]
             body += [{"R": 0.0, "P": 1.0, "F": 2.0}[record["type"]], *xyz, *sources]
             body += [*np.ravel(record["rotation"]), *record["axis"], *widened(*record["limits"])]
+            if record["type"] == "F":
+                body += [-1.0, 0.0, 0.0, 0.0]
+            else:
+                body += [record["leader"], record["multiplier"], record["offset"], record["factor"]]
+        for coordinate in outside:
+            body += [3.0, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0, *np.ravel(np.eye(3)), 0.0, 0.0, 0.0]
+            body += [
+                *widened(*coordinate["limits"]),
+                self.joint_names.index(coordinate["name"]),
+                1.0,
+                0.0,
+                0.0,
+            ]
         return np.array(head + body, dtype=np.float64)
+
+
+def _limits(joint: Any, kind: str, scale: float) -> tuple[float, float]:
+    """A joint's ``<limit>`` in degrees (R) or the length unit (P); infinite: none."""
+    if joint.type in ("revolute", "prismatic") and joint.limit is not None:
+        to = math.degrees if kind == "R" else (lambda v: v * scale)
+        lower, upper = joint.limit.lower, joint.limit.upper
+        if lower is not None and upper is not None and lower < upper:
+            return to(lower), to(upper)
+    return -math.inf, math.inf
 
 
 def _axis_rotation(axis: NDArray[np.float64], angle: NDArray[np.float64]) -> NDArray[np.float64]:
