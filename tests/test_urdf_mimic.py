@@ -12,6 +12,7 @@ import pytest
 
 pytest.importorskip("yourdfpy")
 
+from isoscale.cli.main import main
 from isoscale.models import UrdfChain
 
 HERE = Path(__file__).resolve().parent
@@ -202,3 +203,85 @@ def test_offsets_and_multipliers_are_converted_to_the_chains_units(tmp_path):
     # The turn's limit, 1 rad, is 333 mm of the slide: beyond it (the slide's own limit is 200 mm) ...
     _, valid = chain.design_matrix(np.zeros(0), np.array([[190.0, 0.0], [210.0, 0.0]]))
     assert valid.tolist() == [True, False]
+
+
+STUDY = """\
+title = "PR2 right arm, a finger tip"
+units = {{ length = "m" }}
+
+[mechanism]
+model = "urdf"
+file = "{file}"
+base = "torso_lift_link"
+tip = "{tip}"
+task = "position"
+origins = {{ r_elbow_flex_joint = ["upper", 0, 0] }}
+
+[design]
+upper = {{ min = 0.3, max = 0.5, num = 3 }}
+
+[workspace]
+r_shoulder_pan_joint = 0
+r_shoulder_lift_joint = 20
+r_upper_arm_roll_joint = -30
+r_elbow_flex_joint = {{ min = -90, max = -30, num = 3 }}
+r_forearm_roll_joint = 0
+r_wrist_flex_joint = -40
+r_wrist_roll_joint = 0
+r_gripper_l_finger_joint = 10
+
+[task]
+max = [10, 10, 10]
+
+[actuators]
+max = [30, 30, 30, 30, 30, 30, 30, 5]
+"""
+
+
+def _study(tmp_path, urdf=PR2, tip=LEFT_TIP):
+    path = tmp_path / "study.toml"
+    path.write_text(STUDY.format(file=urdf.as_posix(), tip=tip))
+    return path
+
+
+@pytest.mark.parametrize("tip", [LEFT_TIP, RIGHT_TIP])
+def test_evaluate_and_validate_say_which_joints_mimic_which(tip, tmp_path, capsys):
+    study = _study(tmp_path, tip=tip)
+    assert main(["evaluate", str(study), "--set", "upper=0.4"]) == 0
+    out = capsys.readouterr().out
+    if tip == LEFT_TIP:
+        line = "  mimic        r_gripper_l_finger_tip_joint = 1 * r_gripper_l_finger_joint + 0 deg\n"
+    else:
+        line = (
+            "  mimic        r_gripper_r_finger_joint = 1 * r_gripper_l_finger_joint + 0 deg "
+            "(r_gripper_l_finger_joint is outside the chain: it moves the tip through "
+            "r_gripper_r_finger_joint only)\n"
+        )
+    assert line in out and "GII          0." in out
+    assert main(["validate", str(study)]) == 0
+    assert line in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "mimic, message",
+    [
+        (
+            '<mimic joint="r_gripper_l_finger" />',
+            "joint 'r_gripper_l_finger_tip_joint' of 'bad.urdf' mimics 'r_gripper_l_finger', which is no "
+            "joint of the file; did you mean 'r_gripper_l_finger_joint'?",
+        ),
+        (
+            '<mimic joint="r_gripper_palm_joint" />',
+            "mimics 'r_gripper_palm_joint', a fixed joint: a leader turns or slides",
+        ),
+        (
+            '<mimic joint="r_gripper_l_finger_tip_joint" />',
+            "the mimic joints r_gripper_l_finger_tip_joint -> r_gripper_l_finger_tip_joint form a loop",
+        ),
+    ],
+)
+def test_a_bad_mimic_exits_2_naming_the_joints(mimic, message, tmp_path, capsys):
+    bad = _variant(tmp_path, TIP_MIMIC, mimic, "bad.urdf")
+    assert main(["evaluate", str(_study(tmp_path, urdf=bad)), "--set", "upper=0.4"]) == 2
+    err = capsys.readouterr().err
+    assert message in err, err

@@ -129,7 +129,16 @@ def _write_outputs(
 def _header(study: Study) -> None:
     print(f"{study.title}  ({study.source})")
     print(f"  model        {study.model.name}")
+    _print_mimics(study)
     print(f"  units        {study.units_read()}")
+
+
+def _print_mimics(study: Study) -> None:
+    """The mimic joints of a URDF chain, one line each (they follow their leaders, no axis of their own)."""
+    from ..studies import mimic_notes
+
+    for note in mimic_notes(study):
+        print(f"  mimic        {note}")
 
 
 def _print_extremes(study: Study, rated: RatedDesign) -> None:
@@ -474,6 +483,7 @@ class ValidateCommand(Command):
         poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")
+        _print_mimics(study)
         module = _model_module(study.model_spec)
         if module is not None:
             origin = getattr(sys.modules.get(module), "__file__", None) or "built in"

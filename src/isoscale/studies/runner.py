@@ -41,6 +41,7 @@ __all__ = [
     "evaluate_study",
     "has_one_design",
     "limit_notes",
+    "mimic_notes",
     "optimize_study",
     "parse_design_values",
     "parse_variation",
@@ -232,6 +233,27 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
                 f"poses (unreachable; it would need {joints[beyond, k].min():g} to "
                 f"{joints[beyond, k].max():g} {unit})"
             )
+    return notes
+
+
+def mimic_notes(study: Study) -> list[str]:
+    """The mimic joints of a URDF chain, one line each: ``"finger_2 = 1 * finger_1 + 0 deg"``
+    (the value, in the study's units, follows the leader; a leader outside the chain is said)."""
+    from ..models.serial_chain.urdf import UrdfChain
+
+    model = study.model
+    if not isinstance(model, UrdfChain):
+        return []
+    types = {r["name"]: r["type"] for r in model.records}
+    notes = []
+    for name, leader, multiplier, offset in model.mimic_joints():
+        unit = study.units.unit_of("angle" if types[name] == "R" else "length")
+        unit = "" if unit == "dimensionless" else unit
+        sign = "-" if offset < 0 else "+"
+        line = f"{name} = {multiplier:g} * {leader} {sign} {abs(offset):g} {unit}".rstrip()
+        if leader not in types:
+            line += f" ({leader} is outside the chain: it moves the tip through {name} only)"
+        notes.append(line)
     return notes
 
 
