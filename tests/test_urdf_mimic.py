@@ -254,8 +254,7 @@ def test_evaluate_and_validate_say_which_joints_mimic_which(tip, tmp_path, capsy
     else:
         line = (
             "  mimic        r_gripper_r_finger_joint = 1 * r_gripper_l_finger_joint + 0 deg "
-            "(r_gripper_l_finger_joint is outside the chain: it moves the tip through "
-            "r_gripper_r_finger_joint only)\n"
+            "(r_gripper_l_finger_joint: outside the chain, a workspace axis all the same)\n"
         )
     assert line in out and "GII          0." in out
     assert main(["validate", str(study)]) == 0

@@ -252,7 +252,7 @@ def mimic_notes(study: Study) -> list[str]:
         sign = "-" if offset < 0 else "+"
         line = f"{name} = {multiplier:g} * {leader} {sign} {abs(offset):g} {unit}".rstrip()
         if leader not in types:
-            line += f" ({leader} is outside the chain: it moves the tip through {name} only)"
+            line += f" ({leader}: outside the chain, a workspace axis all the same)"
         notes.append(line)
     return notes
 

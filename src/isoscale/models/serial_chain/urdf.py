@@ -9,8 +9,9 @@ Joint limits make the poses outside them unreachable (within 1e-9 of the range: 
 :func:`~isoscale.models.serial_chain.widened`). A mimic joint (``<mimic joint="leader" multiplier="m"
 offset="c"/>``) follows its leader, ``m * q + c``: it is neither a pose coordinate nor an actuator,
 and the leader's Jacobian column gains ``m`` times the mimic joint's own (the chain rule); a leader
-outside the chain (the other finger of a gripper) is the chain's coordinate all the same. The design matrix, its task rows and
-``tool``/``torque_point`` are those of :class:`~isoscale.models.serial_chain.SerialChain`.
+outside the chain (the other finger of a gripper) is the chain's coordinate all the same. The
+design matrix, its task rows and ``tool``/``torque_point`` are those of
+:class:`~isoscale.models.serial_chain.SerialChain`.
 """
 
 from __future__ import annotations
@@ -45,13 +46,13 @@ torque_point = [0, 0, 0.2]   # optional, as serial-chain
 relation = "force"           # or "velocity", as serial-chain
 Joints: revolute and continuous (R), prismatic (P), fixed (no column); other types are refused.
 URDF lengths are metres and angles radians: they are converted to the study's length unit and to
-degrees. Workspace: joint space, one axis per movable joint, named as in the URDF (degrees for R,
-the length unit for P); poses outside a joint's <limit> (by more than 1e-9 of its range) are
-unreachable.
+degrees. Workspace: joint space, one axis per movable joint but mimic joints, named as in the URDF
+(degrees for R, the length unit for P); poses outside a joint's <limit> (by more than 1e-9 of its
+range) are unreachable.
 Mimic joints (<mimic joint="leader" multiplier="m" offset="c"/>) follow their leader, m * q + c: not
 workspace axes nor actuators; the leader's column gains m times theirs, their own <limit> holds too.
-A leader outside the chain (a gripper's other finger) is its axis all the same; a mimic of a mimic
-follows the first leader that is none.
+A leader outside the chain (a gripper's other finger) is a workspace axis all the same; a mimic of a
+mimic follows the first leader that is none.
 Actuators (S_J order): tau_<joint> (torque) for R, f_<joint> (force) for P.
 """
 
