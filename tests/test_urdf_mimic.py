@@ -284,3 +284,19 @@ def test_a_bad_mimic_exits_2_naming_the_joints(mimic, message, tmp_path, capsys)
     assert main(["evaluate", str(_study(tmp_path, urdf=bad)), "--set", "upper=0.4"]) == 2
     err = capsys.readouterr().err
     assert message in err, err
+
+
+def test_a_workspace_putting_a_mimic_beyond_its_limit_is_named(tmp_path, capsys):
+    double = _variant(tmp_path, TIP_MIMIC, TIP_MIMIC.replace('"1" offset="0"', '"2" offset="0"'))
+    study = _study(tmp_path, urdf=double)
+    study.write_text(
+        study.read_text().replace("r_gripper_l_finger_joint = 10", "r_gripper_l_finger_joint = [5, 10, 20]")
+    )
+    note = (
+        "workspace r_gripper_l_finger_joint = 20 deg puts mimic joint r_gripper_l_finger_tip_joint beyond "
+        "its limits, 0 to 31.3981 deg (its <limit> in variant.urdf): 3 of 9 poses unreachable"
+    )
+    assert main(["validate", str(study)]) == 0
+    assert f"  warning      {note}\n" in capsys.readouterr().out
+    assert main(["evaluate", str(study), "--set", "upper=0.4"]) == 0
+    assert f"  limits       {note}\n" in capsys.readouterr().out

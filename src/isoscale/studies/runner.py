@@ -195,8 +195,11 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
     from ..models.serial_chain import SerialChain, widened
 
     model = study.model
-    if not isinstance(model, SerialChain) or not model.has_limits:  # (serial chains only)
+    if not isinstance(model, SerialChain):  # (serial chains only)
         return []
+    mimics = _mimic_limit_notes(study)
+    if not model.has_limits:
+        return mimics
 
     grid = study.workspace_grid()
     total = grid.size
@@ -232,6 +235,40 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
                 f"joint {joint} is beyond its limits, {limit}, at {int(beyond.sum()):,} of {total:,} "
                 f"poses (unreachable; it would need {joints[beyond, k].min():g} to "
                 f"{joints[beyond, k].max():g} {unit})"
+            )
+    return notes + mimics
+
+
+def _mimic_limit_notes(study: Study) -> list[str]:
+    """The workspace values of a URDF chain's coordinates that put a mimic joint beyond its own
+    limits (a mimic joint follows one coordinate: its leader's axis is checked)."""
+    from ..models.serial_chain import widened
+    from ..models.serial_chain.urdf import UrdfChain
+
+    model = study.model
+    if not isinstance(model, UrdfChain):
+        return []
+    grid = study.workspace_grid()
+    records = {r["name"]: r for r in model.records}
+    notes = []
+    for name, leader, multiplier, offset in model.mimic_joints():
+        low, high = records[name]["limits"]
+        if not (np.isfinite(low) or np.isfinite(high)):
+            continue
+        lower, upper = widened(low, high)
+        k = model.joint_names.index(leader)
+        values = grid.axes[k].values
+        follower = multiplier * values + offset
+        outside = values[(follower < lower) | (follower > upper)]
+        if outside.size:
+            unit = study.units.unit_of("angle" if records[name]["type"] == "R" else "length")
+            unit = "" if unit == "dimensionless" else unit
+            shown_values = ", ".join(f"{v:g}" for v in outside[:3]) + (", ..." if outside.size > 3 else "")
+            notes.append(
+                f"workspace {grid.axes[k].name} = {shown_values} {study.unit_of(model.pose_names[k])} puts "
+                f"mimic joint {name} beyond its limits, {low:g} to {high:g} {unit} "
+                f"({model.limit_entry(k)}): {outside.size * (grid.size // values.size):,} of "
+                f"{grid.size:,} poses unreachable"
             )
     return notes
 
