@@ -300,3 +300,11 @@ def test_a_workspace_putting_a_mimic_beyond_its_limit_is_named(tmp_path, capsys)
     assert f"  warning      {note}\n" in capsys.readouterr().out
     assert main(["evaluate", str(study), "--set", "upper=0.4"]) == 0
     assert f"  limits       {note}\n" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("tip", [LEFT_TIP, RIGHT_TIP])
+def test_chains_with_mimic_joints_pass_check_model(tip):
+    from isoscale.testing import check_model
+
+    chain = UrdfChain(PR2, BASE, tip, origins={"r_elbow_flex_joint": ["upper", 0.0, 0.0]})
+    check_model(chain, np.array([[0.3], [0.5]]), _poses(chain, np.random.default_rng(6), 8))
