@@ -19,13 +19,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from ...numerics.scaling import Relation
 from ..base import ConfiguredModel, Coordinate, Model, SpatialGeometry, columns
-from ..serial_chain import TASK_POSES, TASKS
+from ..task_rows import TaskRows, read_task
 
 __all__ = ["NO_LIMIT", "LegPlatform", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
 
 #: The default ``leg_max``: no upper limit (a finite number, in any length unit).
 NO_LIMIT = 1e30
-#: The tasks of a set of legs: their pose coordinates and their rows of ``[u, (R p) x u]``.
+#: The named tasks of a set of legs (a task may also be a list of rows, :func:`~..task_rows.read_task`).
 LEG_TASKS = ("spatial", "position")
 
 STUDY_CONTRACT = """\
@@ -34,7 +34,10 @@ model = "ups-legs"
 task = "spatial"      # "spatial": poses x y z roll pitch yaw (deg, R = Rz(yaw) Ry(pitch) Rx(roll)),
                       #   task f_x f_y f_z tau_x tau_y tau_z (torques about the platform origin);
                       # "position": poses x y z with the platform kept level (its joints hold the
-                      #   orientation, as in a 3-UPU translational tripod), task f_x f_y f_z
+                      #   orientation, as in a 3-UPU translational tripod), task f_x f_y f_z;
+                      # or a list of rows of f_x f_y f_z tau_x tau_y tau_z, each once, in the
+                      #   order of S_T: ["f_x", "f_y", "f_z", "tau_z"] (x y z and yaw, as a
+                      #   pick-and-place robot whose parallelograms hold roll and pitch)
 base = [[0.5, 0, 0], ["bx", "by", 0], ...]   # b_i in the base frame, one point per leg
 platform = [[0.2, 0, 0], [...], ...]         # p_i in the platform frame, as many as base
 leg_min = 0.3         # optional: the shortest leg (default 0)
@@ -44,7 +47,11 @@ the name of a [design] axis (a length); "-name" is its negative, for mirror-symm
 Leg i: L_i = t + R p_i - b_i, u_i = L_i / |L_i|; row i of the inverse Jacobian is
 [u_i^T, ((R p_i) x u_i)^T] ("position": u_i^T); a pose where a leg length leaves
 [leg_min, leg_max] is unreachable. Actuators f1 ... fn (forces); the parallel relation (eq. 9-12).
-n legs other than 6 (3 for "position") give a non-square matrix: the GII uses its min(n, m)-th
+A list task: the poses are the coordinates its rows control, in the order x y z roll pitch yaw
+(f_x: x, ..., tau_z: yaw), the others held at 0 by the mechanism's joints (as "position" holds
+roll = pitch = yaw = 0); the matrix is the columns of the listed rows of [u_i^T, ((R p_i) x u_i)^T]
+at that pose, in the list's order ("position" is ["f_x", "f_y", "f_z"], "spatial" all six).
+n legs other than m, the task's rows, give a non-square matrix: the GII uses its min(n, m)-th
 singular value.
 """
 
@@ -189,7 +196,17 @@ class LegPlatform(Model):
     """A platform on prismatic UPS legs: what :class:`UpsLegs` and the Gough-Stewart platform share.
 
     Subclasses implement :meth:`points`; the rows are spatial when the poses have an orientation.
+    A subclass whose task keeps some of the six rows sets :attr:`kept_rows` and
+    :meth:`full_poses`.
     """
+
+    #: The columns of ``[u_i, (R p_i) x u_i]`` the matrix keeps, in task order; None: all of them
+    #: for spatial poses, ``u_i`` for positions.
+    kept_rows: tuple[int, ...] | None = None
+
+    def full_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The poses as :func:`leg_vectors` reads them (the task's own by default)."""
+        return poses
 
     def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Base points, platform points (each (..., n, 3)), leg_min and leg_max (...) at each design."""
@@ -199,19 +216,21 @@ class LegPlatform(Model):
         """Base points, platform points (base frame) and leg vectors at each pose, see :func:`leg_vectors`."""
         design, poses = self.prepare(design, poses)
         base, local, _, _ = self.points(design)
-        return leg_vectors(base, local, poses)
+        return leg_vectors(base, local, self.full_poses(poses))
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
         base, local, leg_min, leg_max = self.points(design)
-        spatial = len(self.pose_coordinates) == 6
-        return leg_rows(leg_vectors(base, local, poses), leg_min, leg_max, spatial)
+        poses = self.full_poses(poses)
+        matrix, valid = leg_rows(leg_vectors(base, local, poses), leg_min, leg_max, poses.shape[-1] == 6)
+        return (matrix if self.kept_rows is None else matrix[..., list(self.kept_rows)]), valid
 
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """Base, platform and legs at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
         design, pose = self.prepare(design, pose)
         base, local, leg_min, leg_max = self.points(design)
+        pose = self.full_poses(pose)
         parts = leg_vectors(base, local, pose)
         _, valid = leg_rows(parts, leg_min, leg_max, spatial=False)
         return legs_geometry(parts, pose, bool(valid))
@@ -228,10 +247,14 @@ class UpsLegs(LegPlatform, ConfiguredModel):
         its negative.
     leg_min, leg_max : float or str, optional
         The leg length limits (default 0 and no limit), numbers or design parameter names.
-    task : {"spatial", "position"}
+    task : {"spatial", "position"} or list of str
         ``"spatial"``: poses ``x y z roll pitch yaw``, rows ``[u_i, (R p_i) x u_i]``, task
         ``f_x f_y f_z tau_x tau_y tau_z``; ``"position"``: poses ``x y z`` with the platform
-        level (its joints hold the orientation), rows ``u_i``, task ``f_x f_y f_z``.
+        level (its joints hold the orientation), rows ``u_i``, task ``f_x f_y f_z``. A list of
+        the rows ``f_x ... tau_z``, each once, in the order of ``S_T``: the poses are the
+        coordinates they control (``x y z roll pitch yaw`` in that order, ``tau_z`` controls
+        ``yaw``), the others held at 0 by the mechanism's joints; the matrix is those columns
+        of ``[u_i, (R p_i) x u_i]`` at the pose, in the list's order.
 
     Notes
     -----
@@ -251,9 +274,18 @@ class UpsLegs(LegPlatform, ConfiguredModel):
         platform: Sequence[Sequence[float | str]] = (),
         leg_min: float | str = 0.0,
         leg_max: float | str = NO_LIMIT,
+        task: str | Sequence[str] = LEG_TASKS[0],
         **options: str,
     ) -> None:
+        # The task is read here (a name or a list of rows), not by Model's check of string options.
+        self.task: TaskRows = read_task(task, names=LEG_TASKS)
         super().__init__(**options)
+        # (The name, or the list as given: option_values, typed for string options, holds either.)
+        self.option_values: dict[str, Any] = {
+            **self.option_values,
+            "task": task if self.task.name is not None else list(task),
+        }
+        self.kept_rows = None if self.task.name is not None else self.task.rows
         self.base, self.platform = _point_list(base, "base"), _point_list(platform, "platform")
         if len(self.base) != len(self.platform):
             raise ValueError(
@@ -275,14 +307,25 @@ class UpsLegs(LegPlatform, ConfiguredModel):
         names = list(
             dict.fromkeys(v.removeprefix("-") for v in entries[2:] + entries[:2] if isinstance(v, str))
         )
-        task = self.option_values["task"]
         self._set_coordinates(
             design=[Coordinate(n, "length", minimum=0.0 if n in self.leg_limits else None) for n in names],
-            poses=TASK_POSES[task],
-            task=TASKS[task][1],
+            poses=self.task.pose_coordinates(),
+            task=self.task.task_coordinates(),
             actuators=[Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(len(self.base))],
         )
-        self._options = np.array([len(self.base)] + [x for value in entries for x in _encoded(value, names)])
+        # A list task's rows follow the table: m, then the m rows (absent for a named task).
+        tail = [] if self.kept_rows is None else [len(self.kept_rows), *self.kept_rows]
+        self._options = np.array(
+            [len(self.base)] + [x for value in entries for x in _encoded(value, names)] + tail, dtype=float
+        )
+
+    def full_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+        """A list task's poses as ``x y z roll pitch yaw``, the coordinates it does not control 0."""
+        if self.kept_rows is None:
+            return poses
+        full = np.zeros((*poses.shape[:-1], 6))
+        full[..., list(self.task.pose_rows)] = poses
+        return full
 
     def study_entry(self, name: str) -> str | None:
         """The first point entry or leg limit naming design parameter ``name``: ``"base[1][0]"``."""
@@ -326,7 +369,7 @@ class UpsLegs(LegPlatform, ConfiguredModel):
 
     def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:
         """Base points, platform points (each (..., n, 3)), leg_min and leg_max (...) at each design."""
-        values = self._options[1:].reshape(-1, 2)
+        values = self._options[1 : 5 + 12 * len(self.base)].reshape(-1, 2)
         table = np.broadcast_to(values[:, 1], (*design.shape[:-1], len(values))).copy()
         for k, (source, sign) in enumerate(values):
             if source >= 0:

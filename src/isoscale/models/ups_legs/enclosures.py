@@ -7,7 +7,7 @@ from numba import njit
 
 from ...numerics import _interval_kernels as iv
 from .._geometry import DEG, ROUNDING, pose_rotation
-from .kernel import legs_at
+from .kernel import full_pose, kept_rows, legs_at, pick
 
 
 @njit(cache=True, inline="always")
@@ -41,12 +41,12 @@ def _arm_coordinate(amplitude, phase, rp0, rp1, tp0, tp1):
     return a0 - size, a1 + size
 
 
-@njit(cache=True)
-def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
-    """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
-    over boxes of ``R p`` (``a``) and ``b``: the leg's box, its direction ``u = L / |L|`` within
-    ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the convex
-    box). False where the leg may have zero length."""
+@njit(cache=True, inline="always")
+def _direction_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t):
+    """The direction ``u = L / |L|`` of a UPS leg ``L = t + R p - b`` over boxes of ``R p``
+    (``a``) and ``b``: within ``|L - L_c| / min |L|`` of the centre's (the normalisation's
+    Lipschitz bound on the convex box). ``(ok, ux0, ux1, uy0, uy1, uz0, uz1)``, ok False where
+    the leg may have zero length."""
     lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
     lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
     ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
@@ -58,11 +58,24 @@ def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, 
     cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
     shortest, centre_norm = math.sqrt(shortest) * (1.0 - ROUNDING), math.sqrt(cx * cx + cy * cy + cz * cz)
     if not (shortest > 0.0 and centre_norm > 0.0):
-        return False
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     radius = math.sqrt(spread) / shortest * (1.0 + ROUNDING) + ROUNDING
     ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
     uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
     uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
+    return True, ux0, ux1, uy0, uy1, uz0, uz1
+
+
+@njit(cache=True)
+def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
+    """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
+    over boxes of ``R p`` (``a``) and ``b``: the leg's box, its direction (:func:`_direction_box`),
+    then ``(R p) x u`` by interval products. False where the leg may have zero length."""
+    ok, ux0, ux1, uy0, uy1, uz0, uz1 = _direction_box(
+        ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
+    )
+    if not ok:
+        return False
     out_lo[i, 0], out_hi[i, 0] = ux0, ux1
     out_lo[i, 1], out_hi[i, 1] = uy0, uy1
     out_lo[i, 2], out_hi[i, 2] = uz0, uz1
@@ -70,6 +83,27 @@ def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, 
         out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
         out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
         out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+    return True
+
+
+@njit(cache=True)
+def _kept_leg_bounds(
+    out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, options, start, m
+):
+    """Row i of a list task: the bounds of :func:`_leg_bounds`'s six entries, the kept ones
+    written in task order (the rows ``options[start:start + m]``)."""
+    ok, ux0, ux1, uy0, uy1, uz0, uz1 = _direction_box(
+        ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
+    )
+    if not ok:
+        return False
+    cx0, cx1 = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
+    cy0, cy1 = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
+    cz0, cz1 = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+    for j in range(m):
+        c = int(options[start + j])
+        out_lo[i, j] = pick(c, ux0, uy0, uz0, cx0, cy0, cz0)
+        out_hi[i, j] = pick(c, ux1, uy1, uz1, cx1, cy1, cz1)
     return True
 
 
@@ -130,8 +164,12 @@ def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
     Row i depends on the design only through leg i's base and platform points, whose coordinates
     are constants or (signed) design parameters: ``R p`` by interval products, then the leg's box
     and direction as for the Gough-Stewart platform (:func:`_leg_bounds`). Position tasks keep
-    the platform level (``R = I``, rows ``u_i``).
+    the platform level (``R = I``, rows ``u_i``). A list task: the kept columns of the spatial
+    rows' bounds at its full pose (:func:`.kernel.full_pose`), in task order.
     """
+    start, m = kept_rows(options)
+    if m > 0:
+        return _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m)
     n, spatial, r = legs_at(pose, options)
     for i in range(n):
         k = 2 + 6 * i
@@ -146,6 +184,47 @@ def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
         az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
         if not _leg_bounds(
             out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, pose, spatial
+        ):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m):
+    """:func:`ups_legs_designs` of a list task (n x m)."""
+    n = int(options[0])
+    t, r = full_pose(pose, options, start, m)
+    for i in range(n):
+        k = 2 + 6 * i
+        bx0, bx1 = _point_coordinate(lower, upper, options, k)
+        by0, by1 = _point_coordinate(lower, upper, options, k + 1)
+        bz0, bz1 = _point_coordinate(lower, upper, options, k + 2)
+        px0, px1 = _point_coordinate(lower, upper, options, k + 3)
+        py0, py1 = _point_coordinate(lower, upper, options, k + 4)
+        pz0, pz1 = _point_coordinate(lower, upper, options, k + 5)
+        ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
+        ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
+        az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
+        if not _kept_leg_bounds(
+            out_lo,
+            out_hi,
+            i,
+            ax0,
+            ax1,
+            ay0,
+            ay1,
+            az0,
+            az1,
+            bx0,
+            bx1,
+            by0,
+            by1,
+            bz0,
+            bz1,
+            t,
+            options,
+            start,
+            m,
         ):
             return False
     return True

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ...numerics.scaling import Relation
 from ..base import Coordinate, columns
-from ..serial_chain import TASK_POSES, TASKS
+from ..task_rows import read_task
 from . import NO_LIMIT, LegPlatform
 
 __all__ = ["GoughStewart", "leg_angles"]
@@ -58,8 +58,8 @@ class GoughStewart(LegPlatform):
         # No upper limit by default: 1e30 in any length unit (design values are finite numbers).
         Coordinate("leg_max", "length", "longest leg (default: no limit)", default=NO_LIMIT, minimum=0.0),
     )
-    pose_coordinates = TASK_POSES["spatial"]
-    task_coordinates = TASKS["spatial"][1]
+    pose_coordinates = read_task("spatial").pose_coordinates()
+    task_coordinates = read_task("spatial").task_coordinates()
     actuator_coordinates = tuple(Coordinate(f"f{i + 1}", "force", f"leg {i + 1}") for i in range(6))
 
     def points(self, design: NDArray[np.float64]) -> tuple[NDArray[np.float64], ...]:

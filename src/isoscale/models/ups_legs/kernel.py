@@ -10,7 +10,7 @@ import math
 
 from numba import njit
 
-from .._geometry import pose_rotation
+from .._geometry import pose_rotation, rotation_rpy
 
 
 @njit(cache=True)
@@ -74,13 +74,100 @@ def legs_at(pose, options):
     return int(options[0]), pose.shape[0] == 6, pose_rotation(pose)
 
 
+@njit(cache=True, inline="always")
+def kept_rows(options):
+    """Where a list task's rows start in ``options`` and how many there are, m (0: a named task,
+    whose options end after the points' table)."""
+    end = 5 + 12 * int(options[0])
+    if options.shape[0] > end:
+        return end + 1, int(options[end])
+    return end, 0
+
+
+@njit(cache=True, inline="always")
+def _held(pose, options, start, m, c):
+    """Coordinate c of ``x y z roll pitch yaw`` at a list task's pose: the pose's entry if a kept
+    row controls it (the pose lists those coordinates in that order), else 0 (held)."""
+    k, kept = 0, False
+    for j in range(m):
+        row = int(options[start + j])
+        if row < c:
+            k += 1
+        elif row == c:
+            kept = True
+    return pose[k] if kept else 0.0
+
+
+@njit(cache=True, inline="always")
+def full_pose(pose, options, start, m):
+    """The platform origin t and rotation R (row-major) of a list task's pose (:func:`_held`)."""
+    t = (
+        _held(pose, options, start, m, 0),
+        _held(pose, options, start, m, 1),
+        _held(pose, options, start, m, 2),
+    )
+    r = rotation_rpy(
+        math.radians(_held(pose, options, start, m, 3)),
+        math.radians(_held(pose, options, start, m, 4)),
+        math.radians(_held(pose, options, start, m, 5)),
+    )
+    return t, r
+
+
+@njit(cache=True, inline="always")
+def pick(c, v0, v1, v2, v3, v4, v5):
+    """Entry c of ``(v0, ..., v5)``."""
+    if c < 3:
+        return v0 if c == 0 else (v1 if c == 1 else v2)
+    return v3 if c == 3 else (v4 if c == 4 else v5)
+
+
+@njit(cache=True)
+def _kept_leg_row(out, i, b, p, r, t, leg_min, leg_max, options, start, m):
+    """Row i of ``out``: the kept entries of ``[u_i, (R p_i) x u_i]``, in task order (as
+    :func:`_leg_row`, the same arithmetic); False if out of limits."""
+    ax = r[0] * p[0] + r[1] * p[1] + r[2] * p[2]
+    ay = r[3] * p[0] + r[4] * p[1] + r[5] * p[2]
+    az = r[6] * p[0] + r[7] * p[1] + r[8] * p[2]
+    lx, ly, lz = t[0] + ax - b[0], t[1] + ay - b[1], t[2] + az - b[2]
+    length = math.sqrt(lx * lx + ly * ly + lz * lz)
+    if not (leg_min <= length <= leg_max) or length == 0.0:
+        return False
+    ux, uy, uz = lx / length, ly / length, lz / length
+    cx, cy, cz = ay * uz - az * uy, az * ux - ax * uz, ax * uy - ay * ux
+    for j in range(m):
+        out[i, j] = pick(int(options[start + j]), ux, uy, uz, cx, cy, cz)
+    return True
+
+
+@njit(cache=True)
+def _kept_legs(design, pose, options, out, start, m):
+    """:func:`ups_legs` of a list task: n x m, the full pose from the given coordinates."""
+    n = int(options[0])
+    t, r = full_pose(pose, options, start, m)
+    leg_min, leg_max = _entry(design, options, 0), _entry(design, options, 1)
+    for i in range(n):
+        k = 2 + 6 * i
+        b = (_entry(design, options, k), _entry(design, options, k + 1), _entry(design, options, k + 2))
+        p = (_entry(design, options, k + 3), _entry(design, options, k + 4), _entry(design, options, k + 5))
+        if not _kept_leg_row(out, i, b, p, r, t, leg_min, leg_max, options, start, m):
+            return False
+    return True
+
+
 @njit(cache=True)
 def ups_legs(design, pose, options, out):
-    """The n x 6 (spatial) or n x 3 (position) inverse Jacobian of n UPS legs.
+    """The n x 6 (spatial), n x 3 (position) or n x m (a list of m task rows) inverse Jacobian of
+    n UPS legs.
 
     ``options``: ``[n, (source, value) of leg_min, of leg_max, then of the 6n coordinates of
-    the base and platform points, leg by leg]``; position poses are x, y, z with R = I.
+    the base and platform points, leg by leg]``; position poses are x, y, z with R = I. A list
+    task adds ``m`` and its m rows (indices into ``[u, (R p) x u]``, task order): its pose gives
+    the coordinates those rows control, in the order x y z roll pitch yaw, the others are 0.
     """
+    start, m = kept_rows(options)
+    if m > 0:
+        return _kept_legs(design, pose, options, out, start, m)
     n, spatial, r = legs_at(pose, options)
     t = (pose[0], pose[1], pose[2])
     leg_min, leg_max = _entry(design, options, 0), _entry(design, options, 1)
