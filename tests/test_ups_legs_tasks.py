@@ -179,7 +179,7 @@ def test_the_design_enclosure_of_a_list_task_holds_at_sampled_designs():
         (UpsLegs(**QUAD, task=FOUR_ROWS), lambda: _poses(rng, 1)[0]),
         (
             UpsLegs(**QUAD, task=["tau_x", "f_z", "tau_y"]),
-            lambda: rng.uniform([-20, 0.3, -20], [20, 0.6, 20]),
+            lambda: rng.uniform([0.3, -20, -20], [0.6, 20, 20]),  # z, roll, pitch
         ),
     ]
     bounded = 0
@@ -256,3 +256,27 @@ def test_the_models_command_shows_the_list_form(capsys):
     assert main(["models", "ups-legs"]) == 0
     printed = capsys.readouterr().out
     assert '["f_x", "f_y", "f_z", "tau_z"]' in printed and "held at 0" in printed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("above", [1.0, 1.5])
+def test_every_design_of_every_pruned_cell_of_a_four_row_study_is_below_its_bound(tmp_path, above):
+    from test_cells import _pruned_cells
+
+    text = _study_text()
+    for old, new in (
+        ("max = 0.6, step = 0.05", "max = 0.6, step = 0.01"),
+        ("max = 0.1, step = 0.01", "max = 0.1, step = 0.0025"),
+    ):
+        assert text.count(old) == 1
+        text = text.replace(old, new)
+    problem = load_study(_write(tmp_path, text)).problem()
+    assert problem.size == 41 * 41
+    best = optimize(problem, "exhaustive").fun
+    cells, gii = _pruned_cells(problem, above * best)
+    assert len(cells) > 10
+    n = gii.ndim
+    for cell in cells:
+        lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]
+        inside = gii[tuple(slice(a, b + 1) for a, b in zip(lo, hi, strict=True))]
+        assert bound < above * best and inside.max() <= bound, (lo, hi, bound, inside.max())
