@@ -10,7 +10,7 @@ The layers, bottom up (a module may import from its own layer and the layers bel
 
 - ``_version``, ``errors``, ``files``, ``formatting``: the ground floor, no isoscale imports;
 - ``numerics``, ``codegen``: linear algebra and interval kernels; the generator of cached entry modules;
-- ``grids``, ``constraints``: the design and workspace grids, the design constraints;
+- ``grids``, ``constraints``, ``objectives``: the design and workspace grids, the design constraints, the objectives and requirements;
 - ``models``: the mechanisms, each with its NumPy model, compiled kernel and enclosures;
 - ``problem``: a design problem (a model, its grids, the scaling matrices, the constraints);
 - ``evaluation``, ``certification``, ``_certification_kernels``, ``testing``, ``sizing``: rating one design
@@ -41,7 +41,7 @@ PACKAGE = "isoscale"
 LAYERS: list[tuple[str, frozenset[str]]] = [
     ("ground floor", frozenset({"_version", "errors", "files", "formatting"})),
     ("numerics", frozenset({"numerics", "codegen"})),
-    ("grids", frozenset({"grids", "constraints"})),
+    ("grids", frozenset({"grids", "constraints", "objectives"})),
     ("models", frozenset({"models"})),
     ("problem", frozenset({"problem"})),
     ("evaluation", frozenset({"evaluation", "certification", "_certification_kernels", "testing", "sizing"})),

@@ -18,6 +18,7 @@ from .grids import Axis, Grid
 from .models.base import Model
 from .numerics.scaling import joint_scaling, task_scaling
 from .numerics.validation import check_finite, check_name, check_positive
+from .objectives import Requirement, objective_for, requirement_for
 
 __all__ = ["MAX_DESIGNS", "MAX_WORKSPACE_POSES", "DesignProblem"]
 
@@ -66,6 +67,13 @@ class DesignProblem:
     constraints : sequence of str or Constraint, optional
         Inequalities on the named parameters, e.g. ``"l1 + l2 <= 15"``. Designs
         that violate one are never evaluated.
+    objective : str
+        What the optimisers maximise: ``"gii"`` (eq. 4, the default) or an index of
+        :data:`isoscale.numerics.indices.INDICES` (``"gci"``, ``"worst_isotropy"``,
+        ``"capability"``, ...), see :mod:`isoscale.objectives`.
+    requirements : mapping of str to str, or sequence of Requirement, optional
+        Inequalities on indices, e.g. ``{"capability": ">= 1"}``: a design that breaks one
+        is infeasible.
 
     Notes
     -----
@@ -82,6 +90,8 @@ class DesignProblem:
         actuator_max: Sequence[float | str] | None = None,
         fixed: Mapping[str, float] | None = None,
         constraints: Sequence[str | Constraint] = (),
+        objective: str = "gii",
+        requirements: Mapping[str, str] | Sequence[Requirement] = (),
     ) -> None:
         if not isinstance(model, Model):
             raise ValueError(f"model must be a Model instance, got {model!r}")
@@ -168,6 +178,17 @@ class DesignProblem:
                 raise ValueError(f"constraints must be strings or Constraint objects, got {constraint!r}")
             for name in constraint.names:  # a Constraint built without the names to check against
                 check_name(name, names, f"parameter in constraint {constraint.text!r}:")
+
+        sizes = (model.relation, len(model.task_coordinates), len(model.actuator_coordinates))
+        self.objective = objective_for(objective, *sizes)
+        if isinstance(requirements, Mapping):
+            requirements = [requirement_for(name, rule, *sizes) for name, rule in requirements.items()]
+        self.requirements = tuple(requirements)
+        for requirement in self.requirements:
+            if not isinstance(requirement, Requirement):
+                raise ValueError(
+                    f"requirements must be a mapping such as {{'capability': '>= 1'}}, got {requirement!r}"
+                )
 
     def __repr__(self) -> str:
         return (

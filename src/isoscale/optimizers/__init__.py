@@ -14,7 +14,7 @@ from typing import Any
 from ..numerics.validation import check_choice, check_name
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, culling_options_asked
-from .cells import CellCulling, cell_culling, has_design_enclosure
+from .cells import CellCulling, cell_culling, cells_refusal, has_design_enclosure
 from .culling import Culling, cull
 from .exhaustive import ExhaustiveSearch, exhaustive_search
 from .result import OptimizeResult
@@ -73,6 +73,9 @@ def auto_method(problem: DesignProblem, options: Mapping[str, Any] | None = None
         return "culling", f"{', '.join(asked)} ask for it"
     if not has_design_enclosure(problem):
         return "culling", "the model has no design enclosure"
+    why = cells_refusal(problem)
+    if why is not None:
+        return "culling", why
     if not problem.model.prefers_cells:
         return "culling", "Culling is faster for this model"
     return "cells", "the model has a design enclosure and prefers cells"

@@ -335,7 +335,7 @@ class BlockRun:
             chunk = claims[first : first + _CLAIMS_PER_PASS]
             indices = np.array([index for _, _, index in chunk], dtype=np.int64)
             allowed = self.problem.satisfies_constraints(indices)
-            giis = evaluator.global_isotropy(indices).gii
+            giis = evaluator.over_workspace(indices)[0].value  # (the problem's objective)
             for (key, claimed, index), ok, gii in zip(chunk, allowed, giis.tolist(), strict=True):
                 if not ok:
                     raise CheckpointError(

@@ -59,6 +59,20 @@ def has_design_enclosure(problem: DesignProblem) -> bool:
     return model.design_enclosure() is not None and max(normalized_shape(problem)) <= 7
 
 
+def cells_refusal(problem: DesignProblem) -> str | None:
+    """Why cell culling runs as plain Culling on ``problem`` (None: it runs as cells).
+
+    The cells' bounds are of the GII (its singular-value bounds, eq. 6-8): another objective
+    or a requirement is Culling's, which is exact for every index."""
+    if not has_design_enclosure(problem):
+        return f"model {problem.model.name!r} has no design enclosure for cells"
+    if problem.objective.name != "gii":
+        return f"cells bound the GII only, not {problem.objective.name!r}"
+    if problem.requirements:
+        return "cells bound the GII only, not requirements"
+    return None
+
+
 class CellCulling:
     """Cell culling: Culling that prunes boxes of designs (exact, multithreaded).
 
@@ -107,7 +121,8 @@ class CellCulling:
     def solve(self) -> OptimizeResult:
         """Run to the end (or until the callback stops it) and return the optimum."""
         problem = self.problem
-        if not has_design_enclosure(problem):
+        why = cells_refusal(problem)
+        if why is not None:
             result = Culling(
                 problem,
                 prepass=self.prepass,
@@ -116,7 +131,7 @@ class CellCulling:
                 progress=self.progress,
                 callback=self.callback,
             ).solve()
-            result.method = f"culling (model {problem.model.name!r} has no design enclosure for cells)"
+            result.method = f"culling ({why})"
             return result
         started = time.perf_counter()
         evaluator = PairEvaluator(problem, compiled=True)

@@ -49,7 +49,7 @@ from numpy.typing import NDArray
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, notify
-from .evaluator import DesignRecord, PairEvaluator, bound_ratio, may_beat
+from .evaluator import DesignRecord, PairEvaluator, may_beat
 from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, stopped_by_callback
 
@@ -224,12 +224,10 @@ class CullingEngine:
             No design satisfies the constraints.
         """
         first, probes = self._first_candidate(state)
-        isotropy, values = self.evaluator.over_workspace(np.array([first]))
+        scores, values = self.evaluator.over_workspace(np.array([first]))
         state.candidates += 1
-        state.best, state.record = (float(isotropy.gii[0]), int(first)), values.row(0, int(first))
-        probes = _unique(
-            [int(isotropy.sigma_min_pose_index[0]), int(isotropy.sigma_max_pose_index[0]), *probes]
-        )
+        state.best, state.record = (float(scores.value[0]), int(first)), values.row(0, int(first))
+        probes = _unique([int(scores.first_pose[0]), int(scores.second_pose[0]), *probes])
         return probes[: 2 if self.rounds.paper else _MAX_PROBE_POSES]
 
     def cull_range(self, state: RunState, start: int, stop: int, probes: list[int]) -> list[int]:
@@ -261,9 +259,9 @@ class CullingEngine:
         for designs in blocks:
             decided += designs.size
             designs = designs[problem.satisfies_constraints(designs) & (designs != best[1])]
-            upper, lower = np.full(designs.size, np.inf), np.zeros(designs.size)
+            upper, lower = evaluator.start_bounds(designs.size)
             evaluator.tighten(designs, np.array(probes), upper, lower, self._early_exit(best))
-            kept.append(_survivors(designs, upper, lower, best))
+            kept.append(_survivors(evaluator, designs, upper, lower, best))
             left += kept[-1][0].size
             # the time left is that of the first pass, at its rate; the rounds' cannot be told
             self._status(decided - left, left, best, done=1 - (problem.size - decided) / first_pass)
@@ -277,7 +275,7 @@ class CullingEngine:
         while designs.size:
             state.iterations += 1
             count = min(designs.size, self._round_size(designs.size))
-            ratio = bound_ratio(upper, lower)
+            ratio = evaluator.bound(upper, lower)
             chosen = (
                 np.argpartition(-ratio, count - 1)[:count]
                 if count < designs.size
@@ -285,27 +283,25 @@ class CullingEngine:
             )
             chosen = np.sort(chosen)
             candidates = designs[chosen]
-            isotropy, values = evaluator.over_workspace(candidates)
+            scores, values = evaluator.over_workspace(candidates)
             state.candidates += count
             for k, index in enumerate(candidates.tolist()):
-                gii = float(isotropy.gii[k])
-                if gii > best[0] or (gii == best[0] and index < best[1]):
-                    state.offer(gii, index, values.row(k, index))
+                value = float(scores.value[k])
+                if value > best[0] or (value == best[0] and index < best[1]):
+                    state.offer(value, index, values.row(k, index))
                     best = state.incumbent
             keep = np.ones(designs.size, dtype=bool)
             keep[chosen] = False
             designs, upper, lower = designs[keep], upper[keep], lower[keep]
             # The extreme poses of the best candidates first: they bound the designs
             # that come closest to the optimum.
-            order = np.argsort(-isotropy.gii, kind="stable")
-            order = order[isotropy.feasible[order]]
-            extremes = np.column_stack(
-                [isotropy.sigma_min_pose_index[order], isotropy.sigma_max_pose_index[order]]
-            )
+            order = np.argsort(-scores.value, kind="stable")
+            order = order[scores.feasible[order]]
+            extremes = np.column_stack([scores.first_pose[order], scores.second_pose[order]])
             new = [p for p in _unique(extremes.ravel()) if p not in applied][:_MAX_NEW_POSES]
             evaluator.tighten(designs, np.array(new, dtype=np.int64), upper, lower, self._early_exit(best))
             applied.update(dict.fromkeys(new))
-            designs, upper, lower = _survivors(designs, upper, lower, best)
+            designs, upper, lower = _survivors(evaluator, designs, upper, lower, best)
             state.survivors.append(int(designs.size))
             self._status(problem.size - designs.size, designs.size, best)
             self._notify(state)
@@ -411,6 +407,7 @@ def run_result(
         problem,
         record.isotropy(),
         index,
+        value=float(evaluator.record_scores(record).value[0]),
         analyse_infeasible=not stopped,
         local_isotropy=record.local_isotropy(),
         nfev=nfev,
@@ -425,9 +422,9 @@ def run_result(
     return stopped_by_callback(result) if stopped else result
 
 
-def _survivors(designs: NDArray[np.int64], upper, lower, best):
-    """Keep designs whose bound ratio may still beat the best (eq. 8, ties to lower index)."""
-    keep = may_beat(designs, bound_ratio(upper, lower), best)
+def _survivors(evaluator: PairEvaluator, designs: NDArray[np.int64], upper, lower, best):
+    """Keep designs whose bound may still beat the best (eq. 8, ties to lower index)."""
+    keep = may_beat(designs, evaluator.bound(upper, lower), best)
     return designs[keep], upper[keep], lower[keep]
 
 

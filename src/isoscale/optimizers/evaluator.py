@@ -5,16 +5,17 @@ from __future__ import annotations
 import copy
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..evaluation import pose_singular_values
+from ..evaluation import normalized_design_matrices
 from ..numerics.isotropy import SINGULAR_RTOL, GlobalIsotropy, isotropy_from_extremes, local_isotropy
 from ..numerics.scaling import Relation, joint_scaling
 from ..numerics.singular_values import COMPILED_MAX_SIZE, extreme_singular_values
+from ..objectives import Objective, Requirement
 from ..problem import DesignProblem
 
 if TYPE_CHECKING:
@@ -23,6 +24,7 @@ if TYPE_CHECKING:
 __all__ = [
     "DesignRecord",
     "PairEvaluator",
+    "Scores",
     "WorkspaceValues",
     "announce_compiling",
     "bound_ratio",
@@ -49,12 +51,16 @@ class DesignRecord:
         Its flat index in the design space.
     sigma_min, sigma_max : ndarray, shape (n_poses,)
     valid : ndarray of bool, shape (n_poses,)
+    local : dict of str to ndarray, shape (n_poses,) each
+        The local values of the problem's objective and requirements other than the GII
+        (:mod:`.objective`), by index name.
     """
 
     index: int
     sigma_min: NDArray[np.float64]
     sigma_max: NDArray[np.float64]
     valid: NDArray[np.bool_]
+    local: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def isotropy(self) -> GlobalIsotropy:
         """Its GII and extremes, batch shape (1,): as :meth:`PairEvaluator.global_isotropy` gives them."""
@@ -67,15 +73,45 @@ class DesignRecord:
 
 @dataclass(frozen=True)
 class WorkspaceValues:
-    """Designs' extreme singular values at every workspace pose, shape (k, n_poses) each."""
+    """Designs' extreme singular values (and local index values) at every workspace pose, shape (k, n_poses) each."""
 
     sigma_min: NDArray[np.float64]
     sigma_max: NDArray[np.float64]
     valid: NDArray[np.bool_]
+    local: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def row(self, k: int, index: int) -> DesignRecord:
         """Design ``k`` of the batch (flat index ``index``), copied out of it."""
-        return DesignRecord(index, self.sigma_min[k].copy(), self.sigma_max[k].copy(), self.valid[k].copy())
+        return DesignRecord(
+            index,
+            self.sigma_min[k].copy(),
+            self.sigma_max[k].copy(),
+            self.valid[k].copy(),
+            {name: values[k].copy() for name, values in self.local.items()},
+        )
+
+
+@dataclass(frozen=True)
+class Scores:
+    """Designs' values of their problem's objective over the whole workspace, shape (k,) each.
+
+    Attributes
+    ----------
+    value : ndarray
+        The objective (the GII by default); 0 for a design unreachable or singular at a pose,
+        or breaking a requirement.
+    feasible : ndarray of bool
+    first_pose, second_pose : ndarray of int
+        The poses that bound other designs best (the GII's: where sigma_min and sigma_max occur).
+    met : ndarray of bool
+        Whether the design meets every requirement (True without requirements).
+    """
+
+    value: NDArray[np.float64]
+    feasible: NDArray[np.bool_]
+    first_pose: NDArray[np.intp]
+    second_pose: NDArray[np.intp]
+    met: NDArray[np.bool_]
 
 
 class PairEvaluator:
@@ -126,6 +162,12 @@ class PairEvaluator:
             self._arguments += (fused,)
             self._normalized_shape = (m, n) if model.relation is Relation.SERIAL else (n, m)
         self._poses = np.ascontiguousarray(problem.poses)
+        self.objective: Objective = problem.objective
+        self.requirements: tuple[Requirement, ...] = tuple(problem.requirements)
+        # The indices whose local values the passes compute (the GII's bounds need none).
+        indices = [self.objective] if self.objective.reduce != "gii" else []
+        indices += [r.index for r in self.requirements]
+        self._indices: dict[str, Objective] = {index.name: index for index in indices}
         self.load_seconds = time.perf_counter() - start
 
     def counting_apart(self) -> PairEvaluator:
@@ -173,6 +215,13 @@ class PairEvaluator:
         sigma_min, sigma_max : ndarray, shape (k, p)
         valid : ndarray of bool, shape (k, p)
         """
+        return self.pose_values(design_indices, pose_indices)[:3]
+
+    def pose_values(
+        self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], dict[str, NDArray[np.float64]]]:
+        """:meth:`at_poses`, and the local values of the problem's objective and requirements
+        other than the GII, by index name (each shape (k, p))."""
         design_indices = np.ascontiguousarray(design_indices, dtype=np.int64)
         pose_indices = np.ascontiguousarray(pose_indices, dtype=np.int64)
         shape = (design_indices.size, pose_indices.size)
@@ -182,6 +231,7 @@ class PairEvaluator:
         rows, cols = self._normalized_shape
         smin, smax = np.empty(shape), np.empty(shape)
         valid = np.empty(shape, dtype=bool)
+        local = {name: np.empty(shape) for name in self._indices}
         # Blocks of designs whose matrices fit in cache between the two passes.
         step = max(1, _COMPILED_BLOCK_ENTRIES // (rows * cols) // max(pose_indices.size, 1))
         buffer = np.empty(min(step, design_indices.size) * pose_indices.size * rows * cols)
@@ -190,40 +240,82 @@ class PairEvaluator:
             pairs = block.size * pose_indices.size
             out = buffer[: pairs * rows * cols]
             self._kernel(*self._arguments, block, pose_indices, out, valid[start : start + step].reshape(-1))
-            low, high = extreme_singular_values(out.reshape(pairs, rows, cols))
+            matrices = out.reshape(pairs, rows, cols)
+            low, high = extreme_singular_values(matrices)
             smin[start : start + step] = low.reshape(-1, pose_indices.size)
             smax[start : start + step] = high.reshape(-1, pose_indices.size)
-        return smin, smax, valid
+            for name, index in self._indices.items():
+                values = index.local(low, high, matrices if index.needs_matrices else None)
+                local[name][start : start + step] = values.reshape(-1, pose_indices.size)
+        return smin, smax, valid, local
+
+    def bound(self, upper: NDArray[np.float64], lower: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The objective's upper bound of each design from its bound state (for the GII, eq. 6-8)."""
+        return self.objective.bound(upper, lower, len(self._poses))
+
+    def start_bounds(self, count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The bound state of ``count`` designs before any pose (see :meth:`tighten`)."""
+        return self.objective.start(count)
 
     def global_isotropy(self, design_indices: NDArray[np.int64]) -> GlobalIsotropy:
         """The GII of each design over the whole workspace, batch shape (k,)."""
-        return self.over_workspace(design_indices)[0]
-
-    def over_workspace(self, design_indices: NDArray[np.int64]) -> tuple[GlobalIsotropy, WorkspaceValues]:
-        """The GII of each design over the whole workspace (batch shape (k,)) and the values it
-        comes from, from which a design's record is kept without evaluating it again."""
         smin, smax, valid = self.at_poses(design_indices, np.arange(len(self._poses)))
-        return isotropy_from_extremes(smin, smax, valid), WorkspaceValues(smin, smax, valid)
+        return isotropy_from_extremes(smin, smax, valid)
+
+    def over_workspace(self, design_indices: NDArray[np.int64]) -> tuple[Scores, WorkspaceValues]:
+        """The objective of each design over the whole workspace (batch shape (k,)) and the values it
+        comes from, from which a design's record is kept without evaluating it again."""
+        smin, smax, valid, local = self.pose_values(design_indices, np.arange(len(self._poses)))
+        values = WorkspaceValues(smin, smax, valid, local)
+        return self.scores(values), values
+
+    def scores(self, values: WorkspaceValues) -> Scores:
+        """The objective of designs from their values at every pose (requirements applied)."""
+        smin, smax, valid, local = values.sigma_min, values.sigma_max, values.valid, values.local
+        objective = self.objective
+        value, first, second = objective.values(smin, smax, local.get(objective.name, smin), valid)
+        met = np.ones(value.shape, dtype=bool)
+        for requirement in self.requirements:
+            index = requirement.index
+            met &= requirement.met(index.values(smin, smax, local[index.name], valid)[0])
+        feasible = valid.all(axis=-1) & ~np.any(smin <= SINGULAR_RTOL * smax, axis=-1) & met
+        return Scores(np.where(met, value, 0.0), feasible, first, second, met)
+
+    def record_scores(self, record: DesignRecord) -> Scores:
+        """:meth:`scores` of one design's record (batch shape (1,))."""
+        values = WorkspaceValues(
+            record.sigma_min[None],
+            record.sigma_max[None],
+            record.valid[None],
+            {name: v[None] for name, v in record.local.items()},
+        )
+        return self.scores(values)
 
     def _numpy_at_poses(
         self, design_indices: NDArray[np.int64], pose_indices: NDArray[np.int64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_], dict[str, NDArray[np.float64]]]:
         problem = self.problem
         if design_indices.size == 0 or pose_indices.size == 0:
             shape = (design_indices.size, pose_indices.size)
-            return np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool)
+            empty = {name: np.zeros(shape) for name in self._indices}
+            return np.zeros(shape), np.zeros(shape), np.zeros(shape, dtype=bool), empty
         step = max(1, _NUMPY_CHUNK // pose_indices.size)
         poses = self._poses[pose_indices]
         parts = []
         for start in range(0, design_indices.size, step):
             designs, actuators = problem.designs(design_indices[start : start + step])
-            parts.append(
-                pose_singular_values(
-                    problem.model, designs, poses, problem.task_scaling, joint_scaling(actuators)
-                )
+            matrices, valid = normalized_design_matrices(
+                problem.model, designs, poses, problem.task_scaling, joint_scaling(actuators)
             )
-        smin, smax, valid = (np.concatenate(arrays) for arrays in zip(*parts, strict=True))
-        return smin, smax, valid
+            low, high = extreme_singular_values(matrices)
+            local = {
+                name: index.local(low, high, matrices if index.needs_matrices else None)
+                for name, index in self._indices.items()
+            }
+            parts.append((low, high, valid, local))
+        smin, smax, valid = (np.concatenate([part[k] for part in parts]) for k in range(3))
+        local = {name: np.concatenate([part[3][name] for part in parts]) for name in self._indices}
+        return smin, smax, valid, local
 
     def tighten(
         self,
@@ -233,28 +325,35 @@ class PairEvaluator:
         lower_max: NDArray[np.float64],
         best: tuple[float, int] = (-np.inf, 0),
     ) -> None:
-        """Tighten the bounds of eq. 6-7 in place with the singular values at ``pose_indices``.
+        """Tighten the designs' bound state in place with their values at ``pose_indices``.
 
         ``design_indices`` (shape (k,)) are flat design indices, ``pose_indices`` (shape (p,))
-        workspace pose indices. ``upper_min`` (shape (k,)) is lowered to the
-        smallest sigma_min seen and ``lower_max`` raised to the largest
-        sigma_max, pose after pose; a design
-        found infeasible (invalid or singular at a pose) gets ``upper_min = 0``.
-        A design stops early once its bound ratio cannot beat ``best`` = (GII,
-        index) (eq. 8, ties to the lower index). Designs whose ``upper_min`` is
-        already 0 are skipped.
+        workspace pose indices, each applied once per design. For the GII the state is eq. 6-7's:
+        ``upper_min`` (shape (k,)) is lowered to the smallest sigma_min seen and ``lower_max``
+        raised to the largest sigma_max; for another objective it is that objective's
+        (:meth:`.objective.Objective.update`). A design found infeasible (invalid or singular at a
+        pose, or breaking a ``>=`` requirement on a least-value index there) gets the state of
+        bound 0. A design stops early once its bound cannot beat ``best`` = (value, index)
+        (eq. 8, ties to the lower index). Designs already proved infeasible are skipped.
         """
-        live = np.flatnonzero(upper_min != 0.0)
+        objective, n_poses = self.objective, len(self._poses)
+        live = np.flatnonzero(~objective.dead(upper_min))
         for pose in np.asarray(pose_indices, dtype=np.int64).ravel():
             if live.size == 0:
                 break
-            smins, smaxs, valids = self.at_poses(design_indices[live], np.array([pose]))
+            smins, smaxs, valids, locals_ = self.pose_values(design_indices[live], np.array([pose]))
             smin, smax, valid = smins[:, 0], smaxs[:, 0], valids[:, 0]
             infeasible = ~valid | (smin <= SINGULAR_RTOL * smax)
-            upper = np.where(infeasible, 0.0, np.minimum(upper_min[live], smin))
-            lower = np.maximum(lower_max[live], smax)
+            for requirement in self.requirements:
+                if requirement.index.reduce == "min":  # the least value can only fall
+                    infeasible |= requirement.broken_early(locals_[requirement.index.name][:, 0])
+            local = locals_[objective.name][:, 0] if objective.name in locals_ else smin
+            upper, lower = objective.update(
+                upper_min[live], lower_max[live], smin, smax, local, infeasible, n_poses
+            )
             upper_min[live], lower_max[live] = upper, lower
-            live = live[~infeasible & may_beat(design_indices[live], bound_ratio(upper, lower), best)]
+            bound = objective.bound(upper, lower, n_poses)
+            live = live[~infeasible & may_beat(design_indices[live], bound, best)]
 
 
 def _pass_functions(

@@ -83,10 +83,10 @@ class ExhaustiveSearch:
                 indices = indices[problem.satisfies_constraints(indices)]
                 iterations += 1
                 if indices.size:
-                    isotropy, values = evaluator.over_workspace(indices)
-                    k = int(np.argmax(isotropy.gii))  # first of equal maxima: the lowest index
-                    if isotropy.gii[k] > best_gii:
-                        best_index, best_gii = int(indices[k]), float(isotropy.gii[k])
+                    scores, values = evaluator.over_workspace(indices)
+                    k = int(np.argmax(scores.value))  # first of equal maxima: the lowest index
+                    if scores.value[k] > best_gii:
+                        best_index, best_gii = int(indices[k]), float(scores.value[k])
                         record = values.row(k, best_index)
                 done = min(first + self.chunk_size, size)
                 display.update(
@@ -118,6 +118,7 @@ class ExhaustiveSearch:
             problem,
             record.isotropy(),
             best_index,
+            value=best_gii,
             analyse_infeasible=not stopped,
             local_isotropy=record.local_isotropy(),
             **stats,

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ..constraints import RELATIVE_TOLERANCE, Expression
 from ..problem import DesignProblem
-from .evaluator import PairEvaluator, bound_ratio
+from .evaluator import PairEvaluator
 
 __all__ = ["MAX_PARETO_DESIGNS", "ParetoPoint", "ParetoResult", "pareto"]
 
@@ -173,16 +173,16 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
         last = int(np.searchsorted(levels, levels[level] + _CHUNK, side="right")) - 1
         last = max(last, level + 1)
         chunk = indices[levels[level] : levels[last]]
-        upper, lower = np.full(chunk.size, np.inf), np.zeros(chunk.size)
+        upper, lower = evaluator.start_bounds(chunk.size)
         evaluator.tighten(chunk, np.array(probes, dtype=np.int64), upper, lower, (best, -1))
         for k in range(level, last):
             lo, hi = levels[k] - levels[level], levels[k + 1] - levels[level]
-            maybe = np.flatnonzero(bound_ratio(upper[lo:hi], lower[lo:hi]) > best) + lo
+            maybe = np.flatnonzero(evaluator.bound(upper[lo:hi], lower[lo:hi]) > best) + lo
             if maybe.size == 0:
                 continue
-            isotropy, _ = evaluator.over_workspace(chunk[maybe])
+            scores, _ = evaluator.over_workspace(chunk[maybe])
             candidates += maybe.size
-            gii = isotropy.gii
+            gii = scores.value
             tied = np.flatnonzero(gii == gii.max())
             top = int(tied[np.argmin(chunk[maybe[tied]])])  # equals: the lowest flat index
             if not gii[top] > best:
@@ -191,10 +191,7 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
             index = int(chunk[maybe[top]])
             cost_value = float(costs[levels[level] + maybe[top]])
             front.append(ParetoPoint(index, problem.params(index), cost_value, best))
-            new = [
-                int(isotropy.sigma_min_pose_index[top]),
-                int(isotropy.sigma_max_pose_index[top]),
-            ]
+            new = [int(scores.first_pose[top]), int(scores.second_pose[top])]
             new = [p for p in dict.fromkeys(new) if p not in probes]
             if new:  # the rest of the chunk is bounded at them too
                 probes = (new + probes)[:_MAX_PROBES]

@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from ..evaluation import RatedDesign
 from ..formatting import format_values
 from ..numerics.isotropy import STATUS_MESSAGES, UNREACHABLE
+from ..sizing import ActuatorSizing, actuator_sizing
 from .infeasible import InfeasibleDesigns, infeasible_designs
 
 if TYPE_CHECKING:
@@ -80,6 +81,13 @@ class OptimizeResult:
         The best design's ``sigma_min / sigma_max`` at each workspace pose (0 where invalid),
         kept from the run that found it (for an isotropy map; not in :meth:`to_dict`); None
         when the run did not hold it.
+    objective : str
+        What was maximised: ``"gii"`` or another index (:mod:`isoscale.objectives`).
+    value : float or None
+        The best design's value of the objective (None: the GII, ``best.gii``).
+    sizing : ActuatorSizing or None
+        What the best design's actuators deliver of the task (:mod:`isoscale.sizing`): its
+        capability and the actuator maxima that just do the task; None when infeasible.
     """
 
     best: RatedDesign
@@ -102,6 +110,9 @@ class OptimizeResult:
     resumed: int = 0
     interval_evaluations: int = 0
     local_isotropy: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
+    objective: str = "gii"
+    value: float | None = None
+    sizing: ActuatorSizing | None = field(default=None, repr=False, compare=False)
 
     @property
     def x(self) -> dict[str, float]:
@@ -110,8 +121,8 @@ class OptimizeResult:
 
     @property
     def fun(self) -> float:
-        """Its GII."""
-        return self.best.gii
+        """Its value of the objective: the GII unless another was asked for."""
+        return self.best.gii if self.value is None else self.value
 
     @property
     def search_seconds(self) -> float:
@@ -154,13 +165,17 @@ class OptimizeResult:
             "success": self.success,
             "message": self.message,
             "on_boundary": list(self.on_boundary),
+            "objective": self.objective,
+            "objective_value": self.fun,
         }
+        if self.sizing is not None:
+            best |= self.sizing.as_dict()
         return {"success": self.success, "best": best, "stats": self.stats()}
 
     def __str__(self) -> str:
         design = format_values(self.x, "g")
         return (
-            f"{self.method}: GII {self.fun:.4f} at {design}\n"
+            f"{self.method}: {self.objective} {self.fun:.4f} at {design}\n"
             f"  {self.nfev:,} matrix evaluations of {self.brute_force_evaluations:,} "
             f"({100 * self.evaluation_fraction:.3f} %), {self.nit} iterations, "
             f"{self.seconds:.2f} s; {self.message}"
@@ -250,6 +265,7 @@ def best_design_result(
     isotropy: GlobalIsotropy,
     index: int,
     *,
+    value: float | None = None,
     analyse_infeasible: bool = True,
     local_isotropy: NDArray[np.float64] | None = None,
     **stats: Any,
@@ -257,16 +273,19 @@ def best_design_result(
     """An :class:`OptimizeResult` for design ``index`` of ``problem``.
 
     ``isotropy`` is the :class:`~isoscale.numerics.isotropy.GlobalIsotropy` of
-    that one design (batch shape (1,)), ``local_isotropy`` its value at each pose if known;
-    ``stats`` fill the counting fields.
+    that one design (batch shape (1,)), ``value`` its value of the problem's objective (default:
+    its GII), ``local_isotropy`` its GII's local values at each pose if known; ``stats`` fill the
+    counting fields.
     When that design is infeasible and ``analyse_infeasible`` (the search was
     complete, so no design is feasible), the designs are counted by reason.
     """
     best = RatedDesign(
         problem.params(index), **RatedDesign.fields_from(isotropy, problem.poses, problem.model.pose_names)
     )
-    infeasible = infeasible_designs(problem) if best.gii == 0 and analyse_infeasible else None
-    if best.gii > 0:
+    value = best.gii if value is None else value
+    feasible = value > 0
+    infeasible = infeasible_designs(problem) if not feasible and analyse_infeasible else None
+    if feasible:
         message = "optimum found"
     else:
         message = (
@@ -275,10 +294,13 @@ def best_design_result(
     return OptimizeResult(
         best=best,
         index=int(index),
-        success=best.gii > 0,
+        success=feasible,
         message=message,
         infeasible=infeasible,
-        on_boundary=on_boundary(problem, index) if best.gii > 0 else [],
+        on_boundary=on_boundary(problem, index) if feasible else [],
+        objective=problem.objective.name,
+        value=None if problem.objective.name == "gii" else value,
+        sizing=actuator_sizing(problem, int(index)) if feasible else None,
         brute_force_evaluations=problem.brute_force_evaluations,
         n_designs=problem.size,
         n_poses=problem.workspace.size,

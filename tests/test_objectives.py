@@ -1,0 +1,159 @@
+"""Every objective's optimum, with Culling, equals exhaustive search's and a NumPy reference's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from isoscale import DesignProblem, Grid
+from isoscale.evaluation import normalized_design_matrices
+from isoscale.grids import Axis
+from isoscale.models import get_model
+from isoscale.numerics.indices import global_index
+from isoscale.numerics.isotropy import SINGULAR_RTOL
+from isoscale.objectives import OBJECTIVES
+from isoscale.optimizers import cull, exhaustive_search, optimize
+
+
+def planar_3rpr(objective="gii", requirements=(), seed=0, size=(5, 4, 4, 3)):
+    rng = np.random.default_rng(seed)
+
+    def values(low, high, n):
+        return np.sort(rng.choice(np.arange(low, high, 0.25), n, replace=False))
+
+    n1, n2, n3, n4 = size
+    return DesignProblem(
+        get_model("planar-3rpr"),
+        {
+            "l1": values(1, 10, n1),
+            "l2": values(1, 10, n2),
+            "l3": values(1, 10, n3),
+            "theta0": values(30, 120, n4),
+        },
+        Grid(
+            [Axis.from_num("x", -5, 5, 5), Axis.from_num("y", -5, 5, 5), Axis.from_num("theta", -30, 30, 3)]
+        ),
+        task_max=[5.0, 25.0, 50.0],
+        rotation=30,
+        actuator_max=[1.0, 2.0, 1.5],
+        fixed={"l4": 20.0},
+        objective=objective,
+        requirements=requirements,
+    )
+
+
+def planar_rrr(objective="gii", requirements=()):
+    return DesignProblem(
+        get_model("planar-rrr"),
+        {"l1": [7.0, 8.0, 9.0, 10.0], "l2": [5.0, 6.0, 7.0], "l3": [0.5, 1.5], "t3": [0.5, 1.0, 2.0]},
+        Grid(
+            [Axis.from_num("x", -4, 4, 3), Axis.from_num("y", 6, 10, 3), Axis.from_num("theta", -60, 60, 3)]
+        ),
+        task_max=[1.0, 3.0, 5.0],
+        actuator_max=[4.0, 2.0, "t3"],
+        objective=objective,
+        requirements=requirements,
+    )
+
+
+def reference_values(problem, name):
+    """Every design's index value, by NumPy from the normalised matrices (no optimiser code)."""
+    indices = np.arange(problem.size)
+    designs, actuators = problem.designs(indices)
+    s_j = actuators[:, :, None] * np.eye(actuators.shape[1])
+    matrices, valid = normalized_design_matrices(
+        problem.model, designs, problem.poses, problem.task_scaling, s_j
+    )
+    sigma = np.linalg.svd(matrices, compute_uv=False)
+    singular = np.any(sigma[..., -1] <= SINGULAR_RTOL * sigma[..., 0], axis=-1)
+    if name == "gii":
+        values = np.where(valid.all(-1), sigma[..., -1].min(-1) / sigma[..., 0].max(-1), 0.0)
+    else:
+        values = global_index(name, matrices, problem.model.relation, valid)
+    return np.where(singular, 0.0, values)
+
+
+def best_of(values, allowed=None):
+    values = np.where(allowed, values, -np.inf) if allowed is not None else values
+    return int(np.argmax(values))  # the first of equal maxima: the lowest index
+
+
+@pytest.mark.parametrize("name", OBJECTIVES)
+@pytest.mark.parametrize("make", [planar_3rpr, planar_rrr], ids=["3rpr", "rrr-free-actuators"])
+def test_each_objective_culling_equals_exhaustive_and_numpy(make, name):
+    problem = make(name)
+    culled, exhaustive = cull(problem), exhaustive_search(problem)
+    assert (culled.index, culled.fun) == (exhaustive.index, exhaustive.fun)
+    assert culled.objective == name
+    if name != "gci":  # (a mean's bound prunes late: on small problems Culling is no cheaper)
+        assert culled.nfev < exhaustive.nfev
+    reference = reference_values(problem, name)
+    assert exhaustive.fun == pytest.approx(reference.max(), rel=1e-9)
+    assert reference[exhaustive.index] == pytest.approx(reference.max(), rel=1e-9)
+    # The result still says the GII of the design it found.
+    assert culled.best.gii == pytest.approx(reference_values(problem, "gii")[culled.index], rel=1e-9)
+
+
+@pytest.mark.parametrize("name", ["gci", "worst_isotropy", "capability"])
+def test_objectives_with_the_prepass(name):
+    problem = planar_3rpr(name, seed=3, size=(12, 10, 10, 18))  # 21,600 designs: a coarse pre-pass first
+    culled, exhaustive = cull(problem), exhaustive_search(problem)
+    assert problem.size >= 20_000
+    assert (culled.index, culled.fun) == (exhaustive.index, exhaustive.fun)
+
+
+@pytest.mark.parametrize(
+    ("objective", "requirements"),
+    [
+        ("gii", {"capability": ">= 0.042"}),
+        ("gii", {"worst_isotropy": ">= 0.085", "box_capability": ">= 0.04"}),
+        ("gci", {"capability": "<= 0.045", "gci": ">= 0.12"}),
+        ("capability", {"gii": ">= 0.08"}),
+    ],
+)
+def test_requirements_prune_exactly(objective, requirements):
+    # (Thresholds about the median of each index over this design space: 1 actuator N for 5 to
+    # 25 N of task, so capabilities near 0.04.)
+    problem = planar_3rpr(objective, requirements)
+    culled, exhaustive = cull(problem), exhaustive_search(problem)
+    assert (culled.index, culled.fun) == (exhaustive.index, exhaustive.fun)
+    values = reference_values(problem, objective)
+    allowed = np.ones(problem.size, dtype=bool)
+    for name, rule in requirements.items():
+        operator, threshold = rule[:2], float(rule[2:])
+        met = reference_values(problem, name)
+        allowed &= met >= threshold if operator == ">=" else met <= threshold
+    assert allowed.any() and not allowed.all()  # (the requirements decide something)
+    assert exhaustive.index == best_of(values, allowed)
+
+
+def test_a_requirement_no_design_meets_is_no_feasible_design():
+    problem = planar_3rpr("gii", {"capability": ">= 1000"})
+    result = optimize(problem, "culling")
+    assert not result.success and result.fun == 0.0
+
+
+def test_cells_and_auto_run_culling_for_other_objectives():
+    problem = planar_3rpr("gci")
+    result = optimize(problem, "cells")
+    assert result.method == "culling (cells bound the GII only, not 'gci')"
+    assert result.index == exhaustive_search(problem).index
+    assert optimize(problem).method.startswith("culling")
+
+
+def test_results_say_the_objective_and_the_actuator_sizing():
+    result = cull(planar_3rpr("worst_isotropy"))
+    best = result.to_dict()["best"]
+    assert best["objective"] == "worst_isotropy" and best["objective_value"] == result.fun
+    assert best["gii"] == result.best.gii <= result.fun
+    assert best["actuator_scale"] == pytest.approx(1 / best["box_capability"])
+    assert set(best["needed"]) == {"f1", "f2", "f3"}
+
+
+def test_bad_objectives_and_requirements():
+    with pytest.raises(ValueError, match="objective must be one of"):
+        planar_3rpr("gcj")
+    with pytest.raises(ValueError, match="requirement on 'capability' must be a string '>= number'"):
+        planar_3rpr("gii", {"capability": "> 1"})
+    with pytest.raises(ValueError, match="requirement on 'capabilty'"):
+        planar_3rpr("gii", {"capabilty": ">= 1"})
