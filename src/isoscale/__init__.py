@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports eac
     from .certification import Certificate, certify_gii
     from .constraints import Constraint
     from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
-    from .grids import Axis, Grid
+    from .grids import Axis, Grid, PoseList
     from .models import Coordinate, Model, get_model, model_factory, model_names, register_model
     from .models.base import MechanismGeometry
     from .numerics.isotropy import GlobalIsotropy, global_isotropy_index, local_isotropy
@@ -62,6 +62,7 @@ _MODULES = {
     "evaluate_design": ".evaluation",
     "Axis": ".grids",
     "Grid": ".grids",
+    "PoseList": ".grids",
     "Coordinate": ".models",
     "Model": ".models",
     "get_model": ".models",
@@ -110,6 +111,7 @@ __all__ = [
     "MechanismGeometry",
     "Model",
     "OptimizeResult",
+    "PoseList",
     "RatedDesign",
     "Relation",
     "Study",

@@ -5,21 +5,25 @@ space can hold 10^7 to 10^9 points, so a :class:`Grid` is never materialised
 unless asked: any point is addressed by its flat index (C order, the last axis
 varying fastest) and converted to coordinates on demand.
 
+A workspace may instead be a :class:`PoseList`: poses given one by one (a
+task's cycle read from a file), in any order, duplicates allowed.
+
 Angles are given in degrees, as everywhere at the user-facing surface.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .formatting import shown
 from .numerics.validation import check_finite
 
-__all__ = ["Axis", "Grid"]
+__all__ = ["Axis", "Grid", "PoseList"]
 
 # A min/max/step axis includes max when max lies within this fraction of a step
 # of the last grid point, so that 0.25-cm steps up to 10 cm give 40 points.
@@ -281,3 +285,115 @@ class Grid:
     def point(self, index: int) -> dict[str, float]:
         """The point at flat ``index`` as ``{name: value}``."""
         return dict(zip(self.names, self.points(np.asarray(index)).tolist(), strict=True))
+
+
+class PoseList:
+    """A workspace of poses listed one by one, not a product of axes.
+
+    Parameters
+    ----------
+    names : sequence of str
+        The pose coordinates, the columns of ``poses`` (a model's pose order).
+    poses : array_like, shape (k, n_pose)
+        One row per pose (angles in degrees), in any order; a pose may appear
+        more than once (:attr:`duplicates` counts the repeats).
+    source : str, optional
+        Where the poses came from (a file name), for messages and results.
+
+    Notes
+    -----
+    The GII (eq. 4) is the least sigma_min over the largest sigma_max of the
+    poses: a repeated pose changes neither, nor does the order. A bad entry is
+    reported by row and column (both from 0), never by printing the array.
+
+    Examples
+    --------
+    >>> poses = PoseList(["x", "y"], [[0.0, 1.0], [2.0, 3.0], [0.0, 1.0]])
+    >>> poses.size, poses.duplicates
+    (3, 1)
+    """
+
+    def __init__(self, names: Iterable[str], poses: ArrayLike, source: str | None = None) -> None:
+        names = tuple(names)
+        if (
+            not names
+            or not all(isinstance(name, str) and name for name in names)
+            or len(set(names)) != len(names)
+        ):
+            raise ValueError(f"pose names must be distinct non-empty strings, got {shown(names)}")
+        what = "workspace" if source is None else f"workspace ({source})"
+        try:
+            array = np.array(poses, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"{what}: poses must be numbers, one row of {len(names)} ({', '.join(names)}) per pose; "
+                f"got {type(poses).__name__} that is not a numeric table"
+            ) from None
+        if array.ndim != 2 or array.shape[1] != len(names):
+            raise ValueError(
+                f"{what}: poses must have shape (k, {len(names)}), one column per coordinate "
+                f"({', '.join(names)}), got shape {array.shape}"
+            )
+        if array.shape[0] == 0:
+            raise ValueError(f"{what}: no pose (at least one row is needed)")
+        bad = np.argwhere(~np.isfinite(array))
+        if bad.size:
+            row, column = (int(k) for k in bad[0])
+            raise ValueError(
+                f"{what}: pose row {row} (from 0), column {names[column]!r} is {float(array[row, column])!r}: "
+                f"every coordinate must be a finite number ({len(bad):,} such entries in all)"
+            )
+        array.setflags(write=False)
+        self._names = names
+        self._poses = array
+        self.source = source
+        self.duplicates = int(array.shape[0] - np.unique(array + 0.0, axis=0).shape[0])
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self._names
+
+    @property
+    def size(self) -> int:
+        """Number of poses (repeats counted)."""
+        return int(self._poses.shape[0])
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __repr__(self) -> str:
+        where = f" from {self.source}" if self.source else ""
+        return f"PoseList({', '.join(self._names)}; {self.size} poses{where})"
+
+    def points(self, indices: ArrayLike | None = None) -> NDArray[np.float64]:
+        """The poses at ``indices`` (all, in list order, if None), shape (..., n_pose)."""
+        if indices is None:
+            return self._poses.copy()
+        flat = np.asarray(indices)
+        if not np.issubdtype(flat.dtype, np.integer):
+            raise ValueError(f"indices must be integers, got dtype {flat.dtype}")
+        if flat.size and (flat.min() < 0 or flat.max() >= self.size):
+            raise ValueError(f"indices must lie in [0, {self.size}), got {flat.min()}..{flat.max()}")
+        return self._poses[flat]
+
+    def point(self, index: int) -> dict[str, float]:
+        """The pose at ``index`` as ``{name: value}``."""
+        return dict(zip(self._names, self.points(np.asarray(index)).tolist(), strict=True))
+
+    def bounds(self) -> dict[str, tuple[float, float]]:
+        """The least and greatest value of each coordinate over the poses."""
+        return {
+            name: (float(self._poses[:, k].min()), float(self._poses[:, k].max()))
+            for k, name in enumerate(self._names)
+        }
+
+    def reordered(self, names: Sequence[str]) -> PoseList:
+        """The same poses with their columns in the order of ``names`` (the same set of names)."""
+        if sorted(names) != sorted(self._names):
+            raise ValueError(f"pose coordinates must be {list(names)}, got {list(self._names)}")
+        order = [self._names.index(name) for name in names]
+        return PoseList(names, self._poses[:, order], self.source)
+
+    def content_bytes(self) -> bytes:
+        """The poses' bytes (float64, C order): what a checkpoint's fingerprint hashes."""
+        return np.ascontiguousarray(self._poses).tobytes()

@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .constraints import Constraint
-from .grids import Axis, Grid
+from .formatting import shown
+from .grids import Axis, Grid, PoseList
 from .models.base import Model
 from .numerics.scaling import joint_scaling, task_scaling
 from .numerics.validation import check_finite, check_name, check_positive
@@ -27,7 +28,11 @@ MAX_WORKSPACE_POSES = 10_000_000
 MAX_DESIGNS = 2**62
 
 
-def _check_size(grid: Grid, what: str, limit: int, why: str) -> None:
+def _check_size(grid: Grid | PoseList, what: str, limit: int, why: str) -> None:
+    if isinstance(grid, PoseList):
+        if grid.size > limit:
+            raise ValueError(f"the {what} has {grid.size:,} poses; at most {limit:,} ({why})")
+        return
     if grid.size > limit:
         axes = " x ".join(f"{axis.name}[{len(axis)}]" for axis in grid)
         raise ValueError(f"the {what} has {grid.size:,} points ({axes}); at most {limit:,} ({why})")
@@ -37,8 +42,34 @@ def _as_grid(axes: Grid | Mapping[str, Axis | ArrayLike], what: str) -> Grid:
     if isinstance(axes, Grid):
         return axes
     if not isinstance(axes, Mapping):
-        raise ValueError(f"{what} must be a Grid or a mapping of names to axes, got {axes!r}")
+        raise ValueError(f"{what} must be a Grid or a mapping of names to axes, got {shown(axes)}")
     return Grid.from_mapping(axes)
+
+
+def _as_workspace(workspace: Grid | PoseList | Mapping[str, Axis | ArrayLike] | ArrayLike, model: Model):
+    """A workspace in the model's pose order: a Grid (from axes) or a PoseList (from an array)."""
+    if isinstance(workspace, PoseList):
+        if set(workspace.names) != set(model.pose_names) or len(workspace.names) != len(model.pose_names):
+            raise ValueError(
+                f"workspace poses must have the coordinates {list(model.pose_names)} for model "
+                f"{model.name!r}, got {list(workspace.names)}"
+            )
+        return workspace.reordered(model.pose_names) if workspace.names != model.pose_names else workspace
+    if isinstance(workspace, (Grid, Mapping)):
+        grid = _as_grid(workspace, "workspace")
+        if set(grid.names) != set(model.pose_names) or len(grid.names) != len(model.pose_names):
+            raise ValueError(
+                f"workspace axes must be {list(model.pose_names)} for model {model.name!r}, "
+                f"got {list(grid.names)}"
+            )
+        return Grid([grid[name] for name in model.pose_names])
+    if isinstance(workspace, (str, bytes)) or not isinstance(workspace, (np.ndarray, Sequence)):
+        raise ValueError(
+            "workspace must be a Grid or a mapping of pose coordinates to axes, or an array of poses "
+            f"of shape (k, {len(model.pose_names)}) ({', '.join(model.pose_names)}); got a "
+            f"{type(workspace).__name__}"
+        )
+    return PoseList(model.pose_names, workspace)
 
 
 class DesignProblem:
@@ -50,8 +81,12 @@ class DesignProblem:
     design_space : Grid or mapping of str to Axis or values
         One axis per free parameter: a design parameter of the model, or a free
         actuator size named in ``actuator_max``.
-    workspace : Grid or mapping of str to Axis or values
-        One axis per pose coordinate of the model (angles in degrees).
+    workspace : Grid, mapping of str to Axis or values, array_like or PoseList
+        One axis per pose coordinate of the model (angles in degrees); or the
+        poses one by one, an array of shape (k, n_pose) in the model's pose
+        order (a :class:`~isoscale.grids.PoseList`): any order, repeats allowed
+        (neither changes the GII, a min/max over the poses), 1 to
+        ``MAX_WORKSPACE_POSES`` rows.
     task_max : array_like, shape (n,)
         Maximum required task-space values, the diagonal of ``S'_T``, in the
         model's task order.
@@ -70,13 +105,16 @@ class DesignProblem:
     Notes
     -----
     Designs are numbered by flat index into :attr:`design_space` (C order).
+    :attr:`workspace` is a :class:`~isoscale.grids.Grid` or a
+    :class:`~isoscale.grids.PoseList`; :attr:`poses` is its points, shape
+    (n_poses, n_pose), in the model's pose order.
     """
 
     def __init__(
         self,
         model: Model,
         design_space: Grid | Mapping[str, Axis | ArrayLike],
-        workspace: Grid | Mapping[str, Axis | ArrayLike],
+        workspace: Grid | PoseList | Mapping[str, Axis | ArrayLike] | ArrayLike,
         task_max: ArrayLike,
         rotation: float | ArrayLike | None = None,
         actuator_max: Sequence[float | str] | None = None,
@@ -87,7 +125,7 @@ class DesignProblem:
             raise ValueError(f"model must be a Model instance, got {model!r}")
         self.model = model
         self.design_space = _as_grid(design_space, "design_space")
-        workspace = _as_grid(workspace, "workspace")
+        self.workspace: Grid | PoseList = _as_workspace(workspace, model)
         fixed = dict(fixed or {})
         m = len(model.actuator_coordinates)
         actuator_max = list(actuator_max) if actuator_max is not None else [1.0] * m
@@ -142,12 +180,6 @@ class DesignProblem:
             if name not in axis_of
         }
 
-        if set(workspace.names) != set(model.pose_names) or len(workspace.names) != len(model.pose_names):
-            raise ValueError(
-                f"workspace axes must be {list(model.pose_names)} for model {model.name!r}, "
-                f"got {list(workspace.names)}"
-            )
-        self.workspace = Grid([workspace[name] for name in model.pose_names])
         _check_size(self.workspace, "workspace", MAX_WORKSPACE_POSES, "poses are held in memory")
         _check_size(self.design_space, "design space", MAX_DESIGNS, "designs are numbered by 64-bit index")
         self.poses = self.workspace.points()
