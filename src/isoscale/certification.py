@@ -29,14 +29,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .evaluation import design_arguments
-from .grids import Grid
+from .grids import Grid, PoseList
 from .models.base import Model
 from .numerics.scaling import normalization_factors, normalized_matrix
 from .numerics.singular_values import extreme_singular_values
 from .numerics.validation import check_positive
 from .problem import DesignProblem
 
-__all__ = ["Certificate", "certify_gii", "has_pose_enclosure"]
+__all__ = ["POSE_LIST_EXACT", "Certificate", "certify_gii", "has_pose_enclosure", "pose_list_refusal"]
 
 _EPS = np.finfo(float).eps
 # Relative margin for the singular-value kernels' errors (measured below 1e-13 of sigma_max).
@@ -142,6 +142,19 @@ def _compiled_pass(model: Model, design, task_scaling, joint_scaling):
     return run
 
 
+#: Why a pose list has no certificate: nothing lies between its poses.
+POSE_LIST_EXACT = (
+    "nothing lies between its poses (they are points, not the corners of a box), so the GII over "
+    "them is exact as evaluated (isoscale evaluate, or optimize's GII); there is nothing to certify"
+)
+
+
+def pose_list_refusal(workspace: PoseList) -> str:
+    """The message refusing to certify a GII over ``workspace``, a pose list."""
+    source = f" from {workspace.source}" if workspace.source else ""
+    return f"the workspace is a list of {workspace.size:,} poses{source}: {POSE_LIST_EXACT}"
+
+
 @overload
 def certify_gii(
     model: DesignProblem,
@@ -157,7 +170,7 @@ def certify_gii(
 def certify_gii(
     model: Model,
     params: Mapping[str, float],
-    workspace: Grid,
+    workspace: Grid | PoseList,
     task_scaling: ArrayLike,
     joint_scaling: ArrayLike,
     *,
@@ -169,7 +182,7 @@ def certify_gii(
 def certify_gii(
     model: Model | DesignProblem,
     params: int | Mapping[str, float],
-    workspace: Grid | None = None,
+    workspace: Grid | PoseList | None = None,
     task_scaling: ArrayLike | None = None,
     joint_scaling: ArrayLike | None = None,
     *,
@@ -190,7 +203,9 @@ def certify_gii(
     params : mapping of str to float, or int
         The design by parameter name.
     workspace : Grid
-        Its axes' minima and maxima span the box; its points are the first poses evaluated.
+        Its axes' minima and maxima span the box; its points are the first poses evaluated. A
+        :class:`~isoscale.grids.PoseList` is refused (a ValueError, :data:`POSE_LIST_EXACT`): its
+        poses are points with nothing between them, so the GII over them is already exact.
     task_scaling, joint_scaling : array_like
         ``S_T`` and ``S_J`` of the design (free actuator sizes already applied).
     tolerance : float
@@ -205,6 +220,8 @@ def certify_gii(
     model, params, workspace, task_scaling, joint_scaling, _ = design_arguments(
         "certify_gii", model, params, workspace, task_scaling, joint_scaling
     )
+    if isinstance(workspace, PoseList):
+        raise ValueError(pose_list_refusal(workspace))
     if not has_pose_enclosure(model):
         raise ValueError(
             f"model {model.name!r} has no pose_enclosure(): its GII can be certified only on grid poses"

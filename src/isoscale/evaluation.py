@@ -21,7 +21,7 @@ from typing import Any, cast, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .grids import Grid
+from .grids import Grid, PoseList
 from .models.base import Model
 from .numerics.isotropy import (
     FEASIBLE,
@@ -49,20 +49,27 @@ __all__ = [
 
 
 def pose_array(
-    model: Model, poses: Grid | Mapping[str, ArrayLike] | Sequence[Any] | ArrayLike
+    model: Model, poses: Grid | PoseList | Mapping[str, ArrayLike] | Sequence[Any] | ArrayLike
 ) -> NDArray[np.float64]:
     """Poses of ``model`` as an array, shape (n_poses, n_pose).
 
     Parameters
     ----------
     model : Model
-    poses : Grid, mapping, sequence of mappings or array_like
+    poses : Grid, PoseList, mapping, sequence of mappings or array_like
         A workspace grid (all its points, axes in the model's pose order); one
         pose or broadcast columns by coordinate name (``{"x": 0, "y": [1, 2],
         "theta": 0}``); a sequence of such mappings; or an array of shape
         (n_pose,) or (n_poses, n_pose) in the model's pose order (angles in
         degrees).
     """
+    if isinstance(poses, PoseList):
+        if poses.names != model.pose_names:
+            raise ValueError(
+                f"workspace poses must have the coordinates {list(model.pose_names)} (in that order) for "
+                f"model {model.name!r}, got {list(poses.names)}"
+            )
+        return poses.points()
     if isinstance(poses, Grid):
         if poses.names != model.pose_names:
             raise ValueError(
@@ -148,7 +155,7 @@ def pose_singular_values(
 def design_isotropy(
     model: Model,
     designs: ArrayLike,
-    workspace: Grid | ArrayLike,
+    workspace: Grid | PoseList | ArrayLike,
     task_scaling: ArrayLike,
     joint_scaling: ArrayLike,
 ) -> GlobalIsotropy:
@@ -159,7 +166,7 @@ def design_isotropy(
     model : Model
     designs : array_like, shape (..., n_design)
         Design parameters in the model's order.
-    workspace : Grid or array_like, shape (n_poses, n_pose)
+    workspace : Grid, PoseList or array_like, shape (n_poses, n_pose)
     task_scaling : array_like, shape (n, n) or (..., n, n)
         ``S_T`` (eq. 11); a batch broadcasts against the designs.
     joint_scaling : array_like, shape (m, m) or (..., m, m)
@@ -348,7 +355,7 @@ def evaluate_design(model: DesignProblem, params: int | Mapping[str, float], /) 
 def evaluate_design(
     model: Model,
     params: Mapping[str, float],
-    workspace: Grid | ArrayLike,
+    workspace: Grid | PoseList | ArrayLike,
     task_scaling: ArrayLike,
     joint_scaling: ArrayLike,
     *,
@@ -359,7 +366,7 @@ def evaluate_design(
 def evaluate_design(
     model: Model | DesignProblem,
     params: int | Mapping[str, float],
-    workspace: Grid | ArrayLike | None = None,
+    workspace: Grid | PoseList | ArrayLike | None = None,
     task_scaling: ArrayLike | None = None,
     joint_scaling: ArrayLike | None = None,
     *,
@@ -378,7 +385,7 @@ def evaluate_design(
         ``OptimizeResult.x``) and the record's ``params`` name it as :meth:`DesignProblem.params`.
     params : mapping of str to float, or int
         Design parameters by name; parameters with defaults may be left out.
-    workspace : Grid or array_like, shape (n_poses, n_pose)
+    workspace : Grid, PoseList or array_like, shape (n_poses, n_pose)
         Angles in degrees.
     task_scaling : array_like, shape (n, n)
         ``S_T = S'_R S'_T`` (eq. 11), e.g. from :func:`~isoscale.task_scaling`.

@@ -32,6 +32,7 @@ import numpy as np
 from .._version import __version__
 from ..errors import InputError
 from ..files import write_atomic
+from ..grids import Grid, PoseList
 from ..problem import DesignProblem
 
 __all__ = ["Checkpoint", "CheckpointError", "canonical_runs", "check_run", "problem_fingerprint"]
@@ -71,7 +72,7 @@ def problem_fingerprint(problem: DesignProblem, options: dict[str, Any]) -> str:
         f"{type(model).__module__}.{type(model).__qualname__}",
         identity,
         [(axis.name, np.asarray(axis.values).tobytes()) for axis in problem.design_space.axes],
-        [(axis.name, np.asarray(axis.values).tobytes()) for axis in problem.workspace.axes],
+        _workspace_identity(problem.workspace),
         np.asarray(problem.task_scaling).tobytes(),
         problem.parameter_axis.tobytes(),
         problem.parameter_value.tobytes(),
@@ -82,6 +83,14 @@ def problem_fingerprint(problem: DesignProblem, options: dict[str, Any]) -> str:
         sorted(options.items()),
     )
     return hashlib.sha256(pickle.dumps(parts, protocol=4)).hexdigest()
+
+
+def _workspace_identity(workspace: Grid | PoseList) -> Any:
+    """A grid by its axes; a pose list by its coordinates and the bytes of every pose (its content,
+    whatever file it was read from)."""
+    if isinstance(workspace, PoseList):
+        return ("poses", workspace.names, workspace.content_bytes())
+    return [(axis.name, np.asarray(axis.values).tobytes()) for axis in workspace.axes]
 
 
 def canonical_runs(runs: dict[str, Any]) -> str:
