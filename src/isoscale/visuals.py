@@ -6,6 +6,8 @@ The functions here turn the library's results into plain arrays that
 - :func:`workspace_outline`: the x-y rectangle of a workspace;
 - :func:`isotropy_slices`: the local isotropy of a design on its workspace
   grid, one x-y map per orientation, with the poses of the extremes;
+- :func:`isotropy_along`: the local isotropy of a design along a list of
+  poses (a workspace that is no grid), with the poses of the extremes;
 - :func:`force_ellipse`: the percentage force ellipse of one normalised matrix
   (the paper's Fig. 1d);
 - :func:`isotropy_circles`: the inner and outer circles of the superimposed
@@ -56,7 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .evaluation import DesignEvaluation, normalized_design_matrices, pose_array
-from .grids import Axis, Grid
+from .grids import Axis, Grid, PoseList
 from .models.base import MechanismGeometry, Model
 from .numerics.isotropy import SINGULAR_RTOL
 from .numerics.scaling import Relation
@@ -65,11 +67,13 @@ from .numerics.validation import check_finite
 
 __all__ = [
     "ForceEllipses",
+    "IsotropyAlong",
     "IsotropyCircles",
     "IsotropySlices",
     "MechanismGeometry",
     "force_ellipse",
     "force_ellipses",
+    "isotropy_along",
     "isotropy_circles",
     "isotropy_slices",
     "pose_array",
@@ -79,13 +83,16 @@ __all__ = [
 
 
 # -- workspaces ---------------------------------------------------------------------
-def workspace_bounds(workspace: Grid | Mapping[str, Sequence[float]]) -> dict[str, tuple[float, float]]:
+def workspace_bounds(
+    workspace: Grid | PoseList | Mapping[str, Sequence[float]],
+) -> dict[str, tuple[float, float]]:
     """The interval of each workspace coordinate.
 
     Parameters
     ----------
-    workspace : Grid or mapping of str to (min, max)
-        A workspace grid, or bounds by coordinate name.
+    workspace : Grid, PoseList or mapping of str to (min, max)
+        A workspace grid, a list of poses (the least and greatest value of each
+        coordinate), or bounds by coordinate name.
 
     Returns
     -------
@@ -94,6 +101,8 @@ def workspace_bounds(workspace: Grid | Mapping[str, Sequence[float]]) -> dict[st
     """
     if isinstance(workspace, Grid):
         return {axis.name: (float(axis.values[0]), float(axis.values[-1])) for axis in workspace}
+    if isinstance(workspace, PoseList):
+        return workspace.bounds()
     if not isinstance(workspace, Mapping):
         raise ValueError(
             f"workspace must be a Grid or a mapping of coordinate names to (min, max), got {workspace!r}"
@@ -234,6 +243,93 @@ def _grid_index(workspace: Grid, pose: Mapping[str, float], what: str) -> tuple[
             )
         index.append(k)
     return tuple(index)
+
+
+@dataclass(frozen=True)
+class IsotropyAlong:
+    """The local isotropy of one design along its list of poses (a workspace that is no grid).
+
+    Attributes
+    ----------
+    index : ndarray of int, shape (k,)
+        The pose numbers, 0 to k - 1, in list order.
+    values : ndarray, shape (k,)
+        ``sigma_min / sigma_max`` at each pose (0 where the matrix does not exist).
+    names : tuple of str
+        The pose coordinates.
+    poses : ndarray, shape (k, n_pose)
+        The poses.
+    sigma_min_index, sigma_max_index : int
+        The first pose of the list where sigma_min and sigma_max occur.
+    sigma_min_pose, sigma_max_pose : dict of str to float
+        Those poses by coordinate name.
+    gii, sigma_min, sigma_max : float
+        From the evaluation.
+    """
+
+    index: NDArray[np.intp] = field(repr=False)
+    values: NDArray[np.float64] = field(repr=False)
+    names: tuple[str, ...]
+    poses: NDArray[np.float64] = field(repr=False)
+    sigma_min_index: int
+    sigma_max_index: int
+    sigma_min_pose: dict[str, float]
+    sigma_max_pose: dict[str, float]
+    gii: float
+    sigma_min: float
+    sigma_max: float
+
+    @property
+    def maximum(self) -> float:
+        """The largest local isotropy along the list."""
+        return float(self.values.max())
+
+
+def _first_row(poses: NDArray[np.float64], names: Sequence[str], pose: Mapping[str, float], what: str) -> int:
+    target = np.array([pose[name] for name in names], dtype=np.float64)
+    hits = np.flatnonzero(np.all(poses == target, axis=1))
+    if not hits.size:
+        raise ValueError(f"the evaluation's pose of {what} is not one of its poses")
+    return int(hits[0])
+
+
+def isotropy_along(evaluation: DesignEvaluation) -> IsotropyAlong:
+    """The local isotropy of an evaluated design along its poses, in list order.
+
+    For a workspace given as a list of poses (:class:`~isoscale.grids.PoseList`), where there
+    is no grid to map: the picture is the local isotropy against the pose number.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` (its ``poses`` and ``local_isotropy``).
+    """
+    poses = np.asarray(evaluation.poses, dtype=np.float64)
+    values = np.asarray(evaluation.local_isotropy, dtype=np.float64)
+    if poses.ndim != 2 or values.shape != (poses.shape[0],) or poses.shape[0] == 0:
+        raise ValueError(
+            f"the evaluation holds {values.shape} local isotropies for poses of shape {poses.shape}: "
+            f"it must be one per pose (evaluate the design over its poses)"
+        )
+    worst = evaluation.worst_poses
+    names = tuple(worst["sigma_min"])
+    if len(names) != poses.shape[1]:
+        raise ValueError(
+            f"the evaluation's poses have {poses.shape[1]} coordinates, its extremes {len(names)} ({names})"
+        )
+    return IsotropyAlong(
+        index=np.arange(poses.shape[0]),
+        values=values,
+        names=names,
+        poses=poses,
+        sigma_min_index=_first_row(poses, names, worst["sigma_min"], "sigma_min"),
+        sigma_max_index=_first_row(poses, names, worst["sigma_max"], "sigma_max"),
+        sigma_min_pose=dict(worst["sigma_min"]),
+        sigma_max_pose=dict(worst["sigma_max"]),
+        gii=evaluation.gii,
+        sigma_min=evaluation.sigma_min,
+        sigma_max=evaluation.sigma_max,
+    )
 
 
 def map_workspace(workspace: Grid, pose: Mapping[str, float], axes: Sequence[str] | None = None) -> Grid:

@@ -10,6 +10,8 @@ library's objects, computes what it draws with the plotting-free helpers of
 - :func:`plot_spatial_mechanism`: a hexapod, tripod or Delta robot in 3-D at a pose;
 - :func:`plot_isotropy_map`: the local isotropy over the workspace, with the
   poses of the extreme singular values;
+- :func:`plot_isotropy_along`: the local isotropy along a list of poses (a
+  workspace that is no grid), with the poses of the extreme singular values;
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
   (Fig. 4, 7, 8);
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
@@ -29,7 +31,7 @@ and leaves the backend as the user has it.
 from ._chain import plot_chain
 from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
-from ._isotropy import plot_isotropy_map
+from ._isotropy import plot_isotropy_along, plot_isotropy_map
 from ._mechanism import plot_mechanism
 from ._spatial import plot_spatial_mechanism
 from ._sweep import plot_sweep
@@ -39,6 +41,7 @@ __all__ = [
     "offscreen",
     "plot_chain",
     "plot_force_ellipses",
+    "plot_isotropy_along",
     "plot_isotropy_map",
     "plot_mechanism",
     "plot_spatial_mechanism",

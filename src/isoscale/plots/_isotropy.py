@@ -10,10 +10,10 @@ from matplotlib.axes import Axes
 
 from ..evaluation import DesignEvaluation
 from ..grids import Grid
-from ..visuals import isotropy_slices
+from ..visuals import isotropy_along, isotropy_slices
 from ._common import coordinate_label, display_name, is_angle_name, subplots
 
-__all__ = ["plot_isotropy_map"]
+__all__ = ["plot_isotropy_along", "plot_isotropy_map"]
 
 COLORBAR_LABEL = "local isotropy σmin/σmax"
 _MAX_COLUMNS = 5
@@ -181,3 +181,77 @@ def plot_isotropy_map(
             shown += f"\nat {held}"
         fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}{shown}", fontsize="medium")
     return axes_list[0] if not three else np.array(axes_list, dtype=object)
+
+
+def plot_isotropy_along(
+    evaluation: DesignEvaluation,
+    *,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw the local isotropy of an evaluated design along its list of poses.
+
+    The picture of a workspace given as a list of poses (no grid to map): the local isotropy
+    ``sigma_min / sigma_max`` against the pose number, in list order.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` over the poses.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    title : str, optional
+        Default (a new figure only): the GII.
+
+    Returns
+    -------
+    Axes
+        The line ``gid="isotropy"``; a red "v" (``gid="sigma_min"``) at the first pose of the
+        smallest sigma_min, a blue "^" (``gid="sigma_max"``) at that of the largest sigma_max
+        (GII = their ratio), with a legend.
+    """
+    data = isotropy_along(evaluation)
+    created = ax is None
+    if ax is None:
+        _, ax = subplots(figsize=(7.0, 3.6))
+    if not isinstance(ax, Axes):
+        raise ValueError(f"ax must be a matplotlib Axes, got {ax!r}")
+    many = data.index.size > 200
+    ax.plot(
+        data.index,
+        data.values,
+        color="#440154",
+        lw=0.8 if many else 1.2,
+        marker=None if many else "o",
+        ms=3,
+        gid="isotropy",
+        label="local isotropy σmin/σmax",
+    )
+    for index, marker, color, gid, label in (
+        (data.sigma_min_index, "v", "#d62728", "sigma_min", f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, "^", "#1f77b4", "sigma_max", f"largest σmax = {data.sigma_max:.3g}"),
+    ):
+        ax.plot(
+            [index],
+            [data.values[index]],
+            linestyle="none",
+            marker=marker,
+            ms=10,
+            color=color,
+            mec="white",
+            mew=1.2,
+            label=f"{label} (pose {index})",
+            gid=gid,
+            zorder=5,
+        )
+    ax.set_xlabel("pose (in list order)")
+    ax.set_ylabel(COLORBAR_LABEL)
+    ax.set_xlim(-0.5, data.index.size - 0.5)
+    ax.set_ylim(0.0, max(data.maximum, 1e-12) * 1.08)
+    ax.legend(fontsize="x-small", loc="best")
+    if title is None and created:
+        status = "" if evaluation.feasible else f" ({evaluation.status})"
+        title = f"local isotropy along {data.index.size:,} poses, GII = {data.gii:.4f}{status}"
+    if title:
+        ax.set_title(title, fontsize="medium")
+    return ax
