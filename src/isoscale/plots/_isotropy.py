@@ -208,7 +208,7 @@ def plot_isotropy_along(
     Axes
         The line ``gid="isotropy"``; a red "v" (``gid="sigma_min"``) at the first pose of the
         smallest sigma_min, a blue "^" (``gid="sigma_max"``) at that of the largest sigma_max
-        (GII = their ratio), with a legend.
+        (GII = their ratio), the GII dashed (``gid="gii"``), with a legend.
     """
     data = isotropy_along(evaluation)
     created = ax is None
@@ -244,6 +244,7 @@ def plot_isotropy_along(
             gid=gid,
             zorder=5,
         )
+    ax.axhline(data.gii, color="0.4", ls="--", lw=1.0, gid="gii", label=f"GII = {data.gii:.4f}")
     ax.set_xlabel("pose (in list order)")
     ax.set_ylabel(COLORBAR_LABEL)
     ax.set_xlim(-0.5, data.index.size - 0.5)
