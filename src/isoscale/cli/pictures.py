@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import visuals
 from ..evaluation import DesignEvaluation, evaluate_design
+from ..grids import Grid, PoseList
 from ..models import Model, SerialChain
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
@@ -62,8 +63,18 @@ def check_pictures(
         ``--map`` or ``--plane`` (``map_axes``, ``plane``) that cannot be drawn.
     """
     options = PictureOptions()
-    names = list(study.workspace)
-    several = [name for name, axis in study.workspace.items() if len(axis) > 1]
+    tasks = [c.name for c in study.model.task_coordinates]
+    if isinstance(study.workspace, PoseList):  # no axes to map: the isotropy along the list
+        if map_axes is not None:
+            raise InputError(
+                "--map: the workspace is a list of poses, not a grid of axes: its isotropy picture "
+                "is the local isotropy along the list (leave out --map)"
+            )
+        map_axes = None
+        several = names = list(study.model.pose_names)
+    else:
+        names = list(study.workspace)
+        several = [name for name, axis in study.workspace.items() if len(axis) > 1]
     if map_axes is not None:
         if len(set(map_axes)) != 2 or not set(map_axes) <= set(names):
             raise InputError(f"--map needs two distinct workspace axes of {names}, got {list(map_axes)}")
@@ -75,7 +86,6 @@ def check_pictures(
         options = options._replace(map_axes=(map_axes[0], map_axes[1]))
     elif len(several) < 2:
         options = options._replace(isotropy_map=False)
-    tasks = [c.name for c in study.model.task_coordinates]
     if plane is not None:
         if len(set(plane)) != 2 or not set(plane) <= set(tasks):
             raise InputError(f"--plane needs two distinct task coordinates of {tasks}, got {list(plane)}")
@@ -108,25 +118,31 @@ def evaluation_pictures(
     """Mechanism, local-isotropy map and force ellipses of one evaluated design of ``study``.
 
     The force ellipses are drawn at the poses of sigma_min and sigma_max and at
-    the workspace centre. A model without :meth:`~isoscale.Model.geometry`
+    the workspace centre (for a list of poses: its middle pose; the isotropy picture is then
+    the local isotropy along the list, the mechanism's dashed box the poses' bounds). A model without :meth:`~isoscale.Model.geometry`
     gets no mechanism picture (with a warning); the others are drawn all the same.
     """
     from .. import plots
 
-    model, workspace, units = study.model, study.workspace_grid(), study.units_by_name()
+    model, workspace, units = study.model, study.workspace_poses(), study.units_by_name()
     problem = study.problem({name: evaluation.params[name] for name in study.design})
     params = {name: evaluation.params[name] for name in model.design_names}
-    centre = {
-        name: float(np.median(axis.values))
-        for name, axis in zip(workspace.names, workspace.axes, strict=True)
-    }
+    if isinstance(workspace, PoseList):  # the middle pose of the list
+        centre = workspace.point(workspace.size // 2)
+        outline: Grid | dict[str, tuple[float, float]] = visuals.workspace_bounds(workspace)
+    else:
+        centre = {
+            name: float(np.median(axis.values))
+            for name, axis in zip(workspace.names, workspace.axes, strict=True)
+        }
+        outline = workspace
     poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], centre]
     title = f"{study.title}: GII {evaluation.gii:.4f}"
     paths = []
     if _has_geometry(model):
         paths.append(
             _save(
-                lambda: plots.plot_mechanism(model, params, workspace=workspace, title=title, units=units),
+                lambda: plots.plot_mechanism(model, params, workspace=outline, title=title, units=units),
                 folder / DESIGN_PICTURES[0],
             )
         )
@@ -150,22 +166,11 @@ def evaluation_pictures(
     else:
         print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
     options = options or PictureOptions()
-    mapped, mapped_evaluation = workspace, evaluation
-    if not options.isotropy_map:
-        print("  pictures     no isotropy map: the workspace has fewer than two axes of several values")
-    elif options.map_axes is not None or sum(len(axis) > 1 for axis in workspace.axes) > 3:
-        # Two axes mapped, the others held at the pose of sigma_min.
-        mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"], options.map_axes)
-        mapped_evaluation = evaluate_design(model, params, mapped, *problem.scalings(0))
-        held = [axis.name for axis in mapped.axes if len(axis) == 1]
-        print(f"  pictures     isotropy map with {', '.join(held)} held at the pose of sigma_min")
-    if options.isotropy_map:
-        paths.append(
-            _save(
-                lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
-                folder / DESIGN_PICTURES[1],
-            )
-        )
+    if isinstance(workspace, PoseList):
+        # (no grid to map: the local isotropy against the pose number)
+        paths.append(_save(lambda: plots.plot_isotropy_along(evaluation), folder / DESIGN_PICTURES[1]))
+    else:
+        paths += _isotropy_map(study, evaluation, workspace, problem, options, folder)
     if options.ellipses:
         paths.append(
             _save(
@@ -178,6 +183,38 @@ def evaluation_pictures(
     else:
         print("  pictures     no force ellipses: the model has fewer than two task coordinates")
     return paths
+
+
+def _isotropy_map(
+    study: Study,
+    evaluation: DesignEvaluation,
+    workspace: Grid,
+    problem: Any,
+    options: PictureOptions,
+    folder: Path,
+) -> list[Path]:
+    """The local-isotropy map of an evaluated design over a workspace grid (none with fewer than
+    two axes of several values)."""
+    from .. import plots
+
+    model, units = study.model, study.units_by_name()
+    params = {name: evaluation.params[name] for name in model.design_names}
+    mapped, mapped_evaluation = workspace, evaluation
+    if not options.isotropy_map:
+        print("  pictures     no isotropy map: the workspace has fewer than two axes of several values")
+        return []
+    if options.map_axes is not None or sum(len(axis) > 1 for axis in workspace.axes) > 3:
+        # Two axes mapped, the others held at the pose of sigma_min.
+        mapped = visuals.map_workspace(workspace, evaluation.worst_poses["sigma_min"], options.map_axes)
+        mapped_evaluation = evaluate_design(model, params, mapped, *problem.scalings(0))
+        held = [axis.name for axis in mapped.axes if len(axis) == 1]
+        print(f"  pictures     isotropy map with {', '.join(held)} held at the pose of sigma_min")
+    return [
+        _save(
+            lambda: plots.plot_isotropy_map(mapped_evaluation, mapped, units=units),
+            folder / DESIGN_PICTURES[1],
+        )
+    ]
 
 
 def optimum_pictures(
@@ -198,7 +235,7 @@ def optimum_pictures(
             sigma_max=best.sigma_max,
             worst_poses=best.worst_poses,
             status=best.status,
-            poses=study.workspace_grid().points(),
+            poses=study.workspace_poses().points(),
             local_isotropy=result.local_isotropy,
         )
     return evaluation_pictures(study, evaluation, folder, options)

@@ -78,8 +78,11 @@ def _picture_options(args: argparse.Namespace, study: Study) -> pictures.Picture
 
 def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None:
     """Refuse, before any work, a certificate the study's model cannot give (``option``: the flag asking)."""
-    from ..certification import has_pose_enclosure
+    from ..certification import has_pose_enclosure, pose_list_refusal
+    from ..grids import PoseList
 
+    if isinstance(study.workspace, PoseList):
+        raise InputError(f"{option + ': ' if option else ''}{pose_list_refusal(study.workspace)}")
     if not has_pose_enclosure(study.model):
         raise InputError(
             f"{option + ': ' if option else ''}model {study.model.name!r} has no pose_enclosure(): its GII "
@@ -127,9 +130,13 @@ def _write_outputs(
 
 
 def _header(study: Study) -> None:
+    from ..grids import PoseList
+
     print(f"{study.title}  ({study.source})")
     print(f"  model        {study.model.name}")
     print(f"  units        {study.units_read()}")
+    if isinstance(study.workspace, PoseList):  # (a grid's axes are in the file, a list's count is not)
+        print(f"  workspace    {study.workspace_summary()}")
 
 
 def _print_extremes(study: Study, rated: RatedDesign) -> None:
@@ -471,7 +478,6 @@ class ValidateCommand(Command):
                 return 0
             problem = study.problem()
         axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
-        poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")
         module = _model_module(study.model_spec)
@@ -480,7 +486,7 @@ class ValidateCommand(Command):
             print(f"  imports      module {module} ({origin}) for {study.model_spec}")
         print(f"  units        {study.units_read()}")
         print(f"  designs      {problem.size:,} ({axes})")
-        print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
+        print(f"  workspace    {study.workspace_summary()}")
         for note in limit_notes(study):  # (joint-space poses beyond a joint's limits)
             _warn(note)
         pairs = problem.brute_force_evaluations

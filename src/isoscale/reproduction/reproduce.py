@@ -253,7 +253,7 @@ def _axis_summary(study: Study) -> dict[str, dict[str, Any]]:
 
     return {
         "design": {name: describe(axis) for name, axis in study.design.items()},
-        "workspace": {name: describe(axis) for name, axis in study.workspace.items()},
+        "workspace": {name: describe(axis) for name, axis in study.workspace_axes().items()},
     }
 
 

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..formatting import shown
+from ..grids import PoseList
 from ..numerics.validation import check_name
 from ..optimizers import OptimizeResult, optimizer, resolve_method
 from ..optimizers.blocks import CheckpointRun
@@ -142,6 +143,10 @@ def certify_study(
     """
     from ..certification import certify_gii  # only when certifying: not at every command's start
 
+    if isinstance(study.workspace, PoseList):
+        from ..certification import pose_list_refusal
+
+        raise StudyError(f"{study.source}: {pose_list_refusal(study.workspace)}")
     problem, params = _one_design(study, values, "certify")
     return certify_gii(problem.model, params, problem.workspace, *problem.scalings(0), tolerance=tolerance)
 
@@ -197,7 +202,7 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
     if not isinstance(model, SerialChain) or not model.has_limits:  # (serial chains only)
         return []
 
-    grid = study.workspace_grid()
+    grid = study.workspace_poses()
     total = grid.size
     if model.task_space:
         if params is None:
@@ -213,15 +218,21 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
         unit = study.unit_of(model.pose_names[k]) if not model.task_space else _joint_unit(study, model, k)
         limit = f"{low:g} to {high:g} {unit}".rstrip() + f" ({model.limit_entry(k)})"
         if not model.task_space:
-            values = grid.axes[k].values
+            name = model.pose_names[k]
+            if isinstance(grid, PoseList):  # every pose listed, repeats counted
+                column = grid.points()[:, k]
+                values = np.unique(column)
+                count = int(np.count_nonzero((column < lower) | (column > upper)))
+            else:
+                values = grid.axes[k].values
+                count = int(np.count_nonzero((values < lower) | (values > upper))) * (total // values.size)
             outside = values[(values < lower) | (values > upper)]
             if outside.size:
-                count = outside.size * (total // values.size)
                 shown_values = ", ".join(f"{v:g}" for v in outside[:3]) + (
                     ", ..." if outside.size > 3 else ""
                 )
                 notes.append(
-                    f"workspace {grid.axes[k].name} = {shown_values} {unit} is beyond the limits of joint "
+                    f"workspace {name} = {shown_values} {unit} is beyond the limits of joint "
                     f"{joint}, {limit}: {count:,} of {total:,} poses unreachable"
                 )
             continue

@@ -41,7 +41,7 @@ from ..constraints import Constraint
 from ..errors import InputError
 from ..files import read_limited
 from ..formatting import format_values, shown
-from ..grids import Axis, Grid
+from ..grids import Axis, Grid, PoseList
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
@@ -104,7 +104,10 @@ class Study:
     design : dict of str to Axis
         The free parameters, in file order; empty without a [design] section (a study of one
         design, the model as given).
-    workspace : dict of str to Axis
+    workspace : dict of str to Axis, or PoseList
+        The workspace axes, in file order; or, from ``poses = ...`` in [workspace], the poses
+        listed (a :class:`~isoscale.grids.PoseList` in the model's pose order, numbers in the
+        study's units, its ``source`` the file named or None for poses written inline).
     task_max : tuple of float
     rotation : float, list or None
     actuator_max : list of float or str
@@ -128,7 +131,7 @@ class Study:
     units: StudyUnits
     fixed: dict[str, float]
     design: dict[str, Axis]
-    workspace: dict[str, Axis]
+    workspace: dict[str, Axis] | PoseList
     task_max: tuple[float, ...]
     rotation: Any
     actuator_max: list[float | str]
@@ -162,6 +165,12 @@ class Study:
             origin = getattr(module, "__file__", None)
             if origin is not None:
                 files[f"the model module of {self.model_spec!r}"] = Path(origin)
+        if (
+            isinstance(self.workspace, PoseList)
+            and self.workspace.source is not None
+            and self.folder is not None
+        ):
+            files["the pose file"] = self.folder / self.workspace.source
         return files | self.model.input_files()
 
     def problem(self, values: Mapping[str, float] | None = None) -> DesignProblem:
@@ -229,8 +238,45 @@ class Study:
         return ", ".join(f"{kind.replace('_', ' ')} {self.units.unit_of(kind)}" for kind in kinds)
 
     def workspace_grid(self) -> Grid:
-        """The workspace as a :class:`~isoscale.grids.Grid` in the model's pose order."""
-        return Grid([self.workspace[name] for name in self.model.pose_names])
+        """The workspace as a :class:`~isoscale.grids.Grid` in the model's pose order.
+
+        A study whose workspace is a list of poses has none (a :class:`StudyError`): see
+        :meth:`workspace_poses`.
+        """
+        axes = self.workspace_axes()
+        return Grid([axes[name] for name in self.model.pose_names])
+
+    def workspace_axes(self) -> dict[str, Axis]:
+        """The workspace axes in file order (a :class:`StudyError` for a list of poses)."""
+        if isinstance(self.workspace, PoseList):
+            raise StudyError(f"{self.source}: the workspace is a list of poses, not a grid of axes")
+        return self.workspace
+
+    def workspace_poses(self) -> Grid | PoseList:
+        """The workspace in the model's pose order: its grid of axes, or its list of poses."""
+        if isinstance(self.workspace, PoseList):
+            return self.workspace
+        return self.workspace_grid()
+
+    def workspace_summary(self) -> str:
+        """``"1,681 poses from cycle.csv (3 duplicates)"`` or ``"121 poses (x[11], y[11])"``."""
+        workspace = self.workspace_poses()
+        if isinstance(workspace, PoseList):
+            return pose_list_summary(workspace)
+        axes = ", ".join(f"{axis.name}[{len(axis)}]" for axis in workspace.axes)
+        return f"{workspace.size:,} poses ({axes})"
+
+    def workspace_dict(self) -> dict[str, Any]:
+        """[workspace] as parsed: axes as value lists, or a pose list as ``{"poses", "count",
+        "duplicates"}`` (``poses`` the file named, or the rows written inline in the study's units)."""
+        if isinstance(self.workspace, PoseList):
+            poses = self.workspace
+            return {
+                "poses": poses.source if poses.source is not None else poses.points().tolist(),
+                "count": poses.size,
+                "duplicates": poses.duplicates,
+            }
+        return {name: axis.values.tolist() for name, axis in self.workspace.items()}
 
     def as_dict(self) -> dict[str, Any]:
         """The study as parsed: every number in the study's units, axes as value lists."""
@@ -240,7 +286,7 @@ class Study:
             "units": {**self.units.units, "angle": "deg"},
             "mechanism": {"model": self.model_spec, **self.options, "fixed": self.fixed},
             "design": {name: axis.values.tolist() for name, axis in self.design.items()},
-            "workspace": {name: axis.values.tolist() for name, axis in self.workspace.items()},
+            "workspace": self.workspace_dict(),
             "task": {"max": list(self.task_max), "rotation": self.rotation},
             "actuators": {"max": list(self.actuator_max)},
             "constraints": {"where": list(self.constraints)},
@@ -406,16 +452,11 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
 
     workspace_table = _table(data, "workspace")
     pose_kinds = {c.name: c.kind for c in model.pose_coordinates}
-    workspace = {}
-    for name, spec_value in workspace_table.items():
-        with _at(f"workspace.{name}"):
-            check_name(name, pose_kinds, f"pose coordinate of model {model.name!r}:")
-            workspace[name] = _axis(name, spec_value, pose_kinds[name], units, f"workspace.{name}")
-    missing = [name for name in pose_kinds if name not in workspace]
-    if missing:
-        raise StudyError(
-            f"[workspace]: missing axes {missing} (model {model.name!r} has poses {list(pose_kinds)})"
-        )
+    workspace: dict[str, Axis] | PoseList
+    if "poses" in workspace_table and "poses" not in pose_kinds:
+        workspace = _pose_list(workspace_table, model, units, folder)
+    else:
+        workspace = _workspace_axes(workspace_table, model, units)
 
     task = _table(data, "task")
     _check_keys(task, ("max", "rotation"), "task")
@@ -468,6 +509,51 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
     except ValueError as error:
         raise StudyError(str(error)) from None
     return study
+
+
+def _workspace_axes(table: Mapping[str, Any], model: Model, units: StudyUnits) -> dict[str, Axis]:
+    """[workspace] as one axis per pose coordinate."""
+    pose_kinds = {c.name: c.kind for c in model.pose_coordinates}
+    axes = {}
+    for name, spec_value in table.items():
+        with _at(f"workspace.{name}"):
+            check_name(name, pose_kinds, f"pose coordinate of model {model.name!r}:")
+            axes[name] = _axis(name, spec_value, pose_kinds[name], units, f"workspace.{name}")
+    missing = [name for name in pose_kinds if name not in axes]
+    if missing:
+        raise StudyError(
+            f"[workspace]: missing axes {missing} (model {model.name!r} has poses {list(pose_kinds)}; "
+            f'or list the poses: poses = "file.csv")'
+        )
+    return axes
+
+
+def pose_list_summary(poses: PoseList) -> str:
+    """``"1,681 poses from cycle.csv (3 duplicates)"``: how many, from where, how many repeated."""
+    where = f" from {poses.source}" if poses.source is not None else " listed in [workspace]"
+    repeats = {0: "no duplicate", 1: "1 duplicate"}.get(poses.duplicates, f"{poses.duplicates:,} duplicates")
+    return f"{poses.size:,} poses{where} ({repeats})"
+
+
+def _pose_list(table: Mapping[str, Any], model: Model, units: StudyUnits, folder: Path | None) -> PoseList:
+    """[workspace] ``poses = "file.csv" | "file.npy" | [[...], ...]``: the poses, in the model's pose order."""
+    from .pose_files import read_poses
+
+    axes = [key for key in table if key != "poses"]
+    if axes:
+        raise StudyError(
+            f"[workspace]: poses and the axes {axes} are both given: a workspace is a list of poses "
+            f"or a grid of axes, not both"
+        )
+    value = table["poses"]
+    if not (isinstance(value, list) or (isinstance(value, str) and value)):
+        raise StudyError(
+            "workspace.poses must be a file name (.csv or .npy, beside the study) or a list of poses "
+            f"(rows of {', '.join(model.pose_names)}), got {shown(value)}"
+        )
+    with _at("workspace.poses"):
+        array = read_poses(value, model.pose_coordinates, units, folder, key="workspace.poses")
+        return PoseList(model.pose_names, array, value if isinstance(value, str) else None)
 
 
 def _check_named_parameters(
