@@ -364,3 +364,26 @@ def test_optimize_and_evaluate_draw_their_pictures_of_a_pose_list(studies, tmp_p
     capsys.readouterr()
     assert main(["evaluate", str(listed), *values, "--plot", str(folder), "--map", "x", "y"]) == 2
     assert "--map: the workspace is a list of poses" in capsys.readouterr().err
+
+
+def test_the_poses_in_their_plane_coloured_by_local_isotropy(list_problem):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    from isoscale import plots
+
+    params = {"l1": 5.0, "l2": 2.0, "l3": 8.0, "theta0": 80.0, "l4": 20.0}
+    evaluation = evaluate_design(
+        get_model("planar-3rpr"), params, list_problem.workspace, *list_problem.scalings(0)
+    )
+    with plots.offscreen():
+        ax = plots.plot_isotropy_points(evaluation, units={"x": "cm", "y": "cm"})
+    (points,) = [c for c in ax.collections if c.get_gid() == "poses"]
+    assert np.array_equal(points.get_offsets(), list_problem.poses[:, :2])
+    assert np.array_equal(points.get_array(), evaluation.local_isotropy)
+    lines = {line.get_gid(): line for line in ax.get_lines()}
+    assert np.array_equal(lines["path"].get_xdata(), list_problem.poses[:, 0])
+    low = (lines["sigma_min"].get_xdata()[0], lines["sigma_min"].get_ydata()[0])
+    assert low == (evaluation.worst_poses["sigma_min"]["x"], evaluation.worst_poses["sigma_min"]["y"])
+    assert ax.get_xlabel() == "x [cm]" and "27 poses" in ax.get_title()
+    with pytest.raises(ValueError, match="two distinct pose coordinates"):
+        plots.plot_isotropy_points(evaluation, coordinates=("x", "z"))

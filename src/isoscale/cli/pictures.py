@@ -167,8 +167,8 @@ def evaluation_pictures(
         print(f"  warning      model {model.name!r} has no geometry(): no mechanism picture")
     options = options or PictureOptions()
     if isinstance(workspace, PoseList):
-        # (no grid to map: the local isotropy against the pose number)
-        paths.append(_save(lambda: plots.plot_isotropy_along(evaluation), folder / DESIGN_PICTURES[1]))
+        # (no grid to map: the local isotropy against the pose number, and in x-y)
+        paths.append(_save(lambda: _isotropy_along(evaluation, units), folder / DESIGN_PICTURES[1]))
     else:
         paths += _isotropy_map(study, evaluation, workspace, problem, options, folder)
     if options.ellipses:
@@ -183,6 +183,24 @@ def evaluation_pictures(
     else:
         print("  pictures     no force ellipses: the model has fewer than two task coordinates")
     return paths
+
+
+def _isotropy_along(evaluation: DesignEvaluation, units: dict[str, str]) -> Any:
+    """The local isotropy along a list of poses; beside it, where the poses have x and y, the
+    poses in that plane coloured by it."""
+    from .. import plots
+
+    if not {"x", "y"} <= set(evaluation.worst_poses["sigma_min"]):
+        return plots.plot_isotropy_along(evaluation)
+    figure, (along, plane) = plots.subplots(1, 2, figsize=(12.0, 4.4), width_ratios=(3, 2))
+    plots.plot_isotropy_along(evaluation, ax=along, title="")
+    plots.plot_isotropy_points(evaluation, ax=plane, units=units, title="")
+    status = "" if evaluation.feasible else f" ({evaluation.status})"
+    figure.suptitle(
+        f"local isotropy at {len(evaluation.local_isotropy):,} poses, GII = {evaluation.gii:.4f}{status}",
+        fontsize="medium",
+    )
+    return along
 
 
 def _isotropy_map(

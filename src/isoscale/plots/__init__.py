@@ -12,6 +12,8 @@ library's objects, computes what it draws with the plotting-free helpers of
   poses of the extreme singular values;
 - :func:`plot_isotropy_along`: the local isotropy along a list of poses (a
   workspace that is no grid), with the poses of the extreme singular values;
+- :func:`plot_isotropy_points`: a list of poses in the plane of two
+  coordinates, coloured by local isotropy;
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
   (Fig. 4, 7, 8);
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
@@ -31,7 +33,7 @@ and leaves the backend as the user has it.
 from ._chain import plot_chain
 from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
-from ._isotropy import plot_isotropy_along, plot_isotropy_map
+from ._isotropy import plot_isotropy_along, plot_isotropy_map, plot_isotropy_points
 from ._mechanism import plot_mechanism
 from ._spatial import plot_spatial_mechanism
 from ._sweep import plot_sweep
@@ -43,6 +45,7 @@ __all__ = [
     "plot_force_ellipses",
     "plot_isotropy_along",
     "plot_isotropy_map",
+    "plot_isotropy_points",
     "plot_mechanism",
     "plot_spatial_mechanism",
     "plot_sweep",

@@ -13,7 +13,7 @@ from ..grids import Grid
 from ..visuals import isotropy_along, isotropy_slices
 from ._common import coordinate_label, display_name, is_angle_name, subplots
 
-__all__ = ["plot_isotropy_along", "plot_isotropy_map"]
+__all__ = ["plot_isotropy_along", "plot_isotropy_map", "plot_isotropy_points"]
 
 COLORBAR_LABEL = "local isotropy σmin/σmax"
 _MAX_COLUMNS = 5
@@ -253,6 +253,76 @@ def plot_isotropy_along(
     if title is None and created:
         status = "" if evaluation.feasible else f" ({evaluation.status})"
         title = f"local isotropy along {data.index.size:,} poses, GII = {data.gii:.4f}{status}"
+    if title:
+        ax.set_title(title, fontsize="medium")
+    return ax
+
+
+def plot_isotropy_points(
+    evaluation: DesignEvaluation,
+    *,
+    ax: Axes | None = None,
+    coordinates: Sequence[str] | None = None,
+    units: Mapping[str, str] | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw a list of poses in the plane of two coordinates, coloured by local isotropy.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` over the poses.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    coordinates : (str, str), optional
+        The two pose coordinates of the plane; default ``("x", "y")`` where the poses have
+        them, else their first two.
+    units : mapping of str to str, optional
+        The unit of each pose coordinate for the axis labels.
+    title : str, optional
+        Default (a new figure only): the GII.
+
+    Returns
+    -------
+    Axes
+        The poses as points (``gid="poses"``, viridis over [0, max local isotropy], with a
+        colourbar), the list's path through them in order (``gid="path"``), the first poses of
+        the smallest sigma_min (red "v", ``gid="sigma_min"``) and largest sigma_max (blue "^",
+        ``gid="sigma_max"``). A pose listed twice is one point; the colour of the last drawn.
+    """
+    data = isotropy_along(evaluation)
+    names = list(data.names)
+    if coordinates is None:
+        coordinates = ["x", "y"] if {"x", "y"} <= set(names) else names[:2]
+    if len(coordinates) != 2 or len(set(coordinates)) != 2 or not set(coordinates) <= set(names):
+        raise ValueError(f"coordinates must be two distinct pose coordinates of {names}, got {coordinates!r}")
+    i, j = (names.index(name) for name in coordinates)
+    created = ax is None
+    if ax is None:
+        _, ax = subplots(figsize=(5.6, 4.6))
+    if not isinstance(ax, Axes):
+        raise ValueError(f"ax must be a matplotlib Axes, got {ax!r}")
+    x, y = data.poses[:, i], data.poses[:, j]
+    ax.plot(x, y, color="0.7", lw=0.8, zorder=1, gid="path", label="the list, in order")
+    vmax = data.maximum if data.maximum > 0 else 1.0
+    points = ax.scatter(x, y, c=data.values, cmap="viridis", vmin=0.0, vmax=vmax, s=28, zorder=2)
+    points.set_gid("poses")
+    for index, marker, color, gid, label in (
+        (data.sigma_min_index, "v", "#d62728", "sigma_min", f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, "^", "#1f77b4", "sigma_max", f"largest σmax = {data.sigma_max:.3g}"),
+    ):
+        ax.plot(
+            [x[index]], [y[index]], linestyle="none", marker=marker, ms=11, color=color,
+            mec="white", mew=1.2, label=label, gid=gid, zorder=5,
+        )  # fmt: skip
+    if set(coordinates) == {"x", "y"}:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(coordinate_label(coordinates[0], units))
+    ax.set_ylabel(coordinate_label(coordinates[1], units))
+    ax.figure.colorbar(points, ax=ax, label=COLORBAR_LABEL, shrink=0.9)
+    ax.legend(fontsize="x-small", loc="best")
+    if title is None and created:
+        title = f"local isotropy at {data.index.size:,} poses, GII = {data.gii:.4f}"
     if title:
         ax.set_title(title, fontsize="medium")
     return ax
