@@ -134,9 +134,18 @@ def _header(study: Study) -> None:
 
     print(f"{study.title}  ({study.source})")
     print(f"  model        {study.model.name}")
+    _print_mimics(study)
     print(f"  units        {study.units_read()}")
     if isinstance(study.workspace, PoseList):  # (a grid's axes are in the file, a list's count is not)
         print(f"  workspace    {study.workspace_summary()}")
+
+
+def _print_mimics(study: Study) -> None:
+    """The mimic joints of a URDF chain, one line each (they follow their leaders, no axis of their own)."""
+    from ..studies import mimic_notes
+
+    for note in mimic_notes(study):
+        print(f"  mimic        {note}")
 
 
 def _print_extremes(study: Study, rated: RatedDesign) -> None:
@@ -480,6 +489,7 @@ class ValidateCommand(Command):
         axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")
+        _print_mimics(study)
         module = _model_module(study.model_spec)
         if module is not None:
             origin = getattr(sys.modules.get(module), "__file__", None) or "built in"

@@ -17,7 +17,8 @@ library's objects, computes what it draws with the plotting-free helpers of
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
   (Fig. 4, 7, 8);
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
-  inner and outer circles (Fig. 1d, 2).
+  inner and outer circles (Fig. 1d, 2);
+- :func:`plot_pareto_front`: the exact front of the GII against a cost.
 
 To write files, draw inside :func:`offscreen` (plain matplotlib Figures, no
 pyplot state) and save with :func:`save_figure` (atomic PNG)::
@@ -35,6 +36,7 @@ from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
 from ._isotropy import plot_isotropy_along, plot_isotropy_map, plot_isotropy_points
 from ._mechanism import plot_mechanism
+from ._pareto import plot_pareto_front
 from ._spatial import plot_spatial_mechanism
 from ._sweep import plot_sweep
 
@@ -47,6 +49,7 @@ __all__ = [
     "plot_isotropy_map",
     "plot_isotropy_points",
     "plot_mechanism",
+    "plot_pareto_front",
     "plot_spatial_mechanism",
     "plot_sweep",
     "save_figure",
