@@ -245,6 +245,25 @@ def test_inline_poses_and_their_duplicates(tmp_path, capsys):
     assert "  workspace    29 poses listed in [workspace] (2 duplicates)\n" in capsys.readouterr().out
 
 
+def test_a_npy_file_of_the_poses(studies, tmp_path):
+    grid, _ = studies
+    np.save(tmp_path / "cycle.npy", shuffled(grid_poses(), seed=11))
+    listed = tmp_path / "npy.toml"
+    listed.write_text(study_text('poses = "cycle.npy"'))
+    study = load_study(listed)
+    assert study.workspace_summary() == "27 poses from cycle.npy (no duplicate)"
+    assert "the pose file" in study.input_files()
+    same_best(optimize_study(load_study(grid)), optimize_study(study))
+
+
+def test_more_poses_than_the_limit_are_refused(monkeypatch):
+    import isoscale.problem
+
+    monkeypatch.setattr(isoscale.problem, "MAX_WORKSPACE_POSES", 26)
+    with pytest.raises(ValueError, match="the workspace has 27 poses; at most 26"):
+        problem(grid_poses())
+
+
 def test_poses_and_axes_together_are_refused(tmp_path):
     path = tmp_path / "both.toml"
     path.write_text(study_text('poses = "cycle.csv"\nx = { min = -5, max = 5, num = 3 }'))
@@ -325,6 +344,21 @@ def test_no_output_may_replace_the_pose_file(studies, capsys):
     _, listed = studies
     assert main(["optimize", str(listed), "--quiet", "--json", str(listed.parent / "cycle.csv")]) == 2
     assert "is the pose file" in capsys.readouterr().err
+
+
+def test_a_bad_csv_row_is_refused_by_file_row_and_column(tmp_path, capsys):
+    write_csv(tmp_path / "cycle.csv", grid_poses())
+    csv = tmp_path / "cycle.csv"
+    lines = csv.read_text().splitlines()
+    lines[5] = "0,nope,5"
+    csv.write_text("\n".join(lines) + "\n")
+    path = tmp_path / "list.toml"
+    path.write_text(study_text('poses = "cycle.csv"'))
+    with pytest.raises(StudyError) as caught:
+        load_study(path)
+    message = str(caught.value)
+    assert "cycle.csv, line 6, column 'y': 'nope' is not a number" in message, message
+    assert "workspace.poses" in message and len(message) < 400
 
 
 # -- pictures ------------------------------------------------------------------------------------
