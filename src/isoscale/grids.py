@@ -303,7 +303,10 @@ class PoseList:
     Notes
     -----
     The GII (eq. 4) is the least sigma_min over the largest sigma_max of the
-    poses: a repeated pose changes neither, nor does the order. A bad entry is
+    poses: a repeated pose changes neither, nor does the order. An index that
+    averages over the poses (the mean local isotropy, ``gci`` in
+    :mod:`isoscale.numerics.indices`) counts a pose once per listing: a pose
+    a cycle visits twice weighs twice. A bad entry is
     reported by row and column (both from 0), never by printing the array.
 
     Examples
