@@ -383,6 +383,11 @@ def isotropy_slices(evaluation: DesignEvaluation, workspace: Grid) -> IsotropySl
     """
     if not isinstance(evaluation, DesignEvaluation):
         raise ValueError(f"evaluation must be a DesignEvaluation, got {type(evaluation).__name__}")
+    if isinstance(workspace, PoseList):
+        raise ValueError(
+            "a list of poses is no grid to map: draw the local isotropy along it "
+            "(isotropy_along, plots.plot_isotropy_along) or at its points (plots.plot_isotropy_points)"
+        )
     if not isinstance(workspace, Grid):
         raise ValueError(f"workspace must be a Grid, got {type(workspace).__name__}")
     varying = [k for k, axis in enumerate(workspace.axes) if len(axis) > 1]
