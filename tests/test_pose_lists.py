@@ -421,3 +421,14 @@ def test_the_poses_in_their_plane_coloured_by_local_isotropy(list_problem):
     assert ax.get_xlabel() == "x [cm]" and "27 poses" in ax.get_title()
     with pytest.raises(ValueError, match="two distinct pose coordinates"):
         plots.plot_isotropy_points(evaluation, coordinates=("x", "z"))
+
+
+def test_repeats_are_counted_exactly_as_numpy_unique_counts_them(rng):
+    from isoscale.grids import _repeats
+
+    for _ in range(100):
+        count = int(rng.integers(1, 40))
+        poses = rng.integers(-2, 3, (count, 3)).astype(float)
+        poses[rng.random(poses.shape) < 0.2] *= -1.0  # -0.0 is the pose 0.0
+        assert _repeats(poses) == count - np.unique(poses + 0.0, axis=0).shape[0]
+    assert PoseList(["x"], [[0.0], [-0.0]]).duplicates == 1

@@ -350,7 +350,7 @@ class PoseList:
         self._names = names
         self._poses = array
         self.source = source
-        self.duplicates = int(array.shape[0] - np.unique(array + 0.0, axis=0).shape[0])
+        self.duplicates = _repeats(array)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -400,3 +400,27 @@ class PoseList:
     def content_bytes(self) -> bytes:
         """The poses' bytes (float64, C order): what a checkpoint's fingerprint hashes."""
         return np.ascontiguousarray(self._poses).tobytes()
+
+
+def _repeats(poses: NDArray[np.float64]) -> int:
+    """How many rows of ``poses`` repeat an earlier one (-0.0 equal to 0.0).
+
+    Rows are hashed to one 64-bit number each and sorted (a second for 10^7 rows, where
+    ``np.unique(axis=0)`` takes half a minute); rows of equal hash are then compared exactly.
+    """
+    rows = np.ascontiguousarray(poses + 0.0)  # (+ 0.0 turns -0.0 into 0.0)
+    bits = rows.view(np.uint64)
+    hashed = np.full(len(rows), 0xCBF29CE484222325, dtype=np.uint64)
+    for column in bits.T:  # FNV-1a over 64-bit words (unsigned arithmetic wraps)
+        hashed = (hashed ^ column) * np.uint64(0x100000001B3)
+    order = np.argsort(hashed, kind="stable")
+    ordered = hashed[order]
+    first = np.ones(len(rows), dtype=bool)
+    first[1:] = ordered[1:] != ordered[:-1]
+    if first.all():
+        return 0
+    # Every row against the first row of its hash group: equal throughout unless two poses collide.
+    leaders = order[np.maximum.accumulate(np.where(first, np.arange(len(rows)), 0))]
+    if np.array_equal(rows[order], rows[leaders]):
+        return int(len(rows) - np.count_nonzero(first))
+    return int(len(rows) - np.unique(rows, axis=0).shape[0])  # (a collision of the hash: exact count)
