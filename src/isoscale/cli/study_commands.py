@@ -423,6 +423,8 @@ class SweepCommand(Command):
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
         print(f"  units        {study.units_read()}")
+        if not isinstance(study.workspace, dict):  # a list of poses: how many, from where
+            print(f"  workspace    {study.workspace_summary()}")
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             if result.success:
