@@ -294,6 +294,16 @@ def test_a_sweep_over_the_csv(studies):
         same_best(first, second)
 
 
+def test_the_sweep_command_over_the_csv(studies, tmp_path, capsys):
+    _, listed = studies
+    out = tmp_path / "sweep.json"
+    assert main(["sweep", str(listed), "--vary", "task.max[2]=5:20:2", "--quiet", "--json", str(out)]) == 0
+    assert "  workspace    27 poses from cycle.csv (no duplicate)\n" in capsys.readouterr().out
+    document = json.loads(out.read_text())
+    assert document["study"]["workspace"] == {"poses": "cycle.csv", "count": 27, "duplicates": 0}
+    assert all(step["success"] for step in document["results"])
+
+
 def test_a_resumed_checkpoint_over_the_csv_gives_the_grids_optimum(studies, tmp_path):
     grid, listed = studies
     out, again, checkpoint = tmp_path / "first.json", tmp_path / "again.json", tmp_path / "run.json"
