@@ -78,8 +78,11 @@ def _picture_options(args: argparse.Namespace, study: Study) -> pictures.Picture
 
 def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None:
     """Refuse, before any work, a certificate the study's model cannot give (``option``: the flag asking)."""
-    from ..certification import has_pose_enclosure
+    from ..certification import has_pose_enclosure, pose_list_refusal
+    from ..grids import PoseList
 
+    if isinstance(study.workspace, PoseList):
+        raise InputError(f"{option + ': ' if option else ''}{pose_list_refusal(study.workspace)}")
     if not has_pose_enclosure(study.model):
         raise InputError(
             f"{option + ': ' if option else ''}model {study.model.name!r} has no pose_enclosure(): its GII "
@@ -127,10 +130,14 @@ def _write_outputs(
 
 
 def _header(study: Study) -> None:
+    from ..grids import PoseList
+
     print(f"{study.title}  ({study.source})")
     print(f"  model        {study.model.name}")
     _print_mimics(study)
     print(f"  units        {study.units_read()}")
+    if isinstance(study.workspace, PoseList):  # (a grid's axes are in the file, a list's count is not)
+        print(f"  workspace    {study.workspace_summary()}")
 
 
 def _print_mimics(study: Study) -> None:
@@ -416,6 +423,8 @@ class SweepCommand(Command):
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
         print(f"  units        {study.units_read()}")
+        if not isinstance(study.workspace, dict):  # a list of poses: how many, from where
+            print(f"  workspace    {study.workspace_summary()}")
         for k, result in enumerate(sweep.results):
             value = " ".join(f"{v.values[k]:<10.4g}" for v in variations)
             if result.success:
@@ -480,7 +489,6 @@ class ValidateCommand(Command):
                 return 0
             problem = study.problem()
         axes = ", ".join(f"{a.name}[{len(a)}]" for a in problem.design_space.axes) or "no free parameter"
-        poses = ", ".join(f"{a.name}[{len(a)}]" for a in problem.workspace.axes)
         print(f"{study.source}: valid")
         print(f"  model        {study.model.name}")
         _print_mimics(study)
@@ -490,7 +498,7 @@ class ValidateCommand(Command):
             print(f"  imports      module {module} ({origin}) for {study.model_spec}")
         print(f"  units        {study.units_read()}")
         print(f"  designs      {problem.size:,} ({axes})")
-        print(f"  workspace    {problem.workspace.size:,} poses ({poses})")
+        print(f"  workspace    {study.workspace_summary()}")
         for note in limit_notes(study):  # (joint-space poses beyond a joint's limits)
             _warn(note)
         pairs = problem.brute_force_evaluations

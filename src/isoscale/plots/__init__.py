@@ -10,6 +10,10 @@ library's objects, computes what it draws with the plotting-free helpers of
 - :func:`plot_spatial_mechanism`: a hexapod, tripod or Delta robot in 3-D at a pose;
 - :func:`plot_isotropy_map`: the local isotropy over the workspace, with the
   poses of the extreme singular values;
+- :func:`plot_isotropy_along`: the local isotropy along a list of poses (a
+  workspace that is no grid), with the poses of the extreme singular values;
+- :func:`plot_isotropy_points`: a list of poses in the plane of two
+  coordinates, coloured by local isotropy;
 - :func:`plot_sweep`: the optimum's GII and parameters against a swept value
   (Fig. 4, 7, 8);
 - :func:`plot_force_ellipses`: percentage force ellipses at poses with their
@@ -30,7 +34,7 @@ and leaves the backend as the user has it.
 from ._chain import plot_chain
 from ._common import figure_of, offscreen, save_figure, subplots
 from ._ellipses import plot_force_ellipses
-from ._isotropy import plot_isotropy_map
+from ._isotropy import plot_isotropy_along, plot_isotropy_map, plot_isotropy_points
 from ._mechanism import plot_mechanism
 from ._pareto import plot_pareto_front
 from ._spatial import plot_spatial_mechanism
@@ -41,7 +45,9 @@ __all__ = [
     "offscreen",
     "plot_chain",
     "plot_force_ellipses",
+    "plot_isotropy_along",
     "plot_isotropy_map",
+    "plot_isotropy_points",
     "plot_mechanism",
     "plot_pareto_front",
     "plot_spatial_mechanism",

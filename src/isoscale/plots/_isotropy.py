@@ -10,10 +10,10 @@ from matplotlib.axes import Axes
 
 from ..evaluation import DesignEvaluation
 from ..grids import Grid
-from ..visuals import isotropy_slices
+from ..visuals import isotropy_along, isotropy_slices
 from ._common import coordinate_label, display_name, is_angle_name, subplots
 
-__all__ = ["plot_isotropy_map"]
+__all__ = ["plot_isotropy_along", "plot_isotropy_map", "plot_isotropy_points"]
 
 COLORBAR_LABEL = "local isotropy σmin/σmax"
 _MAX_COLUMNS = 5
@@ -181,3 +181,148 @@ def plot_isotropy_map(
             shown += f"\nat {held}"
         fig.suptitle(f"local isotropy, GII = {data.gii:.4f}{status}{shown}", fontsize="medium")
     return axes_list[0] if not three else np.array(axes_list, dtype=object)
+
+
+def plot_isotropy_along(
+    evaluation: DesignEvaluation,
+    *,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw the local isotropy of an evaluated design along its list of poses.
+
+    The picture of a workspace given as a list of poses (no grid to map): the local isotropy
+    ``sigma_min / sigma_max`` against the pose number, in list order.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` over the poses.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    title : str, optional
+        Default (a new figure only): the GII.
+
+    Returns
+    -------
+    Axes
+        The line ``gid="isotropy"``; a red "v" (``gid="sigma_min"``) at the first pose of the
+        smallest sigma_min, a blue "^" (``gid="sigma_max"``) at that of the largest sigma_max
+        (GII = their ratio), the GII dashed (``gid="gii"``), with a legend.
+    """
+    data = isotropy_along(evaluation)
+    created = ax is None
+    if ax is None:
+        _, ax = subplots(figsize=(7.0, 3.6))
+    if not isinstance(ax, Axes):
+        raise ValueError(f"ax must be a matplotlib Axes, got {ax!r}")
+    many = data.index.size > 200
+    ax.plot(
+        data.index,
+        data.values,
+        color="#440154",
+        lw=0.8 if many else 1.2,
+        marker=None if many else "o",
+        ms=3,
+        gid="isotropy",
+        label="local isotropy σmin/σmax",
+    )
+    for index, marker, color, gid, label in (
+        (data.sigma_min_index, "v", "#d62728", "sigma_min", f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, "^", "#1f77b4", "sigma_max", f"largest σmax = {data.sigma_max:.3g}"),
+    ):
+        ax.plot(
+            [index],
+            [data.values[index]],
+            linestyle="none",
+            marker=marker,
+            ms=10,
+            color=color,
+            mec="white",
+            mew=1.2,
+            label=f"{label} (pose {index})",
+            gid=gid,
+            zorder=5,
+        )
+    ax.axhline(data.gii, color="0.4", ls="--", lw=1.0, gid="gii", label=f"GII = {data.gii:.4f}")
+    ax.set_xlabel("pose (in list order)")
+    ax.set_ylabel(COLORBAR_LABEL)
+    ax.set_xlim(-0.5, data.index.size - 0.5)
+    ax.set_ylim(0.0, max(data.maximum, 1e-12) * 1.08)
+    ax.legend(fontsize="x-small", loc="best")
+    if title is None and created:
+        status = "" if evaluation.feasible else f" ({evaluation.status})"
+        title = f"local isotropy along {data.index.size:,} poses, GII = {data.gii:.4f}{status}"
+    if title:
+        ax.set_title(title, fontsize="medium")
+    return ax
+
+
+def plot_isotropy_points(
+    evaluation: DesignEvaluation,
+    *,
+    ax: Axes | None = None,
+    coordinates: Sequence[str] | None = None,
+    units: Mapping[str, str] | None = None,
+    title: str | None = None,
+) -> Axes:
+    """Draw a list of poses in the plane of two coordinates, coloured by local isotropy.
+
+    Parameters
+    ----------
+    evaluation : DesignEvaluation
+        From :func:`isoscale.evaluate_design` over the poses.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    coordinates : (str, str), optional
+        The two pose coordinates of the plane; default ``("x", "y")`` where the poses have
+        them, else their first two.
+    units : mapping of str to str, optional
+        The unit of each pose coordinate for the axis labels.
+    title : str, optional
+        Default (a new figure only): the GII.
+
+    Returns
+    -------
+    Axes
+        The poses as points (``gid="poses"``, viridis over [0, max local isotropy], with a
+        colourbar), the list's path through them in order (``gid="path"``), the first poses of
+        the smallest sigma_min (red "v", ``gid="sigma_min"``) and largest sigma_max (blue "^",
+        ``gid="sigma_max"``). A pose listed twice is one point; the colour of the last drawn.
+    """
+    data = isotropy_along(evaluation)
+    names = list(data.names)
+    if coordinates is None:
+        coordinates = ["x", "y"] if {"x", "y"} <= set(names) else names[:2]
+    if len(coordinates) != 2 or len(set(coordinates)) != 2 or not set(coordinates) <= set(names):
+        raise ValueError(f"coordinates must be two distinct pose coordinates of {names}, got {coordinates!r}")
+    i, j = (names.index(name) for name in coordinates)
+    created = ax is None
+    if ax is None:
+        _, ax = subplots(figsize=(5.6, 4.6))
+    if not isinstance(ax, Axes):
+        raise ValueError(f"ax must be a matplotlib Axes, got {ax!r}")
+    x, y = data.poses[:, i], data.poses[:, j]
+    ax.plot(x, y, color="0.7", lw=0.8, zorder=1, gid="path", label="the list, in order")
+    vmax = data.maximum if data.maximum > 0 else 1.0
+    points = ax.scatter(x, y, c=data.values, cmap="viridis", vmin=0.0, vmax=vmax, s=28, zorder=2)
+    points.set_gid("poses")
+    for index, marker, color, gid, label in (
+        (data.sigma_min_index, "v", "#d62728", "sigma_min", f"smallest σmin = {data.sigma_min:.3g}"),
+        (data.sigma_max_index, "^", "#1f77b4", "sigma_max", f"largest σmax = {data.sigma_max:.3g}"),
+    ):
+        ax.plot(
+            [x[index]], [y[index]], linestyle="none", marker=marker, ms=11, color=color,
+            mec="white", mew=1.2, label=label, gid=gid, zorder=5,
+        )  # fmt: skip
+    if set(coordinates) == {"x", "y"}:
+        ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(coordinate_label(coordinates[0], units))
+    ax.set_ylabel(coordinate_label(coordinates[1], units))
+    ax.figure.colorbar(points, ax=ax, label=COLORBAR_LABEL, shrink=0.9)
+    ax.legend(fontsize="x-small", loc="best")
+    if title is None and created:
+        title = f"local isotropy at {data.index.size:,} poses, GII = {data.gii:.4f}"
+    if title:
+        ax.set_title(title, fontsize="medium")
+    return ax
