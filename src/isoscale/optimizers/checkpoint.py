@@ -51,7 +51,7 @@ def problem_fingerprint(problem: DesignProblem, options: dict[str, Any]) -> str:
 
     The model by its class, its coordinates and its compiled kernel's encoded options (or, for a
     model without a kernel, its pickled state), the design space, workspace, scalings, fixed
-    values, constraints, the ``options`` given and the isoscale version.
+    values, constraints, the objective and requirements, the ``options`` given and the isoscale version.
     """
     model = problem.model
     compiled = model.compiled()
@@ -81,6 +81,8 @@ def problem_fingerprint(problem: DesignProblem, options: dict[str, Any]) -> str:
         sorted(problem.fixed.items()),
         [getattr(c, "text", repr(c)) for c in problem.constraints],
         sorted(options.items()),
+        problem.objective.name,
+        [r.text for r in problem.requirements],
     )
     return hashlib.sha256(pickle.dumps(parts, protocol=4)).hexdigest()
 
