@@ -186,6 +186,7 @@ def test_one_infeasible_design_exits_3_with_success_false(tmp_path, capsys):
         "unreachable": 1,
         "singular": 0,
         "feasible": 0,
+        "requirement": 0,
     }
 
 

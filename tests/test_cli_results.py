@@ -66,6 +66,7 @@ def test_no_feasible_design_exits_3_with_counts_and_no_optimum(tmp_path, capsys)
         "unreachable": 0,
         "singular": 6,
         "feasible": 0,
+        "requirement": 0,
     }
 
 
@@ -96,6 +97,7 @@ def test_every_design_breaking_a_constraint_exits_3(tmp_path, capsys):
         "unreachable": 0,
         "singular": 0,
         "feasible": 0,
+        "requirement": 0,
     }
     assert document["stats"]["evaluations"] == 0
 

@@ -157,3 +157,82 @@ def test_bad_objectives_and_requirements():
         planar_3rpr("gii", {"capability": "> 1"})
     with pytest.raises(ValueError, match="requirement on 'capabilty'"):
         planar_3rpr("gii", {"capabilty": ">= 1"})
+
+
+STUDY = """title = "small 3-RPR"
+units = {{ length = "cm" }}
+[mechanism]
+model = "planar-3rpr"
+fixed = {{ l4 = 20 }}
+[design]
+l1 = {{ min = 2, max = 5, step = 1 }}
+l2 = {{ min = 1, max = 3, step = 1 }}
+l3 = {{ min = 3, max = 8, step = 1 }}
+theta0 = [60, 80]
+[workspace]
+x = {{ min = -5, max = 5, num = 3 }}
+y = {{ min = -5, max = 5, num = 3 }}
+theta = {{ min = -30, max = 30, num = 3 }}
+[task]
+max = ["5 N", "25 N", "50 N*cm"]
+rotation = 30
+[actuators]
+max = ["1 N", "1 N", "1 N"]
+{extra}
+"""
+
+
+def write_study(tmp_path, extra):
+    path = tmp_path / "study.toml"
+    path.write_text(STUDY.format(extra=extra))
+    return path
+
+
+def test_study_objective_and_requirements(tmp_path, capsys):
+    import json
+
+    from isoscale.cli.main import main
+    from isoscale.studies import load_study
+
+    path = write_study(tmp_path, '[optimizer]\nobjective = "gci"\n[requirements]\ncapability = ">= 0.04"')
+    study = load_study(path)
+    assert (study.objective, study.requirements) == ("gci", {"capability": ">= 0.04"})
+    assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 0
+    out = capsys.readouterr().out
+    document = json.loads((tmp_path / "r.json").read_text())
+    assert document["best"]["objective"] == "gci"
+    assert f"objective    gci = {document['best']['objective_value']:.4f}" in out
+    assert "actuators    fall short: the task needs" in out
+    assert document["study"]["requirements"] == {"capability": ">= 0.04"}
+    reference = exhaustive_search(study.problem())
+    assert document["best"]["index"] == reference.index and document["best"]["capability"] >= 0.04
+
+
+def test_a_requirement_none_meets_exits_3_counting_it(tmp_path, capsys):
+    import json
+
+    from isoscale.cli.main import main
+
+    path = write_study(tmp_path, '[requirements]\ncapability = ">= 1"')
+    assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 3
+    infeasible = json.loads((tmp_path / "r.json").read_text())["stats"]["infeasible"]
+    assert infeasible["requirement"] > 0 and infeasible["feasible"] == 0
+    assert "break a requirement" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        ('[optimizer]\nobjective = "gcj"', "optimizer.objective"),
+        (
+            "[requirements]\ncapability = 1",
+            "requirements.capability: requirement on 'capability' must be a string",
+        ),
+        ('[requirements]\ncapabilty = ">= 1"', "requirements.capabilty"),
+    ],
+)
+def test_bad_objective_or_requirement_in_a_study_exits_2(tmp_path, capsys, extra, message):
+    from isoscale.cli.main import main
+
+    assert main(["validate", str(write_study(tmp_path, extra))]) == 2
+    assert message in capsys.readouterr().err

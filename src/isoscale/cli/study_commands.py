@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
@@ -25,6 +26,7 @@ if TYPE_CHECKING:
     from ..certification import Certificate
     from ..evaluation import RatedDesign
     from ..optimizers import OptimizeResult
+    from ..sizing import ActuatorSizing
     from ..studies import ModelNotImported, Study
 
 __all__ = ["CertifyCommand", "EvaluateCommand", "OptimizeCommand", "SweepCommand", "ValidateCommand"]
@@ -153,6 +155,25 @@ def _print_extremes(study: Study, rated: RatedDesign) -> None:
         print(f"  {key:<12} {getattr(rated, key):.5g} at {study.format_values(rated.worst_poses[key])}")
 
 
+def _sizing_line(study: Study, sizing: ActuatorSizing) -> str:
+    """One line: the factor on the given actuator maxima that just does the task everywhere, and
+    the maxima it makes, each in its unit."""
+    kinds = {c.name: c.kind for c in study.model.actuator_coordinates}
+    needed = ", ".join(
+        f"{name} = {value:.3g} {study.units.unit_of(kinds[name])}".rstrip()
+        for name, value in sizing.needed.items()
+    )
+    if not math.isfinite(sizing.actuator_scale):
+        return "  actuators    no scale of the actuators does the task (a pose is unreachable or singular)"
+    scale = sizing.actuator_scale
+    verdict = (
+        f"deliver the task everywhere; {scale:.3g} x the given maxima would do"
+        if scale <= 1
+        else f"fall short: the task needs {scale:.3g} x the given maxima"
+    )
+    return f"  actuators    {verdict}: {needed}"
+
+
 def _warn(message: str) -> None:
     print(f"  warning      {message}")
 
@@ -267,8 +288,12 @@ class OptimizeCommand(Command):
             return NO_FEASIBLE_DESIGN
         if result.method != ONE_DESIGN:
             print(f"  optimum      {study.format_values(result.x)}")
-        print(f"  GII          {result.fun:.4f}")
+        if result.objective != "gii":
+            print(f"  objective    {result.objective} = {result.fun:.4f}")
+        print(f"  GII          {result.best.gii:.4f}")
         _print_extremes(study, result.best)
+        if result.sizing is not None:
+            print(_sizing_line(study, result.sizing))
         print(_search_line(result))
         _print_limits(study, result.best.params)
         certificate = None
@@ -330,6 +355,10 @@ class EvaluateCommand(Command):
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
         )
         _print_extremes(study, evaluation)
+        if evaluation.feasible:
+            from ..sizing import actuator_sizing
+
+            print(_sizing_line(study, actuator_sizing(study.problem(values), 0)))
         _print_limits(study, evaluation.params)
         for warning in design_warnings(study, values):
             _warn(warning)

@@ -31,23 +31,28 @@ class InfeasibleDesigns:
         Designs whose first failing pose is singular.
     feasible : int
         The others (0 when the problem has no feasible design).
+    requirement : int
+        Designs that reach every pose, never singular, but break a requirement.
     """
 
     constraint: int
     unreachable: int
     singular: int
     feasible: int
+    requirement: int = 0
 
     def to_dict(self) -> dict[str, int]:
         return asdict(self)
 
     def __str__(self) -> str:
-        total = self.constraint + self.unreachable + self.singular + self.feasible
+        total = self.constraint + self.unreachable + self.singular + self.feasible + self.requirement
         parts = [
             f"{self.unreachable:,} first fail at an unreachable pose",
             f"{self.singular:,} at a singular one",
             f"{self.constraint:,} break a constraint",
         ]
+        if self.requirement:
+            parts.append(f"{self.requirement:,} break a requirement")
         return f"of {total:,} designs, " + ", ".join(parts)
 
 
@@ -80,4 +85,7 @@ def infeasible_designs(problem: DesignProblem) -> InfeasibleDesigns:
             singular += int(np.count_nonzero(~unreachable_first))
             live = live[~failed]
         feasible += live.size
+    if problem.requirements:
+        # (Called when no design is feasible: each design that reaches every pose broke a requirement.)
+        return InfeasibleDesigns(constraint, unreachable, singular, 0, feasible)
     return InfeasibleDesigns(constraint, unreachable, singular, feasible)

@@ -45,7 +45,8 @@ from ..grids import Axis, Grid, PoseList
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
-from ..numerics.validation import check_name, did_you_mean
+from ..numerics.validation import check_choice, check_name, did_you_mean
+from ..objectives import OBJECTIVES, requirement_for
 from ..optimizers import check_method
 from ..problem import DesignProblem
 from .units import StudyUnits, save_answers
@@ -66,6 +67,7 @@ SECTIONS = (
     "actuators",
     "constraints",
     "optimizer",
+    "requirements",
 )
 
 
@@ -121,6 +123,11 @@ class Study:
         The study file's folder, the only place a user's model module is imported from.
     file : Path or None
         The study file as :func:`load_study` was given it (None for a parsed dict).
+    objective : str
+        ``optimizer.objective``: what the optimisers maximise, ``"gii"`` (the default) or an index
+        (:data:`isoscale.objectives.OBJECTIVES`).
+    requirements : dict of str to str
+        ``[requirements]``: a rule per index, such as ``{"capability": ">= 1"}``.
     """
 
     source: str
@@ -140,6 +147,8 @@ class Study:
     data: dict[str, Any] = field(repr=False)
     folder: Path | None = None
     file: Path | None = None
+    objective: str = "gii"
+    requirements: dict[str, str] = field(default_factory=dict)
 
     def with_method(self, method: str) -> Study:
         """This study with ``optimizer.method`` set to ``method`` (a name of ``METHOD_NAMES``)."""
@@ -196,6 +205,8 @@ class Study:
                 self.actuator_max,
                 self.fixed,
                 self.constraints,
+                self.objective,
+                self.requirements,
             )
         except ValueError as error:
             raise StudyError(f"{self.source}: {error}") from None
@@ -290,7 +301,8 @@ class Study:
             "task": {"max": list(self.task_max), "rotation": self.rotation},
             "actuators": {"max": list(self.actuator_max)},
             "constraints": {"where": list(self.constraints)},
-            "optimizer": {"method": self.method},
+            "optimizer": {"method": self.method, "objective": self.objective},
+            "requirements": dict(self.requirements),
         }
 
 
@@ -477,12 +489,20 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
             Constraint(text, list(design) + list(fixed))
 
     optimizer = _table(data, "optimizer", required=False)
-    _check_keys(optimizer, ("method",), "optimizer")
+    _check_keys(optimizer, ("method", "objective"), "optimizer")
     method = optimizer.get("method", "auto")
     try:
         check_method(method, "optimizer.method")
     except ValueError as error:
         raise StudyError(str(error)) from None
+    objective = optimizer.get("objective", "gii")
+    with _at("optimizer.objective"):
+        check_choice(objective, OBJECTIVES, "optimizer.objective")
+    requirements = _table(data, "requirements", required=False)
+    sizes = (model.relation, len(model.task_coordinates), len(model.actuator_coordinates))
+    for name, rule in requirements.items():
+        with _at(f"requirements.{name}"):
+            requirement_for(name, rule, *sizes)
 
     study = Study(
         source=source,
@@ -501,6 +521,8 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
         method=method,
         data=copy.deepcopy(data),
         folder=folder,
+        objective=objective,
+        requirements=dict(requirements),
     )
     with _at("task.rotation"):
         task_rotation(len(task_max), rotation)
