@@ -107,8 +107,9 @@ def test_limits_hold_within_1e_9_of_the_range_in_numpy_and_the_kernel():
 
 def test_a_chain_without_qlim_keeps_its_encoding():
     chain = SerialChain(joints=[{"type": "R", "a": 1.0}, {"type": "R", "a": 0.5}], task="planar")
-    assert not chain.has_limits and chain.encoded_options().size == 10 + 11 * 2 + 2
-    assert _limited_chain([0, 90]).encoded_options().size == 10 + 11 * 2 + 2 + 4
+    # (the head: 22 entries, the task's rows and pose slots among them; 11 per joint; the seed)
+    assert not chain.has_limits and chain.encoded_options().size == 22 + 11 * 2 + 2
+    assert _limited_chain([0, 90]).encoded_options().size == 22 + 11 * 2 + 2 + 4
 
 
 @pytest.mark.parametrize(

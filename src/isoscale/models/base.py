@@ -254,7 +254,7 @@ class Model(abc.ABC):
     def __init__(self, **options: str) -> None:
         for key in options:
             check_name(key, self.options, f"option of model {self.name!r}")
-        self.option_values = {
+        self.option_values: dict[str, Any] = {  # (strings; a serial chain's task may be a list)
             key: check_choice(options.get(key, choices[0]), choices, f"option {key!r}")
             for key, choices in self.options.items()
         }

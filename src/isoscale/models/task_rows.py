@@ -20,7 +20,15 @@ from typing import Any
 from ..formatting import shown
 from .base import Coordinate
 
-__all__ = ["FORCE_ROWS", "NAMED_TASKS", "POSE_ROWS", "VELOCITY_ROWS", "TaskRows", "read_task"]
+__all__ = [
+    "FORCE_ROWS",
+    "NAMED_TASKS",
+    "POSE_ROWS",
+    "TASK_SPACE_ROTATIONS",
+    "VELOCITY_ROWS",
+    "TaskRows",
+    "read_task",
+]
 
 #: The rows of a wrench at the task point, and their kinds.
 FORCE_ROWS = ("f_x", "f_y", "f_z", "tau_x", "tau_y", "tau_z")
@@ -34,6 +42,10 @@ NAMED_TASKS: Mapping[str, tuple[int, ...]] = {
     "position": (0, 1, 2),
     "planar": (0, 1, 5),
 }
+#: The rotation rows a task with task-space poses may keep, and how its inverse kinematics reads
+#: them: none (the orientation is free), the turn about the base z (``yaw = atan2(R10, R00)``),
+#: or all three (``roll pitch yaw``).
+TASK_SPACE_ROTATIONS: Mapping[tuple[int, ...], str] = {(): "none", (5,): "yaw", (3, 4, 5): "all"}
 _FORCE_KINDS = ("force",) * 3 + ("torque",) * 3
 _VELOCITY_KINDS = ("velocity",) * 3 + ("angular_velocity",) * 3
 
@@ -62,6 +74,13 @@ class TaskRows:
     def pose_rows(self) -> tuple[int, ...]:
         """The rows whose pose coordinates a task-space pose gives, in the order ``x ... yaw``."""
         return tuple(sorted(self.rows))
+
+    @property
+    def task_space_rotation(self) -> str | None:
+        """How task-space poses give the orientation: ``"none"``, ``"yaw"`` or ``"all"``
+        (:data:`TASK_SPACE_ROTATIONS`); None for another subset of the rotation rows
+        (``tau_x`` alone, ``tau_x tau_y``): no pose coordinates control it."""
+        return TASK_SPACE_ROTATIONS.get(tuple(r for r in self.pose_rows if r >= 3))
 
     def task_coordinates(self, velocity: bool = False) -> tuple[Coordinate, ...]:
         """The task coordinates (``S_T``'s order): forces and torques, or velocities."""

@@ -22,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...numerics.scaling import Relation
 from ...numerics.validation import check_finite
 from ..base import ConfiguredModel, Coordinate
+from ..task_rows import FORCE_ROWS, NAMED_TASKS, TaskRows, read_task
 
 __all__ = ["JOINT_ENTRIES", "LIMIT_TOLERANCE", "TASKS", "ChainJoint", "SerialChain", "widened"]
 
@@ -29,64 +30,19 @@ __all__ = ["JOINT_ENTRIES", "LIMIT_TOLERANCE", "TASKS", "ChainJoint", "SerialCha
 JOINT_ENTRIES = ("a", "alpha", "d", "theta")
 _ENTRY_KINDS = {"a": "length", "alpha": "angle", "d": "length", "theta": "angle"}
 
-#: Task rows each task keeps of ``[v_x v_y v_z w_x w_y w_z]``, and their coordinates.
+#: The named tasks' rows and task coordinates, and their task-space pose coordinates (kept for the
+#: parallel models that import them; :mod:`..task_rows` is the one definition).
 TASKS: dict[str, tuple[tuple[int, ...], tuple[Coordinate, ...]]] = {
-    "spatial": (
-        (0, 1, 2, 3, 4, 5),
-        (
-            Coordinate("f_x", "force"),
-            Coordinate("f_y", "force"),
-            Coordinate("f_z", "force"),
-            Coordinate("tau_x", "torque"),
-            Coordinate("tau_y", "torque"),
-            Coordinate("tau_z", "torque"),
-        ),
-    ),
-    "position": (
-        (0, 1, 2),
-        (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("f_z", "force")),
-    ),
-    "planar": (
-        (0, 1, 5),
-        (Coordinate("f_x", "force"), Coordinate("f_y", "force"), Coordinate("tau_z", "torque")),
-    ),
+    name: (rows, TaskRows(rows, name).task_coordinates()) for name, rows in NAMED_TASKS.items()
 }
-#: Task-space pose coordinates of each task (angles in degrees; spatial: R = Rz(yaw) Ry(pitch) Rx(roll)).
 TASK_POSES: dict[str, tuple[Coordinate, ...]] = {
-    "spatial": (
-        Coordinate("x", "length"),
-        Coordinate("y", "length"),
-        Coordinate("z", "length"),
-        Coordinate("roll", "angle"),
-        Coordinate("pitch", "angle"),
-        Coordinate("yaw", "angle"),
-    ),
-    "position": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("z", "length")),
-    "planar": (Coordinate("x", "length"), Coordinate("y", "length"), Coordinate("theta", "angle")),
-}
-#: The task coordinates of each task rated by velocities (``relation = "velocity"``, eq. 1).
-VELOCITY_TASKS: dict[str, tuple[Coordinate, ...]] = {
-    "spatial": tuple(
-        Coordinate(name, kind)
-        for name, kind in zip(
-            ("v_x", "v_y", "v_z", "w_x", "w_y", "w_z"),
-            ("velocity",) * 3 + ("angular_velocity",) * 3,
-            strict=True,
-        )
-    ),
-    "position": (Coordinate("v_x", "velocity"), Coordinate("v_y", "velocity"), Coordinate("v_z", "velocity")),
-    "planar": (
-        Coordinate("v_x", "velocity"),
-        Coordinate("v_y", "velocity"),
-        Coordinate("w_z", "angular_velocity"),
-    ),
+    name: TaskRows(rows, name).pose_coordinates() for name, rows in NAMED_TASKS.items()
 }
 #: Joint limits hold within this fraction of the joint's range (as constraints do): a URDF limit
 #: written as pi/2 to 11 decimals admits 90 deg.
 LIMIT_TOLERANCE = 1e-9
 CONVENTIONS = ("dh", "mdh")
 RELATIONS = {"force": Relation.SERIAL, "velocity": Relation.VELOCITY}
-TASK_CODES = {name: code for code, name in enumerate(TASKS)}
 
 
 #: What ``isoscale models serial-chain`` prints: the study-file contract.
@@ -97,7 +53,9 @@ convention = "dh"        # "dh": standard Denavit-Hartenberg, Rz(theta) Tz(d) Tx
                          # "mdh": modified (Craig), Rx(alpha) Tx(a) Rz(theta) Tz(d)
 task = "spatial"         # rows kept of [v_x v_y v_z w_x w_y w_z] and the task coordinates:
                          # "spatial": f_x f_y f_z tau_x tau_y tau_z; "position": f_x f_y f_z;
-                         # "planar": f_x f_y tau_z (every R axis along base z, every P axis in x-y)
+                         # "planar": f_x f_y tau_z (every R axis along base z, every P axis in x-y);
+                         # or any rows in the order of S_T: task = ["f_x", "f_y", "f_z", "tau_z"]
+                         # (a SCARA; v_x ... w_z with relation = "velocity"; no planarity check)
 tool = [0, 0, 0.1]       # the task point in the last link frame (default: its origin)
 torque_point = [0, 0, 0.3]   # optional: torques are about this point of the last link frame;
                              # S'_R gains the block [c - p]_x R (eq. 20), c - p at each pose
@@ -121,6 +79,11 @@ relation = "velocity" (default "force") rates velocities instead (eq. 1): Jhat =
 task coordinates v_x v_y v_z w_x w_y w_z (m/s, rad/s: quantities such as "90 deg/s" convert) and
 actuators qd_i, the maximum joint rates.
 Poses in task space: poses = "task" and seed = [q1, ..., qn]; see the README for the branch rule.
+The pose coordinates are those the task's rows control, in the order x y z roll pitch yaw (f_x or
+v_x controls x, ..., tau_z or w_z yaw; theta for "planar"): ["f_x", "f_y", "f_z", "tau_z"] has
+poses x, y, z, yaw. The others are free: the inverse kinematics leaves them to its minimum-norm
+steps. Rotation rows with task-space poses: none, tau_z alone (yaw = atan2(R10, R00), the turn
+about the base z) or all three; joint-space poses take any rows.
 """
 
 
@@ -219,9 +182,11 @@ class SerialChain(ConfiguredModel):
     convention : {"dh", "mdh"}
         Standard DH, each joint ``Rz(theta) Tz(d) Tx(a) Rx(alpha)`` about the
         previous frame's z; or modified DH (Craig), ``Rx(alpha) Tx(a) Rz(theta) Tz(d)``.
-    task : {"spatial", "position", "planar"}
+    task : {"spatial", "position", "planar"} or sequence of str
         The task rows: ``f_x f_y f_z tau_x tau_y tau_z``; ``f_x f_y f_z``; ``f_x f_y tau_z``
-        (for a chain that moves in the base x-y plane: checked).
+        (for a chain that moves in the base x-y plane: checked); or a list of rows in the order
+        of ``S_T``, such as ``["f_x", "f_y", "f_z", "tau_z"]`` (``v_x ... w_z`` for velocities),
+        read by :func:`~isoscale.models.task_rows.read_task`.
     tool : array_like, shape (3,), optional
         The task point in the last link frame (default: its origin).
     torque_point : array_like, shape (3,), optional
@@ -258,16 +223,26 @@ class SerialChain(ConfiguredModel):
         tool: ArrayLike | None = None,
         torque_point: ArrayLike | None = None,
         seed: ArrayLike | None = None,
-        **options: str,
+        **options: Any,
     ) -> None:
+        # The task is a name or a list of rows: read by read_task, not checked as a string choice.
+        task_value = options.pop("task", "spatial")
         super().__init__(**options)
+        velocity = self.option_values.get("relation", "force") == "velocity"
+        self.task_rows = read_task(task_value, velocity, key="task")
+        self.option_values["task"] = (
+            task_value if isinstance(task_value, str) else [str(row) for row in task_value]
+        )
         if isinstance(joints, (str, Mapping)) or not isinstance(joints, Sequence) or not joints:
             raise ValueError(f"joints must be a non-empty list of joint tables, got {joints!r}")
         self.joints = tuple(_joint(entry, k) for k, entry in enumerate(joints))
         self.tool = _point(tool, "tool")
-        task = self.option_values["task"]
-        if torque_point is not None and task == "position":
-            raise ValueError("torque_point needs a task with torques ('spatial' or 'planar')")
+        task = self.task_rows
+        if torque_point is not None and not task.has_torques:
+            raise ValueError(
+                f"torque_point needs a task with a torque row (tau_x, tau_y or tau_z; 'spatial' or "
+                f"'planar'), got task {task.label}"
+            )
         self.torque_point = None if torque_point is None else _point(torque_point, "torque_point")
         design = self._design_coordinates()
         labels = self._joint_labels()
@@ -277,10 +252,17 @@ class SerialChain(ConfiguredModel):
         )
         self.task_space = self.option_values.get("poses") == "task"
         if self.task_space:
-            if len(self.joints) < len(TASKS[task][0]):
+            if len(self.joints) < len(task.rows):
                 raise ValueError(
                     f"task-space poses need at least as many joints as task coordinates: {len(self.joints)} "
-                    f"joints for the {len(TASKS[task][0])} of task {task!r}"
+                    f"joints for the {len(task.rows)} of task {task.label}"
+                )
+            if task.task_space_rotation is None:
+                kept = ", ".join(FORCE_ROWS[r] for r in task.pose_rows if r >= 3)
+                raise ValueError(
+                    f"task {task.label}: task-space poses need the task's torque rows to be none, "
+                    f"tau_z alone (the pose's yaw) or all three tau_x tau_y tau_z (roll pitch yaw), "
+                    f"got {kept}; joint-space poses (poses = 'joint') take any rows"
                 )
             if seed is None:
                 raise ValueError(
@@ -295,18 +277,17 @@ class SerialChain(ConfiguredModel):
                 )
         self.seed = np.zeros(len(self.joints)) if seed is None else seed
         self.relation = RELATIONS[self.option_values.get("relation", "force")]  # type: ignore[misc]
-        velocity = self.relation is Relation.VELOCITY
         self._set_coordinates(
             design=design,
-            poses=TASK_POSES[task] if self.task_space else joint_coordinates,
-            task=(VELOCITY_TASKS if velocity else {t: c for t, (_, c) in TASKS.items()})[task],
+            poses=task.pose_coordinates() if self.task_space else joint_coordinates,
+            task=task.task_coordinates(velocity),
             actuators=tuple(
                 self._actuator(suffix, j.type, velocity)
                 for (_, suffix), j in zip(labels, self.joints, strict=True)
             ),
         )
         self._table, self._sources = self._encode()
-        if task == "planar":
+        if task.name == "planar":
             self._check_planar()
 
     def _design_coordinates(self) -> tuple[Coordinate, ...]:
@@ -391,7 +372,7 @@ class SerialChain(ConfiguredModel):
 
     def __repr__(self) -> str:
         kinds = "".join(j.type for j in self.joints)
-        return f"{type(self).__name__}({kinds}, task={self.option_values['task']!r})"
+        return f"{type(self).__name__}({kinds}, task={self.task_rows.label!r})"
 
     # -- the table -----------------------------------------------------------------
     def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
@@ -548,8 +529,9 @@ class SerialChain(ConfiguredModel):
         ----------
         design : array_like, shape (..., n_design)
         poses : array_like, shape (..., n_task)
-            ``x y z roll pitch yaw`` (spatial), ``x y z`` (position) or
-            ``x y theta`` (planar); angles in degrees.
+            The pose coordinates the task's rows control, in the order ``x y z roll pitch yaw``:
+            ``x y z roll pitch yaw`` (spatial), ``x y z`` (position), ``x y theta`` (planar),
+            ``x y z yaw`` (``["f_x", "f_y", "f_z", "tau_z"]``); angles in degrees.
 
         Returns
         -------
@@ -560,7 +542,9 @@ class SerialChain(ConfiguredModel):
         Notes
         -----
         The branch rule: from the seed's tool pose the straight path to the target
-        (positions linearly, orientations along the geodesic) is followed in
+        (positions linearly, orientations along the geodesic; a free coordinate keeps the
+        seed's value, and the yaw of a task whose only rotation row is ``tau_z`` turns about
+        the base z) is followed in
         ``IK_STEPS`` (10) steps, each corrected by Newton's method (the minimum-norm
         step for a redundant chain). A pose is unreachable if a step does not
         converge (to 1e-12 of the chain's size, 1e-12 rad at the last step), or, for
@@ -593,25 +577,24 @@ class SerialChain(ConfiguredModel):
         Returns
         -------
         ndarray, shape (..., n_task)
-            ``x y z roll pitch yaw``, ``x y z`` or ``x y theta`` (degrees).
+            The coordinates the task's rows control, in the order ``x y z roll pitch yaw``
+            (degrees; ``R = Rz(yaw) Ry(pitch) Rx(roll)``, ``yaw = atan2(R10, R00)``): ``x y z
+            roll pitch yaw``, ``x y z``, ``x y theta`` or, for ``["f_x", "f_y", "f_z", "tau_z"]``,
+            ``x y z yaw``.
         """
         frames = self.frames(design, joints)
         r = frames["rotation"]
         point = frames["position"] + r @ self.tool
-        task = self.option_values["task"]
-        if task == "position":
-            return point
         yaw = np.rad2deg(np.arctan2(r[..., 1, 0], r[..., 0, 0]))
-        if task == "planar":
-            return np.concatenate([point[..., :2], yaw[..., None]], axis=-1)
         pitch = np.rad2deg(np.arcsin(np.clip(-r[..., 2, 0], -1.0, 1.0)))
         roll = np.rad2deg(np.arctan2(r[..., 2, 1], r[..., 2, 2]))
-        return np.concatenate([point, np.stack([roll, pitch, yaw], axis=-1)], axis=-1)
+        pose = np.concatenate([point, np.stack([roll, pitch, yaw], axis=-1)], axis=-1)
+        return pose[..., list(self.task_rows.pose_rows)]
 
     def _design_matrix(
         self, design: NDArray[np.float64], poses: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        rows = list(TASKS[self.option_values["task"]][0])
+        rows = list(self.task_rows.rows)
         joints, valid = self._joints_at(design, poses)
         matrix = self.jacobian(design, joints)[..., rows, :]
         return matrix * valid[..., None, None], valid
@@ -656,15 +639,25 @@ class SerialChain(ConfiguredModel):
 
         return serial_chain, self.encoded_options()
 
+    def encoded_rows(self) -> list[float]:
+        """The task's rows in the order of ``S_T`` (-1 in the unused of six slots), then each
+        pose coordinate's index in a task-space pose (``x y z roll pitch yaw``, -1: free)."""
+        rows = self.task_rows.rows
+        slots = [-1.0] * 6
+        for k, row in enumerate(self.task_rows.pose_rows):
+            slots[row] = float(k)
+        return [*map(float, rows), *[-1.0] * (6 - len(rows)), *slots]
+
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array the compiled kernel reads (see :mod:`.kernel`)."""
         head = [
             len(self.joints),
             CONVENTIONS.index(self.option_values["convention"]),
-            TASK_CODES[self.option_values["task"]],
+            len(self.task_rows.rows),
             *self._reference_point,
             *self.tool,
             1.0 if self.task_space else 0.0,
+            *self.encoded_rows(),
         ]
         body = []
         for k, joint in enumerate(self.joints):

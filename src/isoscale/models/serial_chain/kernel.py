@@ -2,9 +2,11 @@
 :class:`~isoscale.models.UrdfChain`.
 
 The chain travels as the flat array of :meth:`SerialChain.encoded_options`:
-``[n, convention (0 dh, 1 mdh), task (0 spatial, 1 position, 2 planar),
+``[n, convention (0 dh, 1 mdh), m (the task's row count),
 reference point x y z (where the task's torques are taken), tool point x y z,
-poses (0 joint, 1 task)]``, then, per joint, ``[type (0 R, 1 P), a, alpha, d,
+poses (0 joint, 1 task), the task's rows in the order of S_T (6 slots, each an index into
+[v_x v_y v_z w_x w_y w_z], -1 unused), the index of each of x y z roll pitch yaw in a
+task-space pose (6 slots, -1: free)]``, then, per joint, ``[type (0 R, 1 P), a, alpha, d,
 theta, and the design column of each of the four (-1: the constant)]``
 (angles in radians), then the seed of the inverse kinematics (joint values), then, if a
 joint has limits, every joint's lower and upper limit (widened by the tolerance).
@@ -19,8 +21,10 @@ from numba import njit
 
 from .._geometry import rotation_rpy
 
-_HEAD = 10
+_HEAD = 22
 _PER_JOINT = 11
+_ROWS = 10  # where the rows start in the head
+_SLOTS = 16  # where the pose slots start
 # Inverse kinematics (see SerialChain): continuation steps from the seed's pose to the
 # target, Newton iterations per step, and the tolerances relative to the chain's size.
 IK_STEPS = 10
@@ -42,20 +46,42 @@ def _entry(options, design, base, e):
     return math.radians(value) if e == 1 or e == 3 else value
 
 
-@njit(cache=True)
-def _chain(options, design, q, tx, ty, tz, task, out, write):
-    """The last link frame at joint values ``q`` (degrees for R), and, if ``write``, the task rows
-    of the Jacobian of its point ``t`` into ``out``.
+@njit(cache=True, inline="always")
+def _rows(options, at):
+    """The six row slots at ``options[at:at + 6]`` (the task's rows, then -1s), as integers."""
+    return (
+        int(options[at]), int(options[at + 1]), int(options[at + 2]),
+        int(options[at + 3]), int(options[at + 4]), int(options[at + 5]),
+    )  # fmt: skip
 
-    ``task``: 0 spatial (6 rows), 1 position (v), 2 planar (v_x, v_y, w_z). Returns the frame as
-    ``(r, p)`` (9 + 3 scalars) and the point ``p + R t``. One pass over the joints keeps the frame
-    in loop-carried scalars (tuples passed between functions are several times slower) and stores
-    each joint's axis and origin (in ``out`` itself for the spatial task); the columns follow once
-    the point is known.
+
+@njit(cache=True, inline="always")
+def _layout(rows, m):
+    """How :func:`_column` writes the rows: 0 the six in order, 1 ``v`` (x y z), 2 ``v_x v_y
+    w_z`` (the named tasks' fast paths), 3 any other rows (one at a time)."""
+    if rows[0] == 0 and rows[1] == 1:
+        if m == 6 and rows[2] == 2 and rows[3] == 3 and rows[4] == 4 and rows[5] == 5:
+            return 0
+        if m == 3 and rows[2] == 2:
+            return 1
+        if m == 3 and rows[2] == 5:
+            return 2
+    return 3
+
+
+@njit(cache=True)
+def _chain(options, design, q, tx, ty, tz, out, write):
+    """The last link frame at joint values ``q`` (degrees for R), and, if ``write``, the task rows
+    of the Jacobian of its point ``t`` into ``out`` (shape (m, n): the head's rows, in order).
+
+    Returns the frame as ``(r, p)`` (9 + 3 scalars) and the point ``p + R t``. One pass over the
+    joints keeps the frame in loop-carried scalars (tuples passed between functions are several
+    times slower) and stores each joint's axis and origin (in ``out`` itself for a task of six
+    rows); the columns follow once the point is known.
     """
     n = int(options[0])
     modified = options[1] == 1.0
-    work = out if (task == 0 or not write) else np.empty((6, n))
+    work = out if (out.shape[0] == 6 or not write) else np.empty((6, n))
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     for k in range(n):
@@ -99,16 +125,19 @@ def _chain(options, design, q, tx, ty, tz, task, out, write):
     )
     if write:
         cx, cy, cz = c
+        rows = _rows(options, _ROWS)
+        layout = _layout(rows, out.shape[0])
         for k in range(n):
-            _column(work, k, options[_HEAD + _PER_JOINT * k] == 0.0, cx, cy, cz, task, out)
+            _column(work, k, options[_HEAD + _PER_JOINT * k] == 0.0, cx, cy, cz, rows, layout, out)
     return r, c
 
 
 @njit(cache=True)
-def _column(work, k, revolute, cx, cy, cz, task, out):
+def _column(work, k, revolute, cx, cy, cz, rows, layout, out):
     """Column ``k`` of the Jacobian of the point ``c`` from the joint's origin and axis in
-    ``work[:, k]``: ``(z x (c - o), z)`` for a revolute joint, ``(z, 0)`` for a prismatic one,
-    the task's rows (0 spatial, 1 position, 2 planar) written into ``out[:, k]``."""
+    ``work[:, k]``: ``(z x (c - o), z)`` for a revolute joint, ``(z, 0)`` for a prismatic one;
+    ``out[i, k]`` is its entry ``rows[i]`` (0 v_x ... 5 w_z) for each of the ``out.shape[0]``
+    task rows, written as :func:`_layout` says (``work`` may be ``out``: it is read first)."""
     ox, oy, oz = work[0, k], work[1, k], work[2, k]
     zx, zy, zz = work[3, k], work[4, k], work[5, k]
     if revolute:
@@ -118,10 +147,15 @@ def _column(work, k, revolute, cx, cy, cz, task, out):
     else:
         vx, vy, vz = zx, zy, zz
         wx, wy, wz = 0.0, 0.0, 0.0
+    if layout == 3:
+        values = (vx, vy, vz, wx, wy, wz)
+        for i in range(out.shape[0]):
+            out[i, k] = values[rows[i]]
+        return
     out[0, k], out[1, k] = vx, vy
-    if task == 0:
+    if layout == 0:
         out[2, k], out[3, k], out[4, k], out[5, k] = vz, wx, wy, wz
-    elif task == 1:
+    elif layout == 1:
         out[2, k] = vz
     else:
         out[2, k] = wz
@@ -188,24 +222,33 @@ def _exp(vx, vy, vz):
 
 
 @njit(cache=True, inline="always")
-def _pose_error(options, design, q, task, target_p, target_r, error, scratch):
-    """Task-space error of the tool at ``q`` against the target, into ``error``; returns its two norms.
+def _pose_error(options, design, q, rotation, target_p, target_r, target_yaw, error, scratch):
+    """Task-space error of the tool at ``q`` against the target, the task's rows in order into
+    ``error``; returns the norms of its position and its rotation rows.
 
-    ``scratch``: any 2-D array (unused: the frame only).
+    ``rotation``: 0 none (no rotation row), 1 yaw (``tau_z`` alone: the error is the turn about
+    the base z to ``target_yaw``, yaw = atan2(R10, R00)), 2 all (the rotation vector of
+    ``R_target R^T``, in the base frame). ``scratch``: any 2-D array (unused: the frame only).
     """
-    r, tool = _chain(options, design, q, options[6], options[7], options[8], task, scratch, False)
+    r, tool = _chain(options, design, q, options[6], options[7], options[8], scratch, False)
     ex, ey, ez = target_p[0] - tool[0], target_p[1] - tool[1], target_p[2] - tool[2]
-    error[0], error[1] = ex, ey
-    if task == 1:
-        error[2] = ez
-        return math.sqrt(ex * ex + ey * ey + ez * ez), 0.0
-    # Orientation error: the rotation vector of R_target R^T, in the base frame.
-    wx, wy, wz = _log(_matmul(target_r, _transpose(r)))
-    if task == 0:
-        error[2], error[3], error[4], error[5] = ez, wx, wy, wz
-        return math.sqrt(ex * ex + ey * ey + ez * ez), math.sqrt(wx * wx + wy * wy + wz * wz)
-    error[2] = wz
-    return math.sqrt(ex * ex + ey * ey), abs(wz)
+    wx, wy, wz = 0.0, 0.0, 0.0
+    if rotation == 2:
+        wx, wy, wz = _log(_matmul(target_r, _transpose(r)))
+    elif rotation == 1:
+        turn = target_yaw - math.atan2(r[3], r[0])
+        wz = math.atan2(math.sin(turn), math.cos(turn))
+    values = (ex, ey, ez, wx, wy, wz)
+    position, angle = 0.0, 0.0
+    for i in range(error.shape[0]):
+        row = int(options[_ROWS + i])
+        value = values[row]
+        error[i] = value
+        if row < 3:
+            position += value * value
+        else:
+            angle += value * value
+    return math.sqrt(position), math.sqrt(angle)
 
 
 @njit(cache=True, inline="always")
@@ -250,7 +293,8 @@ def inverse_kinematics(options, design, target, q):
         :meth:`SerialChain.encoded_options`.
     design : ndarray, shape (n_design,)
     target : ndarray, shape (n_task,)
-        ``x y z roll pitch yaw``, ``x y z`` or ``x y theta`` (angles in degrees).
+        The pose coordinates the task's rows control, in the order ``x y z roll pitch yaw``
+        (``x y theta`` for planar; angles in degrees): the head's pose slots say where each is.
     q : ndarray, shape (n_joints,)
         Output: the joint values (degrees for R).
 
@@ -259,13 +303,13 @@ def inverse_kinematics(options, design, target, q):
     bool
         False where the target is unreachable by the rule: the straight path from
         the seed's tool pose to the target (positions linearly, orientations along
-        the geodesic) is followed in IK_STEPS steps, Newton-corrected at each; it
+        the geodesic; a free coordinate keeps the seed's value; a task whose only rotation
+        row is w_z turns about the base z) is followed in IK_STEPS steps, Newton-corrected at each; it
         fails if a step does not converge or, for a square chain, if det J changes
         sign on the way (the path crossed a singularity to another branch).
     """
     n = int(options[0])
-    task = int(options[2])
-    rows = 6 if task == 0 else 3
+    rows = int(options[2])
     seed = _HEAD + _PER_JOINT * n
     for k in range(n):
         q[k] = options[seed + k]
@@ -277,27 +321,32 @@ def inverse_kinematics(options, design, target, q):
         if options[base] == 1.0:
             scale += abs(q[k])
     scale = max(scale, 1e-300)
-    # The path: from the seed's tool pose to the target.
+    # The path: from the seed's tool pose to the target (a free coordinate keeps the seed's).
     jacobian = np.empty((rows, n))
     normal = np.empty((rows, rows))
     error = np.empty(rows)
     step = np.empty(n)
-    r0, start = _chain(options, design, q, options[6], options[7], options[8], task, jacobian, False)
-    if task == 0:
-        goal_r = rotation_rpy(math.radians(target[3]), math.radians(target[4]), math.radians(target[5]))
-        goal_p = (target[0], target[1], target[2])
-    elif task == 1:
-        goal_r = r0
-        goal_p = (target[0], target[1], target[2])
-    else:
-        goal_r = r0  # (the planar path turns about the base z, below)
-        goal_p = (target[0], target[1], start[2])  # in the plane of the chain's motion
-    turn = _log(_matmul(_transpose(r0), goal_r))
-    if task == 2:
-        angle = math.atan2(r0[3], r0[0])
-        delta = math.radians(target[2]) - angle
+    r0, start = _chain(options, design, q, options[6], options[7], options[8], jacobian, False)
+    slots = _rows(options, _SLOTS)
+    goal_p = (
+        start[0] if slots[0] < 0 else target[slots[0]],
+        start[1] if slots[1] < 0 else target[slots[1]],
+        start[2] if slots[2] < 0 else target[slots[2]],
+    )
+    # Rotation: all three rows (roll pitch yaw: along the geodesic), w_z alone (the turn about
+    # the base z), or none (the orientation is free).
+    rotation = 2 if slots[3] >= 0 else (1 if slots[5] >= 0 else 0)
+    turn = (0.0, 0.0, 0.0)
+    yaw0, delta = 0.0, 0.0
+    if rotation == 2:
+        goal_r = rotation_rpy(
+            math.radians(target[slots[3]]), math.radians(target[slots[4]]), math.radians(target[slots[5]])
+        )
+        turn = _log(_matmul(_transpose(r0), goal_r))
+    elif rotation == 1:
+        yaw0 = math.atan2(r0[3], r0[0])
+        delta = math.radians(target[slots[5]]) - yaw0
         delta = math.atan2(math.sin(delta), math.cos(delta))
-        turn = (0.0, 0.0, delta)
     sign0 = 0.0
     for s in range(1, IK_STEPS + 1):
         t = s / IK_STEPS
@@ -306,21 +355,19 @@ def inverse_kinematics(options, design, target, q):
             start[1] + t * (goal_p[1] - start[1]),
             start[2] + t * (goal_p[2] - start[2]),
         )
-        if task == 2:
-            via_r = _matmul(rotation_rpy(0.0, 0.0, t * turn[2]), r0)
-        else:
-            via_r = _matmul(r0, _exp(t * turn[0], t * turn[1], t * turn[2]))
+        via_r = _matmul(r0, _exp(t * turn[0], t * turn[1], t * turn[2])) if rotation == 2 else r0
+        via_yaw = yaw0 + t * delta
         last = s == IK_STEPS
         tolerance = _IK_TOLERANCE if last else _IK_STEP_TOLERANCE
         converged = False
         for _ in range(_IK_FINAL_ITERATIONS if last else _IK_ITERATIONS):
             position_error, rotation_error = _pose_error(
-                options, design, q, task, via_p, via_r, error, jacobian
+                options, design, q, rotation, via_p, via_r, via_yaw, error, jacobian
             )
             if position_error <= tolerance * scale and rotation_error <= tolerance:
                 converged = True
                 break
-            _chain(options, design, q, options[6], options[7], options[8], task, jacobian, True)
+            _chain(options, design, q, options[6], options[7], options[8], jacobian, True)
             if rows == n:  # square: Newton, and the sign of det J for the branch
                 for i in range(n):
                     for j in range(n):
@@ -352,7 +399,7 @@ def inverse_kinematics(options, design, target, q):
                 q[k] += math.degrees(step[k]) if revolute else step[k]
         if not converged:
             position_error, rotation_error = _pose_error(
-                options, design, q, task, via_p, via_r, error, jacobian
+                options, design, q, rotation, via_p, via_r, via_yaw, error, jacobian
             )
             if not (position_error <= tolerance * scale and rotation_error <= tolerance):
                 return False
@@ -378,18 +425,17 @@ def serial_chain(design, pose, options, out):
     bool
         False where a task-space pose is unreachable.
     """
-    task = int(options[2])
     if options[9] == 1.0:
         q = np.empty(int(options[0]))
         if not inverse_kinematics(options, design, pose, q):
             return False
         if not _within_limits(options, q):
             return False
-        _chain(options, design, q, options[3], options[4], options[5], task, out, True)
+        _chain(options, design, q, options[3], options[4], options[5], out, True)
         return True
     if not _within_limits(options, pose):
         return False
-    _chain(options, design, pose, options[3], options[4], options[5], task, out, True)
+    _chain(options, design, pose, options[3], options[4], options[5], out, True)
     return True
 
 
@@ -415,10 +461,11 @@ def batch_inverse_kinematics(options, designs, targets, q, valid):
 
 
 # -- URDF chains ---------------------------------------------------------------------------------
-# UrdfChain.encoded_options: [n_records, task, reference point x y z], then per joint record
+# UrdfChain.encoded_options: [n_records, m (the task's row count), reference point x y z, the
+# task's rows (6 slots, as SerialChain's)], then per joint record
 # [type (0 R, 1 P, 2 fixed), origin x y z, the design column of each (-1: the constant),
 # origin rotation (9, row-major), axis (3, in the joint frame), lower and upper limit].
-_URDF_HEAD = 5
+_URDF_HEAD = 11
 _URDF_RECORD = 21
 
 
@@ -436,9 +483,8 @@ def urdf_chain(design, pose, options, out):
     returns False where a joint value is outside its limits.
     """
     n = int(options[0])
-    task = int(options[1])
     columns = out.shape[1]
-    work = out if task == 0 else np.empty((6, columns))
+    work = out if out.shape[0] == 6 else np.empty((6, columns))
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     column = 0
@@ -499,11 +545,13 @@ def urdf_chain(design, pose, options, out):
         py + r10 * tx + r11 * ty + r12 * tz,
         pz + r20 * tx + r21 * ty + r22 * tz,
     )
+    rows = _rows(options, 5)
+    layout = _layout(rows, out.shape[0])
     column = 0
     for k in range(n):
         kind = options[_URDF_HEAD + _URDF_RECORD * k]
         if kind == 2.0:
             continue
-        _column(work, column, kind == 0.0, cx, cy, cz, task, out)
+        _column(work, column, kind == 0.0, cx, cy, cz, rows, layout, out)
         column += 1
     return True

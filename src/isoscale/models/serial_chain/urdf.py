@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...files import read_limited
 from ...numerics.validation import did_you_mean
 from ..base import Coordinate
-from . import RELATIONS, TASK_CODES, TASKS, SerialChain, read_points, stack_frames, widened
+from . import RELATIONS, TASKS, SerialChain, read_points, stack_frames, widened
 
 __all__ = ["UrdfChain"]
 
@@ -36,7 +36,8 @@ file = "arm.urdf"            # relative to the study file; parsed with yourdfpy 
 base = "base_link"           # the chain runs from this link ...
 tip = "flange"               # ... to this one (every joint between them, in order)
 origins = { elbow = [0, -0.05, "upper"] }   # replace joint origins' translations; a string names a [design] axis
-task = "spatial"             # as serial-chain: "spatial", "position" or "planar"
+task = "spatial"             # as serial-chain: "spatial", "position", "planar" or a list of rows
+                             # in the order of S_T, e.g. ["f_x", "f_y", "f_z", "tau_z"]
 tool = [0, 0, 0.1]           # the task point in the tip link frame (default: its origin)
 torque_point = [0, 0, 0.2]   # optional, as serial-chain
 relation = "force"           # or "velocity", as serial-chain
@@ -90,7 +91,8 @@ class UrdfChain(SerialChain):
         The study's length units per metre (URDF lengths are metres).
     tool, torque_point : array_like, shape (3,), optional
         In the tip link frame, the study's length unit; see :class:`SerialChain`.
-    task : {"spatial", "position", "planar"}
+    task : {"spatial", "position", "planar"} or sequence of str
+        As :class:`SerialChain`'s: a named set or the rows, in the order of ``S_T``.
     """
 
     name = "urdf"
@@ -108,7 +110,7 @@ class UrdfChain(SerialChain):
         length_scale: float = 1.0,
         tool: ArrayLike | None = None,
         torque_point: ArrayLike | None = None,
-        **options: str,
+        **options: Any,
     ) -> None:
         with np.errstate(all="ignore"):  # NaN or infinite angles warn in the parsing: refused below
             urdf = _load(Path(file))
@@ -325,7 +327,7 @@ class UrdfChain(SerialChain):
 
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array :func:`.kernel.urdf_chain` reads."""
-        head = [len(self.records), TASK_CODES[self.option_values["task"]], *self._reference_point]
+        head = [len(self.records), len(self.task_rows.rows), *self._reference_point, *self.encoded_rows()[:6]]
         body: list[float] = []
         names = self.design_names
         for record in self.records:
