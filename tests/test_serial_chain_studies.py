@@ -13,7 +13,7 @@ from isoscale.studies import StudyError, parse_study
 from isoscale.studies.runner import evaluate_study
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-CHAIN_EXAMPLES = ["puma-6r", "rprprp", "redundant-7r"]
+CHAIN_EXAMPLES = ["puma-6r", "rprprp", "redundant-7r", "scara"]
 
 
 def _data(name):
@@ -304,7 +304,7 @@ def test_the_readme_tables_of_chain_and_parallel_examples_are_what_they_give():
     from isoscale.studies import load_study, optimize_study
 
     readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
-    for name in ("puma-6r", "rprprp", "redundant-7r", "hexapod", "delta", "tripod"):
+    for name in ("puma-6r", "rprprp", "redundant-7r", "scara", "hexapod", "delta", "tripod"):
         row = next(line for line in readme.splitlines() if f"(examples/{name}.toml)" in line)
         published = float(re.split(r"\s*\|\s*", row)[4])  # | example | space | optimum | GII | ...
         result = optimize_study(load_study(EXAMPLES / f"{name}.toml"))
