@@ -237,7 +237,7 @@ def _pose_error(options, design, q, rotation, target_p, target_r, target_yaw, er
         wx, wy, wz = _log(_matmul(target_r, _transpose(r)))
     elif rotation == 1:
         turn = target_yaw - math.atan2(r[3], r[0])
-        wz = math.atan2(math.sin(turn), math.cos(turn))
+        wz = turn - 2.0 * math.pi * math.floor(turn / (2.0 * math.pi) + 0.5)  # in [-pi, pi)
     values = (ex, ey, ez, wx, wy, wz)
     position, angle = 0.0, 0.0
     for i in range(error.shape[0]):
