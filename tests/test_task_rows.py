@@ -235,6 +235,10 @@ def test_task_space_poses_refuse_rotation_rows_no_pose_coordinates_control():
         assert "task-space poses need the task's torque rows to be none, tau_z alone" in message
         assert "joint-space poses (poses = 'joint') take any rows" in message
         _scara(task=task)  # joint space: any rows
+    with pytest.raises(
+        ValueError, match=r"task \[v_x, w_x\]: .* rotation rows to be none, w_z alone .* got w_x;"
+    ):
+        _scara(task=["v_x", "w_x"], relation="velocity", poses="task", seed=SCARA_SEED)
 
 
 def test_the_scara_reaches_task_space_targets():

@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from ...numerics.scaling import Relation
 from ...numerics.validation import check_finite
 from ..base import ConfiguredModel, Coordinate
-from ..task_rows import FORCE_ROWS, NAMED_TASKS, TaskRows, read_task
+from ..task_rows import FORCE_ROWS, NAMED_TASKS, VELOCITY_ROWS, TaskRows, read_task
 
 __all__ = ["JOINT_ENTRIES", "LIMIT_TOLERANCE", "TASKS", "ChainJoint", "SerialChain", "widened"]
 
@@ -238,10 +238,13 @@ class SerialChain(ConfiguredModel):
         self.joints = tuple(_joint(entry, k) for k, entry in enumerate(joints))
         self.tool = _point(tool, "tool")
         task = self.task_rows
+        family = VELOCITY_ROWS if velocity else FORCE_ROWS
+        label = task.name or "[" + ", ".join(family[r] for r in task.rows) + "]"
+        self._task_label = label
         if torque_point is not None and not task.has_torques:
             raise ValueError(
                 f"torque_point needs a task with a torque row (tau_x, tau_y or tau_z; 'spatial' or "
-                f"'planar'), got task {task.label}"
+                f"'planar'), got task {label}"
             )
         self.torque_point = None if torque_point is None else _point(torque_point, "torque_point")
         design = self._design_coordinates()
@@ -255,14 +258,15 @@ class SerialChain(ConfiguredModel):
             if len(self.joints) < len(task.rows):
                 raise ValueError(
                     f"task-space poses need at least as many joints as task coordinates: {len(self.joints)} "
-                    f"joints for the {len(task.rows)} of task {task.label}"
+                    f"joints for the {len(task.rows)} of task {label}"
                 )
             if task.task_space_rotation is None:
-                kept = ", ".join(FORCE_ROWS[r] for r in task.pose_rows if r >= 3)
+                kept = ", ".join(family[r] for r in task.pose_rows if r >= 3)
                 raise ValueError(
-                    f"task {task.label}: task-space poses need the task's torque rows to be none, "
-                    f"tau_z alone (the pose's yaw) or all three tau_x tau_y tau_z (roll pitch yaw), "
-                    f"got {kept}; joint-space poses (poses = 'joint') take any rows"
+                    f"task {label}: task-space poses need the task's {'rotation' if velocity else 'torque'} "
+                    f"rows to be none, {family[5]} alone (the pose's yaw) or all three "
+                    f"{' '.join(family[3:])} (roll pitch yaw), got {kept}; joint-space poses "
+                    f"(poses = 'joint') take any rows"
                 )
             if seed is None:
                 raise ValueError(
@@ -372,7 +376,7 @@ class SerialChain(ConfiguredModel):
 
     def __repr__(self) -> str:
         kinds = "".join(j.type for j in self.joints)
-        return f"{type(self).__name__}({kinds}, task={self.task_rows.label!r})"
+        return f"{type(self).__name__}({kinds}, task={self._task_label!r})"
 
     # -- the table -----------------------------------------------------------------
     def _encode(self) -> tuple[NDArray[np.float64], NDArray[np.int64]]:
