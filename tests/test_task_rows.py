@@ -119,7 +119,21 @@ def test_the_scaras_rows_are_the_spatial_jacobians_rows_in_the_tasks_order():
     full = _scara().jacobian(SCARA_DESIGN, q)
     spatial, _ = _scara().design_matrix(SCARA_DESIGN, q)
     np.testing.assert_array_equal(spatial, full)
-    for task in (SCARA_TASK, ["tau_z", "f_x", "f_z", "f_y"], ["f_z", "tau_x"], ["tau_y", "tau_x", "f_y"]):
+    reversed_spatial = [
+        "tau_z",
+        "tau_y",
+        "tau_x",
+        "f_z",
+        "f_y",
+        "f_x",
+    ]  # (six rows: the kernel's in-place path)
+    for task in (
+        SCARA_TASK,
+        ["tau_z", "f_x", "f_z", "f_y"],
+        ["f_z", "tau_x"],
+        ["tau_y", "tau_x", "f_y"],
+        reversed_spatial,
+    ):
         chain = _scara(task=task)
         rows = list(chain.task_rows.rows)
         matrix, valid = chain.design_matrix(SCARA_DESIGN, q)
@@ -222,6 +236,10 @@ def test_a_urdf_arm_with_a_list_task():
     assert valid.all()
     np.testing.assert_array_equal(matrix, spatial[:, [3, 2, 0, 5]])
     check_model(chain, np.zeros((1, 0)), q)
+    reversed_spatial = UrdfChain(
+        arm, "base_link", "flange", task=["tau_z", "tau_y", "tau_x", "f_z", "f_y", "f_x"]
+    )
+    check_model(reversed_spatial, np.zeros((1, 0)), q)
     planar = UrdfChain(HERE / "data" / "planar_rrr.urdf", "base", "tip", task=["tau_z", "f_y"])
     check_model(planar, np.zeros((1, 0)), np.array([[30.0, -60.0, 20.0], [0.0, 45.0, 90.0]]))
 
