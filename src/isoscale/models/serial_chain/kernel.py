@@ -81,7 +81,9 @@ def _chain(options, design, q, tx, ty, tz, out, write):
     """
     n = int(options[0])
     modified = options[1] == 1.0
-    work = out if (out.shape[0] == 6 or not write) else np.empty((6, n))
+    rows = _rows(options, _ROWS)
+    layout = _layout(rows, out.shape[0])
+    work = out if (layout == 0 or not write) else np.empty((6, n))
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     for k in range(n):
@@ -125,8 +127,6 @@ def _chain(options, design, q, tx, ty, tz, out, write):
     )
     if write:
         cx, cy, cz = c
-        rows = _rows(options, _ROWS)
-        layout = _layout(rows, out.shape[0])
         for k in range(n):
             _column(work, k, options[_HEAD + _PER_JOINT * k] == 0.0, cx, cy, cz, rows, layout, out)
     return r, c
@@ -147,10 +147,10 @@ def _column(work, k, revolute, cx, cy, cz, rows, layout, out):
     else:
         vx, vy, vz = zx, zy, zz
         wx, wy, wz = 0.0, 0.0, 0.0
-    if layout == 3:
-        values = (vx, vy, vz, wx, wy, wz)
+    if layout == 3:  # (work is not out: the column's six entries go there first)
+        work[0, k], work[1, k], work[2, k], work[3, k], work[4, k], work[5, k] = vx, vy, vz, wx, wy, wz
         for i in range(out.shape[0]):
-            out[i, k] = values[rows[i]]
+            out[i, k] = work[rows[i], k]
         return
     out[0, k], out[1, k] = vx, vy
     if layout == 0:
@@ -484,7 +484,9 @@ def urdf_chain(design, pose, options, out):
     """
     n = int(options[0])
     columns = out.shape[1]
-    work = out if out.shape[0] == 6 else np.empty((6, columns))
+    rows = _rows(options, 5)
+    layout = _layout(rows, out.shape[0])
+    work = out if layout == 0 else np.empty((6, columns))
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
     px, py, pz = 0.0, 0.0, 0.0
     column = 0
@@ -545,8 +547,6 @@ def urdf_chain(design, pose, options, out):
         py + r10 * tx + r11 * ty + r12 * tz,
         pz + r20 * tx + r21 * ty + r22 * tz,
     )
-    rows = _rows(options, 5)
-    layout = _layout(rows, out.shape[0])
     column = 0
     for k in range(n):
         kind = options[_URDF_HEAD + _URDF_RECORD * k]
