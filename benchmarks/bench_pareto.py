@@ -26,8 +26,9 @@ pymoo is a benchmark-only dependency: ``pip install -e ".[bench]"``.
 
 Usage::
 
-    python benchmarks/bench_pareto.py            # the examples' grids (about 10 minutes)
+    python benchmarks/bench_pareto.py            # the examples' grids (6 minutes idle, 12 on a loaded machine)
     python benchmarks/bench_pareto.py --quick    # coarser grids, fewer seeds: a smoke run
+    python benchmarks/bench_pareto.py --part single   # only the GII alone (about a minute)
 """
 
 from __future__ import annotations
@@ -71,6 +72,7 @@ PROBLEMS = {
 POPULATION = 100  # NSGA-II
 PSO_PARTICLES, PSO_ITERATIONS = 50, 10  # structdimsynth's default
 DIGITS = 9  # costs / max cost equal to this many digits are one cost
+TIE = 1e-12  # GIIs within this relative difference of the optimum's are the optimum
 
 
 def load(name: str, quick: bool) -> tuple[DesignProblem, str]:
@@ -254,9 +256,11 @@ def single_run(problem, algorithm, termination, seed, budget) -> tuple[int, floa
 def single_objective(name: str, problem: DesignProblem, seeds: int) -> list[str]:
     PairEvaluator(problem).load()
     result = optimize(problem)
+    intervals = getattr(result, "interval_evaluations", 0)
+    extra = f" (+ {intervals:,} interval)" if intervals else ""
     rows = [
         f"| {name} | `isoscale.optimize` ({result.method}) | {seeds} of {seeds} | 1 | "
-        f"{result.nfev:,} | {result.seconds:.2f} |"
+        f"{result.nfev:,}{extra} | {result.seconds:.2f} |"
     ]
     print(f"{name}: optimum GII {result.fun:.4f} at index {result.index}", flush=True)
     budget = PSO_PARTICLES * PSO_ITERATIONS
@@ -275,7 +279,9 @@ def single_objective(name: str, problem: DesignProblem, seeds: int) -> list[str]
         for seed in range(seeds):
             algorithm, termination = make()
             runs.append(single_run(problem, algorithm, termination, seed, budget))
-        hits = sum(index == result.index or gii == result.fun for index, gii, _, _ in runs)
+        # the optimum, or a design of equal GII (the Delta's designs of equal base_radius -
+        # platform_radius rate the same to rounding)
+        hits = sum(index == result.index or gii >= result.fun * (1 - TIE) for index, gii, _, _ in runs)
         rows.append(
             f"| {name} | {label} | {hits} of {seeds} | "
             f"{spread([gii / result.fun for _, gii, _, _ in runs], '.3f')} | "
@@ -288,16 +294,31 @@ def single_objective(name: str, problem: DesignProblem, seeds: int) -> list[str]
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="coarser grids, 2 seeds: a smoke run")
-    parser.add_argument("--seeds", type=int, default=None, help="NSGA-II seeds per budget (default 5)")
+    parser.add_argument("--seeds", type=int, default=None, help="NSGA-II seeds per budget (default 3)")
+    parser.add_argument(
+        "--part",
+        choices=["all", "front", "single"],
+        default="all",
+        help="the fronts against NSGA-II, the GII alone against the swarm and CMA-ES, or both",
+    )
     args = parser.parse_args()
-    seeds = args.seeds or (2 if args.quick else 5)
+    seeds = args.seeds or (2 if args.quick else 3)
     single_seeds = 3 if args.quick else 20
     print(f"Machine: {machine()}\n", flush=True)
     multi, single = [], []
     for name in PROBLEMS:
         problem, cost = load(name, args.quick)
-        multi += multi_objective(name, problem, cost, seeds)
-        single += single_objective(name, problem, single_seeds)
+        if args.part in ("all", "front"):
+            multi += multi_objective(name, problem, cost, seeds)
+        if args.part in ("all", "single"):
+            single += single_objective(name, problem, single_seeds)
+    if multi:
+        print_front_table(multi, seeds)
+    if single:
+        print_single_table(single, single_seeds)
+
+
+def print_front_table(multi: list[str], seeds: int) -> None:
     print(
         f"\nGII against cost: NSGA-II (population {POPULATION}), {seeds} seeds per budget, "
         "mean (min to max); hypervolume of (cost / max cost, GII) to (1, 0), then as a fraction "
@@ -309,6 +330,9 @@ def main() -> None:
         "non-dominated set |\n|---|---|---:|---:|---:|---:|---:|---:|---:|"
     )
     print("\n".join(multi))
+
+
+def print_single_table(single: list[str], single_seeds: int) -> None:
     print(f"\nThe GII alone: {single_seeds} seeds; GII reached / optimum's, mean (min to max)\n")
     print(
         "| problem | method | grid optimum found | GII / optimum | matrix evaluations | seconds |\n"
