@@ -33,6 +33,8 @@ __all__ = ["OBJECTIVES", "Objective", "Requirement", "objective_for", "requireme
 
 #: Every objective a problem may maximise: the GII and the indices of :mod:`isoscale.numerics.indices`.
 OBJECTIVES = ("gii", *INDICES)
+#: What a mean's bound adds to the running sum's value (local values lie in [0, 1]).
+_MEAN_MARGIN = 1e-12
 # Indices whose local value needs more than the extreme singular values: the whole matrix.
 _FROM_MATRICES = ("box_capability", "manipulability", "manipulability_root")
 
@@ -131,7 +133,9 @@ class Objective:
                 return np.where(b > 0, a / b, np.where(a > 0, np.inf, 0.0))
         if self.reduce == "min":
             return a
-        return np.maximum(1.0 + a / n_poses, 0.0)
+        # (A margin of 1e-12 over the rounding of the running sum: the bound never falls below
+        # the mean as the values' own mean computes it.)
+        return np.where(a == -np.inf, 0.0, np.maximum(1.0 + a / n_poses, 0.0) + _MEAN_MARGIN)
 
     def dead(self, a: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Designs already proved infeasible (their state's bound is 0 whatever comes)."""

@@ -68,6 +68,8 @@ _PREPASS_FRACTION = 1 / 256
 _MAX_PROBE_POSES = 8
 # At most this many new poses tighten the survivors per round.
 _MAX_NEW_POSES = 4
+# Survivors taken through every pose at a time, for a mean (see CullingEngine._through_every_pose).
+_THROUGH_BLOCK = 4096
 
 
 @dataclass(frozen=True)
@@ -271,6 +273,9 @@ class CullingEngine:
         state.survivors.append(int(designs.size))
         applied = dict.fromkeys(probes)  # in order of application: the best bounds first
         self._notify(state)
+        if evaluator.objective.reduce == "mean":
+            self._through_every_pose(state, designs, upper, lower, applied)
+            return list(applied)
 
         while designs.size:
             state.iterations += 1
@@ -306,6 +311,45 @@ class CullingEngine:
             self._status(problem.size - designs.size, designs.size, best)
             self._notify(state)
         return list(applied)
+
+    def _through_every_pose(
+        self,
+        state: RunState,
+        designs: NDArray[np.int64],
+        upper: NDArray[np.float64],
+        lower: NDArray[np.float64],
+        applied: dict[int, None],
+    ) -> None:
+        """The survivors of the first pass taken through every other pose, most promising first.
+
+        A mean's bound (:mod:`isoscale.objectives`) prunes only once most poses are seen, so
+        rounds of candidates would cost more than exhaustive search: each survivor instead sees
+        each remaining pose once, stopping as soon as it cannot beat the incumbent; one that
+        sees them all may beat it and is rated over the whole workspace.
+        """
+        evaluator = self.evaluator
+        rest = np.array([p for p in range(self.problem.workspace.size) if p not in applied], dtype=np.int64)
+        order = np.argsort(-evaluator.bound(upper, lower), kind="stable")
+        designs, upper, lower = designs[order], upper[order], lower[order]
+        for start in range(0, designs.size, _THROUGH_BLOCK):
+            state.iterations += 1
+            best = state.incumbent
+            block = slice(start, start + _THROUGH_BLOCK)
+            chunk, low, high = designs[block], upper[block], lower[block]
+            evaluator.tighten(chunk, rest, low, high, self._early_exit(best))
+            winners = np.sort(chunk[may_beat(chunk, evaluator.bound(low, high), best)])
+            if winners.size:
+                scores, values = evaluator.over_workspace(winners)
+                state.candidates += winners.size
+                for k, index in enumerate(winners.tolist()):
+                    state.offer(float(scores.value[k]), index, values.row(k, index))
+            state.survivors.append(int(designs.size - start - chunk.size))
+            self._status(
+                self.problem.size - designs.size + start + chunk.size,
+                designs.size - start - chunk.size,
+                state.incumbent,
+            )
+            self._notify(state)
 
     # -- pieces ------------------------------------------------------------------------
     def _notify(self, state: RunState) -> None:
