@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 
 from bench_culling import WORKSPACE  # this script's folder is on the path
-from common import machine
+from common import exhaustive_seconds, machine
 
 from isoscale import DesignProblem
 from isoscale.grids import Axis
@@ -75,6 +75,8 @@ def main() -> None:
     print(header)
     print(rule)
     print("\n".join(rows))
+    print()
+    exhaustive_seconds(problem("gci", args.quick), 20_000)  # what Culling of the GCI compares with
 
 
 if __name__ == "__main__":

@@ -442,3 +442,15 @@ def test_repeats_are_counted_exactly_as_numpy_unique_counts_them(rng):
         poses[rng.random(poses.shape) < 0.2] *= -1.0  # -0.0 is the pose 0.0
         assert _repeats(poses) == count - np.unique(poses + 0.0, axis=0).shape[0]
     assert PoseList(["x"], [[0.0], [-0.0]]).duplicates == 1
+
+
+def test_the_scara_cycle_example_is_the_exhaustive_optimum():
+    from isoscale import load_study
+    from isoscale.optimizers import cull, exhaustive_search
+
+    study = load_study(Path(__file__).resolve().parents[1] / "examples" / "scara-pick-and-place.toml")
+    problem = study.problem()
+    assert problem.workspace.size == 33 and problem.workspace.duplicates == 9
+    culled, exhaustive = cull(problem), exhaustive_search(problem)
+    assert (culled.index, culled.fun) == (exhaustive.index, exhaustive.fun)
+    assert culled.x == {"a1": 1.2, "a2": 1.15, "t2": 130.0}

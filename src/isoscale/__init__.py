@@ -22,7 +22,7 @@ from ._version import __version__ as __version__  # re-exported: isoscale.__vers
 
 if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports each on first use
     from .certification import Certificate, certify_gii
-    from .constraints import Constraint
+    from .constraints import Constraint, Expression
     from .evaluation import DesignEvaluation, RatedDesign, design_isotropy, evaluate_design
     from .grids import Axis, Grid, PoseList
     from .models import Coordinate, Model, get_model, model_factory, model_names, register_model
@@ -48,7 +48,9 @@ if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports eac
         exhaustive_search,
         optimize,
     )
+    from .optimizers.pareto import ParetoResult, pareto
     from .problem import DesignProblem
+    from .sizing import ActuatorSizing, actuator_sizing
     from .studies import Study, StudyError, load_study
 
 # Each public name and the module it lives in (the same as the TYPE_CHECKING block above).
@@ -56,6 +58,7 @@ _MODULES = {
     "Certificate": ".certification",
     "certify_gii": ".certification",
     "Constraint": ".constraints",
+    "Expression": ".constraints",
     "DesignEvaluation": ".evaluation",
     "RatedDesign": ".evaluation",
     "design_isotropy": ".evaluation",
@@ -89,13 +92,18 @@ _MODULES = {
     "cull": ".optimizers",
     "exhaustive_search": ".optimizers",
     "optimize": ".optimizers",
+    "ParetoResult": ".optimizers.pareto",
+    "pareto": ".optimizers.pareto",
     "DesignProblem": ".problem",
+    "ActuatorSizing": ".sizing",
+    "actuator_sizing": ".sizing",
     "Study": ".studies",
     "StudyError": ".studies",
     "load_study": ".studies",
 }
 
 __all__ = [
+    "ActuatorSizing",
     "Axis",
     "CellCulling",
     "Certificate",
@@ -105,17 +113,20 @@ __all__ = [
     "DesignEvaluation",
     "DesignProblem",
     "ExhaustiveSearch",
+    "Expression",
     "GlobalIsotropy",
     "Grid",
     "IntermediateResult",
     "MechanismGeometry",
     "Model",
     "OptimizeResult",
+    "ParetoResult",
     "PoseList",
     "RatedDesign",
     "Relation",
     "Study",
     "StudyError",
+    "actuator_sizing",
     "cell_culling",
     "certify_gii",
     "cull",
@@ -132,6 +143,7 @@ __all__ = [
     "model_names",
     "normalized_matrix",
     "optimize",
+    "pareto",
     "planar_rotation",
     "register_model",
     "task_rotation",

@@ -69,7 +69,7 @@ _MAX_PROBE_POSES = 8
 # At most this many new poses tighten the survivors per round.
 _MAX_NEW_POSES = 4
 # Survivors taken through every pose at a time, for a mean (see CullingEngine._through_every_pose).
-_THROUGH_BLOCK = 4096
+_THROUGH_BLOCK = 1 << 15
 
 
 @dataclass(frozen=True)

@@ -60,8 +60,14 @@ def plot_pareto_front(
         for k in sorted(spread):
             point = front[k]
             text = format_values({name: point.params[name] for name in shown}, ".3g")
+            last = k == len(front) - 1  # (the optimum's label to its left, inside the axes)
             ax.annotate(
-                text, (point.cost, point.gii), textcoords="offset points", xytext=(6, -10), fontsize=7
+                text,
+                (point.cost, point.gii),
+                textcoords="offset points",
+                xytext=(-8, -14) if last else (6, -10),
+                ha="right" if last else "left",
+                fontsize=7,
             )
     ax.set_xlabel(cost_label or f"cost: {result.cost}")
     ax.set_ylabel("GII")
