@@ -65,7 +65,8 @@ def main() -> None:
         rows.append(
             f"| {name} | {result.fun:.4f} | {design} | {100 * result.evaluation_fraction:.3f} % | "
             f"{result.nfev / baseline.nfev:.1f} x | {result.search_seconds:.2f} | "
-            f"{result.search_seconds / baseline.search_seconds:.1f} x |" + (f" {agrees} |" if args.quick else "")
+            f"{result.search_seconds / baseline.search_seconds:.1f} x |"
+            + (f" {agrees} |" if args.quick else "")
         )
     header = "| objective | value | optimum | evaluations | vs GII | seconds | vs GII |"
     rule = "|---|---:|---|---:|---:|---:|---:|"
