@@ -43,12 +43,13 @@ def test_capability_actuators_to_task_by_brute_force(n, m, relation):
     assert deliverable.min() == pytest.approx(c, rel=2e-3 if n > 2 else 1e-9)
 
 
-@pytest.mark.parametrize(("n", "m"), [(2, 2), (3, 3), (3, 2), (2, 4)])
-@pytest.mark.parametrize("relation", [Relation.SERIAL, Relation.MASS])
-def test_capability_task_to_actuators_by_brute_force(n, m, relation):
+@pytest.mark.parametrize(
+    ("relation", "n", "m"),
+    [(Relation.SERIAL, n, m) for n, m in [(2, 2), (3, 3), (3, 2), (2, 4)]]
+    + [(Relation.MASS, n, n) for n in (2, 3)],  # (a mass matrix is square)
+)
+def test_capability_task_to_actuators_by_brute_force(relation, n, m):
     # The matrix (rows: actuators) maps a demand d to the actuator percentages A d.
-    if relation is Relation.MASS and n != m:
-        pytest.skip("a mass matrix is square")
     rng = np.random.default_rng(n * 10 + m)
     a = rng.normal(size=(m, n))
     d = directions(n, rng)
