@@ -105,6 +105,14 @@ class _Formula:
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.text!r})"
 
+    def _value(self, values: Mapping[str, ArrayLike]) -> Any:
+        """The formula at ``values`` (arrays broadcast), every parameter it names given."""
+        missing = self.names - set(values)
+        if missing:
+            raise ValueError(f"{self.what} {shown(self.text)} needs values for {sorted(missing)}")
+        with np.errstate(all="ignore"):
+            return self._evaluate(self._tree, values)[0]
+
     def _check(self, node: ast.AST, used: set[str], depth: int) -> None:
         if depth > MAX_DEPTH:
             raise ValueError(f"{self.what} {self.text[:40]!r}: nested more than {MAX_DEPTH} deep")
@@ -225,11 +233,7 @@ class Constraint(_Formula):
         values : mapping of str to array_like
             At least the parameters in :attr:`names`; arrays broadcast.
         """
-        missing = self.names - set(values)
-        if missing:
-            raise ValueError(f"constraint {shown(self.text)} needs values for {sorted(missing)}")
-        with np.errstate(all="ignore"):
-            return np.asarray(self._evaluate(self._tree, values)[0], dtype=bool)
+        return np.asarray(self._value(values), dtype=bool)
 
 
 class Expression(_Formula):
@@ -267,11 +271,7 @@ class Expression(_Formula):
         values : mapping of str to array_like
             At least the parameters in :attr:`names`; arrays broadcast.
         """
-        missing = self.names - set(values)
-        if missing:
-            raise ValueError(f"{self.what} {shown(self.text)} needs values for {sorted(missing)}")
-        with np.errstate(all="ignore"):
-            return np.asarray(self._evaluate(self._tree, values)[0], dtype=np.float64)
+        return np.asarray(self._value(values), dtype=np.float64)
 
 
 def _finite(scale: Any) -> Any:
