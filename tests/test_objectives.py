@@ -236,3 +236,74 @@ def test_bad_objective_or_requirement_in_a_study_exits_2(tmp_path, capsys, extra
 
     assert main(["validate", str(write_study(tmp_path, extra))]) == 2
     assert message in capsys.readouterr().err
+
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+#: A study of every built-in model (the mass matrix's from the paper's Table 1).
+EVERY_MODEL = [
+    "examples/fig5a.toml",
+    "examples/rpr.toml",
+    "src/isoscale/reproduction/studies/eq42.toml",
+    "src/isoscale/reproduction/studies/table1-light-i.toml",
+    "examples/puma-6r.toml",
+    "examples/redundant-7r.toml",
+    "examples/urdf-arm.toml",
+    "examples/tripod.toml",
+    "examples/hexapod.toml",
+    "examples/delta.toml",
+]
+
+
+def numpy_index(problem, name, indices):
+    """Each design's index value by NumPy's SVD of the normalised matrices (no optimiser code)."""
+    designs, actuators = problem.designs(indices)
+    s_j = actuators[:, :, None] * np.eye(actuators.shape[1])
+    matrices, valid = normalized_design_matrices(
+        problem.model, designs, problem.poses, problem.task_scaling, s_j
+    )
+    sigma = np.linalg.svd(matrices, compute_uv=False)
+    singular = np.any(sigma[..., -1] <= SINGULAR_RTOL * sigma[..., 0], axis=-1)
+    if name == "gii":
+        with np.errstate(invalid="ignore", divide="ignore"):  # (an unreachable pose: zeros)
+            values = np.where(valid.all(-1), sigma[..., -1].min(-1) / sigma[..., 0].max(-1), 0.0)
+    else:
+        values = global_index(name, matrices, problem.model.relation, valid)
+    return np.where(singular, 0.0, values)
+
+
+@pytest.mark.parametrize("path", EVERY_MODEL, ids=lambda p: p.rsplit("/", 1)[-1])
+def test_every_index_of_every_model_against_numpy(path):
+    import dataclasses
+
+    from isoscale.optimizers.evaluator import PairEvaluator
+    from isoscale.studies import load_study
+
+    study = load_study(ROOT / path)
+    rng = np.random.default_rng(0)
+    size = study.problem().size
+    indices = np.sort(rng.choice(size, size=min(size, 12), replace=False))
+    for name in OBJECTIVES:
+        problem = dataclasses.replace(study, objective=name).problem()
+        values = PairEvaluator(problem).over_workspace(indices)[0].value
+        reference = numpy_index(problem, name, indices)
+        assert (values > 0).any(), f"{path}: no feasible design among the sample"
+        # (Task-space poses go through the inverse kinematics: both paths agree to its tolerance.)
+        np.testing.assert_allclose(values, reference, rtol=1e-7, atol=1e-12, err_msg=f"{path}: {name}")
+
+
+@pytest.mark.parametrize("name", ["worst_isotropy", "gci"])
+def test_other_objectives_by_blocks_and_a_resumed_checkpoint(tmp_path, name):
+    import json
+
+    problem = planar_3rpr(name, {"capability": ">= 0.035"})
+    reference = exhaustive_search(problem)
+    path = tmp_path / "run.json"
+    first = cull(problem, checkpoint=path, block_size=50)
+    resumed = cull(problem, checkpoint=path, block_size=50)
+    assert (first.index, first.fun) == (resumed.index, resumed.fun) == (reference.index, reference.fun)
+    assert resumed.resumed == resumed.blocks > 1
+    # The checkpoint of another objective (or without the requirement) is refused, not reused.
+    other = planar_3rpr("gii", {"capability": ">= 0.035"})
+    with pytest.raises(ValueError, match="belongs to another run"):
+        cull(other, checkpoint=path, block_size=50)
+    assert json.loads(path.read_text())["format"] == "isoscale-checkpoint"

@@ -99,3 +99,28 @@ def test_an_unreachable_pose_needs_no_finite_scale():
     sizing = actuator_sizing(problem, 0)
     assert (sizing.capability, sizing.box_capability, sizing.worst_pose) == (0.0, 0.0, -1)
     assert sizing.as_dict()["actuator_scale"] is None
+
+
+def test_a_hexapod_sized_by_sampling_its_six_dimensional_demands():
+    # Spatial: the hexapod's legs must hold every wrench of the S_T ellipsoid at every pose.
+    # Sampled demands never need more than the sized maxima, and the hardest demand at the
+    # worst pose (constructed: along the row of the leg it loads most) needs exactly them.
+    from pathlib import Path
+
+    from isoscale.studies import load_study
+
+    study = load_study(Path(__file__).resolve().parents[1] / "examples" / "hexapod.toml")
+    problem = study.problem()
+    index = problem.size // 2
+    sizing = actuator_sizing(problem, index)
+    assert 0 < sizing.capability <= sizing.box_capability
+    sampled = worst_effort(problem, index, sizing.needed)
+    assert 0.9 < sampled <= 1 + 1e-12  # (100,000s of samples on a 5-sphere come near, not onto, the worst)
+    design, _ = problem.designs(np.array([index]))
+    raw, _ = problem.model.design_matrix(design[0], problem.poses[sizing.worst_pose])
+    s_t, _ = problem.scalings(index)
+    limits = np.array([sizing.needed[c.name] for c in problem.model.actuator_coordinates])
+    efforts = np.linalg.solve(raw.T, s_t) / limits[:, None]  # tau = J^-T f, f = S_T d, per maximum
+    leg = int(np.argmax(np.linalg.norm(efforts, axis=1)))
+    hardest = efforts[leg] / np.linalg.norm(efforts[leg])
+    assert np.abs(efforts @ hardest).max() == pytest.approx(1.0, rel=1e-9)
