@@ -307,3 +307,61 @@ def test_other_objectives_by_blocks_and_a_resumed_checkpoint(tmp_path, name):
     with pytest.raises(ValueError, match="belongs to another run"):
         cull(other, checkpoint=path, block_size=50)
     assert json.loads(path.read_text())["format"] == "isoscale-checkpoint"
+
+
+@pytest.fixture
+def user_index():
+    from isoscale.numerics.indices import INDICES
+
+    yield "isotropy_squared"
+    INDICES.pop("isotropy_squared", None)
+
+
+def test_a_registered_index_is_an_objective_and_a_requirement(user_index):
+    from isoscale.numerics.indices import register_index
+
+    register_index(
+        user_index, lambda sigma: (sigma[..., -1] / sigma[..., 0]) ** 2, "(sigma_min / sigma_max)^2"
+    )
+    squared, worst = cull(planar_3rpr(user_index)), cull(planar_3rpr("worst_isotropy"))
+    # A monotone function of the local isotropy: the same design, its value squared.
+    assert squared.index == worst.index and squared.fun == pytest.approx(worst.fun**2, rel=1e-12)
+    assert squared.index == exhaustive_search(planar_3rpr(user_index)).index
+    required = cull(planar_3rpr("gii", {user_index: f">= {worst.fun**2 * 0.99}"}))
+    assert (
+        required.index
+        == exhaustive_search(planar_3rpr("gii", {user_index: f">= {worst.fun**2 * 0.99}"})).index
+    )
+
+
+def test_an_installed_index_is_loaded_by_its_entry_point(user_index, monkeypatch):
+    import importlib.metadata
+
+    loaded = []
+
+    class Point:
+        name, value = user_index, "someone_else.indices:squared"
+
+        def load(self):
+            loaded.append(self.name)
+            return lambda sigma: (sigma[..., -1] / sigma[..., 0]) ** 2
+
+    def entry_points(group):
+        return [Point()] if group == "isoscale.indices" else []
+
+    monkeypatch.setattr(importlib.metadata, "entry_points", entry_points)
+    result = cull(planar_3rpr(user_index))
+    assert loaded == [user_index] and result.objective == user_index
+    with pytest.raises(ValueError, match="objective must be one of"):
+        planar_3rpr("not_installed_anywhere")
+
+
+def test_register_index_refuses_built_in_and_bad_names():
+    from isoscale.numerics.indices import register_index
+
+    with pytest.raises(ValueError, match="built in"):
+        register_index("gci", lambda sigma: sigma[..., 0])
+    with pytest.raises(ValueError, match="identifier other than 'gii'"):
+        register_index("gii", lambda sigma: sigma[..., 0])
+    with pytest.raises(ValueError, match="identifier"):
+        register_index("my index", lambda sigma: sigma[..., 0])

@@ -25,18 +25,19 @@ from numpy.typing import NDArray
 
 from .constraints import RELATIVE_TOLERANCE
 from .formatting import shown
-from .numerics.indices import INDICES
+from .numerics.indices import INDICES, find_index
 from .numerics.isotropy import SINGULAR_RTOL, local_isotropy
 from .numerics.scaling import Relation
 
 __all__ = ["OBJECTIVES", "Objective", "Requirement", "objective_for", "requirement_for"]
 
-#: Every objective a problem may maximise: the GII and the indices of :mod:`isoscale.numerics.indices`.
+#: The built-in objectives: the GII and the indices of :mod:`isoscale.numerics.indices` (a user's
+#: registered index is one too, see :func:`~isoscale.numerics.indices.register_index`).
 OBJECTIVES = ("gii", *INDICES)
+# Objectives whose local value comes from the extreme singular values alone (the others: the matrix).
+_FROM_EXTREMES = ("gii", "gci", "worst_isotropy", "capability")
 #: What a mean's bound adds to the running sum's value (local values lie in [0, 1]).
 _MEAN_MARGIN = 1e-12
-# Indices whose local value needs more than the extreme singular values: the whole matrix.
-_FROM_MATRICES = ("box_capability", "manipulability", "manipulability_root")
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ class Objective:
     @property
     def needs_matrices(self) -> bool:
         """Whether the local value needs the whole normalised matrix, not only its extreme singular values."""
-        return self.name in _FROM_MATRICES
+        return self.name not in _FROM_EXTREMES
 
     def local(
         self,
@@ -95,7 +96,9 @@ class Objective:
                 return 1.0 / sigma_max
         if matrices is None:
             raise ValueError(f"objective {self.name!r} needs the normalised matrices")
-        return INDICES[self.name].local(matrices, self.relation)
+        return find_index(self.name).local(
+            matrices, self.relation
+        )  # (a worker loads an installed index here)
 
     def start(self, count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The bound state of ``count`` designs before any pose: ``(a, b)``, each shape (count,)."""
@@ -179,9 +182,12 @@ class Objective:
 
 def objective_for(name: str, relation: Relation, task_size: int, actuator_size: int) -> Objective:
     """The objective ``name`` (a key of :data:`OBJECTIVES`) of a model of ``relation`` and sizes."""
-    if name not in OBJECTIVES:
-        raise ValueError(f"objective must be one of {list(OBJECTIVES)}, got {name!r}")
-    reduce: Literal["gii", "min", "mean"] = "gii" if name == "gii" else INDICES[name].reduce
+    if name != "gii":
+        try:
+            index = find_index(name)
+        except ValueError:
+            raise ValueError(f"objective must be one of {['gii', *INDICES]}, got {shown(name)}") from None
+    reduce: Literal["gii", "min", "mean"] = "gii" if name == "gii" else index.reduce
     return Objective(name, reduce, Relation(relation), task_size, actuator_size)
 
 
@@ -233,8 +239,11 @@ def requirement_for(
     ValueError
         Naming the index: an unknown index, a rule that is not ``>= number`` or ``<= number``.
     """
-    if name not in INDICES and name != "gii":
-        raise ValueError(f"requirement on {name!r}: the indices are {list(OBJECTIVES)}")
+    if name != "gii":
+        try:
+            find_index(name)
+        except ValueError:
+            raise ValueError(f"requirement on {shown(name)}: the indices are {['gii', *INDICES]}") from None
     text = rule.strip() if isinstance(rule, str) else None
     operator = text[:2] if text is not None else None
     try:

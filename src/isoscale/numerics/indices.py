@@ -60,13 +60,16 @@ from .scaling import Relation
 from .validation import check_finite
 
 __all__ = [
+    "INDEX_ENTRY_POINT_GROUP",
     "INDICES",
     "Index",
     "box_capability",
     "capability",
+    "find_index",
     "global_index",
     "local_index",
     "manipulability",
+    "register_index",
     "singular_values",
 ]
 
@@ -248,6 +251,71 @@ INDICES: dict[str, Index] = {
         ),
     )
 }
+#: The built-in indices' names (a user's may not take one).
+_BUILT_IN = frozenset(INDICES)
+
+
+#: The entry-point group under which installed packages register their own indices.
+INDEX_ENTRY_POINT_GROUP = "isoscale.indices"
+
+
+def register_index(
+    name: str, function: Callable[[NDArray[np.float64]], ArrayLike], description: str = ""
+) -> None:
+    """Register a user's index: a function of the singular values at one pose.
+
+    The index of a design is its least local value over the workspace (so Culling stays exact:
+    its bound is the least value seen). A study file names it by ``name`` (``[optimizer]
+    objective``, ``[requirements]``); code is registered here or by an installed package's entry
+    point (group :data:`INDEX_ENTRY_POINT_GROUP`, loaded when a study names it), never read from
+    a study file.
+
+    Parameters
+    ----------
+    name : str
+        An identifier, not a built-in index's name.
+    function : callable
+        ``function(sigma)`` with ``sigma`` of shape (..., k), the singular values of the
+        normalised matrices in descending order, returning the local values, shape (...).
+    description : str
+        One line for listings: its formula and source.
+    """
+    if not isinstance(name, str) or not name.isidentifier() or name == "gii":
+        raise ValueError(f"an index's name must be an identifier other than 'gii', got {name!r}")
+    if name in _BUILT_IN:
+        raise ValueError(f"index {name!r} is built in; choose another name")
+    if not callable(function):
+        raise ValueError(f"index {name!r} needs a function of the singular values, got {function!r}")
+
+    def local(matrices: NDArray[np.float64], relation: Relation) -> NDArray[np.float64]:
+        values = np.asarray(function(singular_values(matrices)), dtype=np.float64)
+        if values.shape != matrices.shape[:-2]:
+            raise ValueError(
+                f"index {name!r} must give one value per matrix, shape {matrices.shape[:-2]}, got {values.shape}"
+            )
+        return np.where(np.isfinite(values), values, 0.0)
+
+    INDICES[name] = Index(name, local, "min", description or f"a user's index ({name})")
+
+
+def find_index(name: str) -> Index:
+    """The index ``name``: built in, registered, or registered by an installed package's entry point.
+
+    Raises
+    ------
+    ValueError
+        Naming the known indices when none has that name.
+    """
+    if name not in INDICES:
+        from importlib.metadata import entry_points  # (only for a name not known yet)
+
+        for point in entry_points(group=INDEX_ENTRY_POINT_GROUP):
+            if point.name == name:
+                register_index(name, point.load(), f"{point.value} (installed)")
+                break
+    if name not in INDICES:
+        raise ValueError(f"index must be one of {['gii', *INDICES]}, got {name!r}")
+    return INDICES[name]
 
 
 def local_index(name: str, matrices: ArrayLike, relation: Relation | str) -> NDArray[np.float64]:
@@ -263,9 +331,7 @@ def local_index(name: str, matrices: ArrayLike, relation: Relation | str) -> NDA
     -------
     ndarray, shape (...)
     """
-    if name not in INDICES:
-        raise ValueError(f"index must be one of {sorted(INDICES)}, got {name!r}")
-    return INDICES[name].local(check_finite(matrices, "matrices", ndim=2), Relation(relation))
+    return find_index(name).local(check_finite(matrices, "matrices", ndim=2), Relation(relation))
 
 
 def global_index(
@@ -292,5 +358,5 @@ def global_index(
     valid = np.ones(values.shape, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
     if valid.shape != values.shape:
         raise ValueError(f"valid must have shape {values.shape}, got {valid.shape}")
-    reduced = values.min(axis=-1) if INDICES[name].reduce == "min" else values.mean(axis=-1)
+    reduced = values.min(axis=-1) if find_index(name).reduce == "min" else values.mean(axis=-1)
     return np.where(valid.all(axis=-1), reduced, 0.0)

@@ -45,8 +45,8 @@ from ..grids import Axis, Grid, PoseList
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
 from ..models.ups_legs import NO_LIMIT
 from ..numerics.scaling import task_rotation
-from ..numerics.validation import check_choice, check_name, did_you_mean
-from ..objectives import OBJECTIVES, requirement_for
+from ..numerics.validation import check_name, did_you_mean
+from ..objectives import objective_for, requirement_for
 from ..optimizers import check_method
 from ..problem import DesignProblem
 from .units import StudyUnits, save_answers
@@ -497,7 +497,7 @@ def _parse(data: dict[str, Any], source: str, folder: Path | None, import_module
         raise StudyError(str(error)) from None
     objective = optimizer.get("objective", "gii")
     with _at("optimizer.objective"):
-        check_choice(objective, OBJECTIVES, "optimizer.objective")
+        objective_for(objective, model.relation, len(model.task_coordinates), len(model.actuator_coordinates))
     requirements = _table(data, "requirements", required=False)
     sizes = (model.relation, len(model.task_coordinates), len(model.actuator_coordinates))
     for name, rule in requirements.items():
