@@ -187,7 +187,7 @@ def nsga2_run(problem, costs, front, budget_designs, seed) -> Run:
     keep = non_dominated(cost, gii)
     index, cost, gii = index[keep], cost[keep], gii[keep]
     front_index = np.array([p.index for p in front])
-    front_key = {(round(costs[p.index], DIGITS), p.gii) for p in front}
+    front_key = {(round(costs[p.index], DIGITS), p.value) for p in front}
     ours = {(round(c, DIGITS), g) for c, g in zip(cost, gii, strict=True)}
     return Run(
         seconds=seconds,
@@ -213,7 +213,7 @@ def multi_objective(name: str, problem: DesignProblem, cost_text: str, seeds: in
     PairEvaluator(problem).load()  # compile or load from the cache before timing
     exact = pareto(problem, cost_text)
     front_cost = np.array([costs[p.index] for p in exact.front])
-    front_gii = np.array([p.gii for p in exact.front])
+    front_gii = np.array([p.value for p in exact.front])
     exact_hv = hypervolume(front_cost, front_gii)
     n_poses = problem.workspace.size
     print(

@@ -18,7 +18,7 @@ def front_by_definition(problem, cost):
     from isoscale.constraints import Expression
 
     indices = np.arange(problem.size)
-    gii = PairEvaluator(problem).global_isotropy(indices).gii
+    gii = PairEvaluator(problem).over_workspace(indices)[0].value  # (the problem's objective)
     costs = design_costs(problem, Expression(cost), indices)
     allowed = problem.satisfies_constraints(indices) & (gii > 0)
     front = []
@@ -31,7 +31,7 @@ def front_by_definition(problem, cost):
     return sorted(front, key=lambda d: (costs[d], d)), gii, costs
 
 
-def fig5a_like(rng, constraints=()):
+def fig5a_like(rng, constraints=(), objective="gii"):
     def values(low, high, n):
         return np.sort(rng.choice(np.arange(low, high, 0.25), n, replace=False))
 
@@ -50,6 +50,7 @@ def fig5a_like(rng, constraints=()):
         rotation=30,
         fixed={"l4": 20.0},
         constraints=constraints,
+        objective=objective,
     )
 
 
@@ -78,10 +79,10 @@ def test_front_equals_the_definition_3rpr(seed, cost):
     expected, gii, costs = front_by_definition(problem, cost)
     assert [p.index for p in result.front] == expected
     for point in result.front:
-        assert point.gii == gii[point.index] and point.cost == costs[point.index]
+        assert point.value == gii[point.index] and point.cost == costs[point.index]
         assert point.params == problem.params(point.index)
     assert np.all(np.diff([p.cost for p in result.front]) > 0)
-    assert np.all(np.diff([p.gii for p in result.front]) > 0)
+    assert np.all(np.diff([p.value for p in result.front]) > 0)
     assert result.nfev < result.brute_force_evaluations
 
 
@@ -131,9 +132,9 @@ def test_the_front_picture_shows_the_front_and_the_optimum():
         ax = plots.plot_pareto_front(result, labels=3)
     (front,) = [line for line in ax.get_lines() if line.get_gid() == "pareto-front"]
     np.testing.assert_array_equal(front.get_xdata(), [p.cost for p in result.front])
-    np.testing.assert_array_equal(front.get_ydata(), [p.gii for p in result.front])
+    np.testing.assert_array_equal(front.get_ydata(), [p.value for p in result.front])
     (optimum,) = [line for line in ax.get_lines() if line.get_gid() == "pareto-optimum"]
-    assert (optimum.get_xdata()[0], optimum.get_ydata()[0]) == (result.front[-1].cost, result.front[-1].gii)
+    assert (optimum.get_xdata()[0], optimum.get_ydata()[0]) == (result.front[-1].cost, result.front[-1].value)
     assert len(ax.texts) == min(3, len(result.front))
     assert ax.get_xlabel() == "cost: l1 + l2 + l3"
 
@@ -180,7 +181,8 @@ rotation = 30
     assert code == 0
     document = json.loads((tmp_path / "f.json").read_text())
     assert {"cost", "front", "nfev", "success", "study"} <= set(document)
-    assert {"index", "params", "cost", "gii"} == set(document["front"][0])
+    assert {"index", "params", "cost", "value"} == set(document["front"][0])
+    assert document["objective"] == "gii"
     assert (tmp_path / "pareto-front.png").stat().st_size > 0
     assert f"{len(document['front'])} designs on the front" in out
     # A cost naming an unknown parameter, or a comparison: bad input, exit 2, nothing written.
@@ -189,3 +191,12 @@ rotation = 30
     assert main(["pareto", str(study), "--cost", "l1 < 2"]) == 2
     assert main(["pareto", str(study), "--cost", "l1", "--json", str(study)]) == 2
     assert study.read_text().startswith('title = "small 3-RPR"')
+
+
+@pytest.mark.parametrize("objective", ["worst_isotropy", "gci", "capability"])
+def test_the_front_of_another_objective(objective):
+    problem = fig5a_like(np.random.default_rng(5), objective=objective)
+    result = pareto(problem, "l1 + l2 + l3")
+    expected, values, _ = front_by_definition(problem, "l1 + l2 + l3")
+    assert [p.index for p in result.front] == expected and result.objective == objective
+    assert [p.value for p in result.front] == [values[d] for d in expected]

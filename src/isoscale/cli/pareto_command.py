@@ -45,8 +45,9 @@ class ParetoCommand(Command):
         _header(study)
         print(f"  cost         {cost.text}")
         print(f"  front        {result.message}")
+        label = "GII" if result.objective == "gii" else result.objective
         for point in result.front:
-            print(f"  {point.cost:>12.6g}  GII {point.gii:.4f}  {study.format_values(point.params)}")
+            print(f"  {point.cost:>12.6g}  {label} {point.value:.4f}  {study.format_values(point.params)}")
         share = result.nfev / max(result.brute_force_evaluations, 1)
         print(
             f"  search       {result.nfev:,} matrix evaluations ({100 * share:.3g} % of exhaustive search), "

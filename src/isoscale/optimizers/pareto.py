@@ -48,29 +48,31 @@ class ParetoPoint:
         The design by parameter name (design-space axes, then fixed values).
     cost : float
         The cost expression's value.
-    gii : float
-        Its GII over the workspace (eq. 4).
+    value : float
+        Its value of the problem's objective over the workspace (the GII, eq. 4, by default).
     """
 
     index: int
     params: dict[str, float]
     cost: float
-    gii: float
+    value: float
 
     def as_dict(self) -> dict[str, Any]:
-        return {"index": self.index, "params": self.params, "cost": self.cost, "gii": self.gii}
+        return {"index": self.index, "params": self.params, "cost": self.cost, "value": self.value}
 
 
 @dataclass
 class ParetoResult:
-    """The exact front of the GII against a cost, cheapest first.
+    """The exact front of the objective (the GII by default) against a cost, cheapest first.
 
     Attributes
     ----------
     front : list of ParetoPoint
-        Increasing in cost and in GII.
+        Increasing in cost and in value.
     cost : str
         The cost expression.
+    objective : str
+        What the front maximises: the problem's objective.
     nfev : int
         Matrix evaluations (design-pose pairs) made.
     brute_force_evaluations : int
@@ -84,6 +86,7 @@ class ParetoResult:
 
     front: list[ParetoPoint]
     cost: str
+    objective: str
     nfev: int
     brute_force_evaluations: int
     candidates: int
@@ -101,6 +104,7 @@ class ParetoResult:
         """The plain values a JSON result holds."""
         return {
             "cost": self.cost,
+            "objective": self.objective,
             "front": [point.as_dict() for point in self.front],
             "success": self.success,
             "message": self.message,
@@ -129,7 +133,7 @@ def _levels(costs: NDArray[np.float64]) -> NDArray[np.int64]:
 
 
 def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | None = None) -> ParetoResult:
-    """The exact Pareto front of ``problem``'s designs: the greatest GII at each cost.
+    """The exact Pareto front of ``problem``'s designs: the greatest objective (GII) at each cost.
 
     Parameters
     ----------
@@ -202,13 +206,14 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
         level = last
     excluded = problem.size - int(indices.size)
     message = (
-        f"{len(front)} designs on the front of GII against cost {expression.text!r}"
+        f"{len(front)} designs on the front of {problem.objective.name} against cost {expression.text!r}"
         if front
-        else "no feasible design: every allowed design has GII 0"
+        else f"no feasible design: every allowed design has {problem.objective.name} 0"
     )
     return ParetoResult(
         front=front,
         cost=expression.text,
+        objective=problem.objective.name,
         nfev=evaluator.evaluations,
         brute_force_evaluations=problem.brute_force_evaluations,
         candidates=candidates,

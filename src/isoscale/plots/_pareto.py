@@ -49,12 +49,15 @@ def plot_pareto_front(
     if ax is None:
         _, ax = subplots(figsize=(8.0, 5.0))
     front = result.front
-    costs, giis = [p.cost for p in front], [p.gii for p in front]
+    costs, giis = [p.cost for p in front], [p.value for p in front]
     # Every design between two front designs is dominated: the front is a staircase.
     ax.step(costs, giis, where="post", color="C0", alpha=0.4)
     ax.plot(costs, giis, "o", color="C0", gid=_FRONT_GID, label="Pareto front")
     if front:
-        ax.plot(costs[-1], giis[-1], "*", markersize=14, color="C3", gid=_OPTIMUM_GID, label="GII optimum")
+        best = "GII" if result.objective == "gii" else result.objective
+        ax.plot(
+            costs[-1], giis[-1], "*", markersize=14, color="C3", gid=_OPTIMUM_GID, label=f"{best} optimum"
+        )
         shown = list(params) if params is not None else _varying(front)
         spread = {round(k * (len(front) - 1) / max(labels - 1, 1)) for k in range(labels)}
         for k in sorted(spread):
@@ -63,14 +66,14 @@ def plot_pareto_front(
             last = k == len(front) - 1  # (the optimum's label to its left, inside the axes)
             ax.annotate(
                 text,
-                (point.cost, point.gii),
+                (point.cost, point.value),
                 textcoords="offset points",
                 xytext=(-8, -14) if last else (6, -10),
                 ha="right" if last else "left",
                 fontsize=7,
             )
     ax.set_xlabel(cost_label or f"cost: {result.cost}")
-    ax.set_ylabel("GII")
+    ax.set_ylabel(result.objective if result.objective != "gii" else "GII")
     ax.set_title(f"{len(front)} designs on the exact front")
     ax.legend(loc="lower right")
     return ax
