@@ -190,6 +190,15 @@ rotation = 30
     assert "unknown parameter in --cost" in capsys.readouterr().err
     assert main(["pareto", str(study), "--cost", "l1 < 2"]) == 2
     assert main(["pareto", str(study), "--cost", "l1", "--json", str(study)]) == 2
+    # A second index instead of a cost; a misspelt one is bad input.
+    assert main(["pareto", str(study), "--versus", "capability", "--json", str(tmp_path / "v.json")]) == 0
+    versus = json.loads((tmp_path / "v.json").read_text())
+    assert versus["versus"] == "capability" and versus["front"]
+    assert "versus       capability, maximised with gii" in capsys.readouterr().out
+    assert main(["pareto", str(study), "--versus", "capabilty"]) == 2
+    with pytest.raises(SystemExit) as exited:  # (argparse: not both)
+        main(["pareto", str(study), "--versus", "gci", "--cost", "l1"])
+    assert exited.value.code == 2
     assert study.read_text().startswith('title = "small 3-RPR"')
 
 
@@ -200,3 +209,46 @@ def test_the_front_of_another_objective(objective):
     expected, values, _ = front_by_definition(problem, "l1 + l2 + l3")
     assert [p.index for p in result.front] == expected and result.objective == objective
     assert [p.value for p in result.front] == [values[d] for d in expected]
+
+
+def front_of_two(problem, versus):
+    """Designs no other beats on both indices (both maximised; equal on both: the lower index wins)."""
+    import copy
+
+    from isoscale.objectives import objective_for
+
+    indices = np.arange(problem.size)
+    value = PairEvaluator(problem).over_workspace(indices)[0].value
+    other = copy.copy(problem)
+    other.objective = objective_for(versus, problem.model.relation, 3, 3)
+    second = PairEvaluator(other).over_workspace(indices)[0].value
+    allowed = problem.satisfies_constraints(indices) & (value > 0) & (second > 0)
+    front = []
+    for d in np.flatnonzero(allowed):
+        others = allowed & (second >= second[d]) & (value >= value[d])
+        strictly = (second > second[d]) | (value > value[d]) | (indices < d)
+        others[d] = False
+        if not np.any(others & strictly):
+            front.append(int(d))
+    return sorted(front, key=lambda d: (second[d], d)), second
+
+
+@pytest.mark.parametrize(("objective", "versus"), [("gii", "capability"), ("gci", "box_capability")])
+def test_the_front_of_two_indices_equals_the_definition(objective, versus):
+    problem = fig5a_like(np.random.default_rng(6), objective=objective)
+    result = pareto(problem, versus=versus)
+    expected, second = front_of_two(problem, versus)
+    assert [p.index for p in result.front] == expected
+    assert [p.cost for p in result.front] == [second[d] for d in expected]
+    assert result.versus == versus and result.as_dict()["versus"] == versus
+    assert result.nfev >= problem.brute_force_evaluations  # (the second index: one exhaustive pass)
+
+
+def test_a_front_needs_a_cost_or_a_second_index_not_both():
+    problem = fig5a_like(np.random.default_rng(0))
+    with pytest.raises(ValueError, match="one of them"):
+        pareto(problem)
+    with pytest.raises(ValueError, match="one of them"):
+        pareto(problem, "l1", versus="gci")
+    with pytest.raises(ValueError, match="objective must be one of"):
+        pareto(problem, versus="capabilty")

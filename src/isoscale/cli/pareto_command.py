@@ -14,24 +14,35 @@ __all__ = ["PICTURE", "ParetoCommand"]
 PICTURE = "pareto-front.png"
 
 
+def _sizes(study) -> tuple[int, int]:
+    return len(study.model.task_coordinates), len(study.model.actuator_coordinates)
+
+
 class ParetoCommand(Command):
     name = "pareto"
-    help = "the exact Pareto front of the GII against a cost expression of the design parameters"
+    help = "the exact Pareto front of the GII (or the objective) against a cost or a second index"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         _study_argument(parser)
-        parser.add_argument(
+        against = parser.add_mutually_exclusive_group(required=True)
+        against.add_argument(
             "--cost",
-            required=True,
             metavar="EXPRESSION",
             help='the cost, e.g. "l1 + l2 + l3" (design and fixed parameters in the study\'s units; '
             "numbers, + - * / **, abs, min, max, sqrt)",
+        )
+        against.add_argument(
+            "--versus",
+            metavar="INDEX",
+            help="instead of a cost, a second index maximised with the objective (capability, gci, ...): "
+            "every design is rated for it first, one exhaustive pass",
         )
         parser.add_argument("--json", type=Path, metavar="OUT.json", help="write the front as JSON")
         parser.add_argument("--plot", type=Path, metavar="DIR", help=f"write {PICTURE} to DIR")
 
     def run(self, args: argparse.Namespace) -> int:
         from ..constraints import Expression
+        from ..objectives import objective_for
         from ..optimizers.pareto import pareto
 
         with input_checks():
@@ -40,10 +51,17 @@ class ParetoCommand(Command):
             study = load_study(args.study)
             json_path, folder = _outputs(args, study, (PICTURE,))
             problem = study.problem()
-            cost = Expression(args.cost, [*problem.design_space.names, *problem.fixed], what="--cost")
-        result = pareto(problem, cost)
+            cost = None
+            if args.cost is not None:
+                cost = Expression(args.cost, [*problem.design_space.names, *problem.fixed], what="--cost")
+            else:
+                objective_for(args.versus, study.model.relation, *_sizes(study))  # (checked before the run)
+        result = pareto(problem, cost, versus=args.versus)
         _header(study)
-        print(f"  cost         {cost.text}")
+        if cost is not None:
+            print(f"  cost         {cost.text}")
+        else:
+            print(f"  versus       {args.versus}, maximised with {result.objective}")
         print(f"  front        {result.message}")
         label = "GII" if result.objective == "gii" else result.objective
         for point in result.front:

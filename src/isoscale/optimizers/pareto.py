@@ -15,6 +15,7 @@ are the probe poses of the designs after it.
 
 from __future__ import annotations
 
+import copy
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -23,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..constraints import RELATIVE_TOLERANCE, Expression
+from ..objectives import objective_for
 from ..problem import DesignProblem
 from .evaluator import PairEvaluator
 
@@ -47,7 +49,7 @@ class ParetoPoint:
     params : dict of str to float
         The design by parameter name (design-space axes, then fixed values).
     cost : float
-        The cost expression's value.
+        The cost expression's value (with ``versus``: the second index's value).
     value : float
         Its value of the problem's objective over the workspace (the GII, eq. 4, by default).
     """
@@ -73,6 +75,9 @@ class ParetoResult:
         The cost expression.
     objective : str
         What the front maximises: the problem's objective.
+    versus : str or None
+        The second index maximised instead of a cost (each point's ``cost`` is then its value:
+        the front runs up the second index, down the objective); None for a cost expression.
     nfev : int
         Matrix evaluations (design-pose pairs) made.
     brute_force_evaluations : int
@@ -94,6 +99,7 @@ class ParetoResult:
     excluded: int
     seconds: float
     message: str = field(default="")
+    versus: str | None = None
 
     @property
     def success(self) -> bool:
@@ -105,6 +111,7 @@ class ParetoResult:
         return {
             "cost": self.cost,
             "objective": self.objective,
+            "versus": self.versus,
             "front": [point.as_dict() for point in self.front],
             "success": self.success,
             "message": self.message,
@@ -125,6 +132,27 @@ def design_costs(problem: DesignProblem, cost: Expression, indices: NDArray[np.i
     return np.broadcast_to(cost(values), indices.shape).astype(np.float64)
 
 
+def _negated_index(
+    problem: DesignProblem, name: str, indices: NDArray[np.int64], compiled: bool | None
+) -> tuple[NDArray[np.float64], int]:
+    """Minus each design's value of index ``name`` (inf where it is 0: infeasible, on no front),
+    rated over the whole workspace, and the matrix evaluations it took."""
+    other = copy.copy(problem)
+    model = problem.model
+    other.objective = objective_for(
+        name, model.relation, len(model.task_coordinates), len(model.actuator_coordinates)
+    )
+    evaluator = PairEvaluator(other, compiled=compiled)
+    values = np.zeros(indices.size)
+    allowed = problem.satisfies_constraints(indices)
+    for start in range(0, indices.size, _CHUNK):
+        block = indices[start : start + _CHUNK]
+        rated = block[allowed[start : start + _CHUNK]]
+        if rated.size:
+            values[rated] = evaluator.over_workspace(rated)[0].value
+    return np.where(values > 0, -values, np.inf), evaluator.evaluations
+
+
 def _levels(costs: NDArray[np.float64]) -> NDArray[np.int64]:
     """Start positions of the runs of equal cost in sorted ``costs`` (equal within the tolerance of
     constraints, so that a cost gives the same levels in metres or millimetres), and the end."""
@@ -132,15 +160,26 @@ def _levels(costs: NDArray[np.float64]) -> NDArray[np.int64]:
     return np.concatenate([[0], np.flatnonzero(gaps) + 1, [costs.size]]).astype(np.int64)
 
 
-def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | None = None) -> ParetoResult:
+def pareto(
+    problem: DesignProblem,
+    cost: str | Expression | None = None,
+    *,
+    versus: str | None = None,
+    compiled: bool | None = None,
+) -> ParetoResult:
     """The exact Pareto front of ``problem``'s designs: the greatest objective (GII) at each cost.
 
     Parameters
     ----------
     problem : DesignProblem
-    cost : str or Expression
+    cost : str or Expression, optional
         An expression of the design-space axes and fixed parameters, e.g. ``"l1 + l2 + l3"``
-        (the parameters' units are the study's).
+        (the parameters' units are the study's), minimised.
+    versus : str, optional
+        Instead of a cost, a second index (a name of :mod:`isoscale.numerics.indices`, or
+        ``"gii"``), maximised with the objective. It has no cheap exact value to order the designs
+        by, so every allowed design is rated for it first (one exhaustive pass); the front of the
+        objective against it is then found as against a cost (its negative).
     compiled : bool or None
         Force or forbid the compiled evaluation pass (None: when available).
 
@@ -150,15 +189,24 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
         Its front equals that of evaluating every design, design by design.
     """
     start = time.perf_counter()
-    names = [*problem.design_space.names, *problem.fixed]
-    expression = cost if isinstance(cost, Expression) else Expression(cost, names, what="cost")
+    if (cost is None) == (versus is None):
+        raise ValueError("a Pareto front needs a cost expression or a second index (versus), one of them")
     if problem.size > MAX_PARETO_DESIGNS:
         raise ValueError(
             f"a Pareto front holds every design's cost in memory: at most {MAX_PARETO_DESIGNS:,} designs, "
             f"got {problem.size:,}"
         )
     indices = np.arange(problem.size, dtype=np.int64)
-    costs = design_costs(problem, expression, indices)
+    first_pass = 0
+    if versus is not None:
+        costs, first_pass = _negated_index(problem, versus, indices, compiled)
+        label = f"{versus} (maximised)"
+    else:
+        assert cost is not None  # (checked above: one of the two)
+        names = [*problem.design_space.names, *problem.fixed]
+        expression = cost if isinstance(cost, Expression) else Expression(cost, names, what="cost")
+        costs = design_costs(problem, expression, indices)
+        label = expression.text
     allowed = problem.satisfies_constraints(indices) & np.isfinite(costs)
     indices, costs = indices[allowed], costs[allowed]
     order = np.lexsort((indices, costs))
@@ -194,6 +242,7 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
             best = float(gii[top])
             index = int(chunk[maybe[top]])
             cost_value = float(costs[levels[level] + maybe[top]])
+            cost_value = -cost_value if versus is not None else cost_value
             front.append(ParetoPoint(index, problem.params(index), cost_value, best))
             new = [int(scores.first_pose[top]), int(scores.second_pose[top])]
             new = [p for p in dict.fromkeys(new) if p not in probes]
@@ -205,16 +254,20 @@ def pareto(problem: DesignProblem, cost: str | Expression, *, compiled: bool | N
                 )
         level = last
     excluded = problem.size - int(indices.size)
+    against = f"{versus} (both maximised)" if versus is not None else f"cost {label!r}"
     message = (
-        f"{len(front)} designs on the front of {problem.objective.name} against cost {expression.text!r}"
+        f"{len(front)} designs on the front of {problem.objective.name} against {against}"
         if front
         else f"no feasible design: every allowed design has {problem.objective.name} 0"
     )
+    if versus is not None:  # (found from the second index's greatest value down)
+        front.reverse()
     return ParetoResult(
         front=front,
-        cost=expression.text,
+        cost=label,
         objective=problem.objective.name,
-        nfev=evaluator.evaluations,
+        versus=versus,
+        nfev=evaluator.evaluations + first_pass,
         brute_force_evaluations=problem.brute_force_evaluations,
         candidates=candidates,
         n_designs=problem.size,

@@ -72,7 +72,7 @@ def plot_pareto_front(
                 ha="right" if last else "left",
                 fontsize=7,
             )
-    ax.set_xlabel(cost_label or f"cost: {result.cost}")
+    ax.set_xlabel(cost_label or (result.cost if result.versus is not None else f"cost: {result.cost}"))
     ax.set_ylabel(result.objective if result.objective != "gii" else "GII")
     ax.set_title(f"{len(front)} designs on the exact front")
     ax.legend(loc="lower right")
