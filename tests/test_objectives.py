@@ -58,19 +58,7 @@ def planar_rrr(objective="gii", requirements=()):
 
 def reference_values(problem, name):
     """Every design's index value, by NumPy from the normalised matrices (no optimiser code)."""
-    indices = np.arange(problem.size)
-    designs, actuators = problem.designs(indices)
-    s_j = actuators[:, :, None] * np.eye(actuators.shape[1])
-    matrices, valid = normalized_design_matrices(
-        problem.model, designs, problem.poses, problem.task_scaling, s_j
-    )
-    sigma = np.linalg.svd(matrices, compute_uv=False)
-    singular = np.any(sigma[..., -1] <= SINGULAR_RTOL * sigma[..., 0], axis=-1)
-    if name == "gii":
-        values = np.where(valid.all(-1), sigma[..., -1].min(-1) / sigma[..., 0].max(-1), 0.0)
-    else:
-        values = global_index(name, matrices, problem.model.relation, valid)
-    return np.where(singular, 0.0, values)
+    return numpy_index(problem, name, np.arange(problem.size))
 
 
 def best_of(values, allowed=None):

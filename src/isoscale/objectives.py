@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from .constraints import RELATIVE_TOLERANCE
 from .formatting import shown
-from .numerics.indices import INDICES, find_index
+from .numerics.indices import INDICES, capability_from_extremes, find_index
 from .numerics.isotropy import SINGULAR_RTOL, local_isotropy
 from .numerics.scaling import Relation
 
@@ -89,24 +89,19 @@ class Objective:
         if self.name in ("gii", "gci", "worst_isotropy"):
             return local_isotropy(sigma_min, sigma_max)
         if self.name == "capability":
-            if self.relation in (Relation.PARALLEL, Relation.VELOCITY):
-                # sigma_n of a task x actuators matrix: its least singular value, if it has n.
-                return sigma_min if self.actuator_size >= self.task_size else np.zeros_like(sigma_min)
-            with np.errstate(divide="ignore"):
-                return 1.0 / sigma_max
+            return capability_from_extremes(
+                sigma_min, sigma_max, self.relation, self.task_size, self.actuator_size
+            )
         if matrices is None:
             raise ValueError(f"objective {self.name!r} needs the normalised matrices")
-        return find_index(self.name).local(
-            matrices, self.relation
-        )  # (a worker loads an installed index here)
+        # (A worker process loads an installed index here.)
+        return find_index(self.name).local(matrices, self.relation)
 
     def start(self, count: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The bound state of ``count`` designs before any pose: ``(a, b)``, each shape (count,)."""
-        if self.reduce == "gii":
-            return np.full(count, np.inf), np.zeros(count)
-        if self.reduce == "min":
-            return np.full(count, np.inf), np.zeros(count)
-        return np.zeros(count), np.zeros(count)
+        # (The GII: sigma_min's upper bound, sigma_max's lower bound; a least value: no value
+        # seen; a mean: no sum yet.)
+        return np.full(count, 0.0 if self.reduce == "mean" else np.inf), np.zeros(count)
 
     def update(
         self,
@@ -150,8 +145,9 @@ class Objective:
         sigma_max: NDArray[np.float64],
         local: NDArray[np.float64],
         valid: NDArray[np.bool_],
-    ) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.intp]]:
-        """Each design's value over the whole workspace and the two poses that bound it best.
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.intp], NDArray[np.intp]]:
+        """Each design's value over the whole workspace, whether it is feasible, and the two poses
+        that bound it best.
 
         Parameters
         ----------
@@ -162,6 +158,8 @@ class Objective:
         -------
         values : ndarray, shape (k,)
             0 for a design unreachable or singular at a pose.
+        feasible : ndarray of bool, shape (k,)
+            Reachable and not singular at every pose.
         first, second : ndarray of int, shape (k,)
             Poses to bound other designs with: the GII's extreme poses; the least local value's
             pose (and the next least) for the other indices.
@@ -177,7 +175,7 @@ class Objective:
             first = order[..., 0]
             second = order[..., min(1, order.shape[-1] - 1)]
             values = local.min(axis=-1) if self.reduce == "min" else local.mean(axis=-1)
-        return np.where(feasible, values, 0.0), first, second
+        return np.where(feasible, values, 0.0), feasible, first, second
 
 
 def objective_for(name: str, relation: Relation, task_size: int, actuator_size: int) -> Objective:

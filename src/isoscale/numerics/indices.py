@@ -65,6 +65,7 @@ __all__ = [
     "Index",
     "box_capability",
     "capability",
+    "capability_from_extremes",
     "find_index",
     "global_index",
     "local_index",
@@ -92,9 +93,20 @@ def singular_values(matrices: ArrayLike) -> NDArray[np.float64]:
     return np.asarray(np.linalg.svd(matrices, compute_uv=False), dtype=np.float64)
 
 
-def _task_size(matrices: NDArray[np.float64], relation: Relation) -> int:
-    """The number of task coordinates of normalised matrices of ``relation``."""
-    return matrices.shape[-2] if relation in ACTUATORS_TO_TASK else matrices.shape[-1]
+def capability_from_extremes(
+    sigma_min: ArrayLike, sigma_max: ArrayLike, relation: Relation | str, task_size: int, actuator_size: int
+) -> NDArray[np.float64]:
+    """:func:`capability` from the extreme singular values (``sigma_min`` the min(r, c)-th).
+
+    An actuators-to-task matrix (task x actuators) has ``sigma_n`` as its least singular value
+    when it has n of them (at least as many actuators as task coordinates), else 0; a
+    task-to-actuators matrix gives ``1 / sigma_1``.
+    """
+    sigma_min, sigma_max = np.asarray(sigma_min, dtype=np.float64), np.asarray(sigma_max, dtype=np.float64)
+    if Relation(relation) in ACTUATORS_TO_TASK:
+        return sigma_min if actuator_size >= task_size else np.zeros_like(sigma_min)
+    with np.errstate(divide="ignore"):
+        return 1.0 / sigma_max
 
 
 def capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.float64]:
@@ -115,13 +127,10 @@ def capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.floa
     relation = Relation(relation)
     matrices = check_finite(matrices, "matrices", ndim=2)
     sigma = singular_values(matrices)
-    if relation in ACTUATORS_TO_TASK:
-        n = _task_size(matrices, relation)
-        if sigma.shape[-1] < n:
-            return np.zeros(sigma.shape[:-1])
-        return sigma[..., n - 1]
-    with np.errstate(divide="ignore"):
-        return 1.0 / sigma[..., 0]
+    rows, columns = matrices.shape[-2:]
+    # (Rows x columns: task x actuators from actuators to task, actuators x task the other way.)
+    task, actuators = (rows, columns) if relation in ACTUATORS_TO_TASK else (columns, rows)
+    return capability_from_extremes(sigma[..., -1], sigma[..., 0], relation, task, actuators)
 
 
 def box_capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.float64]:

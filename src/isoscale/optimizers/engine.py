@@ -343,12 +343,9 @@ class CullingEngine:
                 state.candidates += winners.size
                 for k, index in enumerate(winners.tolist()):
                     state.offer(float(scores.value[k]), index, values.row(k, index))
-            state.survivors.append(int(designs.size - start - chunk.size))
-            self._status(
-                self.problem.size - designs.size + start + chunk.size,
-                designs.size - start - chunk.size,
-                state.incumbent,
-            )
+            left = designs.size - start - chunk.size
+            state.survivors.append(int(left))
+            self._status(self.problem.size - left, left, state.incumbent)
             self._notify(state)
 
     # -- pieces ------------------------------------------------------------------------

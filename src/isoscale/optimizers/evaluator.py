@@ -27,7 +27,6 @@ __all__ = [
     "Scores",
     "WorkspaceValues",
     "announce_compiling",
-    "bound_ratio",
     "may_beat",
 ]
 
@@ -53,7 +52,7 @@ class DesignRecord:
     valid : ndarray of bool, shape (n_poses,)
     local : dict of str to ndarray, shape (n_poses,) each
         The local values of the problem's objective and requirements other than the GII
-        (:mod:`.objective`), by index name.
+        (:mod:`isoscale.objectives`), by index name.
     """
 
     index: int
@@ -103,15 +102,12 @@ class Scores:
     feasible : ndarray of bool
     first_pose, second_pose : ndarray of int
         The poses that bound other designs best (the GII's: where sigma_min and sigma_max occur).
-    met : ndarray of bool
-        Whether the design meets every requirement (True without requirements).
     """
 
     value: NDArray[np.float64]
     feasible: NDArray[np.bool_]
     first_pose: NDArray[np.intp]
     second_pose: NDArray[np.intp]
-    met: NDArray[np.bool_]
 
 
 class PairEvaluator:
@@ -273,13 +269,12 @@ class PairEvaluator:
         """The objective of designs from their values at every pose (requirements applied)."""
         smin, smax, valid, local = values.sigma_min, values.sigma_max, values.valid, values.local
         objective = self.objective
-        value, first, second = objective.values(smin, smax, local.get(objective.name, smin), valid)
+        value, feasible, first, second = objective.values(smin, smax, local.get(objective.name, smin), valid)
         met = np.ones(value.shape, dtype=bool)
         for requirement in self.requirements:
             index = requirement.index
             met &= requirement.met(index.values(smin, smax, local[index.name], valid)[0])
-        feasible = valid.all(axis=-1) & ~np.any(smin <= SINGULAR_RTOL * smax, axis=-1) & met
-        return Scores(np.where(met, value, 0.0), feasible, first, second, met)
+        return Scores(np.where(met, value, 0.0), feasible & met, first, second)
 
     def record_scores(self, record: DesignRecord) -> Scores:
         """:meth:`scores` of one design's record (batch shape (1,))."""
@@ -407,16 +402,6 @@ def announce_compiling(
         display.note(
             f"compiling the {model_name} kernels on first use, about {seconds:.0f} s; cached afterwards"
         )
-
-
-def bound_ratio(upper_min: NDArray[np.float64], lower_max: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Upper bound on each design's GII: ``upper_min / lower_max`` (eq. 6-8).
-
-    Infinite before any pose is evaluated (``lower_max = 0``), 0 for a design
-    proved infeasible (``upper_min = 0``).
-    """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(lower_max > 0, upper_min / lower_max, np.where(upper_min > 0, np.inf, 0.0))
 
 
 def may_beat(
