@@ -353,3 +353,31 @@ def test_register_index_refuses_built_in_and_bad_names():
         register_index("gii", lambda sigma: sigma[..., 0])
     with pytest.raises(ValueError, match="identifier"):
         register_index("my index", lambda sigma: sigma[..., 0])
+
+
+def test_a_study_of_one_design_reports_its_objective_and_sizing(tmp_path, capsys):
+    import json
+
+    from isoscale import load_study
+    from isoscale.cli.main import main
+
+    one = (
+        STUDY.replace("l1 = {{ min = 2, max = 5, step = 1 }}", "l1 = 4")
+        .replace("l2 = {{ min = 1, max = 3, step = 1 }}", "l2 = 2")
+        .replace("l3 = {{ min = 3, max = 8, step = 1 }}", "l3 = 6")
+        .replace("theta0 = [60, 80]", "theta0 = 80")
+    )
+    path = tmp_path / "one.toml"
+    path.write_text(one.format(extra='[optimizer]\nobjective = "gci"'))
+    assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 0
+    best = json.loads((tmp_path / "r.json").read_text())["best"]
+    problem = load_study(path).problem()
+    assert problem.size == 1
+    assert best["objective_value"] == pytest.approx(numpy_index(problem, "gci", np.array([0]))[0], rel=1e-12)
+    assert best["objective_value"] > best["gii"]  # (a mean of local isotropies, the GII a ratio of extremes)
+    assert best["actuator_scale"] > 0 and "actuators    fall short" in capsys.readouterr().out
+    # A requirement the one design breaks: no feasible design, counted as such (exit 3).
+    path.write_text(one.format(extra='[requirements]\ncapability = ">= 1"'))
+    assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 3
+    infeasible = json.loads((tmp_path / "r.json").read_text())["stats"]["infeasible"]
+    assert (infeasible["requirement"], infeasible["singular"], infeasible["unreachable"]) == (1, 0, 0)

@@ -211,10 +211,18 @@ def one_design_result(
     ``local_isotropy`` at each pose if known; nothing was searched, so the counts are those of
     one design and ``method`` is :data:`ONE_DESIGN`.
     """
-    feasible = rated.gii > 0
+    value = rated.gii
+    if problem.objective.name != "gii" or problem.requirements:
+        from .evaluator import PairEvaluator  # (the NumPy path: one design compiles nothing)
+
+        value = float(PairEvaluator(problem, compiled=False).over_workspace(np.array([0]))[0].value[0])
+    feasible = value > 0
     unreachable = rated.status == STATUS_MESSAGES[UNREACHABLE]
-    singular = not feasible and rated.status != STATUS_MESSAGES[UNREACHABLE]
-    infeasible = None if feasible else InfeasibleDesigns(0, int(unreachable), int(singular), 0)
+    singular = rated.gii == 0 and not unreachable
+    requirement = rated.gii > 0 and not feasible
+    infeasible = (
+        None if feasible else InfeasibleDesigns(0, int(unreachable), int(singular), 0, int(requirement))
+    )
     return OptimizeResult(
         best=rated,
         index=0,
@@ -231,6 +239,9 @@ def one_design_result(
         method=ONE_DESIGN,
         infeasible=infeasible,
         local_isotropy=local_isotropy,
+        objective=problem.objective.name,
+        value=None if problem.objective.name == "gii" else value,
+        sizing=actuator_sizing(problem, 0) if feasible else None,
     )
 
 
