@@ -257,16 +257,22 @@ class DesignProblem:
         """The design at flat ``index`` by name: design-space axes, then fixed values."""
         return {**self.design_space.point(index), **self.fixed}
 
+    def named_values(self, indices: ArrayLike) -> dict[str, ArrayLike]:
+        """The designs at flat ``indices`` by parameter name (design-space axes, arrays of their
+        shape, then fixed values): what constraints and cost expressions are evaluated on."""
+        points = self.design_space.points(np.asarray(indices))
+        values: dict[str, ArrayLike] = {
+            name: points[..., k] for k, name in enumerate(self.design_space.names)
+        }
+        values.update(self.fixed)
+        return values
+
     def satisfies_constraints(self, indices: ArrayLike) -> NDArray[np.bool_]:
         """True for the designs at flat ``indices`` that meet every constraint."""
         indices = np.asarray(indices)
         if not self.constraints:
             return np.ones(indices.shape, dtype=bool)
-        points = self.design_space.points(indices)
-        values: dict[str, ArrayLike] = {
-            name: points[..., k] for k, name in enumerate(self.design_space.names)
-        }
-        values.update(self.fixed)
+        values = self.named_values(indices)
         result = np.ones(indices.shape, dtype=bool)
         for constraint in self.constraints:
             result &= constraint(values)

@@ -126,28 +126,23 @@ class ParetoResult:
 
 def design_costs(problem: DesignProblem, cost: Expression, indices: NDArray[np.int64]) -> NDArray[np.float64]:
     """The cost of the designs at flat ``indices`` (design-space axes and fixed values by name)."""
-    points = problem.design_space.points(indices)
-    values: dict[str, Any] = {name: points[..., k] for k, name in enumerate(problem.design_space.names)}
-    values.update(problem.fixed)
-    return np.broadcast_to(cost(values), indices.shape).astype(np.float64)
+    return np.broadcast_to(cost(problem.named_values(indices)), indices.shape).astype(np.float64)
 
 
 def _negated_index(
-    problem: DesignProblem, name: str, indices: NDArray[np.int64], compiled: bool | None
+    problem: DesignProblem, name: str, allowed: NDArray[np.bool_], compiled: bool | None
 ) -> tuple[NDArray[np.float64], int]:
-    """Minus each design's value of index ``name`` (inf where it is 0: infeasible, on no front),
-    rated over the whole workspace, and the matrix evaluations it took."""
+    """Minus each design's value of index ``name`` (inf where it is 0, or the design is not
+    ``allowed``: on no front), rated over the whole workspace, and the matrix evaluations it took."""
     other = copy.copy(problem)
     model = problem.model
     other.objective = objective_for(
         name, model.relation, len(model.task_coordinates), len(model.actuator_coordinates)
     )
     evaluator = PairEvaluator(other, compiled=compiled)
-    values = np.zeros(indices.size)
-    allowed = problem.satisfies_constraints(indices)
-    for start in range(0, indices.size, _CHUNK):
-        block = indices[start : start + _CHUNK]
-        rated = block[allowed[start : start + _CHUNK]]
+    values = np.zeros(allowed.size)
+    for start in range(0, allowed.size, _CHUNK):
+        rated = np.flatnonzero(allowed[start : start + _CHUNK]) + start
         if rated.size:
             values[rated] = evaluator.over_workspace(rated)[0].value
     return np.where(values > 0, -values, np.inf), evaluator.evaluations
@@ -197,9 +192,10 @@ def pareto(
             f"got {problem.size:,}"
         )
     indices = np.arange(problem.size, dtype=np.int64)
+    allowed = problem.satisfies_constraints(indices)
     first_pass = 0
     if versus is not None:
-        costs, first_pass = _negated_index(problem, versus, indices, compiled)
+        costs, first_pass = _negated_index(problem, versus, allowed, compiled)
         label = f"{versus} (maximised)"
     else:
         assert cost is not None  # (checked above: one of the two)
@@ -207,7 +203,7 @@ def pareto(
         expression = cost if isinstance(cost, Expression) else Expression(cost, names, what="cost")
         costs = design_costs(problem, expression, indices)
         label = expression.text
-    allowed = problem.satisfies_constraints(indices) & np.isfinite(costs)
+    allowed &= np.isfinite(costs)
     indices, costs = indices[allowed], costs[allowed]
     order = np.lexsort((indices, costs))
     indices, costs = indices[order], costs[order]
