@@ -49,20 +49,17 @@ def _as_grid(axes: Grid | Mapping[str, Axis | ArrayLike], what: str) -> Grid:
 
 def _as_workspace(workspace: Grid | PoseList | Mapping[str, Axis | ArrayLike] | ArrayLike, model: Model):
     """A workspace in the model's pose order: a Grid (from axes) or a PoseList (from an array)."""
+
+    def check(names: tuple[str, ...], what: str) -> None:
+        if set(names) != set(model.pose_names) or len(names) != len(model.pose_names):
+            raise ValueError(f"{what} {list(model.pose_names)} for model {model.name!r}, got {list(names)}")
+
     if isinstance(workspace, PoseList):
-        if set(workspace.names) != set(model.pose_names) or len(workspace.names) != len(model.pose_names):
-            raise ValueError(
-                f"workspace poses must have the coordinates {list(model.pose_names)} for model "
-                f"{model.name!r}, got {list(workspace.names)}"
-            )
+        check(workspace.names, "workspace poses must have the coordinates")
         return workspace.reordered(model.pose_names) if workspace.names != model.pose_names else workspace
     if isinstance(workspace, (Grid, Mapping)):
         grid = _as_grid(workspace, "workspace")
-        if set(grid.names) != set(model.pose_names) or len(grid.names) != len(model.pose_names):
-            raise ValueError(
-                f"workspace axes must be {list(model.pose_names)} for model {model.name!r}, "
-                f"got {list(grid.names)}"
-            )
+        check(grid.names, "workspace axes must be")
         return Grid([grid[name] for name in model.pose_names])
     if isinstance(workspace, (str, bytes)) or not isinstance(workspace, (np.ndarray, Sequence)):
         raise ValueError(
