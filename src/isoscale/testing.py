@@ -150,7 +150,7 @@ def check_model(
                     "the compiled kernel differs from design_matrix", out, matrix[i, j], where, rtol, atol
                 )
 
-    if type(model).geometry is not Model.geometry:
+    if model.draws_in_plane:
         first = np.argwhere(valid)
         if first.size:
             i, j = (int(k) for k in first[0])

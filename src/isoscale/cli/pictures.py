@@ -105,7 +105,7 @@ def _save(draw: Callable[[], Any], path: Path) -> Path:
 
 
 def _has_geometry(model: Model) -> bool:
-    return type(model).geometry is not Model.geometry
+    return model.draws_in_plane
 
 
 def _has_spatial_geometry(model: Model) -> bool:

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
 from .delta import Delta
+from .legs import Legs
 from .planar_3rpr import Planar3RPR
 from .planar_serial.rpr import PlanarRPR
 from .planar_serial.rr_mass import PlanarRRMass
@@ -40,6 +41,7 @@ __all__ = [
     "Coordinate",
     "Delta",
     "GoughStewart",
+    "Legs",
     "Model",
     "Planar3RPR",
     "PlanarRPR",
@@ -97,6 +99,7 @@ _REGISTRY: dict[str, type[Model]] = {
         GoughStewart,
         UpsLegs,
         Delta,
+        Legs,
     )
 }
 

@@ -49,6 +49,45 @@ def pose_rotation(pose):
     return (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
 
+@njit(cache=True, inline="always")
+def _held(pose, options, start, m, c):
+    """Coordinate c of ``x y z roll pitch yaw`` at a pose of the task whose m rows are
+    ``options[start:start + m]``: the pose's entry if a kept row controls it (the pose lists
+    those coordinates in that order), else 0 (held by the mechanism)."""
+    k, kept = 0, False
+    for j in range(m):
+        row = int(options[start + j])
+        if row < c:
+            k += 1
+        elif row == c:
+            kept = True
+    return pose[k] if kept else 0.0
+
+
+@njit(cache=True, inline="always")
+def full_pose(pose, options, start, m):
+    """The platform origin t and rotation R (row-major) of a pose of a task of rows (:func:`_held`)."""
+    t = (
+        _held(pose, options, start, m, 0),
+        _held(pose, options, start, m, 1),
+        _held(pose, options, start, m, 2),
+    )
+    r = rotation_rpy(
+        math.radians(_held(pose, options, start, m, 3)),
+        math.radians(_held(pose, options, start, m, 4)),
+        math.radians(_held(pose, options, start, m, 5)),
+    )
+    return t, r
+
+
+@njit(cache=True, inline="always")
+def pick(c, v0, v1, v2, v3, v4, v5):
+    """Entry c of ``(v0, ..., v5)``."""
+    if c < 3:
+        return v0 if c == 0 else (v1 if c == 1 else v2)
+    return v3 if c == 3 else (v4 if c == 4 else v5)
+
+
 # -- ranges of angles and directions over boxes ------------------------------------------------
 
 

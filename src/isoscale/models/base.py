@@ -432,6 +432,12 @@ class Model(abc.ABC):
             f"override geometry(design, pose) -> MechanismGeometry to draw it"
         )
 
+    @property
+    def draws_in_plane(self) -> bool:
+        """Whether :meth:`geometry` draws this model in the plane (its class overrides it; a model
+        drawn in the plane in some configurations only, such as ``legs``, says so here)."""
+        return type(self).geometry is not Model.geometry
+
     def pose_enclosure(
         self, design: ArrayLike, lower: ArrayLike, upper: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:

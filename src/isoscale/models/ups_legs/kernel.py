@@ -10,7 +10,7 @@ import math
 
 from numba import njit
 
-from .._geometry import pose_rotation, rotation_rpy
+from .._geometry import full_pose, pick, pose_rotation
 
 
 @njit(cache=True)
@@ -82,44 +82,6 @@ def kept_rows(options):
     if options.shape[0] > end:
         return end + 1, int(options[end])
     return end, 0
-
-
-@njit(cache=True, inline="always")
-def _held(pose, options, start, m, c):
-    """Coordinate c of ``x y z roll pitch yaw`` at a list task's pose: the pose's entry if a kept
-    row controls it (the pose lists those coordinates in that order), else 0 (held)."""
-    k, kept = 0, False
-    for j in range(m):
-        row = int(options[start + j])
-        if row < c:
-            k += 1
-        elif row == c:
-            kept = True
-    return pose[k] if kept else 0.0
-
-
-@njit(cache=True, inline="always")
-def full_pose(pose, options, start, m):
-    """The platform origin t and rotation R (row-major) of a list task's pose (:func:`_held`)."""
-    t = (
-        _held(pose, options, start, m, 0),
-        _held(pose, options, start, m, 1),
-        _held(pose, options, start, m, 2),
-    )
-    r = rotation_rpy(
-        math.radians(_held(pose, options, start, m, 3)),
-        math.radians(_held(pose, options, start, m, 4)),
-        math.radians(_held(pose, options, start, m, 5)),
-    )
-    return t, r
-
-
-@njit(cache=True, inline="always")
-def pick(c, v0, v1, v2, v3, v4, v5):
-    """Entry c of ``(v0, ..., v5)``."""
-    if c < 3:
-        return v0 if c == 0 else (v1 if c == 1 else v2)
-    return v3 if c == 3 else (v4 if c == 4 else v5)
 
 
 @njit(cache=True)
