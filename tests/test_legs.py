@@ -596,11 +596,15 @@ def test_the_models_command_prints_the_contract(capsys):
 def test_pictures_in_the_plane_and_in_space():
     planar = CASES["3-RRR"][0]
     geometry = planar.geometry([1.0, 0.4, 0.7], [0.0, 0.0, 0.0])
-    assert geometry.reachable and geometry.labels["actuators"] == ["crank 1", "crank 2", "crank 3"]
-    assert len(geometry.links) == 2 + 3 and geometry.links[0].shape == (4, 2)
+    # In the plane the cranks are links (its actuators are drawn as prismatic), in space actuators.
+    assert geometry.reachable and geometry.actuators == []
+    assert geometry.labels["links"][-3:] == ["crank 1", "crank 2", "crank 3"]
+    assert len(geometry.links) == 2 + 3 + 3 and geometry.links[0].shape == (4, 2)
+    np.testing.assert_allclose(np.linalg.norm(np.diff(geometry.links[-1], axis=0)), 0.4, rtol=1e-12)
     spatial = CASES["6-RUS"][0]
     drawn = spatial.spatial_geometry([0.3, 0.8], [0, 0, 0.6, 0, 0, 0])
     assert drawn.reachable and len(drawn.actuators) == 6 and drawn.joints.shape == (18, 3)
+    assert drawn.labels["actuators"][0] == "crank 1" and len(drawn.links) == 2 + 6
     assert not spatial.draws_in_plane and planar.draws_in_plane
     with pytest.raises(NotImplementedError, match="spatial_geometry"):
         spatial.geometry([0.3, 0.8], [0, 0, 0.6, 0, 0, 0])

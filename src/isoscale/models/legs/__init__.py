@@ -376,23 +376,30 @@ class Legs(ConfiguredModel):
         full = self.full_poses(pose)
         rotation = rotation_rpy(*np.deg2rad(full[3:]))
         moved = [i for i, kind in enumerate(self.kinds) if kind != "rod"]
-        actuated = [
-            np.stack([base[i], platform[i] if kind == "rod" else ends[i]])
-            for i, kind in enumerate(self.kinds)
-        ]
-        labels = [f"{_ACTUATED[kind]} {i + 1}" for i, kind in enumerate(self.kinds)]
+        # A picture in the plane draws its actuators as prismatic: a crank is a link there.
+        cranks = [i for i, kind in enumerate(self.kinds) if kind == "R" and dimension == 2]
+        actuated = [i for i in range(self.count) if i not in cranks]
         cut = slice(0, dimension)
+
+        def segment(start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.stack([start, end])[:, cut]
+
         return {
             "links": [_polygon(base)[:, cut], _polygon(platform, rotation)[:, cut]]
-            + [np.stack([ends[i], platform[i]])[:, cut] for i in moved],
-            "actuators": [a[:, cut] for a in actuated],
+            + [segment(ends[i], platform[i]) for i in moved]
+            + [segment(base[i], ends[i]) for i in cranks],
+            "actuators": [
+                segment(base[i], platform[i] if self.kinds[i] == "rod" else ends[i]) for i in actuated
+            ],
             "joints": np.vstack([base, ends[moved], platform])[:, cut],
             "end_point": full[:3][cut],
             "reachable": bool(np.all(legs["closed"])),
             "ground": base[:, cut],
             "labels": {
-                "links": ["base", "platform"] + [f"rod {i + 1}" for i in moved],
-                "actuators": labels,
+                "links": ["base", "platform"]
+                + [f"rod {i + 1}" for i in moved]
+                + [f"crank {i + 1}" for i in cranks],
+                "actuators": [f"{_ACTUATED[self.kinds[i]]} {i + 1}" for i in actuated],
             },
         }
 
