@@ -83,6 +83,8 @@ def test_the_optimisers_name_no_model():
             model = cls(Path(__file__).resolve().parents[1] / "examples" / "arm.urdf", "base_link", "flange")
         elif cls.name == "ups-legs":
             model = cls(base=[[0.0, 0.0, 0.0]], platform=[[0.0, 0.0, 0.1]])
+        elif cls.name == "legs":
+            model = cls(legs=[{"base": [0, 0, 0], "platform": [0, 0, 0.1], "actuator": "rod"}], task=["f_z"])
         else:
             model = cls(joints=[{"type": "R", "a": 1.0}]) if cls.study_entries else cls()
         function = model.compiled()
