@@ -610,3 +610,18 @@ def test_pictures_in_the_plane_and_in_space():
         spatial.geometry([0.3, 0.8], [0, 0, 0.6, 0, 0, 0])
     far = spatial.spatial_geometry([0.3, 0.8], [0, 0, 3.0, 0, 0, 0])
     assert not far.reachable
+
+
+@pytest.mark.parametrize("name", ["3rrr", "rotary-hexapod", "linear-delta", "hexaglide"])
+def test_culling_finds_the_exhaustive_optimum_of_each_example_on_a_coarser_grid(name):
+    data = _data(name)
+    for axis in data["design"].values():
+        if isinstance(axis, dict) and "step" in axis:
+            del axis["step"]
+            axis["num"] = 4
+    for axis in data["workspace"].values():
+        axis["num"] = 2
+    problem = parse_study(data).problem()
+    reference, result = exhaustive_search(problem), cull(problem)
+    assert reference.fun > 0
+    assert result.success and result.index == reference.index and result.fun == reference.fun
