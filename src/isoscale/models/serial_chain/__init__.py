@@ -291,6 +291,8 @@ class SerialChain(ConfiguredModel):
             ),
         )
         self._table, self._sources = self._encode()
+        #: Cell culling's enclosure is exact in the lengths at one value of every angle parameter.
+        self.single_valued_in_cells = tuple(c.name for c in design if c.kind == "angle")
         if task.name == "planar":
             self._check_planar()
 
@@ -647,6 +649,17 @@ class SerialChain(ConfiguredModel):
         from .kernel import serial_chain
 
         return serial_chain, self.encoded_options()
+
+    def design_enclosure(self):
+        """The Jacobian's exact bounds over boxes of lengths at one joint-space pose
+        (:func:`.enclosures.serial_chain_designs`; angle parameters single-valued in a cell), or
+        None for task-space poses: they go through the inverse kinematics, which has no enclosure
+        (cell culling runs as Culling)."""
+        if self.task_space:
+            return None
+        from .enclosures import serial_chain_designs
+
+        return serial_chain_designs
 
     def encoded_rows(self) -> list[float]:
         """The task's rows in the order of ``S_T`` (-1 in the unused of six slots), then each

@@ -430,6 +430,13 @@ class UrdfChain(SerialChain):
 
         return urdf_chain, self.encoded_options()
 
+    def design_enclosure(self):
+        """The Jacobian's exact bounds over boxes of origin coordinates at one joint-space pose
+        (:func:`.enclosures.urdf_chain_designs`)."""
+        from .enclosures import urdf_chain_designs
+
+        return urdf_chain_designs
+
     def encoded_options(self) -> NDArray[np.float64]:
         """The chain as the flat array :func:`.kernel.urdf_chain` reads."""
         # A leader outside the chain: a record of type 3 after the chain's, for its limits only.
