@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from test_chain_cells import _urdf_arm, puma_problem
 from test_culling import assert_same_optimum
 
 from isoscale import get_model
@@ -423,6 +424,11 @@ PRUNED_CELL_PROBLEMS = {
     ),
     "RR mass": lambda: rr_mass_problem(np.random.default_rng(0), "down"),
     "tripod": lambda: _tripod().problem(),
+    "Puma 6R": lambda: puma_problem(np.random.default_rng(5), per_axis=(10, 6, 6, 10)),
+    "Puma 6R, modified DH, torque point": lambda: puma_problem(
+        np.random.default_rng(6), per_axis=(8, 5, 5, 8), modified=True, torque_point=[0.0, 0.02, 0.1]
+    ),
+    "URDF arm": lambda: _urdf_arm().problem(),
 }
 
 

@@ -25,6 +25,16 @@ PUMA = [
     {"type": "R"},
 ]
 
+#: Craig's modified DH table of the Puma 560, the same four lengths free.
+PUMA_MDH = [
+    {"type": "R"},
+    {"type": "R", "alpha": -90},
+    {"type": "R", "a": "a2", "d": "d3"},
+    {"type": "R", "a": "a3", "d": "d4", "alpha": -90},
+    {"type": "R", "alpha": 90},
+    {"type": "R", "alpha": -90},
+]
+
 
 def _corners(lower, upper):
     n = len(lower)
@@ -189,7 +199,9 @@ def planar_rrr_problem(rng, free_actuators=False, constraints=()):
 
 def puma_problem(rng, per_axis=(5, 4, 4, 5), free_actuators=False, constraints=(), modified=False, **options):
     """The Puma 560's DH table with a2, a3, d3, d4 free on a small grid, joint-space poses."""
-    chain = SerialChain(PUMA, tool=[0, 0, 0.1], convention="mdh" if modified else "dh", **options)
+    chain = SerialChain(
+        PUMA_MDH if modified else PUMA, tool=[0, 0, 0.1], convention="mdh" if modified else "dh", **options
+    )
     ranges = {"a2": (0.3, 0.7), "a3": (0.0, 0.1), "d3": (0.05, 0.25), "d4": (0.3, 0.7)}
     space = {
         name: Axis.from_num(name, low, high, count)
@@ -199,7 +211,7 @@ def puma_problem(rng, per_axis=(5, 4, 4, 5), free_actuators=False, constraints=(
     if free_actuators:
         space["tau3"] = Axis.from_num("tau3", 60, 140, 3)
         actuators[2] = "tau3"
-    seed = rng.uniform(-20, 20, 6) + np.array([0, 45, -180, 0, 60, 0])
+    seed = rng.uniform(-20, 20, 6) + np.array([0, 45, 0 if modified else -180, 0, 60, 0])
     workspace = {f"q{k + 1}": sorted({float(v) for v in seed[k] + rng.uniform(-25, 25, 2)}) for k in range(6)}
     workspace["q1"], workspace["q6"] = [0.0], [0.0]
     rows = len(chain.task_rows.rows)
