@@ -7,7 +7,10 @@ whether all three methods agree; exhaustive search is timed on a slice of the de
 extrapolated. Then the certificate of the Fig. 5a optimum over the continuous workspace.
 
 Then cells against Culling on the other models with a design enclosure (which decides their
-``Model.prefers_cells``, what method "auto" runs).
+``Model.prefers_cells``, what method "auto" runs), and on a Puma-like 6R arm with four free
+lengths on 1,000 joint-space poses (issue 25) at growing design counts: the seconds of each
+method, their ratio, cells' point and interval evaluations and Culling's point evaluations
+(each as a fraction of |P| x |W|), and exhaustive search extrapolated from a timed slice.
 
 Targets (issue 14): Fig. 5a with at most 0.005 % point evaluations, at least 5 times faster
 than Culling in the same run; the certificate to width 1e-3 in at most 10 s.
@@ -16,6 +19,9 @@ Usage::
 
     python benchmarks/bench_cells.py            # Fig. 5a and 5d at the paper's resolution
     python benchmarks/bench_cells.py --quick    # coarser grids, a smoke run
+    python benchmarks/bench_cells.py --chain    # the 6R arm only: 32^4, 56^4, 100^4 designs
+                                                # (Culling up to 2 x 10^7 designs; --chain-culling
+                                                # 1e9 runs it at 10^8 too, about 15 minutes)
 """
 
 from __future__ import annotations
@@ -26,10 +32,11 @@ from importlib.resources import files
 
 from bench_culling import fig5a, fig5d  # this script's folder is on the path
 from bench_parallel import hexapod
+from bench_serial_chain import problem as puma
 from common import exhaustive_seconds, machine
 
 from isoscale import certify_gii, load_study
-from isoscale.optimizers import cell_culling, cull
+from isoscale.optimizers import cell_culling, cull, exhaustive_search
 
 
 def _best(run, repeat: int):
@@ -95,11 +102,61 @@ def other_models(repeat: int) -> None:
         )
 
 
+def serial_chain(sizes: list[int], culling_limit: float, repeat: int) -> None:
+    """Cells against Culling on the Puma-like 6R arm of ``bench_serial_chain.py`` (a2, a3, d3, d4
+    free, 1,000 joint-space poses), ``per_axis^4`` designs for each of ``sizes``; Culling only up
+    to ``culling_limit`` designs."""
+    print("\n## A Puma-like 6R arm: a2, a3, d3, d4 free, 1,000 joint-space poses\n")
+    # Compile (or load) the kernels before timing.
+    cell_culling(puma(6)), cull(puma(6)), exhaustive_search(puma(6), stop_after=100)
+    slice_designs = 5_000
+    sliced = exhaustive_search(puma(sizes[0]), stop_after=slice_designs)
+    per_design = sliced.seconds / slice_designs
+    print(
+        f"Exhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, extrapolated below\n"
+    )
+    print(
+        "| designs x poses | cells [s] | Culling [s] | exhaustive [s] | cells / Culling speed-up | "
+        "cells: point evaluations | cells: interval evaluations | Culling: point evaluations | same |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for per_axis in sizes:
+        problem = puma(per_axis)
+        pairs = problem.brute_force_evaluations
+        cells = _best(lambda problem=problem: cell_culling(problem), repeat)
+        assert cells.method == "cells"
+        culling = cull(problem) if problem.size <= culling_limit else None
+        print(
+            f"| {problem.size:,} x {problem.workspace.size:,} | {cells.seconds:.2f} | "
+            + ("not run" if culling is None else f"{culling.seconds:.2f}")
+            + f" | {per_design * problem.size:,.0f} | "
+            + ("-" if culling is None else f"{culling.seconds / cells.seconds:.1f} x")
+            + f" | {cells.nfev:,} ({100 * cells.nfev / pairs:.5f} %) | "
+            f"{cells.interval_evaluations:,} ({100 * cells.interval_evaluations / pairs:.5f} %) | "
+            + ("-" if culling is None else f"{culling.nfev:,} ({100 * culling.nfev / pairs:.4f} %)")
+            + " | "
+            + ("-" if culling is None else str(cells.index == culling.index and cells.fun == culling.fun))
+            + " |"
+        )
+    design = " ".join(f"{k}={v:.4g}" for k, v in cells.x.items())
+    print(f"\nGII {cells.fun:.8f} at {design} (the largest grid)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each method (the best is kept)")
+    parser.add_argument("--chain", action="store_true", help="only the 6R arm")
+    parser.add_argument(
+        "--chain-culling", type=float, default=2e7, help="the 6R arm: run Culling up to this many designs"
+    )
     args = parser.parse_args()
+    sizes = [16, 32] if args.quick else [32, 56, 100]
+    if args.chain:
+        print(f"# Cell culling benchmark: the 6R arm ({'quick' if args.quick else 'full'})\n")
+        print(f"machine: {machine()}")
+        serial_chain(sizes, args.chain_culling, 1)
+        return
     print(f"# Cell culling benchmark ({'quick' if args.quick else 'full'})\n")
     print(f"machine: {machine()}")
     warm, _ = fig5a(quick=True)
@@ -115,6 +172,7 @@ def main() -> None:
     for tolerance in (1e-2, 1e-3):
         certify(problem, best, tolerance)
     other_models(args.repeat)
+    serial_chain(sizes, args.chain_culling, 1)
 
 
 if __name__ == "__main__":
