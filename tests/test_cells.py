@@ -432,7 +432,17 @@ PRUNED_CELL_PROBLEMS = {
 }
 
 
-@pytest.mark.parametrize("name", list(PRUNED_CELL_PROBLEMS))
+#: The chains compile a kernel family of their own (the serial chain's and the URDF arm's).
+SLOW_PRUNED_CELL_PROBLEMS = ("Puma 6R", "Puma 6R, modified DH, torque point", "URDF arm")
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(name, marks=pytest.mark.slow) if name in SLOW_PRUNED_CELL_PROBLEMS else name
+        for name in PRUNED_CELL_PROBLEMS
+    ],
+)
 @pytest.mark.parametrize("above", [1.0, 1.5])
 def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
     # The incumbent at the optimum, then forced 50 % above it.

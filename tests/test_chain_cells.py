@@ -13,6 +13,10 @@ from isoscale.optimizers import cell_culling, exhaustive_search
 from isoscale.optimizers.cells import cells_refusal, has_design_enclosure
 from isoscale.problem import DesignProblem
 
+# Every test compiles the serial chain's or the URDF arm's kernels and cell search: a kernel
+# family of their own.
+pytestmark = pytest.mark.slow
+
 HERE = Path(__file__).resolve().parent
 EXAMPLES = HERE.parent / "examples"
 
