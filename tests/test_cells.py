@@ -4,6 +4,7 @@ import json
 
 import numpy as np
 import pytest
+from test_chain_cells import _urdf_arm, puma_problem
 from test_culling import assert_same_optimum
 
 from isoscale import get_model
@@ -423,10 +424,25 @@ PRUNED_CELL_PROBLEMS = {
     ),
     "RR mass": lambda: rr_mass_problem(np.random.default_rng(0), "down"),
     "tripod": lambda: _tripod().problem(),
+    "Puma 6R": lambda: puma_problem(np.random.default_rng(5), per_axis=(10, 6, 6, 10)),
+    "Puma 6R, modified DH, torque point": lambda: puma_problem(
+        np.random.default_rng(6), per_axis=(8, 5, 5, 8), modified=True, torque_point=[0.0, 0.02, 0.1]
+    ),
+    "URDF arm": lambda: _urdf_arm().problem(),
 }
 
 
-@pytest.mark.parametrize("name", list(PRUNED_CELL_PROBLEMS))
+#: The chains compile a kernel family of their own (the serial chain's and the URDF arm's).
+SLOW_PRUNED_CELL_PROBLEMS = ("Puma 6R", "Puma 6R, modified DH, torque point", "URDF arm")
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(name, marks=pytest.mark.slow) if name in SLOW_PRUNED_CELL_PROBLEMS else name
+        for name in PRUNED_CELL_PROBLEMS
+    ],
+)
 @pytest.mark.parametrize("above", [1.0, 1.5])
 def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
     # The incumbent at the optimum, then forced 50 % above it.
