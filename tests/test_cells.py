@@ -10,7 +10,7 @@ from isoscale import get_model
 from isoscale.cli.main import main
 from isoscale.grids import Axis
 from isoscale.optimizers import CellCulling, cell_culling, exhaustive_search, optimize
-from isoscale.optimizers.cells import has_design_enclosure
+from isoscale.optimizers.cells import has_design_enclosure, required_thresholds
 from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
 from isoscale.optimizers.evaluator import PairEvaluator
 from isoscale.problem import DesignProblem
@@ -387,7 +387,7 @@ def _pruned_cells(problem, threshold):
     solver = CellCulling(problem)
     evaluator = PairEvaluator(problem, compiled=True)
     probes = CullingEngine(problem, evaluator, Rounds()).start(RunState())
-    solver._search(probes, threshold, trace=100_000)
+    solver._search(probes, threshold, required_thresholds(problem, 0.0), trace=100_000)
     gii = evaluator.global_isotropy(np.arange(problem.size)).gii.reshape(problem.design_space.shape)
     return solver.pruned_cells, gii
 

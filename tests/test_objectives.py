@@ -124,7 +124,9 @@ def test_a_requirement_no_design_meets_is_no_feasible_design():
 def test_cells_and_auto_run_culling_for_other_objectives():
     problem = planar_3rpr("gci")
     result = optimize(problem, "cells")
-    assert result.method == "culling (cells bound the GII only, not 'gci')"
+    assert result.method == (
+        "culling (cells bound minimum indices (gii, worst_isotropy, capability), not 'gci')"
+    )
     assert result.index == exhaustive_search(problem).index
     assert optimize(problem).method.startswith("culling")
 

@@ -8,9 +8,21 @@ singular vectors of ``A_c`` for its least and greatest singular values, every de
     sigma_min(A) <= ||A v|| <= || |A_c v| + A_r |v| ||,
     sigma_max(A) >= ||A w|| >= || max(|A_c w| - A_r |w|, 0) ||.
 
-(:mod:`isoscale.numerics._cell_bounds`). The least such upper bound over the poses tried, over
-the greatest lower bound, bounds the GII of every design of the cell (eq. 6-8); the cell is pruned
-when that is below the incumbent's.
+(:mod:`isoscale.numerics._cell_bounds`). With ``u_p`` and ``l_p`` those bounds at pose p, every
+design of the cell has (the ``mode`` of the search):
+
+- GII (0): at most ``min_p u_p / max_p l_p`` (eq. 6-8; the two extremes may come from
+  different poses);
+- worst_isotropy (1), the least local ``sigma_min / sigma_max``: at most ``u_p / l_p`` at every
+  pose p (a per-pose ratio: u and l of different poses bound nothing);
+- capability (2): at most ``u_p`` where the matrix maps actuators to task (PARALLEL, VELOCITY,
+  at least as many actuators as task coordinates: ``sigma_n`` is the least, the min(r, c)-th,
+  singular value), ``1 / l_p`` where it maps task to actuators (SERIAL, MASS: ``1 / sigma_1``),
+  and 0 with fewer actuators than task coordinates (``capability_kind`` 0, 1, 2).
+
+A cell is pruned when the objective's bound is below the incumbent's value, or when the bound of
+an index with a ``>=`` requirement (GII, worst_isotropy, capability) is below its threshold.
+One-design cells are evaluated at points, with the same tests on their exact extremes.
 
 The search is compiled for each model's pair of functions (its matrix and its design enclosure)
 as a generated entry point (:func:`isoscale.codegen.entry_for`), so that it is cached on disk for
@@ -38,6 +50,60 @@ def _ranges(lo, hi, values, offsets, source_axis, constant, out_lo, out_hi):
 
 
 @njit(cache=True, inline="always")
+def _capability_below(kind, s_min, s_max, threshold):
+    """Whether the capability bound from ``s_min`` (an upper bound of the least singular value)
+    or ``s_max`` (a lower bound of the greatest) is below ``threshold``: ``s_min``, ``1 / s_max``
+    or 0 for ``kind`` 0, 1, 2 (no division: ``s_max`` may be 0)."""
+    if kind == 0:
+        return s_min < threshold
+    if kind == 1:
+        return threshold * s_max > 1.0
+    return threshold > 0.0
+
+
+@njit(cache=True, inline="always")
+def _capability_bound(kind, s_min, s_max):
+    """The capability bound :func:`_capability_below` compares (inf for ``1 / 0``)."""
+    if kind == 0:
+        return s_min
+    if kind == 1:
+        return 1.0 / s_max if s_max > 0.0 else np.inf
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def _ratio(a, b):
+    """``a / b``, inf for ``b == 0`` (a bound that prunes nothing)."""
+    return a / b if b > 0.0 else np.inf
+
+
+@njit(cache=True, inline="always")
+def _pruning_bound(mode, kind, threshold, required, upper, lower, u, l):
+    """The bound that prunes a cell (or culls a design) at this pose, -1 if none does.
+
+    ``upper``, ``lower``: the least upper bound of sigma_min and the greatest lower bound of
+    sigma_max over the poses tried (the GII's); ``u``, ``l``: this pose's. The objective
+    (``mode``) against ``threshold``, then each index's ``>=`` requirement
+    (``required[0..2]``: GII, worst_isotropy, capability; -inf where there is none).
+    """
+    if mode == 0:
+        if upper < threshold * lower:
+            return _ratio(upper, lower)
+    elif mode == 1:
+        if u < threshold * l:
+            return _ratio(u, l)
+    elif _capability_below(kind, u, l, threshold):
+        return _capability_bound(kind, u, l)
+    if upper < required[0] * lower:
+        return _ratio(upper, lower)
+    if u < required[1] * l:
+        return _ratio(u, l)
+    if _capability_below(kind, u, l, required[2]):
+        return _capability_bound(kind, u, l)
+    return -1.0
+
+
+@njit(cache=True, inline="always")
 def _next_pose(j, parent_min, parent_max, order, tried, n_tried):
     """The next pose to try from position ``j`` (-2, -1: the parent's two extreme poses, then
     the pose list), skipping those in ``tried[:n_tried]``: ``(pose, next j)``, pose -1 at the end."""
@@ -59,8 +125,8 @@ def _cell_search(
     matrix_fn,
     enclosure_fn,
     options, values, offsets, sizes, parameter_axis, parameter_value, actuator_axis, actuator_value,
-    relation, task, task_inverse, raw_shape, shape, poses, pose_order, weights, threshold, cell_poses,
-    leaf_poses,
+    relation, task, task_inverse, raw_shape, shape, poses, pose_order, weights, mode, capability_kind,
+    threshold, required, cell_poses, leaf_poses,
     evaluate_leaves, roots_lo, roots_hi, survivors, counts, tallies, trace,
 ):  # fmt: skip
     """Depth-first cell culling of each root cell (run with a parallel chunk size of 1, so
@@ -71,9 +137,18 @@ def _cell_search(
     matrix_fn, enclosure_fn : compiled functions
         The model's matrix (:meth:`~isoscale.Model.compiled`) and design enclosure
         (:meth:`~isoscale.Model.design_enclosure`); bound as globals in the generated entry.
+    mode : int
+        The objective bounded: 0 the GII, 1 worst_isotropy, 2 capability (see the module).
+    capability_kind : int
+        The capability's bound: 0 ``u`` (actuators to task), 1 ``1 / l`` (task to actuators),
+        2 zero (fewer actuators than task coordinates).
     threshold : float
-        A cell or design is pruned when its bound ratio is below it (the incumbent's GII,
-        lowered by a margin for the evaluators' rounding).
+        A cell or design is pruned when its bound of the objective is below it (the
+        incumbent's value, lowered by a margin for the evaluators' rounding).
+    required : ndarray, shape (3,)
+        The thresholds of ``>=`` requirements on the GII, worst_isotropy and capability
+        (lowered by their tolerance and the margin; -inf: none): a cell or design whose bound of
+        one is below it is pruned too.
     pose_order : ndarray of int64, shape (n_poses,)
         The first poses to try (each task keeps its own copy, moving a pose that prunes a
         cell to the front).
@@ -97,7 +172,7 @@ def _cell_search(
         pruned.
     trace : ndarray, shape (k, capacity, 2 n_axes + 1)
         The first pruned cells of each root, ``(lo..., hi..., bound)``, for tests (capacity 0:
-        none).
+        none); the bound is the one that pruned the cell (the objective's, else a requirement's).
     """
     n_axes = sizes.size
     capacity = survivors.shape[1]
@@ -168,7 +243,12 @@ def _cell_search(
                         normalized_enclosure(relation, j_lo, j_lo, task, task_inverse, f_lo, f_lo, a_c, a_r)
                         p_min, p_max = point_extremes(a_c, work, basis, values_scratch)
                         s_min, s_max = min(s_min, p_min), max(s_max, p_max)
-                        if s_min < threshold * s_max:
+                        if (
+                            _pruning_bound(
+                                mode, capability_kind, threshold, required, s_min, s_max, p_min, p_max
+                            )
+                            >= 0.0
+                        ):
                             culled = True
                             break
                 if not culled:
@@ -180,7 +260,7 @@ def _cell_search(
                     count += 1
                 continue
             # The parent's extreme poses first, then the task's pose list.
-            upper, lower = np.inf, 0.0
+            upper, lower, bound = np.inf, 0.0, -1.0
             best_min, best_max = parent_min, parent_max
             n_tried, j, pruned = 0, -2, False
             while n_tried < cell_poses + 2:
@@ -203,7 +283,8 @@ def _cell_search(
                     upper, best_min = u, pose
                 if l > lower:
                     lower, best_max = l, pose
-                if upper < threshold * lower:
+                bound = _pruning_bound(mode, capability_kind, threshold, required, upper, lower, u, l)
+                if bound >= 0.0:
                     pruned = True
                     if j > 0:  # a pose of the list: to its front
                         position = j - 1
@@ -216,7 +297,7 @@ def _cell_search(
                     for a in range(n_axes):
                         trace[root, pruned_cells, a] = lo[a]
                         trace[root, pruned_cells, n_axes + a] = hi[a]
-                    trace[root, pruned_cells, 2 * n_axes] = upper / lower
+                    trace[root, pruned_cells, 2 * n_axes] = bound
                 pruned_cells += 1
                 continue
             # Halve the axis of greatest weighted extent; the lower half is searched first.

@@ -4,13 +4,23 @@ Per-design Culling evaluates every design at least once. Cell culling starts as 
 (the coarse pre-pass gives the incumbent and the probe poses), then searches the design grid
 depth first in cells, boxes of neighbouring designs: at a few poses the model encloses its
 matrix over the whole cell (:meth:`~isoscale.Model.design_enclosure`), and singular-vector bounds
-of the normalised enclosure bound every design's GII from above (see :mod:`isoscale.numerics._cell_bounds`). A
-cell whose bound is below the incumbent's GII is pruned with all its designs; others are halved.
+of the normalised enclosure bound every design's GII from above (see :mod:`isoscale.numerics._cell_bounds`), and
+as well its worst isotropy and its capability (see :mod:`._cell_search`). A cell whose bound of the
+objective is below the incumbent's value, or whose bound of an index with a ``>=`` requirement is
+below the requirement, is pruned with all its designs; others are halved.
 One-design cells are evaluated at a few poses, as Culling's first pass does (2 x 2 and 3 x 3
 matrices without constraints; otherwise they go on as they are); the designs left go to ordinary
 Culling against the incumbent. The bounds hold for the exact real functions (interval
 arithmetic rounded outward, and a relative margin of 1e-10 for the point evaluators' rounding),
-so the answer is exhaustive search's: the same design and GII, ties to the lowest flat index.
+so the answer is exhaustive search's: the same design and value, ties to the lowest flat index.
+
+Cells bound the minimum indices only (the GII, ``worst_isotropy``, ``capability``): their bound over
+a cell comes from a few poses, and a minimum is at most its value at any one of them. A mean
+over the poses (``gci``) is bounded only by bounding every pose of the workspace, which costs a
+cell more than its designs' Culling; a product of singular values (``manipulability``,
+``manipulability_root``) needs an upper bound of every singular value, which the cells' bounds
+(of the least and the greatest) do not give; a user's index is a function the search cannot
+bound. Those objectives, and requirements other than ``>=`` on a minimum index, run as Culling.
 """
 
 from __future__ import annotations
@@ -21,7 +31,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..constraints import RELATIVE_TOLERANCE
 from ..models.base import Model
+from ..numerics.indices import ACTUATORS_TO_TASK
 from ..numerics.scaling import Relation
 from ..problem import DesignProblem
 from .base import Callback, Stopped, check_problem, refuse_culling_options
@@ -33,8 +45,8 @@ from .result import OptimizeResult, no_allowed_design_result
 
 __all__ = ["CellCulling", "cell_culling", "has_design_enclosure"]
 
-# A cell is pruned when its bound is below the incumbent's GII times this: the evaluators'
-# singular values carry relative errors far below it.
+# A cell is pruned when its bound is below the incumbent's value (or a requirement) times this:
+# the evaluators' singular values carry relative errors far below it.
 _MARGIN = 1 - 1e-10
 # Survivors kept per root cell by the compiled search (beyond: the root's designs all go to Culling).
 _CAPACITY = 1 << 14
@@ -59,18 +71,59 @@ def has_design_enclosure(problem: DesignProblem) -> bool:
     return model.design_enclosure() is not None and max(normalized_shape(problem)) <= 7
 
 
+#: The objectives cells bound (the search's ``mode``): the minimum indices.
+CELL_MODES = {"gii": 0, "worst_isotropy": 1, "capability": 2}
+_BOUNDED = ", ".join(CELL_MODES)
+
+
 def cells_refusal(problem: DesignProblem) -> str | None:
     """Why cell culling runs as plain Culling on ``problem`` (None: it runs as cells).
 
-    The cells' bounds are of the GII (its singular-value bounds, eq. 6-8): another objective
-    or a requirement is Culling's, which is exact for every index."""
+    The cells bound the minimum indices (:data:`CELL_MODES`): a minimum over the workspace is
+    at most its bound at any one pose. A mean over the poses (``gci``) needs every pose's
+    bound, and a product of singular values (``manipulability``) an upper bound of every
+    singular value, which the cells' bounds (of the least and the greatest) do not give; a
+    user's index cannot be bounded at all. Those objectives, and requirements other than
+    ``>=`` on a minimum index (a ``<=`` needs a lower bound), are Culling's, which is exact
+    for every index."""
     if not has_design_enclosure(problem):
         return f"model {problem.model.name!r} has no design enclosure for cells"
-    if problem.objective.name != "gii":
-        return f"cells bound the GII only, not {problem.objective.name!r}"
-    if problem.requirements:
-        return "cells bound the GII only, not requirements"
+    if problem.objective.name not in CELL_MODES:
+        return f"cells bound minimum indices ({_BOUNDED}), not {problem.objective.name!r}"
+    for requirement in problem.requirements:
+        if requirement.index.name not in CELL_MODES:
+            return f"cells bound minimum indices ({_BOUNDED}), not the requirement {requirement.text!r}"
+        if requirement.operator != ">=":
+            return f"cells bound indices from above, not the requirement {requirement.text!r}"
     return None
+
+
+def capability_kind(problem: DesignProblem) -> int:
+    """How the cell search bounds the capability (see :mod:`._cell_search`): 0 by the least
+    singular value's upper bound (actuators to task), 1 by one over the greatest's lower bound
+    (task to actuators), 2 by 0 (fewer actuators than task coordinates: the capability is 0)."""
+    model = problem.model
+    if model.relation not in ACTUATORS_TO_TASK:
+        return 1
+    return 0 if len(model.actuator_coordinates) >= len(model.task_coordinates) else 2
+
+
+def required_thresholds(problem: DesignProblem, value: float) -> NDArray[np.float64]:
+    """The thresholds the cell search prunes ``>=`` requirements with (GII, worst_isotropy,
+    capability; -inf: none), each lowered by its tolerance (as :meth:`~isoscale.objectives.Requirement.broken_early`)
+    and by the margin.
+
+    None while the incumbent's ``value`` is 0: a design that breaks a requirement is worth 0
+    then, as much as the incumbent, and the lowest such index could still be the answer."""
+    required = np.full(len(CELL_MODES), -np.inf)
+    if value <= 0.0:
+        return required
+    for requirement in problem.requirements:
+        if requirement.operator == ">=" and requirement.index.name in CELL_MODES:
+            threshold = requirement.threshold - RELATIVE_TOLERANCE * abs(requirement.threshold)
+            mode = CELL_MODES[requirement.index.name]
+            required[mode] = max(required[mode], threshold * _MARGIN if threshold > 0 else threshold)
+    return required
 
 
 class CellCulling:
@@ -149,12 +202,13 @@ class CellCulling:
             pass_seconds = evaluator.load()
             # Load (or compile) the search with the run's types (the pass's own loading is in
             # evaluator.load_seconds).
-            self._search([], 0.0, dry=True, fused=evaluator.fused)
+            self._search([], 0.0, required_thresholds(problem, 0.0), dry=True, fused=evaluator.fused)
             state.load_seconds = time.perf_counter() - loading - pass_seconds
             probes = engine.start(state)
             with display.stage("cells"):
+                value = state.incumbent[0]
                 blocks, counts = self._search(
-                    probes, state.incumbent[0], display=display, fused=evaluator.fused
+                    probes, value, required_thresholds(problem, value), display=display, fused=evaluator.fused
                 )
             state.interval_evaluations, state.cell_evaluations = counts
             left = sum(block.size for block in blocks)
@@ -190,13 +244,15 @@ class CellCulling:
     def _search(
         self,
         probes: list[int],
-        gii: float,
+        value: float,
+        required: NDArray[np.float64],
         trace: int = 0,
         display: Progress | None = None,
         dry: bool = False,
         fused: Any = None,
     ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
-        """The compiled cell search against the incumbent's ``gii``: the surviving designs (in
+        """The compiled cell search against the incumbent's objective ``value`` and the
+        ``required`` thresholds (:func:`required_thresholds`): the surviving designs (in
         increasing blocks) and the (interval, point) evaluations it made. With ``trace``, the
         first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests);
         an enabled ``display`` shows the fraction of the design space decided. ``dry`` searches
@@ -239,7 +295,7 @@ class CellCulling:
         # The parallel loop releases the GIL: a thread shows the roots finished while it runs.
         with (
             numba.parallel_chunksize(1),
-            display.polling(lambda: self._show(display, root_sizes, counts, gii)),
+            display.polling(lambda: self._show(display, root_sizes, counts, value)),
         ):
             search(
                 *functions,
@@ -247,8 +303,9 @@ class CellCulling:
                 fused.values, fused.offsets, fused.sizes,
                 fused.parameter_axis, fused.parameter_value, fused.actuator_axis, fused.actuator_value,
                 fused.relation, fused.task, fused.task_inverse, fused.raw_shape, shape, fused.poses, order,
-                weights,
-                gii * _MARGIN, self.cell_poses, self.leaf_poses, evaluate_leaves,
+                weights, CELL_MODES[problem.objective.name], capability_kind(problem),
+                value * _MARGIN, np.asarray(required, dtype=np.float64), self.cell_poses, self.leaf_poses,
+                evaluate_leaves,
                 roots_lo, roots_hi, survivors, counts, tallies, traced,
             )  # fmt: skip
         if trace:
@@ -264,7 +321,7 @@ class CellCulling:
         return blocks, (int(tallies[:, 0].sum()), int(tallies[:, 1].sum()))
 
     def _show(
-        self, display: Progress, sizes: NDArray[np.int64], counts: NDArray[np.int64], gii: float
+        self, display: Progress, sizes: NDArray[np.int64], counts: NDArray[np.int64], value: float
     ) -> None:
         """The fraction of the design space decided by the roots searched so far (of ``sizes``
         designs; ``counts`` survivors each, -1 when they overflowed: all of the root's go to
@@ -277,7 +334,7 @@ class CellCulling:
         display.update(
             f"{percent((searched - left) / self.problem.size)} of designs decided, {left:,} survivors",
             fraction=searched / self.problem.size,
-            best=gii,
+            best=value,
         )
 
 
@@ -342,12 +399,12 @@ def box_designs(problem: DesignProblem, lo: NDArray[np.int64], hi: NDArray[np.in
 
 
 def cell_culling(problem: DesignProblem, **options: Any) -> OptimizeResult:
-    """Maximise the GII over a gridded design space by cell culling (:class:`CellCulling`).
+    """Maximise the objective over a gridded design space by cell culling (:class:`CellCulling`).
 
     Returns
     -------
     OptimizeResult
-        The same design and GII as :func:`~isoscale.optimizers.exhaustive_search`;
+        The same design and value as :func:`~isoscale.optimizers.exhaustive_search`;
         ``interval_evaluations`` beside ``nfev`` (point evaluations).
     """
     return CellCulling(problem, **options).solve()
