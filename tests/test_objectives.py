@@ -383,3 +383,38 @@ def test_a_study_of_one_design_reports_its_objective_and_sizing(tmp_path, capsys
     assert main(["optimize", str(path), "--quiet", "--json", str(tmp_path / "r.json")]) == 3
     infeasible = json.loads((tmp_path / "r.json").read_text())["stats"]["infeasible"]
     assert (infeasible["requirement"], infeasible["singular"], infeasible["unreachable"]) == (1, 0, 0)
+
+
+@pytest.mark.parametrize("name", ["gci", "worst_isotropy", "manipulability"])
+def test_evaluate_prints_the_study_objective(tmp_path, capsys, name):
+    from isoscale import load_study
+    from isoscale.cli.main import main
+
+    path = write_study(tmp_path, f'[optimizer]\nobjective = "{name}"')
+    argv = ["evaluate", str(path), "--set", "l1=4", "--set", "l2=2", "--set", "l3=6", "--set", "theta0=80"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    problem = load_study(path).problem({"l1": 4, "l2": 2, "l3": 6, "theta0": 80})
+    value = numpy_index(problem, name, np.array([0]))[0]
+    assert value > 0
+    assert f"  objective    {name} = {value:.4f}\n" in out
+    # A requirement the design breaks: the value still, and a warning.
+    path.write_text(
+        STUDY.format(extra=f'[optimizer]\nobjective = "{name}"\n[requirements]\ncapability = ">= 1"')
+    )
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert f"  objective    {name} = {value:.4f}\n" in out
+    assert "  warning      the design breaks a requirement of the study (capability >= 1)" in out
+
+
+def test_evaluate_of_a_gii_study_prints_no_objective_line(tmp_path, capsys):
+    from isoscale.cli.main import main
+
+    path = write_study(tmp_path, "")
+    assert (
+        main(["evaluate", str(path), "--set", "l1=4", "--set", "l2=2", "--set", "l3=6", "--set", "theta0=80"])
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "objective" not in out and "  GII          " in out

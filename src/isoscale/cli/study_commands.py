@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from collections.abc import Callable, Iterable, Mapping
@@ -193,6 +194,17 @@ def _one_design_line(study: Study, params: Mapping[str, float]) -> str:
     return f"  design       one design: {why}" + (f" ({values})" if values else "")
 
 
+def _requirements_text(study: Study) -> str:
+    return ", ".join(f"{name} {rule}" for name, rule in study.requirements.items())
+
+
+def _objective_line(result: OptimizeResult) -> str | None:
+    """The summary line of an objective other than the GII (whose own line follows): its value."""
+    if result.objective == "gii":
+        return None
+    return f"  objective    {result.objective} = {result.fun:.4f}"
+
+
 def _search_line(result: OptimizeResult) -> str:
     if result.method == ONE_DESIGN:
         return (
@@ -288,8 +300,9 @@ class OptimizeCommand(Command):
             return NO_FEASIBLE_DESIGN
         if result.method != ONE_DESIGN:
             print(f"  optimum      {study.format_values(result.x)}")
-        if result.objective != "gii":
-            print(f"  objective    {result.objective} = {result.fun:.4f}")
+        objective = _objective_line(result)
+        if objective is not None:
+            print(objective)
         print(f"  GII          {result.best.gii:.4f}")
         _print_extremes(study, result.best)
         if result.sizing is not None:
@@ -330,7 +343,13 @@ class EvaluateCommand(Command):
         _picture_arguments(parser)
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import design_warnings, evaluate_study, load_study, parse_design_values
+        from ..studies import (
+            design_warnings,
+            evaluate_study,
+            load_study,
+            parse_design_values,
+            rate_study_design,
+        )
 
         with input_checks():
             study = load_study(args.study)
@@ -350,6 +369,9 @@ class EvaluateCommand(Command):
             if study.design
             else _one_design_line(study, evaluation.params)
         )
+        if study.objective != "gii":  # (its value as optimize rates one design; requirements below)
+            line = _objective_line(rate_study_design(dataclasses.replace(study, requirements={}), values))
+            print(line)
         print(
             f"  GII          {evaluation.gii:.4f}"
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
@@ -360,6 +382,8 @@ class EvaluateCommand(Command):
 
             print(_sizing_line(study, actuator_sizing(study.problem(values), 0)))
         _print_limits(study, evaluation.params)
+        if study.requirements and evaluation.feasible and not rate_study_design(study, values).success:
+            _warn(f"the design breaks a requirement of the study ({_requirements_text(study)})")
         for warning in design_warnings(study, values):
             _warn(warning)
         _write_outputs(

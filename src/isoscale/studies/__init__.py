@@ -11,6 +11,7 @@ from .runner import (
     optimize_study,
     parse_design_values,
     parse_variation,
+    rate_study_design,
     sweep_study,
 )
 from .study import ModelNotImported, Study, StudyError, installed_model, load_study, parse_study
@@ -32,5 +33,6 @@ __all__ = [
     "parse_design_values",
     "parse_study",
     "parse_variation",
+    "rate_study_design",
     "sweep_study",
 ]

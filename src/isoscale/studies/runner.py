@@ -46,6 +46,7 @@ __all__ = [
     "optimize_study",
     "parse_design_values",
     "parse_variation",
+    "rate_study_design",
     "set_path",
     "sweep_study",
 ]
@@ -133,6 +134,16 @@ def evaluate_study(study: Study, values: Mapping[str, float] | None = None) -> D
     return evaluate_design(
         problem.model, params, problem.workspace, *problem.scalings(0), labels=problem.params(0)
     )
+
+
+def rate_study_design(study: Study, values: Mapping[str, float] | None = None) -> OptimizeResult:
+    """One design of a study rated as :func:`optimize_study` rates a study of one design: its
+    objective (``optimizer.objective``, in ``fun``), its requirements and its actuator sizing.
+
+    ``values`` as for :func:`evaluate_study`.
+    """
+    problem, _ = _one_design(study, values, "evaluate")
+    return _rate_one_design(problem)
 
 
 def certify_study(
