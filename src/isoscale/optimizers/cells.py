@@ -113,8 +113,8 @@ def required_thresholds(problem: DesignProblem, value: float) -> NDArray[np.floa
     capability; -inf: none), each lowered by its tolerance (as :meth:`~isoscale.objectives.Requirement.broken_early`)
     and by the margin.
 
-    None while the incumbent's ``value`` is 0: a design that breaks a requirement is worth 0
-    then, as much as the incumbent, and the lowest such index could still be the answer."""
+    All -inf while the incumbent's ``value`` is 0: a design that breaks a requirement is worth
+    0 then, as much as the incumbent, and the lowest such index could still be the answer."""
     required = np.full(len(CELL_MODES), -np.inf)
     if value <= 0.0:
         return required
