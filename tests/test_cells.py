@@ -387,7 +387,7 @@ def _pruned_cells(problem, threshold):
     solver = CellCulling(problem)
     evaluator = PairEvaluator(problem, compiled=True)
     probes = CullingEngine(problem, evaluator, Rounds()).start(RunState())
-    solver._search(probes, threshold, required_thresholds(problem, 0.0), trace=100_000)
+    solver._search(probes, threshold, required_thresholds(problem), trace=100_000)
     gii = evaluator.global_isotropy(np.arange(problem.size)).gii.reshape(problem.design_space.shape)
     return solver.pruned_cells, gii
 

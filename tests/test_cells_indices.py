@@ -84,6 +84,26 @@ def small_tripod():
     )
 
 
+def _fig5a_like():
+    """Fig. 5a's task on a 104,000-design grid (a coarse pre-pass first)."""
+    return DesignProblem(
+        get_model("planar-3rpr"),
+        {
+            **{name: Axis.from_step(name, 0.5, 10, 0.5) for name in ("l1", "l2")},
+            "l3": Axis.from_step("l3", 4, 10, 0.5),
+            "theta0": Axis.from_step("theta0", 0, 171, 9),
+        },
+        {
+            "x": Axis.from_num("x", -5, 5, 5),
+            "y": Axis.from_num("y", -5, 5, 5),
+            "theta": Axis.from_num("theta", -30, 30, 3),
+        },
+        task_max=[1, 5, 10],
+        rotation=30,
+        fixed={"l4": 20},
+    )
+
+
 PROBLEMS = {
     "3-RPR": lambda: random_3rpr_problem(np.random.default_rng(3)),
     "3-RPR free actuators": lambda: random_3rpr_problem(np.random.default_rng(5), free_actuators=True),
@@ -154,14 +174,13 @@ def test_two_requirements_on_one_index_take_the_higher_threshold():
         *problem.requirements,
         requirement_for("capability", f">= {low!r}", *_sizes(base)),
     )
-    assert required_thresholds(problem, 1.0)[CELL_MODES["capability"]] == pytest.approx(high, rel=1e-8)
+    assert required_thresholds(problem)[CELL_MODES["capability"]] == pytest.approx(high, rel=1e-8)
     _cells_and_exhaustive(problem)
 
 
-def test_requirements_prune_only_against_an_incumbent_of_positive_value():
+def test_requirement_thresholds_allow_for_rounding():
     problem = posed(PROBLEMS["3-RPR"](), "gii", {"capability": ">= 0.5", "worst_isotropy": ">= -1"})
-    assert np.all(required_thresholds(problem, 0.0) == -np.inf)
-    required = required_thresholds(problem, 0.3)
+    required = required_thresholds(problem)
     assert required[CELL_MODES["gii"]] == -np.inf
     # (the tolerance of Requirement.broken_early, then the margin)
     assert required[CELL_MODES["capability"]] == pytest.approx(0.5 * (1 - 1e-9) * (1 - 1e-10), rel=1e-12)
@@ -174,12 +193,36 @@ def test_capability_bound_kinds():
     assert capability_kind(PROBLEMS["RR mass"]()) == 1  # mass: 1 / sigma_1
 
 
-def test_a_requirement_none_meets_is_no_feasible_design_with_cells():
-    problem = posed(PROBLEMS["3-RPR"](), "gii", {"capability": ">= 1000"})
+@pytest.mark.parametrize("constrained", [False, True])
+def test_a_requirement_none_meets_is_no_feasible_design_with_cells(constrained):
+    # (The cells prune every design by the requirement; the answer is then the lowest allowed.)
+    base = random_3rpr_problem(np.random.default_rng(3))
+    if constrained:  # design 0 not allowed
+        middle = float(base.design_space.axes[0].values[1])
+        base = random_3rpr_problem(np.random.default_rng(3), constraints=[f"l1 >= {middle!r}"])
+    problem = posed(base, "gii", {"capability": ">= 1000"})
     result = cell_culling(problem)
-    assert result.method == "cells"
-    assert not result.success and result.infeasible.requirement == problem.size
+    assert result.method == "cells" and result.interval_evaluations > 0
+    reference = exhaustive_search(problem)
+    assert not result.success and reference.index == int(
+        np.flatnonzero(problem.satisfies_constraints(np.arange(problem.size)))[0]
+    )
+    assert_same_optimum(reference, result)
+
+
+@pytest.mark.parametrize("prepass", [True, False])
+def test_a_requirement_only_a_few_designs_meet_prunes_without_a_feasible_incumbent(prepass):
+    # A threshold only the best 0.1 % of designs meet. Without the pre-pass the first candidate,
+    # design 0, breaks it (an incumbent worth 0): the requirement alone prunes the cells.
+    base = posed(_fig5a_like(), "gii")
+    met = index_values(base, "capability")
+    threshold = float(np.quantile(met, 0.999))
+    assert prepass or met[0] < threshold
+    problem = posed(base, "gii", {"capability": f">= {threshold!r}"})
+    result = cell_culling(problem, prepass=prepass)
+    assert result.method == "cells" and result.success and result.interval_evaluations > 0
     assert_same_optimum(exhaustive_search(problem), result)
+    assert 4 * result.nfev < optimize(problem, "culling", prepass=prepass).nfev
 
 
 # -- the fall-back -----------------------------------------------------------------------
@@ -240,7 +283,7 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(name, objective, a
     problem = posed(PRUNED_CELL_PROBLEMS[name](), objective)
     values = index_values(problem, objective).reshape(problem.design_space.shape)
     best = values.max()
-    cells = _pruned(problem, above * best, required_thresholds(problem, 0.0))
+    cells = _pruned(problem, above * best, required_thresholds(problem))
     assert len(cells) > 10
     for cell in cells:
         bound, inside = cell[-1], values[_inside(cell, values.shape)]
@@ -255,7 +298,7 @@ def test_every_design_of_a_cell_pruned_by_a_requirement_breaks_it(name, required
     met = index_values(base, required)
     threshold = float(np.quantile(met[met > 0], 0.6))
     problem = posed(base, "gii", {required: f">= {threshold!r}"})
-    cells = _pruned(problem, 0.0, required_thresholds(problem, 1.0))
+    cells = _pruned(problem, 0.0, required_thresholds(problem))
     assert len(cells) > 10
     met = met.reshape(base.design_space.shape)
     for cell in cells:

@@ -108,16 +108,11 @@ def capability_kind(problem: DesignProblem) -> int:
     return 0 if len(model.actuator_coordinates) >= len(model.task_coordinates) else 2
 
 
-def required_thresholds(problem: DesignProblem, value: float) -> NDArray[np.float64]:
+def required_thresholds(problem: DesignProblem) -> NDArray[np.float64]:
     """The thresholds the cell search prunes ``>=`` requirements with (GII, worst_isotropy,
-    capability; -inf: none), each lowered by its tolerance (as :meth:`~isoscale.objectives.Requirement.broken_early`)
-    and by the margin.
-
-    All -inf while the incumbent's ``value`` is 0: a design that breaks a requirement is worth
-    0 then, as much as the incumbent, and the lowest such index could still be the answer."""
+    capability; -inf: none), each lowered by its tolerance (as
+    :meth:`~isoscale.objectives.Requirement.broken_early`) and by the margin."""
     required = np.full(len(CELL_MODES), -np.inf)
-    if value <= 0.0:
-        return required
     for requirement in problem.requirements:
         if requirement.operator == ">=" and requirement.index.name in CELL_MODES:
             threshold = requirement.threshold - RELATIVE_TOLERANCE * abs(requirement.threshold)
@@ -202,17 +197,28 @@ class CellCulling:
             pass_seconds = evaluator.load()
             # Load (or compile) the search with the run's types (the pass's own loading is in
             # evaluator.load_seconds).
-            self._search([], 0.0, required_thresholds(problem, 0.0), dry=True, fused=evaluator.fused)
+            required = required_thresholds(problem)
+            self._search([], 0.0, required, dry=True, fused=evaluator.fused)
             state.load_seconds = time.perf_counter() - loading - pass_seconds
             probes = engine.start(state)
-            with display.stage("cells"):
-                value = state.incumbent[0]
-                blocks, counts = self._search(
-                    probes, value, required_thresholds(problem, value), display=display, fused=evaluator.fused
-                )
-            state.interval_evaluations, state.cell_evaluations = counts
-            left = sum(block.size for block in blocks)
-            engine.cull_designs(state, blocks, probes, decided=problem.size - left)
+            value, incumbent = state.incumbent
+            if value <= 0.0 and not np.any(required > 0.0):
+                # Nothing could be pruned (no feasible design seen yet, no requirement to prune
+                # by): every design goes to Culling, without a search that would only cost.
+                engine.cull_range(state, 0, problem.size, probes)
+            else:
+                with display.stage("cells"):
+                    blocks, counts = self._search(
+                        probes, value, required, display=display, fused=evaluator.fused
+                    )
+                state.interval_evaluations, state.cell_evaluations = counts
+                if value <= 0.0:
+                    # A design pruned by a requirement is worth 0 then, as the incumbent: if no
+                    # design is feasible, the answer is the lowest allowed one (ties to the
+                    # lowest index), which Culling must see.
+                    blocks = _with_design(blocks, lowest_allowed(problem, self.rounds.chunk_size), incumbent)
+                left = sum(block.size for block in blocks)
+                engine.cull_designs(state, blocks, probes, decided=problem.size - left)
         except NoAllowedDesign:
             return no_allowed_design_result(
                 problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - started, method="cells"
@@ -336,6 +342,23 @@ class CellCulling:
             fraction=searched / self.problem.size,
             best=value,
         )
+
+
+def lowest_allowed(problem: DesignProblem, step: int) -> int:
+    """The lowest flat index of a design that meets the constraints (one exists: the run has an incumbent)."""
+    for block in range(0, problem.size, step):
+        designs = np.arange(block, min(block + step, problem.size), dtype=np.int64)
+        allowed = designs[problem.satisfies_constraints(designs)]
+        if allowed.size:
+            return int(allowed[0])
+    raise AssertionError("no allowed design, yet an incumbent")
+
+
+def _with_design(blocks: list[NDArray[np.int64]], design: int, incumbent: int) -> list[NDArray[np.int64]]:
+    """``blocks`` (increasing flat indices) with ``design`` among them, unless it is the incumbent."""
+    if design == incumbent or any(np.isin(design, block) for block in blocks):
+        return blocks
+    return [np.array([design], dtype=np.int64), *blocks]
 
 
 def cell_weights(problem: DesignProblem) -> NDArray[np.float64]:
