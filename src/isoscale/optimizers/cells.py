@@ -202,23 +202,16 @@ class CellCulling:
             state.load_seconds = time.perf_counter() - loading - pass_seconds
             probes = engine.start(state)
             value, incumbent = state.incumbent
-            if value <= 0.0 and not np.any(required > 0.0):
-                # Nothing could be pruned (no feasible design seen yet, no requirement to prune
-                # by): every design goes to Culling, without a search that would only cost.
-                engine.cull_range(state, 0, problem.size, probes)
-            else:
-                with display.stage("cells"):
-                    blocks, counts = self._search(
-                        probes, value, required, display=display, fused=evaluator.fused
-                    )
-                state.interval_evaluations, state.cell_evaluations = counts
-                if value <= 0.0:
-                    # A design pruned by a requirement is worth 0 then, as the incumbent: if no
-                    # design is feasible, the answer is the lowest allowed one (ties to the
-                    # lowest index), which Culling must see.
-                    blocks = _with_design(blocks, lowest_allowed(problem, self.rounds.chunk_size), incumbent)
-                left = sum(block.size for block in blocks)
-                engine.cull_designs(state, blocks, probes, decided=problem.size - left)
+            with display.stage("cells"):
+                blocks, counts = self._search(probes, value, required, display=display, fused=evaluator.fused)
+            state.interval_evaluations, state.cell_evaluations = counts
+            if value <= 0.0 and np.any(required > 0.0):
+                # A design pruned by a requirement is worth 0 then, as the incumbent: if no
+                # design is feasible, the answer is the lowest allowed one (ties to the lowest
+                # index), which Culling must see.
+                blocks = _with_design(blocks, lowest_allowed(problem, self.rounds.chunk_size), incumbent)
+            left = sum(block.size for block in blocks)
+            engine.cull_designs(state, blocks, probes, decided=problem.size - left)
         except NoAllowedDesign:
             return no_allowed_design_result(
                 problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - started, method="cells"
