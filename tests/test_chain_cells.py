@@ -9,7 +9,7 @@ from test_culling import assert_same_optimum
 
 from isoscale.grids import Axis
 from isoscale.models import SerialChain
-from isoscale.optimizers import cell_culling, exhaustive_search
+from isoscale.optimizers import auto_method, cell_culling, exhaustive_search
 from isoscale.optimizers.cells import cells_refusal, has_design_enclosure
 from isoscale.problem import DesignProblem
 
@@ -339,3 +339,19 @@ def test_cells_match_exhaustive_search_on_the_urdf_arm(free_actuators):
         constraints=["upper + forearm <= 1.5"] if free_actuators else (),
     )  # fmt: skip
     _same_as_exhaustive(problem)
+
+
+def test_auto_runs_cells_for_joint_space_chains_from_a_million_designs():
+    rng = np.random.default_rng(0)
+    small, large = puma_problem(rng), puma_problem(rng, per_axis=(32, 32, 32, 32))
+    assert (small.size, large.size) == (400, 1_048_576)
+    assert auto_method(small) == ("culling", "Culling is as fast for this model below 1,000,000 designs")
+    assert auto_method(large)[0] == "cells"
+    chain = SerialChain(PUMA, tool=[0, 0, 0.1], poses="task", task="position", seed=[0, 45, -180, 0, 45, 0])
+    task_space = DesignProblem(
+        chain,
+        {"a2": np.linspace(0.3, 0.7, 1001), "a3": [0.02], "d3": [0.15], "d4": np.linspace(0.3, 0.7, 1001)},
+        {"x": [0.5], "y": [0.1], "z": [0.6]},
+        [1, 1, 1],
+    )
+    assert auto_method(task_space) == ("culling", "the model has no design enclosure")

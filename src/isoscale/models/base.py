@@ -504,6 +504,9 @@ class Model(abc.ABC):
     #: Whether method "auto" runs cell culling for this model (set where the benchmarks show it
     #: faster than per-design Culling); "cells" runs it for any model with a design enclosure.
     prefers_cells: bool = False
+    #: The fewest designs at which method "auto" runs cell culling for a model that prefers it
+    #: (below, the benchmarks measure Culling as fast: a cell's bounds pay on large design spaces).
+    cells_from_designs: int = 0
 
     def spatial_geometry(self, design: ArrayLike, pose: ArrayLike) -> SpatialGeometry:
         """A spatial mechanism's geometry at one pose, for drawing in 3-D.

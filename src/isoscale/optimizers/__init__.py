@@ -66,7 +66,8 @@ def auto_method(problem: DesignProblem, options: Mapping[str, Any] | None = None
 
     ``"cells"`` when no option asks for per-design Culling's own (a cluster, a checkpoint, ...),
     the model has a design enclosure (:func:`has_design_enclosure`) and prefers cells
-    (``Model.prefers_cells``: where the benchmarks show them faster); else ``"culling"``.
+    (``Model.prefers_cells``: where the benchmarks show them faster, from
+    ``Model.cells_from_designs`` designs on); else ``"culling"``.
     """
     asked = culling_options_asked(options or {})
     if asked:
@@ -76,8 +77,11 @@ def auto_method(problem: DesignProblem, options: Mapping[str, Any] | None = None
     why = cells_refusal(problem)
     if why is not None:
         return "culling", why
-    if not problem.model.prefers_cells:
+    model = problem.model
+    if not model.prefers_cells:
         return "culling", "Culling is faster for this model"
+    if problem.size < model.cells_from_designs:
+        return "culling", f"Culling is as fast for this model below {model.cells_from_designs:,} designs"
     return "cells", "the model has a design enclosure and prefers cells"
 
 

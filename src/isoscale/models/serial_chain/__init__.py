@@ -650,6 +650,11 @@ class SerialChain(ConfiguredModel):
 
         return serial_chain, self.encoded_options()
 
+    # benchmarks/bench_cells.py --chain (README, "Cell culling"): the 6R arm with four free lengths
+    # on 1,000 poses, cells 8.5 x Culling's speed at 10^6 designs, 82 x at 10^8, even at 6.5 x 10^4.
+    prefers_cells = True
+    cells_from_designs = 1_000_000
+
     def design_enclosure(self):
         """The Jacobian's exact bounds over boxes of lengths at one joint-space pose
         (:func:`.enclosures.serial_chain_designs`; angle parameters single-valued in a cell), or
