@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -179,7 +181,6 @@ def write_study(tmp_path, extra):
 
 
 def test_study_objective_and_requirements(tmp_path, capsys):
-    import json
 
     from isoscale.cli.main import main
     from isoscale.studies import load_study
@@ -199,7 +200,6 @@ def test_study_objective_and_requirements(tmp_path, capsys):
 
 
 def test_a_requirement_none_meets_exits_3_counting_it(tmp_path, capsys):
-    import json
 
     from isoscale.cli.main import main
 
@@ -283,7 +283,6 @@ def test_every_index_of_every_model_against_numpy(path):
 
 @pytest.mark.parametrize("name", ["worst_isotropy", "gci"])
 def test_other_objectives_by_blocks_and_a_resumed_checkpoint(tmp_path, name):
-    import json
 
     problem = planar_3rpr(name, {"capability": ">= 0.035"})
     reference = exhaustive_search(problem)
@@ -358,7 +357,6 @@ def test_register_index_refuses_built_in_and_bad_names():
 
 
 def test_a_study_of_one_design_reports_its_objective_and_sizing(tmp_path, capsys):
-    import json
 
     from isoscale import load_study
     from isoscale.cli.main import main
@@ -398,6 +396,10 @@ def test_evaluate_prints_the_study_objective(tmp_path, capsys, name):
     value = numpy_index(problem, name, np.array([0]))[0]
     assert value > 0
     assert f"  objective    {name} = {value:.4f}\n" in out
+    assert main([*argv, "--json", str(tmp_path / "e.json")]) == 0
+    design = json.loads((tmp_path / "e.json").read_text())["design"]
+    assert design["objective"] == name and design["objective_value"] == pytest.approx(value, rel=1e-12)
+    capsys.readouterr()
     # A requirement the design breaks: the value still, and a warning.
     path.write_text(
         STUDY.format(extra=f'[optimizer]\nobjective = "{name}"\n[requirements]\ncapability = ">= 1"')
@@ -418,3 +420,7 @@ def test_evaluate_of_a_gii_study_prints_no_objective_line(tmp_path, capsys):
     )
     out = capsys.readouterr().out
     assert "objective" not in out and "  GII          " in out
+    argv = ["evaluate", str(path), "--set", "l1=4", "--set", "l2=2", "--set", "l3=6", "--set", "theta0=80"]
+    assert main([*argv, "--json", str(tmp_path / "e.json")]) == 0
+    design = json.loads((tmp_path / "e.json").read_text())["design"]
+    assert design["objective"] == "gii" and design["objective_value"] == design["gii"]

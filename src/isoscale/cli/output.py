@@ -31,9 +31,17 @@ def result_json(result: OptimizeResult, study: Study) -> dict[str, Any]:
     return result.to_dict() | {"study": study.as_dict()}
 
 
-def evaluation_json(evaluation: DesignEvaluation, study: Study) -> dict[str, Any]:
-    """The JSON document of one design's evaluation."""
-    return {"design": evaluation.to_dict(), "study": study.as_dict()}
+def evaluation_json(
+    evaluation: DesignEvaluation, study: Study, objective_value: float | None = None
+) -> dict[str, Any]:
+    """The JSON document of one design's evaluation.
+
+    ``design`` gains ``objective`` and ``objective_value`` (as a result's ``best``): the study's
+    objective and its value at the design (``objective_value`` default: the GII).
+    """
+    value = evaluation.gii if objective_value is None else objective_value
+    design = evaluation.to_dict() | {"objective": study.objective, "objective_value": float(value)}
+    return {"design": design, "study": study.as_dict()}
 
 
 def _probe(folder: Path, option: str, named: Path) -> None:

@@ -369,9 +369,11 @@ class EvaluateCommand(Command):
             if study.design
             else _one_design_line(study, evaluation.params)
         )
+        objective_value = None
         if study.objective != "gii":  # (its value as optimize rates one design; requirements below)
-            line = _objective_line(rate_study_design(dataclasses.replace(study, requirements={}), values))
-            print(line)
+            rated = rate_study_design(dataclasses.replace(study, requirements={}), values)
+            objective_value = rated.fun
+            print(_objective_line(rated))
         print(
             f"  GII          {evaluation.gii:.4f}"
             + ("" if evaluation.feasible else f"  ({evaluation.status})")
@@ -388,7 +390,7 @@ class EvaluateCommand(Command):
             _warn(warning)
         _write_outputs(
             json_path,
-            lambda: evaluation_json(evaluation, study),
+            lambda: evaluation_json(evaluation, study, objective_value),
             folder,
             lambda folder: pictures.evaluation_pictures(study, evaluation, folder, drawing),
         )
