@@ -564,6 +564,21 @@ def test_bad_legs_name_the_leg_and_the_key(edit, task, symmetry, message):
         parse_study(data)
 
 
+def test_a_stroke_beside_a_polar_platform_point_is_a_length():
+    leg = {
+        "base": [1, 0, 0],
+        "platform": {"radius": "rp", "angle": "spread"},
+        "actuator": "P",
+        "direction": [0, 0, 1],
+        "rod": 0.9,
+        "stroke": ["low", "high"],
+    }
+    model = Legs(legs=[leg], task="position", symmetry=3)
+    kinds = {c.name: c.kind for c in model.design_parameters}
+    assert kinds == {"rp": "length", "spread": "angle", "low": "length", "high": "length"}
+    assert model.study_entry("high") == "legs[0].stroke[1]"
+
+
 def test_a_parameter_both_length_and_angle_is_refused():
     legs = [dict(LEG, base={"radius": "r", "angle": "r"})]
     with pytest.raises(

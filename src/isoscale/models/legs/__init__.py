@@ -185,8 +185,8 @@ class Legs(ConfiguredModel):
             for key, entry in table.entries():
                 if entry.name is None:
                     continue
-                point = table.base if key.startswith("base") else table.platform
-                kind = "angle" if key.endswith("[1]") and point.polar else "length"
+                polar = {"base[1]": table.base.polar, "platform[1]": table.platform.polar}
+                kind = "angle" if polar.get(key, False) else "length"
                 place = f"legs[{i}].{key}"
                 if kinds.setdefault(entry.name, kind) != kind:
                     raise ValueError(
