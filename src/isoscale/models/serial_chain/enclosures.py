@@ -30,6 +30,7 @@ from .kernel import (
     _URDF_RECORD,
     _rows,
     _within_limits,
+    turned_by_origin,
 )
 
 # The enclosure is widened by this fraction of the chain's size (its rows of velocities) and of
@@ -261,17 +262,8 @@ def urdf_chain_designs(lower, upper, pose, options, out_lo, out_hi):
             py + r10 * x + r11 * y + r12 * z,
             pz + r20 * x + r21 * y + r22 * z,
         )
-        o = base + 7
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
-            r00 * options[o] + r01 * options[o + 3] + r02 * options[o + 6],
-            r00 * options[o + 1] + r01 * options[o + 4] + r02 * options[o + 7],
-            r00 * options[o + 2] + r01 * options[o + 5] + r02 * options[o + 8],
-            r10 * options[o] + r11 * options[o + 3] + r12 * options[o + 6],
-            r10 * options[o + 1] + r11 * options[o + 4] + r12 * options[o + 7],
-            r10 * options[o + 2] + r11 * options[o + 5] + r12 * options[o + 8],
-            r20 * options[o] + r21 * options[o + 3] + r22 * options[o + 6],
-            r20 * options[o + 1] + r21 * options[o + 4] + r22 * options[o + 7],
-            r20 * options[o + 2] + r21 * options[o + 5] + r22 * options[o + 8],
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_by_origin(
+            r00, r01, r02, r10, r11, r12, r20, r21, r22, options, base + 7
         )
         if kind == 2.0:
             continue

@@ -478,6 +478,22 @@ def _urdf_translation(options, design, base, e):
     return options[base + 1 + e] if source < 0 else design[int(source)]
 
 
+@njit(cache=True, inline="always")
+def turned_by_origin(r00, r01, r02, r10, r11, r12, r20, r21, r22, options, o):
+    """``R`` (row-major entries) times a URDF joint origin's fixed rotation, row-major at ``options[o:o + 9]``."""
+    return (
+        r00 * options[o] + r01 * options[o + 3] + r02 * options[o + 6],
+        r00 * options[o + 1] + r01 * options[o + 4] + r02 * options[o + 7],
+        r00 * options[o + 2] + r01 * options[o + 5] + r02 * options[o + 8],
+        r10 * options[o] + r11 * options[o + 3] + r12 * options[o + 6],
+        r10 * options[o + 1] + r11 * options[o + 4] + r12 * options[o + 7],
+        r10 * options[o + 2] + r11 * options[o + 5] + r12 * options[o + 8],
+        r20 * options[o] + r21 * options[o + 3] + r22 * options[o + 6],
+        r20 * options[o + 1] + r21 * options[o + 4] + r22 * options[o + 7],
+        r20 * options[o + 2] + r21 * options[o + 5] + r22 * options[o + 8],
+    )
+
+
 @njit(cache=True)
 def urdf_chain(design, pose, options, out):
     """The task rows of the geometric Jacobian of a URDF chain at one design and joint pose.
@@ -525,17 +541,8 @@ def urdf_chain(design, pose, options, out):
             py + r10 * x + r11 * y + r12 * z,
             pz + r20 * x + r21 * y + r22 * z,
         )
-        o = base + 7
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
-            r00 * options[o] + r01 * options[o + 3] + r02 * options[o + 6],
-            r00 * options[o + 1] + r01 * options[o + 4] + r02 * options[o + 7],
-            r00 * options[o + 2] + r01 * options[o + 5] + r02 * options[o + 8],
-            r10 * options[o] + r11 * options[o + 3] + r12 * options[o + 6],
-            r10 * options[o + 1] + r11 * options[o + 4] + r12 * options[o + 7],
-            r10 * options[o + 2] + r11 * options[o + 5] + r12 * options[o + 8],
-            r20 * options[o] + r21 * options[o + 3] + r22 * options[o + 6],
-            r20 * options[o + 1] + r21 * options[o + 4] + r22 * options[o + 7],
-            r20 * options[o + 2] + r21 * options[o + 5] + r22 * options[o + 8],
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_by_origin(
+            r00, r01, r02, r10, r11, r12, r20, r21, r22, options, base + 7
         )
         if kind == 2.0:  # fixed: the transform only
             continue
