@@ -42,36 +42,101 @@ def _arm_coordinate(amplitude, phase, rp0, rp1, tp0, tp1):
 
 
 @njit(cache=True, inline="always")
+def _farthest(lo, hi):
+    """The greatest ``|v|`` over ``[lo, hi]``."""
+    return max(abs(lo), abs(hi))
+
+
+@njit(cache=True, inline="always")
+def _widened(v):
+    """``v`` widened outward by ``ROUNDING`` (relative) and clipped to ``[-1, 1]``: covers the few
+    roundings of :func:`_direction_end`, each of relative error below one ulp."""
+    size = ROUNDING * abs(v) + 1e-300
+    return max(v - size, -1.0), min(v + size, 1.0)
+
+
+@njit(cache=True, inline="always")
+def _direction_end(v, near, far, greatest):
+    """The greatest (``greatest``) or least value of ``v / sqrt(v^2 + s)`` at the end ``v`` of a
+    coordinate's range, ``s`` the other two coordinates' squared length, which ranges over
+    ``[near, far]``: the function decreases in ``s`` for ``v > 0`` and increases for ``v < 0``,
+    so its greatest value is at ``near`` for ``v > 0`` and at ``far`` for ``v < 0``, and its least
+    the other way round."""
+    if v == 0.0:
+        return 0.0
+    return v / math.sqrt(v * v + (near if (v > 0.0) == greatest else far))
+
+
+@njit(cache=True, inline="always")
 def _direction_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t):
     """The direction ``u = L / |L|`` of a UPS leg ``L = t + R p - b`` over boxes of ``R p``
-    (``a``) and ``b``: within ``|L - L_c| / min |L|`` of the centre's (the normalisation's
-    Lipschitz bound on the convex box). ``(ok, ux0, ux1, uy0, uy1, uz0, uz1)``, ok False where
-    the leg may have zero length."""
+    (``a``) and ``b``: the exact range of each coordinate over the leg's box (rounded outward).
+    ``u_k = L_k / sqrt(L_k^2 + s_k)`` (``s_k`` the other two coordinates' squared length)
+    increases in ``L_k`` (its derivative is ``s_k / |L|^3``), so its greatest value is at the
+    box's upper ``L_k`` and its least at the lower; for that ``L_k`` it is monotone in ``s_k``
+    (:func:`_direction_end`), and ``s_k`` ranges independently over the other two coordinates'
+    squared ranges. ``(ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest)``, ``least`` and
+    ``greatest`` bounds of ``|L|``; ok False where the leg may have zero length."""
     lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
     lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
     ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
     ly0, ly1 = iv.add(ly0, ly1, t[1], t[1])
     lz0, lz1 = iv.sub(az0, az1, bz0, bz1)
     lz0, lz1 = iv.add(lz0, lz1, t[2], t[2])
-    shortest = _nearest(lx0, lx1) ** 2 + _nearest(ly0, ly1) ** 2 + _nearest(lz0, lz1) ** 2
-    spread = 0.25 * ((lx1 - lx0) ** 2 + (ly1 - ly0) ** 2 + (lz1 - lz0) ** 2)
-    cx, cy, cz = 0.5 * (lx0 + lx1), 0.5 * (ly0 + ly1), 0.5 * (lz0 + lz1)
-    shortest, centre_norm = math.sqrt(shortest) * (1.0 - ROUNDING), math.sqrt(cx * cx + cy * cy + cz * cz)
-    if not (shortest > 0.0 and centre_norm > 0.0):
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    radius = math.sqrt(spread) / shortest * (1.0 + ROUNDING) + ROUNDING
-    ux0, ux1 = max(cx / centre_norm - radius, -1.0), min(cx / centre_norm + radius, 1.0)
-    uy0, uy1 = max(cy / centre_norm - radius, -1.0), min(cy / centre_norm + radius, 1.0)
-    uz0, uz1 = max(cz / centre_norm - radius, -1.0), min(cz / centre_norm + radius, 1.0)
-    return True, ux0, ux1, uy0, uy1, uz0, uz1
+    nx, ny, nz = _nearest(lx0, lx1) ** 2, _nearest(ly0, ly1) ** 2, _nearest(lz0, lz1) ** 2
+    fx, fy, fz = _farthest(lx0, lx1) ** 2, _farthest(ly0, ly1) ** 2, _farthest(lz0, lz1) ** 2
+    least = math.sqrt(nx + ny + nz) * (1.0 - ROUNDING)
+    if not least > 0.0:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    greatest = math.sqrt(fx + fy + fz) * (1.0 + ROUNDING)
+    ux0 = _widened(_direction_end(lx0, ny + nz, fy + fz, False))[0]
+    ux1 = _widened(_direction_end(lx1, ny + nz, fy + fz, True))[1]
+    uy0 = _widened(_direction_end(ly0, nx + nz, fx + fz, False))[0]
+    uy1 = _widened(_direction_end(ly1, nx + nz, fx + fz, True))[1]
+    uz0 = _widened(_direction_end(lz0, nx + ny, fx + fy, False))[0]
+    uz1 = _widened(_direction_end(lz1, nx + ny, fx + fy, True))[1]
+    return True, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest
+
+
+@njit(cache=True, inline="always")
+def _moment_coordinate(a0, a1, b0, b1, c0, c1, d0, d1, e0, e1, f0, f1, inverse0, inverse1):
+    """One coordinate of ``(R p) x u`` two ways, intersected: ``[a] [b] - [c] [d]`` from the
+    boxes of ``R p`` and ``u``, and ``([a] [e] - [c] [f]) / |L|`` from ``(R p) x u = (R p) x
+    (t - b) / |L|`` (``R p x R p = 0``; ``e``, ``f`` coordinates of ``t - b``, ``1 / |L|`` in
+    ``[inverse0, inverse1]``)."""
+    m0, m1 = _cross(a0, a1, b0, b1, c0, c1, d0, d1)
+    w0, w1 = _cross(a0, a1, e0, e1, c0, c1, f0, f1)
+    w0, w1 = iv.mul(w0, w1, inverse0, inverse1)
+    return max(m0, w0), min(m1, w1)
+
+
+@njit(cache=True, inline="always")
+def _moment(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, u, least, greatest):
+    """``(R p) x u`` over the boxes (:func:`_moment_coordinate`), ``u`` the direction's box."""
+    ux0, ux1, uy0, uy1, uz0, uz1 = u
+    ex0, ex1 = iv.sub(t[0], t[0], bx0, bx1)
+    ey0, ey1 = iv.sub(t[1], t[1], by0, by1)
+    ez0, ez1 = iv.sub(t[2], t[2], bz0, bz1)
+    inverse0, inverse1 = iv.down(1.0 / greatest), iv.up(1.0 / least)
+    cx0, cx1 = _moment_coordinate(
+        ay0, ay1, uz0, uz1, az0, az1, uy0, uy1, ez0, ez1, ey0, ey1, inverse0, inverse1
+    )
+    cy0, cy1 = _moment_coordinate(
+        az0, az1, ux0, ux1, ax0, ax1, uz0, uz1, ex0, ex1, ez0, ez1, inverse0, inverse1
+    )
+    cz0, cz1 = _moment_coordinate(
+        ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1, ey0, ey1, ex0, ex1, inverse0, inverse1
+    )
+    return cx0, cx1, cy0, cy1, cz0, cz1
 
 
 @njit(cache=True)
 def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
     """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
-    over boxes of ``R p`` (``a``) and ``b``: the leg's box, its direction (:func:`_direction_box`),
-    then ``(R p) x u`` by interval products. False where the leg may have zero length."""
-    ok, ux0, ux1, uy0, uy1, uz0, uz1 = _direction_box(
+    over boxes of ``R p`` (``a``) and ``b``: the leg's box, the exact range of its direction
+    (:func:`_direction_box`), then ``(R p) x u`` (:func:`_moment`). False where the leg may have
+    zero length."""
+    ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest = _direction_box(
         ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
     )
     if not ok:
@@ -80,9 +145,13 @@ def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, 
     out_lo[i, 1], out_hi[i, 1] = uy0, uy1
     out_lo[i, 2], out_hi[i, 2] = uz0, uz1
     if spatial:  # (R p) x u, coordinate by coordinate
-        out_lo[i, 3], out_hi[i, 3] = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
-        out_lo[i, 4], out_hi[i, 4] = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
-        out_lo[i, 5], out_hi[i, 5] = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+        u = (ux0, ux1, uy0, uy1, uz0, uz1)
+        cx0, cx1, cy0, cy1, cz0, cz1 = _moment(
+            ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, u, least, greatest
+        )
+        out_lo[i, 3], out_hi[i, 3] = cx0, cx1
+        out_lo[i, 4], out_hi[i, 4] = cy0, cy1
+        out_lo[i, 5], out_hi[i, 5] = cz0, cz1
     return True
 
 
@@ -92,14 +161,15 @@ def _kept_leg_bounds(
 ):
     """Row i of a list task: the bounds of :func:`_leg_bounds`'s six entries, the kept ones
     written in task order (the rows ``options[start:start + m]``)."""
-    ok, ux0, ux1, uy0, uy1, uz0, uz1 = _direction_box(
+    ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest = _direction_box(
         ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
     )
     if not ok:
         return False
-    cx0, cx1 = _cross(ay0, ay1, uz0, uz1, az0, az1, uy0, uy1)
-    cy0, cy1 = _cross(az0, az1, ux0, ux1, ax0, ax1, uz0, uz1)
-    cz0, cz1 = _cross(ax0, ax1, uy0, uy1, ay0, ay1, ux0, ux1)
+    u = (ux0, ux1, uy0, uy1, uz0, uz1)
+    cx0, cx1, cy0, cy1, cz0, cz1 = _moment(
+        ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, u, least, greatest
+    )
     for j in range(m):
         c = int(options[start + j])
         out_lo[i, j] = pick(c, ux0, uy0, uz0, cx0, cy0, cz0)
@@ -115,9 +185,10 @@ def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
     Row i, ``[u_i, (R p_i) x u_i]``, depends on the design only through leg i's two joints: each
     coordinate of ``b_i = r_b u(theta_b)`` and of ``R p_i = r_p (R_j0 cos theta_p + R_j1 sin
     theta_p)_j = r_p A_j cos(theta_p - phi_j)`` is a product of two independent ranges (exact),
-    so the leg ``L_i = t + R p_i - b_i`` lies in a box; its direction ``u_i = L_i / |L_i|`` is
-    within ``|L - L_c| / min |L|`` of the centre's (the normalisation's Lipschitz bound on the
-    box, which is convex). The leg limits only decide which designs are feasible: the bounds hold
+    so the leg ``L_i = t + R p_i - b_i`` lies in a box; its direction ``u_i = L_i / |L_i|``
+    has an exact range per coordinate over that box (:func:`_direction_box`) and the moment
+    ``(R p_i) x u_i`` is bounded two ways (:func:`_moment`). The leg limits only decide which
+    designs are feasible: the bounds hold
     for all. False where a leg may have zero length.
     """
     r = pose_rotation(pose)
