@@ -221,6 +221,63 @@ def test_ups_legs_design_enclosure_holds_at_sampled_designs():
     assert bounded > 300
 
 
+def test_a_legs_direction_range_is_exact_over_a_box_of_the_leg():
+    # Each coordinate of L / |L| takes its extremes over a box of L where every coordinate is an
+    # end of its range or 0 (the nearest or farthest |L_j|): the bounds are those points' range.
+    from isoscale.models.ups_legs.enclosures import _direction_box
+
+    rng = np.random.default_rng(12)
+    checked = 0
+    for _ in range(2000):
+        lo = rng.uniform(-1, 1, 3)
+        hi = lo + rng.uniform(0, 1, 3) * rng.uniform(0, 1, 3)
+        ok, *bounds, least, greatest = _direction_box(
+            *np.column_stack([lo, hi]).ravel(), *[0.0] * 6, np.zeros(3)
+        )
+        if not ok:
+            continue
+        checked += 1
+        bounds = np.reshape(bounds, (3, 2))
+        ends = [sorted({a, b} | ({0.0} if a < 0 < b else set())) for a, b in zip(lo, hi, strict=True)]
+        grid = np.array(np.meshgrid(*ends)).reshape(3, -1).T
+        inner = lo + rng.uniform(0, 1, (50, 3)) * (hi - lo)
+        for points, exact in ((grid, True), (inner, False)):
+            norm = np.linalg.norm(points, axis=1)
+            u = points / norm[:, None]
+            assert np.all(u >= bounds[:, 0] - 1e-15) and np.all(u <= bounds[:, 1] + 1e-15)
+            assert np.all(norm >= least) and np.all(norm <= greatest)
+            if exact:
+                np.testing.assert_allclose(u.min(axis=0), bounds[:, 0], rtol=0, atol=1e-12)
+                np.testing.assert_allclose(u.max(axis=0), bounds[:, 1], rtol=0, atol=1e-12)
+    assert checked > 300
+
+
+def _legs_hexapod():
+    """A UPS hexapod with six free parameters ``(rb1, rb2, zb, rp1, rp2, zp)``: its base joints
+    at ``(rb1, rb2, zb)`` turned by quarter-turns, its platform joints likewise (ups-legs points
+    are constants or signed design parameters)."""
+    base = [["rb1", "rb2", "zb"], ["-rb2", "rb1", "zb"], ["-rb1", "-rb2", "zb"], ["rb2", "-rb1", "zb"]]
+    platform = [["rp1", "rp2", "zp"], ["-rp2", "rp1", "zp"], ["-rp1", "-rp2", "zp"], ["rp2", "-rp1", "zp"]]
+    legs = ((0, 0), (0, 1), (1, 2), (2, 1), (2, 3), (3, 2))  # (base joint, platform joint)
+    return get_model("ups-legs", base=[base[i] for i, _ in legs], platform=[platform[j] for _, j in legs])
+
+
+@pytest.mark.slow
+def test_larger_leg_cells_and_a_six_parameter_legs_hexapod_hold_at_sampled_designs():
+    rng = np.random.default_rng(13)
+    hexapod, legs = get_model("gough-stewart"), _legs_hexapod()
+    bounded = 0
+    for _ in range(150):
+        lower = np.array([*rng.uniform(0.2, 0.8, 2), *rng.uniform(0, 100, 2), 0.0, 1e30])
+        upper = lower + np.array([*rng.uniform(0, 0.4, 2), *rng.uniform(0, 60, 2), 0.0, 0.0]) * rng.uniform()
+        pose = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 0.8), *rng.uniform(-20, 20, 3)])
+        bounded += _within(hexapod, lower, upper, pose, 30, rng) is not None
+        lower = rng.uniform([0.3, 0.0, -0.1, 0.2, 0.0, -0.1], [0.6, 0.2, 0.1, 0.4, 0.1, 0.1])
+        upper = lower + rng.uniform(0, 0.2, 6) * rng.uniform()
+        bounded += _within(legs, lower, upper, pose, 30, rng) is not None
+    assert bounded > 200
+
+
 @pytest.mark.slow
 def test_delta_design_enclosure_holds_at_sampled_designs():
     rng = np.random.default_rng(10)
@@ -321,6 +378,58 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
     # Measured no faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is Culling.
     assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
+
+
+def gough_stewart_6_problem(rng, per_axis=(4, 4, 4, 3, 3, 3)):
+    """A random hexapod with all six parameters free (the leg limits too)."""
+    low = rng.uniform(0.3, 0.6, 2)
+    names = ("base_radius", "platform_radius", "base_spread", "platform_spread", "leg_min", "leg_max")
+    ranges = ((low[0], low[0] + 0.3), (low[1], low[1] + 0.3), (0, 60), (0, 60), (0.3, 0.5), (0.7, 1.0))
+    return DesignProblem(
+        get_model("gough-stewart"),
+        {n: Axis.from_num(n, a, b, k) for n, (a, b), k in zip(names, ranges, per_axis, strict=True)},
+        {
+            "x": [-0.05, 0.05], "y": [0.0], "z": [0.5, 0.6],
+            "roll": [-10.0, 10.0], "pitch": [0.0], "yaw": [-10.0, 10.0],
+        },
+        task_max=rng.uniform(1, 3, 6),
+        actuator_max=list(rng.uniform(3, 6, 6)),
+    )  # fmt: skip
+
+
+def legs_hexapod_problem(rng, per_axis=3):
+    space = {
+        n: Axis.from_num(n, a, a + 0.3, per_axis)
+        for n, a in zip(("rb1", "rb2"), rng.uniform(0.4, 0.6, 2), strict=True)
+    }
+    space |= {
+        n: Axis.from_num(n, a, a + 0.2, per_axis)
+        for n, a in zip(("rp1", "rp2"), rng.uniform(0.2, 0.4, 2), strict=True)
+    }
+    space |= {
+        "zb": Axis.from_num("zb", -0.05, 0.05, per_axis),
+        "zp": Axis.from_num("zp", -0.05, 0.05, per_axis),
+    }
+    return DesignProblem(
+        _legs_hexapod(),
+        space,
+        {
+            "x": [-0.05, 0.05], "y": [0.0], "z": [0.5, 0.6],
+            "roll": [-10.0, 10.0], "pitch": [0.0], "yaw": [-10.0, 10.0],
+        },
+        task_max=rng.uniform(1, 3, 6),
+        actuator_max=list(rng.uniform(3, 6, 6)),
+    )  # fmt: skip
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(2))
+def test_cells_match_exhaustive_search_on_six_parameter_hexapods(seed):
+    rng = np.random.default_rng(seed + 20)
+    for problem in (gough_stewart_6_problem(rng), legs_hexapod_problem(rng)):
+        result = cell_culling(problem)
+        assert result.method == "cells"
+        assert_same_optimum(exhaustive_search(problem), result)
 
 
 @pytest.mark.slow
@@ -429,11 +538,21 @@ PRUNED_CELL_PROBLEMS = {
         np.random.default_rng(6), per_axis=(8, 5, 5, 8), modified=True, torque_point=[0.0, 0.02, 0.1]
     ),
     "URDF arm": lambda: _urdf_arm().problem(),
+    "Gough-Stewart, six parameters": lambda: gough_stewart_6_problem(
+        np.random.default_rng(1), per_axis=(6, 6, 5, 5, 3, 3)
+    ),
+    "UPS hexapod, six parameters": lambda: legs_hexapod_problem(np.random.default_rng(2), per_axis=4),
 }
 
 
 #: The chains compile a kernel family of their own (the serial chain's and the URDF arm's).
-SLOW_PRUNED_CELL_PROBLEMS = ("Puma 6R", "Puma 6R, modified DH, torque point", "URDF arm")
+SLOW_PRUNED_CELL_PROBLEMS = (
+    "Puma 6R",
+    "Puma 6R, modified DH, torque point",
+    "URDF arm",
+    "Gough-Stewart, six parameters",
+    "UPS hexapod, six parameters",
+)
 
 
 @pytest.mark.parametrize(
