@@ -19,6 +19,8 @@ Usage::
 
     python benchmarks/bench_cells.py            # Fig. 5a and 5d at the paper's resolution
     python benchmarks/bench_cells.py --quick    # coarser grids, a smoke run
+    python benchmarks/bench_cells.py --hexapod  # the hexapod with six free parameters only:
+                                                # 10^6 and 11.4 x 10^6 designs (--hexapod-sizes)
     python benchmarks/bench_cells.py --chain    # the 6R arm only: 32^4, 56^4, 100^4 designs
                                                 # (Culling up to 2 x 10^7 designs; --chain-culling
                                                 # 1e9 runs it at 10^8 too, about 15 minutes)
@@ -36,7 +38,9 @@ from bench_serial_chain import problem as puma
 from common import exhaustive_seconds, machine
 
 from isoscale import certify_gii, load_study
+from isoscale.grids import Axis
 from isoscale.optimizers import cell_culling, cull, exhaustive_search
+from isoscale.problem import DesignProblem
 
 
 def _best(run, repeat: int):
@@ -102,6 +106,61 @@ def other_models(repeat: int) -> None:
         )
 
 
+def hexapod6(per_axis: int) -> DesignProblem:
+    """The hexapod of ``bench_parallel.py`` with all six parameters free: its radii and spreads,
+    and the leg limits (``leg_min`` 0.3 to 0.5 m, ``leg_max`` 0.8 to 1.0 m), ``per_axis^6``
+    designs on its 729 poses."""
+    problem = hexapod(per_axis)
+    space = {axis.name: axis for axis in problem.design_space.axes}
+    space["leg_min"] = Axis.from_num("leg_min", 0.3, 0.5, per_axis)
+    space["leg_max"] = Axis.from_num("leg_max", 0.8, 1.0, per_axis)
+    return DesignProblem(
+        problem.model,
+        space,
+        problem.workspace,
+        [2000, 2000, 2000, 500, 500, 500],
+        actuator_max=[5000] * 6,
+    )
+
+
+def growing(name: str, make, sizes: list[int], culling_limit: float, slice_designs: int) -> None:
+    """Cells against Culling on ``make(per_axis)`` for each of ``sizes`` (one run of each;
+    Culling only up to ``culling_limit`` designs; exhaustive search extrapolated from a timed
+    slice)."""
+    print(f"\n## {name}\n")
+    cell_culling(make(3)), cull(make(3)), exhaustive_search(make(3), stop_after=100)  # compile
+    sliced = exhaustive_search(make(sizes[0]), stop_after=slice_designs)
+    per_design = sliced.seconds / slice_designs
+    print(
+        f"Exhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, extrapolated below\n"
+    )
+    print(
+        "| designs x poses | cells [s] | Culling [s] | exhaustive [s] | Culling / cells | "
+        "cells: point evaluations | cells: interval evaluations | Culling: point evaluations | same |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    for per_axis in sizes:
+        problem = make(per_axis)
+        pairs = problem.brute_force_evaluations
+        cells = cell_culling(problem)
+        assert cells.method == "cells"
+        culling = cull(problem) if problem.size <= culling_limit else None
+        print(
+            f"| {problem.size:,} x {problem.workspace.size:,} | {cells.seconds:.2f} | "
+            + ("not run" if culling is None else f"{culling.seconds:.2f}")
+            + f" | {per_design * problem.size:,.0f} | "
+            + ("-" if culling is None else f"{culling.seconds / cells.seconds:.2f} x")
+            + f" | {cells.nfev:,} ({100 * cells.nfev / pairs:.5f} %) | "
+            f"{cells.interval_evaluations:,} ({100 * cells.interval_evaluations / pairs:.5f} %) | "
+            + ("-" if culling is None else f"{culling.nfev:,} ({100 * culling.nfev / pairs:.4f} %)")
+            + " | "
+            + ("-" if culling is None else str(cells.index == culling.index and cells.fun == culling.fun))
+            + " |"
+        )
+    design = " ".join(f"{k}={v:.4g}" for k, v in cells.x.items())
+    print(f"\nGII {cells.fun:.8f} at {design} (the largest grid)")
+
+
 def serial_chain(sizes: list[int], culling_limit: float, repeat: int) -> None:
     """Cells against Culling on the Puma-like 6R arm of ``bench_serial_chain.py`` (a2, a3, d3, d4
     free, 1,000 joint-space poses), ``per_axis^4`` designs for each of ``sizes``; Culling only up
@@ -147,11 +206,34 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each method (the best is kept)")
     parser.add_argument("--chain", action="store_true", help="only the 6R arm")
+    parser.add_argument("--hexapod", action="store_true", help="only the six-parameter hexapod")
+    parser.add_argument(
+        "--hexapod-sizes",
+        default="10,15",
+        help="the six-parameter hexapod: designs per axis, comma-separated",
+    )
+    parser.add_argument(
+        "--hexapod-culling",
+        type=float,
+        default=2e7,
+        help="the six-parameter hexapod: Culling up to this many designs",
+    )
     parser.add_argument(
         "--chain-culling", type=float, default=2e7, help="the 6R arm: run Culling up to this many designs"
     )
     args = parser.parse_args()
     sizes = [16, 32] if args.quick else [32, 56, 100]
+    if args.hexapod:
+        print("# Cell culling benchmark: the six-parameter hexapod\n")
+        print(f"machine: {machine()}")
+        growing(
+            "The hexapod of bench_parallel.py with all six parameters free, 729 poses",
+            hexapod6,
+            [int(k) for k in args.hexapod_sizes.split(",")],
+            args.hexapod_culling,
+            2_000,
+        )
+        return
     if args.chain:
         print(f"# Cell culling benchmark: the 6R arm ({'quick' if args.quick else 'full'})\n")
         print(f"machine: {machine()}")
