@@ -376,8 +376,8 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
         fixed={"leg_max": float(rng.uniform(0.7, 1.0))},
     )  # fmt: skip
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
-    # Measured no faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is Culling.
-    assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
+    # Measured faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is cells.
+    assert optimize(problem).method == "cells" and cell_culling(problem).method == "cells"
 
 
 def gough_stewart_6_problem(rng, per_axis=(4, 4, 4, 3, 3, 3)):

@@ -41,6 +41,7 @@ class GoughStewart(LegPlatform):
     name = "gough-stewart"
     summary = "Gough-Stewart platform: six prismatic UPS legs in pairs (hexapod)"
     relation = Relation.PARALLEL
+    prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
     design_parameters = (
         Coordinate("base_radius", "length", "radius of the base joint circle", minimum=0.0),
         Coordinate("platform_radius", "length", "radius of the platform joint circle", minimum=0.0),
