@@ -10,7 +10,7 @@ from test_culling import assert_same_optimum
 from isoscale import get_model
 from isoscale.cli.main import main
 from isoscale.grids import Axis
-from isoscale.optimizers import CellCulling, cell_culling, exhaustive_search, optimize
+from isoscale.optimizers import CellCulling, auto_method, cell_culling, exhaustive_search, optimize
 from isoscale.optimizers.cells import has_design_enclosure, required_thresholds
 from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
 from isoscale.optimizers.evaluator import PairEvaluator
@@ -376,8 +376,18 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
         fixed={"leg_max": float(rng.uniform(0.7, 1.0))},
     )  # fmt: skip
     assert_same_optimum(exhaustive_search(problem), cell_culling(problem))
-    # Measured faster than Culling for the hexapod (benchmarks/bench_cells.py): "auto" is cells.
-    assert optimize(problem).method == "cells" and cell_culling(problem).method == "cells"
+    # Measured faster than Culling for the hexapod from 10^6 designs (benchmarks/bench_cells.py):
+    # "auto" is Culling on this small grid, cells on a large one.
+    assert optimize(problem).method == "culling" and cell_culling(problem).method == "cells"
+    large = DesignProblem(
+        get_model("gough-stewart"),
+        {n: np.linspace(0.3, 0.6, 32) for n in ("base_radius", "platform_radius")}
+        | {n: np.linspace(0, 60, 32) for n in ("base_spread", "platform_spread")},
+        {"x": [0.0], "y": [0.0], "z": [0.5], "roll": [0.0], "pitch": [0.0], "yaw": [0.0]},
+        task_max=np.ones(6),
+    )
+    assert large.size == 1_048_576
+    assert auto_method(large)[0] == "cells"
 
 
 def gough_stewart_6_problem(rng, per_axis=(4, 4, 4, 3, 3, 3)):

@@ -41,7 +41,10 @@ class GoughStewart(LegPlatform):
     name = "gough-stewart"
     summary = "Gough-Stewart platform: six prismatic UPS legs in pairs (hexapod)"
     relation = Relation.PARALLEL
-    prefers_cells = True  # benchmarks/bench_cells.py (README, "Cell culling")
+    # benchmarks/bench_cells.py (README, "Cell culling"): 1.5 x Culling's speed at 10^6 designs,
+    # 63 x at 10^8 with six free parameters; not measured faster below.
+    prefers_cells = True
+    cells_from_designs = 1_000_000
     design_parameters = (
         Coordinate("base_radius", "length", "radius of the base joint circle", minimum=0.0),
         Coordinate("platform_radius", "length", "radius of the platform joint circle", minimum=0.0),
