@@ -472,11 +472,15 @@ def test_a_model_without_design_enclosure_falls_back_to_culling_and_says_so():
     assert optimize(problem).method == "culling"  # "auto"
 
 
-def test_cells_take_no_cluster_options():
+def test_cells_take_the_block_options_but_not_cullings_own():
     problem = random_3rpr_problem(np.random.default_rng(0))
-    with pytest.raises(ValueError, match="method 'cells' runs in one process and takes no checkpoint"):
-        optimize(problem, "cells", checkpoint="run.json")
-    assert optimize(problem, "auto", block_size=100).method.startswith("culling")
+    with pytest.raises(ValueError, match="method 'exhaustive' runs in one process and takes no checkpoint"):
+        optimize(problem, "exhaustive", checkpoint="run.json")
+    with pytest.raises(ValueError, match="method 'cells' takes no paper"):
+        optimize(problem, "cells", paper=True)
+    # Blocks (a cluster, a checkpoint, a block size) run cells too (tests/test_cells_blocks.py).
+    assert optimize(problem, "auto", block_size=100).method == "cells"  # (no cluster, no checkpoint)
+    assert optimize(problem, "auto", block_size=100, checkpoint=None).method == "cells"
     # Culling's options at their defaults ask for nothing: "auto" stays cells, "cells" runs.
     assert optimize(problem, paper=False, checkpoint_interval=2.0).method == "cells"
     assert optimize(problem, "cells", paper=False, compiled=True).method == "cells"

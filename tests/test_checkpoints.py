@@ -46,7 +46,8 @@ def study(tmp_path_factory) -> Path:
 
 
 def _args(study: Path) -> list[str]:
-    return ["optimize", str(study), "--quiet", "--block-size", str(BLOCK)]
+    # Culling's blocks of flat indices (cells' blocks, of root cells: tests/test_cells_blocks.py).
+    return ["optimize", str(study), "--quiet", "--method", "culling", "--block-size", str(BLOCK)]
 
 
 @pytest.fixture(scope="module")
@@ -410,6 +411,7 @@ def test_a_huge_checkpointed_run_starts_its_first_block_in_bounded_memory(
 def test_a_sweep_with_one_forged_step_is_refused_and_left_as_it_is(study, tmp_path):
     from isoscale.studies import load_study, parse_variation, sweep_study
 
+    # ("auto": cells by blocks of root cells, their claims checked as Culling's)
     loaded, variation = load_study(study), [parse_variation("task.max[2]=2:5:2")]
     path = tmp_path / "sweep.json"
     first = sweep_study(loaded, variation, checkpoint=path, block_size=10 * BLOCK)
@@ -425,5 +427,6 @@ def test_a_sweep_with_one_forged_step_is_refused_and_left_as_it_is(study, tmp_pa
     path.write_bytes(genuine)
     again = sweep_study(loaded, variation, checkpoint=path, block_size=10 * BLOCK)
     assert [(r.index, r.fun, r.resumed) for r in again.results] == [
-        (r.index, r.fun, 13) for r in first.results
+        (r.index, r.fun, r.blocks) for r in first.results
     ]
+    assert all(r.method.startswith("cells by") for r in first.results)

@@ -251,6 +251,10 @@ def test_workers_on_the_command_line(tmp_path, capsys):
     assert main([*args, "--workers", "2", "--block-size", "50"]) == 0
     result = json.loads(out.read_text())
     assert result["best"]["index"] == single["index"] and result["best"]["gii"] == single["gii"]
+    assert "cells by" in result["stats"]["method"]  # "auto": cells by blocks too
+    assert main([*args, "--workers", "2", "--block-size", "50", "--method", "culling"]) == 0
+    result = json.loads(out.read_text())
+    assert result["best"]["index"] == single["index"] and result["best"]["gii"] == single["gii"]
     assert "culling by" in result["stats"]["method"]
     assert main([*args, "--workers", "0"]) == 2
     assert "--workers must be at least 1" in capsys.readouterr().err

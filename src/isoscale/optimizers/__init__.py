@@ -64,11 +64,12 @@ def check_method(method: str, key: str | None = None) -> str:
 def auto_method(problem: DesignProblem, options: Mapping[str, Any] | None = None) -> tuple[str, str]:
     """The method ``"auto"`` stands for on ``problem`` with ``options``, and why.
 
-    ``"cells"`` when no option asks for per-design Culling's own (a cluster, a checkpoint, ...),
+    ``"cells"`` when no option asks for per-design Culling's own (``paper``, ``compiled=False``),
     the model has a design enclosure (:func:`has_design_enclosure`) and prefers cells
-    (``Model.prefers_cells``: where the benchmarks show them faster); else ``"culling"``.
+    (``Model.prefers_cells``: where the benchmarks show them faster); else ``"culling"``. A
+    cluster or a checkpoint changes nothing: both methods run by blocks with them.
     """
-    asked = culling_options_asked(options or {})
+    asked = culling_options_asked(options or {}, blocks=False)
     if asked:
         return "culling", f"{', '.join(asked)} ask for it"
     if not has_design_enclosure(problem):

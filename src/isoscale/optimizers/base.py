@@ -72,15 +72,18 @@ def check_problem(problem: object) -> DesignProblem:
 
 
 #: The options only per-design Culling takes: it runs by blocks (a cluster, a checkpoint), as the
-#: paper writes it, or with the compiled pass switched off.
+#: paper writes it, or with the compiled pass switched off. Cell culling takes the block options
+#: too (it runs by blocks of root cells); exhaustive search takes none.
 CULLING_ONLY = ("client", "checkpoint", "block_size", "checkpoint_interval", "paper", "compiled")
-# Of them, those that run Culling by blocks.
-_BLOCK_OPTIONS = ("client", "checkpoint", "block_size")
+# Of them, those that run by blocks.
+BLOCK_OPTIONS = ("client", "checkpoint", "block_size")
 
 
-def culling_options_asked(options: Mapping[str, Any]) -> list[str]:
-    """The options among ``options`` whose values ask for per-design Culling (not its defaults)."""
-    asked = [k for k in _BLOCK_OPTIONS if options.get(k) is not None]
+def culling_options_asked(options: Mapping[str, Any], blocks: bool = True) -> list[str]:
+    """The options among ``options`` whose values ask for per-design Culling (not its defaults);
+    without ``blocks``, only those no other method takes (``paper``, ``compiled``: not the block
+    options, which cell culling takes)."""
+    asked = [k for k in BLOCK_OPTIONS if options.get(k) is not None] if blocks else []
     if options.get("paper"):
         asked.append("paper")
     if options.get("compiled") is False:
@@ -97,9 +100,12 @@ def refuse_culling_options(method: str, options: Mapping[str, Any]) -> None:
         raise TypeError(f"method {method!r} got an unexpected keyword argument {unknown[0]!r}")
     asked = culling_options_asked(options)
     if asked:
-        blocks = [k for k in asked if k in _BLOCK_OPTIONS]
-        why = f" ({', '.join(blocks)} run Culling by blocks)" if blocks else ""
+        blocks = [k for k in asked if k in BLOCK_OPTIONS]
+        why = (
+            f" ({', '.join(blocks)} run Culling by blocks, and cell culling by root cells)" if blocks else ""
+        )
+        runs = " runs in one process and" if blocks else ""
         raise ValueError(
-            f"method {method!r} runs in one process and takes no {', '.join(asked)}{why}: "
+            f"method {method!r}{runs} takes no {', '.join(asked)}{why}: "
             f"use method 'culling' (or 'auto') for them"
         )

@@ -33,6 +33,7 @@ __all__ = [
     "WORKER_CONFIG",
     "BlockOptions",
     "BlockRun",
+    "Blocks",
     "CheckpointRun",
     "SchedulerLost",
     "cull_block",
@@ -94,10 +95,17 @@ class CheckpointRun:
 
     @classmethod
     def for_problem(
-        cls, path: str | Path, problem: DesignProblem, options: dict[str, Any], interval: float = 2.0
+        cls,
+        path: str | Path,
+        problem: DesignProblem,
+        options: dict[str, Any],
+        interval: float = 2.0,
+        method: str = "culling",
     ) -> CheckpointRun:
-        """The record of a single optimisation, in a file of its own."""
-        return cls(Checkpoint(path, problem_fingerprint(problem, options), interval), "optimize")
+        """The record of a single optimisation by ``method``, in a file of its own (the method is
+        in the fingerprint and named in the file: a file of another method is refused)."""
+        fingerprint = problem_fingerprint(problem, options | {"method": method})
+        return cls(Checkpoint(path, fingerprint, interval, method=method), "optimize")
 
     def save(self, force: bool = False) -> None:
         self.checkpoint.save(force)
@@ -145,7 +153,11 @@ class BlockOptions:
     @property
     def size(self) -> int:
         """Designs per block."""
-        return DEFAULT_BLOCK_SIZE if self.block_size is None else int(self.block_size)
+        return self.size_or(DEFAULT_BLOCK_SIZE)
+
+    def size_or(self, default: int) -> int:
+        """Designs per block, ``default`` unless given."""
+        return default if self.block_size is None else int(self.block_size)
 
 
 # One evaluator per problem per process: a Dask worker keeps the scattered problem, so the
@@ -215,6 +227,54 @@ def cull_block(
         numba.set_num_threads(previous)
 
 
+class Blocks:
+    """How a run is cut into blocks and how a block is run: Culling's, consecutive flat indices.
+
+    A kind of blocks (cell culling's: :class:`~isoscale.optimizers.cells.CellBlocks`) gives the
+    number of blocks, the designs of each (checked against a checkpoint's claims), the run's
+    start (the first candidate and the probe poses), and a block's run, here or as a Dask task.
+    """
+
+    #: What the progress line calls the run.
+    name = "culling"
+
+    def __init__(self, problem: DesignProblem, size: int) -> None:
+        self.problem = problem
+        self.size = size
+        self.count = -(-problem.size // size)  # exact beyond 2**53 designs
+
+    def start(self, engine: CullingEngine, state: RunState) -> list[int]:
+        """The run's first candidate into ``state``; returns the probe poses."""
+        return engine.start(state)
+
+    def range(self, block: int) -> tuple[int, int]:
+        start = block * self.size
+        return start, min(start + self.size, self.problem.size)
+
+    def outside(self, block: int, index: int) -> str | None:
+        """Why design ``index`` is not one of block ``block``'s (None: it is)."""
+        start, stop = self.range(block)
+        return None if start <= index < stop else f"designs {start:,} to {stop - 1:,}"
+
+    def scanned(self, done: int) -> int:
+        """About the designs decided when ``done`` blocks are."""
+        return min(done * self.size, self.problem.size)
+
+    def run(
+        self, engine: CullingEngine, block: int, best: tuple[float, int], probes: list[int]
+    ) -> tuple[dict[str, Any], DesignRecord | None]:
+        """Block ``block`` against ``best`` with ``engine`` (the run's, counting apart), here."""
+        start, stop = self.range(block)
+        return _cull(engine, block, start, stop, best, probes)
+
+    def task(
+        self, block: int, best: tuple[float, int], probes: list[int], rounds: Rounds
+    ) -> tuple[Callable[..., dict[str, Any]], tuple[Any, ...]]:
+        """The Dask task of block ``block`` (on one core): a function and its arguments after the problem."""
+        start, stop = self.range(block)
+        return cull_block, (block, start, stop, best, probes, rounds, 1)
+
+
 class BlockRun:
     """Culling block by block (a ``client`` or a ``checkpoint``): the pre-pass and the first
     candidate with the run's ``engine``, then every block against the incumbent of its start.
@@ -226,17 +286,23 @@ class BlockRun:
     options : BlockOptions
     checkpoint : CheckpointRun or None
         The record of ``options.checkpoint``.
+    kind : Blocks, optional
+        The blocks and how each runs (default: Culling's, ``options.size`` designs each).
     """
 
     def __init__(
-        self, engine: CullingEngine, options: BlockOptions, checkpoint: CheckpointRun | None
+        self,
+        engine: CullingEngine,
+        options: BlockOptions,
+        checkpoint: CheckpointRun | None,
+        kind: Blocks | None = None,
     ) -> None:
         self.engine = engine
         self.problem = engine.problem
         self.client = options.client
         self.checkpoint = checkpoint
-        self.block_size = options.size
-        self.blocks = -(-self.problem.size // self.block_size)  # exact beyond 2**53 designs
+        self.kind = kind if kind is not None else Blocks(self.problem, options.size)
+        self.blocks = self.kind.count
 
     def run(self, state: RunState) -> None:
         """Fill ``state`` as :meth:`CullingEngine.run` does, with ``blocks``, ``resumed`` and the
@@ -246,7 +312,7 @@ class BlockRun:
         if self.checkpoint is not None:  # before anything runs or is written: a refused file stays as it is
             self._verify(record)
         if record["start"] is None:
-            probes = self.engine.start(state)
+            probes = self.kind.start(self.engine, state)
             record["start"] = {
                 "best": list(state.incumbent),
                 "probes": probes,
@@ -285,8 +351,7 @@ class BlockRun:
                     self.problem, evaluator.counting_apart(), self.engine.rounds, prepass=False
                 )
                 for k in pending:
-                    start, stop = self._range(k)
-                    finish(*_cull(engine, k, start, stop, state.incumbent, probes))
+                    finish(*self.kind.run(engine, k, state.incumbent, probes))
             else:
                 self._on_cluster(pending, probes, state, finish)
         finally:
@@ -317,12 +382,12 @@ class BlockRun:
             if block["best"] is None:
                 continue
             gii, index = block["best"]
-            start, stop = self._range(int(number))
             key = f"runs.{name}.blocks.{number}.best"
-            if not start <= index < stop:
+            outside = self.kind.outside(int(number), int(index))
+            if outside is not None:
                 raise CheckpointError(
                     f"{where}: {key} claims design {index:,}, which is not in block {number} "
-                    f"(designs {start:,} to {stop - 1:,}); the file was edited: remove it to start afresh"
+                    f"({outside}); the file was edited: remove it to start afresh"
                 )
             claims.append((key, float(gii), int(index)))
         return claims
@@ -351,15 +416,12 @@ class BlockRun:
                     )
 
     # -- pieces ------------------------------------------------------------------------
-    def _range(self, block: int) -> tuple[int, int]:
-        start = block * self.block_size
-        return start, min(start + self.block_size, self.problem.size)
-
     def _merge(self, result: dict[str, Any], state: RunState, found: DesignRecord | None = None) -> None:
         """Add a block's ``result`` (and the record of the design it ``found``, if known) to ``state``."""
         if result["best"] is not None:  # None: nothing in the block beat its incumbent
             state.offer(float(result["best"][0]), int(result["best"][1]), found)
         state.block_evaluations += int(result["evaluations"])
+        state.interval_evaluations += int(result.get("interval_evaluations", 0))
         state.candidates += int(result["candidates"])
         state.iterations += int(result["iterations"])
         state.survivors[0] += int(result["survivors"])
@@ -369,12 +431,12 @@ class BlockRun:
             self.checkpoint.save(force)
 
     def _report(self, state: RunState, done: int) -> None:
-        scanned = min(done * self.block_size, self.problem.size)  # about: blocks finish in any order
+        scanned = self.kind.scanned(done)  # about: blocks finish in any order
         pairs = max(1, scanned * self.problem.workspace.size)
         pruned = 100 * (1 - min(1.0, state.block_evaluations / pairs))
         gii, index = state.incumbent
         self.engine.display.update(
-            f"culling: blocks {done:,}/{self.blocks:,}, {pruned:.2f} % of pairs pruned",
+            f"{self.kind.name}: blocks {done:,}/{self.blocks:,}, {pruned:.2f} % of pairs pruned",
             fraction=done / self.blocks,
             best=gii,
         )
@@ -395,7 +457,7 @@ class BlockRun:
         client = self.client
         # One core per block: a worker's tasks run on its threads side by side, and a worker
         # process that imported Numba before its environment was set would use every core.
-        rounds, run = self.engine.rounds, uuid.uuid4().hex[:12]
+        run = uuid.uuid4().hex[:12]
         try:
             [problem] = client.scatter([self.problem], broadcast=True, hash=False)
             workers = max(1, sum(client.nthreads().values()))
@@ -407,18 +469,12 @@ class BlockRun:
         def submit() -> None:
             block = next(queue, None)
             if block is not None:
-                start, stop = self._range(block)
+                function, arguments = self.kind.task(block, state.incumbent, probes, self.engine.rounds)
                 running.add(
                     client.submit(
-                        cull_block,
+                        function,
                         problem,
-                        block,
-                        start,
-                        stop,
-                        state.incumbent,
-                        probes,
-                        rounds,
-                        1,
+                        *arguments,
                         key=f"isoscale-block-{run}-{block}",
                         retries=2,
                     )

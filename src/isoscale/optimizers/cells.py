@@ -26,6 +26,7 @@ bound. Those objectives, and requirements other than ``>=`` on a minimum index, 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -37,13 +38,26 @@ from ..numerics.indices import ACTUATORS_TO_TASK
 from ..numerics.scaling import Relation
 from ..problem import DesignProblem
 from .base import Callback, Stopped, check_problem, refuse_culling_options
+from .blocks import BlockOptions, BlockRun, Blocks, CheckpointRun, _evaluator
 from .culling import Culling
 from .engine import CullingEngine, NoAllowedDesign, Rounds, RunState, run_result
-from .evaluator import CELLS_COMPILE_SECONDS, PairEvaluator, announce_compiling
+from .evaluator import CELLS_COMPILE_SECONDS, DesignRecord, PairEvaluator, announce_compiling
 from .progress import Progress, percent
 from .result import OptimizeResult, no_allowed_design_result
 
-__all__ = ["CellCulling", "cell_culling", "has_design_enclosure"]
+__all__ = [
+    "CELL_BLOCK_SIZE",
+    "CellBlocks",
+    "CellCulling",
+    "cell_block",
+    "cell_culling",
+    "has_design_enclosure",
+]
+
+#: Designs per block of cell culling unless told otherwise (a block is a root cell of about this
+#: many designs): cells decide most designs without evaluating them, so a block holds many more
+#: than Culling's (:data:`~isoscale.optimizers.blocks.DEFAULT_BLOCK_SIZE`) for about as much work.
+CELL_BLOCK_SIZE = 1 << 26
 
 # A cell is pruned when its bound is below the incumbent's value (or a requirement) times this:
 # the evaluators' singular values carry relative errors far below it.
@@ -136,9 +150,15 @@ class CellCulling:
     prepass, max_candidates, chunk_size, progress, callback
         As for :class:`Culling`; the progress display shows the fraction of the design space
         decided as the cells are searched, then as Culling decides the designs they leave.
+    client, checkpoint, block_size, checkpoint_interval
+        As for :class:`Culling`: the design grid is cut into root cells of about ``block_size``
+        designs (default :data:`CELL_BLOCK_SIZE`), the blocks, each cell-searched then culled
+        against the incumbent of its start (:class:`CellBlocks`), on the cluster or recorded in
+        the checkpoint (a checkpoint of Culling is refused, and a Culling run refuses one of cells).
+        The answer is the single-process one.
     **culling_options
-        Options of per-design Culling only (``client``, ``checkpoint``, ``paper``, ...): taken
-        at their defaults, which ask for nothing; any other value is a ValueError.
+        Options of per-design Culling only (``paper``, ``compiled``): taken at their defaults,
+        which ask for nothing; any other value is a ValueError.
     """
 
     def __init__(
@@ -152,6 +172,10 @@ class CellCulling:
         chunk_size: int = 1 << 20,
         progress: bool | Progress = False,
         callback: Callback | None = None,
+        client: Any = None,
+        checkpoint: str | Path | CheckpointRun | None = None,
+        block_size: int | None = None,
+        checkpoint_interval: float = 2.0,
         **culling_options: Any,
     ) -> None:
         for name, value in (("cell_poses", cell_poses), ("leaf_poses", leaf_poses)):
@@ -165,6 +189,8 @@ class CellCulling:
         self.leaf_poses = int(leaf_poses)
         self.progress = progress
         self.callback = callback
+        # (the block runner's options, checked by it)
+        self.blocks = BlockOptions(client, checkpoint, block_size, checkpoint_interval)
 
     def solve(self) -> OptimizeResult:
         """Run to the end (or until the callback stops it) and return the optimum."""
@@ -178,8 +204,12 @@ class CellCulling:
                 chunk_size=self.rounds.chunk_size,
                 progress=self.progress,
                 callback=self.callback,
+                client=self.blocks.client,
+                checkpoint=self.blocks.checkpoint,
+                block_size=self.blocks.block_size,
+                checkpoint_interval=self.blocks.checkpoint_interval,
             ).solve()
-            result.method = f"culling ({why})"
+            result.method = f"{result.method} ({why})"
             return result
         started = time.perf_counter()
         evaluator = PairEvaluator(problem, compiled=True)
@@ -188,7 +218,7 @@ class CellCulling:
             problem, evaluator, self.rounds, prepass=self.prepass, display=display, callback=self.callback
         )
         state = RunState()
-        stopped = False
+        stopped, method = False, "cells"
         try:
             loading = time.perf_counter()
             search, _ = self._entry()
@@ -200,21 +230,15 @@ class CellCulling:
             required = required_thresholds(problem)
             self._search([], 0.0, required, dry=True, fused=evaluator.fused)
             state.load_seconds = time.perf_counter() - loading - pass_seconds
-            probes = engine.start(state)
-            value, incumbent = state.incumbent
-            with display.stage("cells"):
-                blocks, counts = self._search(probes, value, required, display=display, fused=evaluator.fused)
-            state.interval_evaluations, state.cell_evaluations = counts
-            if value <= 0.0 and np.any(required > 0.0):
-                # A design pruned by a requirement is worth 0 then, as the incumbent: if no
-                # design is feasible, the answer is the lowest allowed one (ties to the lowest
-                # index), which Culling must see.
-                blocks = _with_design(blocks, lowest_allowed(problem, self.rounds.chunk_size), incumbent)
-            left = sum(block.size for block in blocks)
-            engine.cull_designs(state, blocks, probes, decided=problem.size - left)
+            if self.blocks.wanted:
+                kind = CellBlocks(self, self.blocks.size_or(CELL_BLOCK_SIZE), evaluator.fused)
+                BlockRun(engine, self.blocks, self._checkpoint_run(), kind).run(state)
+                method = f"cells by {state.blocks:,} blocks"
+            else:
+                self._run(engine, state, required, display)
         except NoAllowedDesign:
             return no_allowed_design_result(
-                problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - started, method="cells"
+                problem, nfev=0, nit=0, candidates=0, seconds=time.perf_counter() - started, method=method
             )
         except Stopped:
             stopped = True
@@ -226,8 +250,45 @@ class CellCulling:
             state,
             started,
             stopped,
-            "cells",
+            method,
             interval_evaluations=state.interval_evaluations,
+            blocks=state.blocks,
+            resumed=state.resumed,
+        )
+
+    def _run(
+        self, engine: CullingEngine, state: RunState, required: NDArray[np.float64], display: Progress
+    ) -> None:
+        """The run in one process: the start, the cell search of the whole grid, Culling of its survivors."""
+        problem = self.problem
+        probes = engine.start(state)
+        value, incumbent = state.incumbent
+        with display.stage("cells"):
+            blocks, counts = self._search(
+                probes, value, required, display=display, fused=engine.evaluator.fused
+            )
+        state.interval_evaluations, state.cell_evaluations = counts
+        if value <= 0.0 and np.any(required > 0.0):
+            # A design pruned by a requirement is worth 0 then, as the incumbent: if no
+            # design is feasible, the answer is the lowest allowed one (ties to the lowest
+            # index), which Culling must see.
+            blocks = _with_design(blocks, lowest_allowed(problem, self.rounds.chunk_size), incumbent)
+        left = sum(block.size for block in blocks)
+        engine.cull_designs(state, blocks, probes, decided=problem.size - left)
+
+    def _checkpoint_run(self) -> CheckpointRun | None:
+        checkpoint = self.blocks.checkpoint
+        if checkpoint is None or isinstance(checkpoint, CheckpointRun):
+            return checkpoint
+        # What shapes the blocks and their answers: a file of other settings (or of Culling) is refused.
+        options = self.rounds.as_dict() | {
+            "block_size": self.blocks.size_or(CELL_BLOCK_SIZE),
+            "prepass": self.prepass,
+            "cell_poses": self.cell_poses,
+            "leaf_poses": self.leaf_poses,
+        }
+        return CheckpointRun.for_problem(
+            checkpoint, self.problem, options, self.blocks.checkpoint_interval, method="cells"
         )
 
     def _entry(self) -> tuple[Any, bool]:
@@ -249,6 +310,7 @@ class CellCulling:
         display: Progress | None = None,
         dry: bool = False,
         fused: Any = None,
+        box: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None,
     ) -> tuple[list[NDArray[np.int64]], tuple[int, int]]:
         """The compiled cell search against the incumbent's objective ``value`` and the
         ``required`` thresholds (:func:`required_thresholds`): the surviving designs (in
@@ -256,7 +318,8 @@ class CellCulling:
         first ``trace`` pruned cells of each root are kept in :attr:`pruned_cells` (for tests);
         an enabled ``display`` shows the fraction of the design space decided. ``dry`` searches
         no cell: it only loads (or compiles) the search for these types. ``fused``: the
-        problem's :class:`~._fused.FusedProblem` (the run evaluator's; default: built here)."""
+        problem's :class:`~._fused.FusedProblem` (the run evaluator's; default: built here).
+        ``box``: search the cell ``[lo, hi]`` of the grid only (default: the whole grid)."""
         import numba
 
         from . import _fused
@@ -272,7 +335,7 @@ class CellCulling:
         evaluate_leaves = not problem.constraints and max(shape) <= 3
         weights = cell_weights(problem)
         threads = numba.get_num_threads()
-        roots_lo, roots_hi = root_cells(problem, weights, _ROOTS_PER_THREAD * threads)
+        roots_lo, roots_hi = root_cells(problem, weights, _ROOTS_PER_THREAD * threads, box)
         # Shuffled (the same way every run): neighbouring roots cost alike, and each thread
         # takes the next root when it is done with one.
         shuffle = np.random.default_rng(0).permutation(len(roots_lo))
@@ -382,11 +445,17 @@ def cell_weights(problem: DesignProblem) -> NDArray[np.float64]:
 
 
 def root_cells(
-    problem: DesignProblem, weights: NDArray[np.float64], count: int
+    problem: DesignProblem,
+    weights: NDArray[np.float64],
+    count: int,
+    box: tuple[NDArray[np.int64], NDArray[np.int64]] | None = None,
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """About ``count`` cells covering the design grid (halving the widest weighted axis), for the threads."""
+    """About ``count`` cells covering the design grid (halving the widest weighted axis), for the
+    threads; or covering the cell ``box`` (``[lo, hi]``, grid indices) of it."""
     axes = problem.design_space.axes
-    cells = [(np.zeros(len(axes), dtype=np.int64), np.array([len(a) - 1 for a in axes], dtype=np.int64))]
+    if box is None:
+        box = (np.zeros(len(axes), dtype=np.int64), np.array([len(a) - 1 for a in axes], dtype=np.int64))
+    cells = [(np.asarray(box[0], dtype=np.int64), np.asarray(box[1], dtype=np.int64))]
     while len(cells) < count:
         split = []
         for lo, hi in cells:
@@ -412,6 +481,133 @@ def box_designs(problem: DesignProblem, lo: NDArray[np.int64], hi: NDArray[np.in
     """The flat indices of the designs of the cell ``[lo, hi]``, increasing."""
     ranges = np.meshgrid(*(np.arange(a, b + 1) for a, b in zip(lo, hi, strict=True)), indexing="ij")
     return np.ravel_multi_index(tuple(r.ravel() for r in ranges), problem.design_space.shape).astype(np.int64)
+
+
+class CellBlocks(Blocks):
+    """Cell culling's blocks: root cells of about ``size`` designs each (:func:`root_cells`),
+    each cell-searched against the incumbent of its start, its survivors then culled.
+
+    The cells are those of the grid and ``size`` only (not of the threads or the workers), so a
+    checkpoint's blocks are the same in every run; within a block the search splits its cell
+    again for the threads that run it.
+    """
+
+    name = "cells"
+
+    def __init__(self, culling: CellCulling, size: int, fused: Any) -> None:
+        problem = culling.problem
+        self.problem, self.culling, self.fused, self.size = problem, culling, fused, size
+        self.lo, self.hi = root_cells(problem, cell_weights(problem), -(-problem.size // size))
+        self.count = len(self.lo)
+
+    def start(self, engine: CullingEngine, state: RunState) -> list[int]:
+        probes = engine.start(state)
+        value, incumbent = state.incumbent
+        if value <= 0.0 and np.any(required_thresholds(self.problem) > 0.0):
+            # As in one process: the blocks prune designs of a broken requirement (worth 0, as
+            # the incumbent), so the lowest allowed design, the answer when none is feasible,
+            # is rated here.
+            lowest = lowest_allowed(self.problem, engine.rounds.chunk_size)
+            if lowest != incumbent:
+                scores, values = engine.evaluator.over_workspace(np.array([lowest]))
+                state.candidates += 1
+                state.offer(float(scores.value[0]), lowest, values.row(0, lowest))
+        return probes
+
+    def outside(self, block: int, index: int) -> str | None:
+        where = np.array(np.unravel_index(index, self.problem.design_space.shape))
+        lo, hi = self.lo[block], self.hi[block]
+        if np.all((lo <= where) & (where <= hi)):
+            return None
+        return f"the cell of grid indices {lo.tolist()} to {hi.tolist()}"
+
+    def scanned(self, done: int) -> int:
+        return self.problem.size * done // self.count
+
+    def run(
+        self, engine: CullingEngine, block: int, best: tuple[float, int], probes: list[int]
+    ) -> tuple[dict[str, Any], DesignRecord | None]:
+        return _cell_block(
+            self.culling, engine, self.fused, block, self.lo[block], self.hi[block], best, probes
+        )
+
+    def task(
+        self, block: int, best: tuple[float, int], probes: list[int], rounds: Rounds
+    ) -> tuple[Any, tuple[Any, ...]]:
+        culling = self.culling
+        arguments = (block, self.lo[block], self.hi[block], best, probes, rounds)
+        return cell_block, (*arguments, culling.cell_poses, culling.leaf_poses, 1)
+
+
+def _cell_block(
+    culling: CellCulling,
+    engine: CullingEngine,
+    fused: Any,
+    block: int,
+    lo: NDArray[np.int64],
+    hi: NDArray[np.int64],
+    best: tuple[float, int],
+    probes: list[int],
+) -> tuple[dict[str, Any], DesignRecord | None]:
+    """Block ``block``, the cell ``[lo, hi]``, against ``best``: the cell search, then Culling of
+    its survivors with ``engine``. Its result (as :func:`~isoscale.optimizers.blocks.cull_block`'s,
+    ``evaluations`` with the search's point evaluations, ``interval_evaluations`` beside them,
+    ``survivors`` the designs the search left) and, if it found a better design, its record."""
+    problem = culling.problem
+    before = engine.evaluator.evaluations
+    best = (float(best[0]), int(best[1]))
+    designs, (intervals, points) = culling._search(
+        list(probes), best[0], required_thresholds(problem), fused=fused, box=(lo, hi)
+    )
+    left = sum(chunk.size for chunk in designs)
+    state = RunState(best=best)
+    engine.cull_designs(state, designs, list(probes), decided=problem.size - left)
+    own = state.incumbent != best  # raised only by a design of the block that beats it
+    result = {
+        "block": int(block),
+        "best": [float(state.incumbent[0]), int(state.incumbent[1])] if own else None,
+        "evaluations": engine.evaluator.evaluations - before + points,
+        "interval_evaluations": intervals,
+        "candidates": state.candidates,
+        "iterations": state.iterations,
+        "survivors": left,
+    }
+    return result, state.record if own else None
+
+
+def cell_block(
+    problem: DesignProblem,
+    block: int,
+    lo: NDArray[np.int64],
+    hi: NDArray[np.int64],
+    best: tuple[float, int],
+    probes: list[int],
+    rounds: Rounds,
+    cell_poses: int,
+    leaf_poses: int,
+    threads: int | None = None,
+) -> dict[str, Any]:
+    """Cell culling of the cell ``[lo, hi]`` of ``problem``'s grid against the incumbent ``best``
+    (a Dask task), on ``threads`` cores of the calling thread (None: as they are); its result
+    as :func:`_cell_block`'s."""
+    import numba
+
+    evaluator = _evaluator(problem, True)
+    culling = CellCulling(
+        problem,
+        cell_poses=cell_poses,
+        leaf_poses=leaf_poses,
+        max_candidates=rounds.max_candidates,
+        chunk_size=rounds.chunk_size,
+    )
+    engine = CullingEngine(problem, evaluator, rounds, prepass=False)
+    previous = numba.get_num_threads()
+    if threads is not None:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))  # type: ignore[attr-defined]
+    try:
+        return _cell_block(culling, engine, evaluator.fused, block, lo, hi, best, probes)[0]
+    finally:
+        numba.set_num_threads(previous)
 
 
 def cell_culling(problem: DesignProblem, **options: Any) -> OptimizeResult:

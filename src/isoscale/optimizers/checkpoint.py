@@ -2,10 +2,13 @@
 
 A checkpoint is a JSON file::
 
-    {"format": "isoscale-checkpoint", "version": 2, "fingerprint": "<sha256 of the run>",
-     "checksum": "<sha256 of the runs>",
+    {"format": "isoscale-checkpoint", "version": 2, "method": "culling",
+     "fingerprint": "<sha256 of the run>", "checksum": "<sha256 of the runs>",
      "runs": {"<run>": {"start": {...}, "blocks": {"<block>": {...}}}}}
 
+``method`` names the optimiser whose blocks the file holds (``culling``: blocks of flat indices;
+``cells``: blocks of root cells; a file without it is Culling's): a file of another method is
+refused with a message naming both, before its fingerprint (which holds the method too) is compared.
 ``fingerprint`` identifies what was run (the problem, the options that shape the blocks, the
 isoscale version): a file of another run is refused, never mixed in. ``checksum`` is the SHA-256
 of ``runs`` as canonical JSON (:func:`canonical_runs`): a file corrupted or edited without fixing
@@ -216,6 +219,8 @@ def check_run(
             fields.best(block["best"], f"{entry}.best", designs)
         for count in ("evaluations", "candidates", "iterations", "survivors"):
             fields.whole(block[count], f"{entry}.{count}")
+        if "interval_evaluations" in block:  # cell culling's blocks
+            fields.whole(block["interval_evaluations"], f"{entry}.interval_evaluations")
 
 
 class Checkpoint:
@@ -228,6 +233,9 @@ class Checkpoint:
         What the run is (:func:`problem_fingerprint`, or one of a sweep's steps combined).
     interval : float
         Seconds between writes while blocks finish (each write replaces the whole file).
+    method : str
+        The optimiser whose blocks the file holds (``"culling"``, ``"cells"``; a sweep's steps'
+        joined by commas), written in the file and checked when it is read.
 
     Attributes
     ----------
@@ -235,9 +243,12 @@ class Checkpoint:
         Set when the file was found wrong (:meth:`refuse`): it is then never written.
     """
 
-    def __init__(self, path: str | Path, fingerprint: str, interval: float = 2.0) -> None:
+    def __init__(
+        self, path: str | Path, fingerprint: str, interval: float = 2.0, method: str = "culling"
+    ) -> None:
         self.path = Path(path)
         self.fingerprint = fingerprint
+        self.method = method
         self.interval = float(interval)
         self._last = 0.0
         self._written: str | None = None  # the runs as last read or written: unchanged, not rewritten
@@ -269,6 +280,13 @@ class Checkpoint:
                 f"{where} has version {_shown(data.get('version'))}; this isoscale reads and writes "
                 f"version {VERSION} only (version 2 added the checksum and the blocks' own designs, "
                 f"which an older file cannot be checked against): remove it to start afresh"
+            )
+        method = data.get("method", "culling")
+        if method != self.method:
+            raise CheckpointError(
+                f"{where} holds the blocks of method {_shown(method)}, not of this run's method "
+                f"{self.method!r} (their blocks differ); nothing was used. Run with method {_shown(method)} "
+                f"to resume it, or use another checkpoint file"
             )
         if data.get("fingerprint") != self.fingerprint:
             raise CheckpointError(
@@ -312,7 +330,13 @@ class Checkpoint:
             return
         checksum = hashlib.sha256(runs.encode("utf-8")).hexdigest()
         head = json.dumps(
-            {"format": FORMAT, "version": VERSION, "fingerprint": self.fingerprint, "checksum": checksum}
+            {
+                "format": FORMAT,
+                "version": VERSION,
+                "method": self.method,
+                "fingerprint": self.fingerprint,
+                "checksum": checksum,
+            }
         )
         write_atomic(self.path, f'{head[:-1]}, "runs": {runs}}}'.encode())
         self._written, self._last = runs, now

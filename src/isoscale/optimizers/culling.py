@@ -143,7 +143,9 @@ class Culling:
             return checkpoint
         # What shapes the blocks and their answers: a file of other settings is refused.
         options = self.rounds.as_dict() | {"block_size": self.blocks.size, "prepass": self.prepass}
-        return CheckpointRun.for_problem(checkpoint, self.problem, options, self.blocks.checkpoint_interval)
+        return CheckpointRun.for_problem(
+            checkpoint, self.problem, options, self.blocks.checkpoint_interval, method="culling"
+        )
 
 
 def cull(problem: DesignProblem, **options: Any) -> OptimizeResult:

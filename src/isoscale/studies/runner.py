@@ -62,9 +62,10 @@ def optimize_study(
 ) -> OptimizeResult:
     """The optimum of a study with its ``optimizer.method``.
 
-    ``client`` (a Dask client), ``checkpoint`` (a file) and ``block_size`` run Culling block by
-    block (see :class:`~isoscale.optimizers.Culling`; ``"auto"`` is then Culling); cell culling and
-    exhaustive search take none of them (a :class:`StudyError`).
+    ``client`` (a Dask client), ``checkpoint`` (a file) and ``block_size`` run Culling or cell
+    culling block by block (see :class:`~isoscale.optimizers.Culling`,
+    :class:`~isoscale.optimizers.CellCulling`; ``"auto"`` picks as without them); exhaustive
+    search takes none of them (a :class:`StudyError`).
     """
     blocks = {"client": client, "checkpoint": checkpoint, "block_size": block_size}
     problem = study.problem()
@@ -533,7 +534,7 @@ def sweep_study(
         prints = []
         for step in steps:
             problem = step.problem()
-            # (the method the step runs: with a checkpoint "auto" is Culling)
+            # (the method the step runs, as "auto" picks it)
             method = resolve_method(
                 step.method, problem, {"checkpoint": checkpoint, "block_size": block_size}
             )
