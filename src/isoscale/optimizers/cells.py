@@ -55,9 +55,10 @@ __all__ = [
 ]
 
 #: Designs per block of cell culling unless told otherwise (a block is a root cell of about this
-#: many designs): cells decide most designs without evaluating them, so a block holds many more
-#: than Culling's (:data:`~isoscale.optimizers.blocks.DEFAULT_BLOCK_SIZE`) for about as much work.
-CELL_BLOCK_SIZE = 1 << 26
+#: many designs): cells decide most designs without evaluating them, so a block holds more than
+#: Culling's (:data:`~isoscale.optimizers.blocks.DEFAULT_BLOCK_SIZE`) for as little work (Fig. 5a,
+#: 11.5 million designs: 4 blocks, about 0.1 s each on two cores).
+CELL_BLOCK_SIZE = 1 << 22
 
 # A cell is pruned when its bound is below the incumbent's value (or a requirement) times this:
 # the evaluators' singular values carry relative errors far below it.
