@@ -169,7 +169,10 @@ def test_task_space_chains_have_no_design_enclosure_and_run_as_culling():
     )
     assert not has_design_enclosure(problem)
     result = cell_culling(problem)
-    assert result.method.startswith("culling") and "no design enclosure" in cells_refusal(problem)
+    assert result.method.startswith("culling")
+    assert (
+        cells_refusal(problem) == "model 'serial-chain' has no design enclosure for cells at task-space poses"
+    )
     assert_same_optimum(exhaustive_search(problem), result)
 
 

@@ -102,7 +102,9 @@ def cells_refusal(problem: DesignProblem) -> str | None:
     ``>=`` on a minimum index (a ``<=`` needs a lower bound), are Culling's, which is exact
     for every index."""
     if not has_design_enclosure(problem):
-        return f"model {problem.model.name!r} has no design enclosure for cells"
+        # (A serial chain has one in joint space only: task-space poses go through its inverse kinematics.)
+        where = " at task-space poses" if getattr(problem.model, "task_space", False) else ""
+        return f"model {problem.model.name!r} has no design enclosure for cells{where}"
     if problem.objective.name not in CELL_MODES:
         return f"cells bound minimum indices ({_BOUNDED}), not {problem.objective.name!r}"
     for requirement in problem.requirements:
