@@ -328,16 +328,14 @@ def test_two_dask_workers_over_the_csv(studies, tmp_path):
     pytest.importorskip("distributed")
     grid, listed = studies
     assert main(["optimize", str(grid), "--quiet", "--json", str(tmp_path / "grid.json")]) == 0
-    out = tmp_path / "list.json"
-    assert (
-        main(
-            ["optimize", str(listed), "--quiet", "--workers", "2", "--block-size", "100", "--json", str(out)]
-        )
-        == 0
-    )
-    result = json.loads(out.read_text())
-    assert "culling by" in result["stats"]["method"]
-    _same_json_best(_best(tmp_path / "grid.json"), result["best"])
+    # "auto" runs the 3-RPR's cells by blocks on the workers; Culling by blocks as asked.
+    for method, runs in (("auto", "cells by"), ("culling", "culling by")):
+        out = tmp_path / f"list-{method}.json"
+        argv = ["optimize", str(listed), "--quiet", "--workers", "2", "--block-size", "100"]
+        assert main([*argv, "--method", method, "--json", str(out)]) == 0
+        result = json.loads(out.read_text())
+        assert runs in result["stats"]["method"]
+        _same_json_best(_best(tmp_path / "grid.json"), result["best"])
 
 
 def test_certify_on_a_pose_list_is_refused_with_exit_2(studies, capsys):
