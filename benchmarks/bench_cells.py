@@ -161,44 +161,13 @@ def growing(name: str, make, sizes: list[int], culling_limit: float, slice_desig
     print(f"\nGII {cells.fun:.8f} at {design} (the largest grid)")
 
 
-def serial_chain(sizes: list[int], culling_limit: float, repeat: int) -> None:
+def serial_chain(sizes: list[int], culling_limit: float) -> None:
     """Cells against Culling on the Puma-like 6R arm of ``bench_serial_chain.py`` (a2, a3, d3, d4
     free, 1,000 joint-space poses), ``per_axis^4`` designs for each of ``sizes``; Culling only up
     to ``culling_limit`` designs."""
-    print("\n## A Puma-like 6R arm: a2, a3, d3, d4 free, 1,000 joint-space poses\n")
-    # Compile (or load) the kernels before timing.
-    cell_culling(puma(6)), cull(puma(6)), exhaustive_search(puma(6), stop_after=100)
-    slice_designs = 5_000
-    sliced = exhaustive_search(puma(sizes[0]), stop_after=slice_designs)
-    per_design = sliced.seconds / slice_designs
-    print(
-        f"Exhaustive search: {slice_designs:,} designs timed in {sliced.seconds:.2f} s, extrapolated below\n"
+    growing(
+        "A Puma-like 6R arm: a2, a3, d3, d4 free, 1,000 joint-space poses", puma, sizes, culling_limit, 5_000
     )
-    print(
-        "| designs x poses | cells [s] | Culling [s] | exhaustive [s] | cells / Culling speed-up | "
-        "cells: point evaluations | cells: interval evaluations | Culling: point evaluations | same |"
-    )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
-    for per_axis in sizes:
-        problem = puma(per_axis)
-        pairs = problem.brute_force_evaluations
-        cells = _best(lambda problem=problem: cell_culling(problem), repeat)
-        assert cells.method == "cells"
-        culling = cull(problem) if problem.size <= culling_limit else None
-        print(
-            f"| {problem.size:,} x {problem.workspace.size:,} | {cells.seconds:.2f} | "
-            + ("not run" if culling is None else f"{culling.seconds:.2f}")
-            + f" | {per_design * problem.size:,.0f} | "
-            + ("-" if culling is None else f"{culling.seconds / cells.seconds:.1f} x")
-            + f" | {cells.nfev:,} ({100 * cells.nfev / pairs:.5f} %) | "
-            f"{cells.interval_evaluations:,} ({100 * cells.interval_evaluations / pairs:.5f} %) | "
-            + ("-" if culling is None else f"{culling.nfev:,} ({100 * culling.nfev / pairs:.4f} %)")
-            + " | "
-            + ("-" if culling is None else str(cells.index == culling.index and cells.fun == culling.fun))
-            + " |"
-        )
-    design = " ".join(f"{k}={v:.4g}" for k, v in cells.x.items())
-    print(f"\nGII {cells.fun:.8f} at {design} (the largest grid)")
 
 
 def main() -> None:
@@ -237,7 +206,7 @@ def main() -> None:
     if args.chain:
         print(f"# Cell culling benchmark: the 6R arm ({'quick' if args.quick else 'full'})\n")
         print(f"machine: {machine()}")
-        serial_chain(sizes, args.chain_culling, 1)
+        serial_chain(sizes, args.chain_culling)
         return
     print(f"# Cell culling benchmark ({'quick' if args.quick else 'full'})\n")
     print(f"machine: {machine()}")
@@ -254,7 +223,7 @@ def main() -> None:
     for tolerance in (1e-2, 1e-3):
         certify(problem, best, tolerance)
     other_models(args.repeat)
-    serial_chain(sizes, args.chain_culling, 1)
+    serial_chain(sizes, args.chain_culling)
 
 
 if __name__ == "__main__":
