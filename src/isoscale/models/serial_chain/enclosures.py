@@ -30,6 +30,8 @@ from .kernel import (
     _URDF_RECORD,
     _rows,
     _within_limits,
+    moved_by,
+    turned_about,
     turned_by_origin,
 )
 
@@ -183,9 +185,7 @@ def serial_chain_designs(lower, upper, pose, options, out_lo, out_hi):
             r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
             r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
     tx, ty, tz = options[3], options[4], options[5]
-    cx = px + r00 * tx + r01 * ty + r02 * tz
-    cy = py + r10 * tx + r11 * ty + r12 * tz
-    cz = pz + r20 * tx + r21 * ty + r22 * tz
+    cx, cy, cz = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz)
     coefficient = np.empty((lower.size, 3))
     derivative = np.zeros((lower.size, 3))
     centre = np.zeros(6)
@@ -257,11 +257,7 @@ def urdf_chain_designs(lower, upper, pose, options, out_lo, out_hi):
         geometry[6, 3 * k], geometry[7, 3 * k], geometry[8, 3 * k] = r00, r10, r20
         geometry[6, 3 * k + 1], geometry[7, 3 * k + 1], geometry[8, 3 * k + 1] = r01, r11, r21
         geometry[6, 3 * k + 2], geometry[7, 3 * k + 2], geometry[8, 3 * k + 2] = r02, r12, r22
-        px, py, pz = (
-            px + r00 * x + r01 * y + r02 * z,
-            py + r10 * x + r11 * y + r12 * z,
-            pz + r20 * x + r21 * y + r22 * z,
-        )
+        px, py, pz = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_by_origin(
             r00, r01, r02, r10, r11, r12, r20, r21, r22, options, base + 7
         )
@@ -281,25 +277,15 @@ def urdf_chain_designs(lower, upper, pose, options, out_lo, out_hi):
         factors[column] = options[base + 24]
         revolute[column] = kind == 0.0
         if kind == 0.0:
-            angle = math.radians(q)
-            c, s_ = math.cos(angle), math.sin(angle)
-            t = 1.0 - c
-            m00, m01, m02 = c + ux * ux * t, ux * uy * t - uz * s_, ux * uz * t + uy * s_
-            m10, m11, m12 = uy * ux * t + uz * s_, c + uy * uy * t, uy * uz * t - ux * s_
-            m20, m21, m22 = uz * ux * t - uy * s_, uz * uy * t + ux * s_, c + uz * uz * t
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
-                r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22,
-                r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22,
-                r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22,
-            )  # fmt: skip
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_about(
+                r00, r01, r02, r10, r11, r12, r20, r21, r22, ux, uy, uz, math.radians(q)
+            )
         else:
             px, py, pz = px + q * zx, py + q * zy, pz + q * zz
             size += abs(q)
         column += 1
     tx, ty, tz = options[2], options[3], options[4]
-    cx = px + r00 * tx + r01 * ty + r02 * tz
-    cy = py + r10 * tx + r11 * ty + r12 * tz
-    cz = pz + r20 * tx + r21 * ty + r22 * tz
+    cx, cy, cz = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz)
     coefficient = np.empty((lower.size, 3))
     derivative = np.zeros((lower.size, 3))
     centre = np.zeros(6)

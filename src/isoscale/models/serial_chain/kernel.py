@@ -120,11 +120,7 @@ def _chain(options, design, q, tx, ty, tz, out, write):
             r11, r12 = r11 * ca + r12 * sa, -r11 * sa + r12 * ca
             r21, r22 = r21 * ca + r22 * sa, -r21 * sa + r22 * ca
     r = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
-    c = (
-        px + r00 * tx + r01 * ty + r02 * tz,
-        py + r10 * tx + r11 * ty + r12 * tz,
-        pz + r20 * tx + r21 * ty + r22 * tz,
-    )
+    c = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz)
     if write:
         cx, cy, cz = c
         for k in range(n):
@@ -479,6 +475,31 @@ def _urdf_translation(options, design, base, e):
 
 
 @njit(cache=True, inline="always")
+def moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z):
+    """The point ``p + R (x, y, z)`` (``R`` row-major entries): a frame's point at local ``(x, y, z)``."""
+    return (
+        px + r00 * x + r01 * y + r02 * z,
+        py + r10 * x + r11 * y + r12 * z,
+        pz + r20 * x + r21 * y + r22 * z,
+    )
+
+
+@njit(cache=True, inline="always")
+def turned_about(r00, r01, r02, r10, r11, r12, r20, r21, r22, ux, uy, uz, angle):
+    """``R Rot(u, angle)`` (Rodrigues; ``u`` a unit axis, ``angle`` in radians), row-major."""
+    c, s = math.cos(angle), math.sin(angle)
+    t = 1.0 - c
+    m00, m01, m02 = c + ux * ux * t, ux * uy * t - uz * s, ux * uz * t + uy * s
+    m10, m11, m12 = uy * ux * t + uz * s, c + uy * uy * t, uy * uz * t - ux * s
+    m20, m21, m22 = uz * ux * t - uy * s, uz * uy * t + ux * s, c + uz * uz * t
+    return (
+        r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22,
+        r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22,
+        r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def turned_by_origin(r00, r01, r02, r10, r11, r12, r20, r21, r22, options, o):
     """``R`` (row-major entries) times a URDF joint origin's fixed rotation, row-major at ``options[o:o + 9]``."""
     return (
@@ -536,11 +557,7 @@ def urdf_chain(design, pose, options, out):
         x = _urdf_translation(options, design, base, 0)
         y = _urdf_translation(options, design, base, 1)
         z = _urdf_translation(options, design, base, 2)
-        px, py, pz = (
-            px + r00 * x + r01 * y + r02 * z,
-            py + r10 * x + r11 * y + r12 * z,
-            pz + r20 * x + r21 * y + r22 * z,
-        )
+        px, py, pz = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_by_origin(
             r00, r01, r02, r10, r11, r12, r20, r21, r22, options, base + 7
         )
@@ -558,26 +575,14 @@ def urdf_chain(design, pose, options, out):
         work[0, column], work[1, column], work[2, column] = px, py, pz
         work[3, column], work[4, column], work[5, column] = zx, zy, zz
         if kind == 0.0:  # R = R Rot(u, q) (Rodrigues)
-            angle = math.radians(q)
-            c, s = math.cos(angle), math.sin(angle)
-            t = 1.0 - c
-            m00, m01, m02 = c + ux * ux * t, ux * uy * t - uz * s, ux * uz * t + uy * s
-            m10, m11, m12 = uy * ux * t + uz * s, c + uy * uy * t, uy * uz * t - ux * s
-            m20, m21, m22 = uz * ux * t - uy * s, uz * uy * t + ux * s, c + uz * uz * t
-            r00, r01, r02, r10, r11, r12, r20, r21, r22 = (
-                r00 * m00 + r01 * m10 + r02 * m20, r00 * m01 + r01 * m11 + r02 * m21, r00 * m02 + r01 * m12 + r02 * m22,
-                r10 * m00 + r11 * m10 + r12 * m20, r10 * m01 + r11 * m11 + r12 * m21, r10 * m02 + r11 * m12 + r12 * m22,
-                r20 * m00 + r21 * m10 + r22 * m20, r20 * m01 + r21 * m11 + r22 * m21, r20 * m02 + r21 * m12 + r22 * m22,
-            )  # fmt: skip
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = turned_about(
+                r00, r01, r02, r10, r11, r12, r20, r21, r22, ux, uy, uz, math.radians(q)
+            )
         else:  # prismatic: along the axis
             px, py, pz = px + q * zx, py + q * zy, pz + q * zz
         column += 1
     tx, ty, tz = options[2], options[3], options[4]
-    cx, cy, cz = (
-        px + r00 * tx + r01 * ty + r02 * tz,
-        py + r10 * tx + r11 * ty + r12 * tz,
-        pz + r20 * tx + r21 * ty + r22 * tz,
-    )
+    cx, cy, cz = moved_by(px, py, pz, r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz)
     column = 0
     if coupled:
         for i in range(out.shape[0]):
