@@ -207,6 +207,15 @@ def test_the_compiled_kernel_and_the_numpy_model_agree(name):
 
 
 # -- the other parallel models as special cases ---------------------------------------------------
+def _same_matrices(reference, reference_design, legs, legs_design, poses):
+    """Assert that ``legs`` gives ``reference``'s matrices (to 1e-12) and validity; return the validity."""
+    expected, expected_valid = reference.design_matrix(reference_design, poses)
+    got, valid = legs.design_matrix(legs_design, poses)
+    np.testing.assert_array_equal(valid, expected_valid)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    return valid
+
+
 def test_rods_equal_gough_stewart_on_random_designs_and_poses():
     pair = [
         {"base": {"radius": "rb", "angle": "-sb / 2"}, "platform": {"radius": "rp", "angle": "sp / 2 - 60"}},
@@ -237,11 +246,8 @@ def test_rods_equal_gough_stewart_on_random_designs_and_poses():
         ]
     )
     poses = _poses(rng, n, planar=False)
-    expected, expected_valid = GoughStewart().design_matrix(gs_design, poses)
-    got, valid = legs.design_matrix(gs_design[:, [0, 2, 1, 3, 4, 5]], poses)
-    assert 0 < expected_valid.sum() < n  # the leg limits cut some
-    np.testing.assert_array_equal(valid, expected_valid)
-    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    valid = _same_matrices(GoughStewart(), gs_design, legs, gs_design[:, [0, 2, 1, 3, 4, 5]], poses)
+    assert 0 < valid.sum() < n  # the leg limits cut some
 
 
 @pytest.mark.parametrize("task", ["spatial", "position", ["f_x", "f_y", "f_z", "tau_z"]])
@@ -257,10 +263,7 @@ def test_rods_equal_ups_legs(task):
         task=task,
     )
     poses = _poses(rng, 100, planar=False)[:, list(legs.task.pose_rows)]
-    expected, expected_valid = ups.design_matrix(np.zeros(0), poses)
-    got, valid = legs.design_matrix(np.zeros(0), poses)
-    assert valid.all() and expected_valid.all()
-    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    assert _same_matrices(ups, np.zeros(0), legs, np.zeros(0), poses).all()
 
 
 PLANAR_3RPR = [
@@ -282,10 +285,7 @@ def test_planar_rods_equal_planar_3rpr():
         [rng.uniform(0.25, 10, (n, 3)), rng.uniform(15, 25, n), rng.uniform(0, 179, n)]
     )  # l1 l2 l3 l4 theta0
     poses = np.column_stack([rng.uniform(-5, 5, (n, 2)), rng.uniform(-30, 30, n)])
-    expected, expected_valid = Planar3RPR().design_matrix(design, poses)
-    got, valid = legs.design_matrix(design[:, [3, 0, 4, 1, 2]], poses)
-    assert valid.all() and expected_valid.all()
-    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    assert _same_matrices(Planar3RPR(), design, legs, design[:, [3, 0, 4, 1, 2]], poses).all()
 
 
 DELTA_LEGS = [
@@ -315,11 +315,8 @@ def test_three_cranks_equal_the_delta():
         ]
     )
     poses = np.column_stack([rng.uniform(-0.3, 0.3, (n, 2)), rng.uniform(-0.9, -0.5, n)])
-    expected, expected_valid = Delta().design_matrix(design, poses)
-    got, valid = legs.design_matrix(design, poses)
-    assert 0 < expected_valid.sum() < n
-    np.testing.assert_array_equal(valid, expected_valid)
-    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
+    valid = _same_matrices(Delta(), design, legs, design, poses)
+    assert 0 < valid.sum() < n
     angles, _ = legs.inverse_kinematics(design, poses)
     delta_angles, _ = Delta().inverse_kinematics(design, poses)
     # The crank angle from radially outward about the tangent y: the Delta's downward angle.

@@ -17,6 +17,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from ..formatting import shown
 from .base import Coordinate
 
@@ -96,6 +99,13 @@ class TaskRows:
             )
             for r in self.pose_rows
         )
+
+    def full_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Task-space poses (..., n_pose) as ``x y z roll pitch yaw`` (..., 6): the coordinates the
+        rows do not control 0 (held by a platform's joints)."""
+        full = np.zeros((*poses.shape[:-1], 6))
+        full[..., list(self.pose_rows)] = poses
+        return full
 
     @property
     def label(self) -> str:

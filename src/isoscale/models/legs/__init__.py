@@ -43,7 +43,7 @@ from ...constraints import Expression
 from ...numerics.scaling import Relation
 from ..base import ConfiguredModel, Coordinate, MechanismGeometry, SpatialGeometry
 from ..task_rows import TaskRows, read_task
-from ..ups_legs import _polygon, rotation_rpy
+from ..ups_legs import _is_name, _polygon, rotation_rpy
 from . import layout
 from .table import LegTable, read_legs
 
@@ -245,9 +245,7 @@ class Legs(ConfiguredModel):
     # -- the legs ----------------------------------------------------------------------------
     def full_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
         """The poses as ``x y z roll pitch yaw``, the coordinates the task does not control 0."""
-        full = np.zeros((*poses.shape[:-1], 6))
-        full[..., list(self.task.pose_rows)] = poses
-        return full
+        return self.task.full_poses(poses)
 
     def closures(self, design: ArrayLike, poses: ArrayLike) -> dict[str, NDArray[np.float64]]:
         """Every leg closed at each pose.
@@ -477,7 +475,7 @@ def _converted(leg: Mapping[str, Any], where: str, units: Any) -> dict[str, Any]
     """A leg table with its quantities as numbers in the study's units (names and texts kept)."""
 
     def read(value: Any, place: str, kind: str) -> Any:
-        if not isinstance(value, str) or value.strip().removeprefix("-").isidentifier():
+        if not isinstance(value, str) or _is_name(value.strip()):
             return value
         try:
             return units.convert(value, kind)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from ...constraints import Expression
 from ...formatting import shown
+from ..ups_legs import _is_name
 
 __all__ = ["ACTUATORS", "Entry", "LegTable", "Point", "read_legs"]
 
@@ -127,10 +128,6 @@ class LegTable:
             (limits[0], self.lower),
             (limits[1], self.upper),
         ]
-
-
-def _is_name(text: str) -> bool:
-    return text.removeprefix("-").isidentifier()
 
 
 def read_entry(value: Any, where: str) -> Entry:

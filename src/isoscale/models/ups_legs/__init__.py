@@ -321,11 +321,7 @@ class UpsLegs(LegPlatform, ConfiguredModel):
 
     def full_poses(self, poses: NDArray[np.float64]) -> NDArray[np.float64]:
         """A list task's poses as ``x y z roll pitch yaw``, the coordinates it does not control 0."""
-        if self.kept_rows is None:
-            return poses
-        full = np.zeros((*poses.shape[:-1], 6))
-        full[..., list(self.task.pose_rows)] = poses
-        return full
+        return poses if self.kept_rows is None else self.task.full_poses(poses)
 
     def study_entry(self, name: str) -> str | None:
         """The first point entry or leg limit naming design parameter ``name``: ``"base[1][0]"``."""
