@@ -311,14 +311,13 @@ class Legs(ConfiguredModel):
                     basis_zero = _turn(zero, turn)
                     side = np.cross(vector, basis_zero)
                     crank = table.crank.value(design, names)
-                    offset, closed = _crank_elbow(w, basis_zero, side, crank, rod, b, vector, table.branch)
-                    drive = _dot(w - offset, np.cross(vector, offset))
-                    # The angle from the zero direction (given, or radially outward).
-                    reference = (
-                        np.broadcast_to(_turn(table.zero, turn), b.shape)
-                        if table.zero is not None
-                        else _radial_in_plane(b, vector, basis_zero)
+                    radial = _radial_in_plane(b, vector, basis_zero)
+                    offset, closed = _crank_elbow(
+                        w, basis_zero, side, crank, rod, radial, vector, table.branch
                     )
+                    drive = _dot(w - offset, np.cross(vector, offset))
+                    # The angle from the zero direction: given (the kernel's basis), or radially outward.
+                    reference = basis_zero if table.zero is not None else radial
                     coordinate = np.rad2deg(
                         np.arctan2(_dot(offset, np.cross(vector, reference)), _dot(offset, reference))
                     )
@@ -428,18 +427,18 @@ def _crank_elbow(
     side: NDArray[np.float64],
     crank: NDArray[np.float64],
     rod: NDArray[np.float64],
-    b: NDArray[np.float64],
+    radial: NDArray[np.float64],
     axis: NDArray[np.float64],
     branch: int,
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """``E - b`` of a crank on its branch (as :func:`.kernel.crank_elbow`), and where it closes."""
+    """``E - b`` of a crank on its branch (as :func:`.kernel.crank_elbow`; ``radial`` from
+    :func:`_radial_in_plane`), and where it closes."""
     a = 2.0 * crank * _dot(w, zero)
     bb = 2.0 * crank * _dot(w, side)
     k = _dot(w, w) + crank**2 - rod**2
     norm = np.hypot(a, bb)
     closed = (norm > 0) & (np.abs(k) <= norm)
     centre, half = np.arctan2(bb, a), np.arccos(np.clip(k / np.where(closed, norm, 1.0), -1.0, 1.0))
-    radial = _radial_in_plane(b, axis, zero)
 
     def elbow(q: NDArray[np.float64]) -> NDArray[np.float64]:
         return (crank * np.cos(q))[..., None] * zero + (crank * np.sin(q))[..., None] * side
