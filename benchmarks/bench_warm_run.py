@@ -62,7 +62,10 @@ def _command(example: str, out: Path) -> list[str]:
 
 
 def _environment(src: Path) -> dict[str, str]:
-    return os.environ | {"PYTHONPATH": str(src)}
+    # An installed package has its bytecode compiled at install; without .pyc files every run
+    # would compile isoscale's sources again (about 0.15 s here).
+    environment = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+    return environment | {"PYTHONPATH": str(src)}
 
 
 def run_once(src: Path, example: str) -> dict[str, float]:

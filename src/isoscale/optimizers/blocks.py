@@ -13,8 +13,6 @@ at a time, each with the incumbent of that moment.
 
 from __future__ import annotations
 
-import asyncio
-import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -452,6 +450,10 @@ class BlockRun:
         state: RunState,
         finish: Callable[[dict[str, Any]], None],
     ) -> None:
+        # Imported here: a run without a cluster (most runs) need not pay for asyncio's import.
+        import asyncio
+        import uuid
+
         from distributed import as_completed
 
         client = self.client
