@@ -1,6 +1,7 @@
 """Cell culling: design enclosures sampled, the same optimum as exhaustive search, pruned cells re-checked."""
 
 import json
+from collections import Counter
 
 import numpy as np
 import pytest
@@ -10,6 +11,7 @@ from test_culling import assert_same_optimum
 from isoscale import get_model
 from isoscale.cli.main import main
 from isoscale.grids import Axis
+from isoscale.models._geometry import no_triangle
 from isoscale.optimizers import CellCulling, auto_method, cell_culling, exhaustive_search, optimize
 from isoscale.optimizers.cells import has_design_enclosure, required_thresholds
 from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
@@ -72,20 +74,30 @@ def rpr_problem(rng):
 
 
 # -- enclosures ---------------------------------------------------------------------------
-def _within(model, lower, upper, pose, samples, rng):
+def _within(model, lower, upper, pose, samples, rng, statuses=None):
     """Every sampled design of the box (its corners, then random points) inside the enclosure.
 
     The enclosure holds for the exact function; the kernel's own rounding (1e-16 relative, far
-    inside the cells' 1e-10 margin) is allowed for."""
+    inside the cells' 1e-10 margin) is allowed for. Where the enclosure's status is -1 (no design
+    of the box reaches the pose), the kernel fails at every sampled design. ``statuses``: a
+    Counter of the statuses seen."""
     kernel, options = model.compiled()
     enclosure = model.design_enclosure()
     lo, hi = np.zeros(model.matrix_shape), np.zeros(model.matrix_shape)
-    if not enclosure(lower, upper, pose, options, lo, hi):
+    status = int(enclosure(lower, upper, pose, options, lo, hi))
+    assert status in (-1, 0, 1)
+    if statuses is not None:
+        statuses[status] += 1
+    if status == 0:
         return None
     n = len(lower)
     corners = [np.where([(k >> a) & 1 for a in range(n)], upper, lower) for k in range(2**n)]
     points = corners + [lower + rng.uniform(0, 1, n) * (upper - lower) for _ in range(samples)]
     matrix = np.zeros(model.matrix_shape)
+    if status < 0:
+        reached = [design for design in points if kernel(design, pose, options, matrix)]
+        assert not reached, (lower, upper, pose, reached[:1])
+        return None
     for design in points:
         if kernel(design, pose, options, matrix):
             rounding = 1e-13 * np.maximum(np.abs(matrix), 1.0)
@@ -290,6 +302,76 @@ def test_delta_design_enclosure_holds_at_sampled_designs():
         pose = np.array([*rng.uniform(-0.3, 0.3, 2), rng.choice([-1, 1]) * rng.uniform(0.6, 0.9)])
         bounded += _within(model, lower, upper, pose, 40, rng) is not None
     assert bounded > 200
+
+
+def _boxes_across_the_reach(rng, low, high, widths, count):
+    """``count`` random boxes in ``[low, high]`` of up to ``widths`` (some of one design)."""
+    for _ in range(count):
+        lower = rng.uniform(low, high)
+        yield lower, lower + rng.uniform(0, widths) * rng.choice([0.0, 0.1, 1.0])
+
+
+def test_delta_enclosure_is_out_of_reach_only_where_no_design_reaches():
+    # Forearms and upper arms from too short to long enough for poses down to 1.2 m: boxes
+    # on both sides of the reach and across it.
+    rng = np.random.default_rng(11)
+    model = get_model("delta")
+    statuses = Counter()
+    for lower, upper in _boxes_across_the_reach(
+        rng, [0.1, 0.03, 0.05, 0.1], [0.4, 0.09, 0.5, 1.0], [0.1, 0.03, 0.2, 0.4], 1500
+    ):
+        pose = np.array([*rng.uniform(-0.5, 0.5, 2), rng.uniform(-1.2, -0.2)])
+        _within(model, lower, upper, pose, 30, rng, statuses)
+    assert statuses[-1] > 300 and statuses[1] > 300, statuses
+
+
+@pytest.mark.parametrize("branch", ["up", "down"])
+def test_rrr_enclosure_is_out_of_reach_only_where_no_design_reaches(branch):
+    rng = np.random.default_rng(12)
+    model = get_model("planar-rrr", branch=branch)
+    statuses = Counter()
+    for lower, upper in _boxes_across_the_reach(rng, [0.0, 0.0, 0.0], [10, 10, 10], [4, 4, 4], 1500):
+        lower[:2] = np.where(rng.uniform(size=2) < 0.1, 0.0, lower[:2])  # links of length 0 too
+        upper = np.maximum(upper, lower)
+        pose = np.array([rng.uniform(-15, 15), rng.uniform(-15, 15), rng.uniform(-180, 180)])
+        _within(model, lower, upper, pose, 30, rng, statuses)
+    assert statuses[-1] > 300 and statuses[1] > 300, statuses
+
+
+def test_hexapod_enclosures_are_out_of_limits_only_where_every_design_breaks_them():
+    # Leg limits as design parameters, from too short to too long for the poses.
+    rng = np.random.default_rng(14)
+    hexapod = get_model("gough-stewart")
+    legs = get_model(
+        "ups-legs",
+        base=[["rb", 0, 0], [0, "rb", 0], ["-rb", 0, 0], [0, "-rb", 0]],
+        platform=[["rp", 0, 0], [0, "rp", 0], ["-rp", 0, 0], [0, "-rp", 0]],
+        leg_min="lmin",
+        leg_max="lmax",
+    )
+    statuses = {"gough-stewart": Counter(), "ups-legs": Counter()}
+    for _ in range(400):
+        pose = np.array([*rng.uniform(-0.1, 0.1, 2), rng.uniform(0.3, 0.8), *rng.uniform(-20, 20, 3)])
+        lower = np.array([*rng.uniform(0.2, 0.8, 2), *rng.uniform(0, 100, 2), *rng.uniform(0.2, 0.9, 2)])
+        upper = lower + np.array([*rng.uniform(0, 0.1, 2), *rng.uniform(0, 20, 2), *rng.uniform(0, 0.3, 2)])
+        lower[5] = max(lower[5], lower[4])
+        upper[5] = max(upper[5], lower[5])
+        _within(hexapod, lower, upper, pose, 20, rng, statuses["gough-stewart"])
+        lower = np.array([*rng.uniform(0.3, 0.8, 2), *rng.uniform(0.2, 0.9, 2)])
+        upper = lower + rng.uniform(0, [0.1, 0.1, 0.3, 0.3])
+        _within(legs, lower, upper, pose, 20, rng, statuses["ups-legs"])
+    for seen in statuses.values():
+        assert seen[-1] > 40 and seen[1] > 40, statuses
+
+
+def test_the_reach_test_keeps_its_gap_at_the_boundary():
+    # Sides that close the triangle, or miss it by less than the gap (1e-5 of the lengths), are
+    # never out of reach; beyond the gap they are.
+    assert not no_triangle(1.0, 1.0, 1.0, 1.0, 2.0, 2.0)
+    assert not no_triangle(1.0, 1.0, 1.0, 1.0, 2.0 + 1e-9, 2.0 + 1e-9)
+    assert no_triangle(1.0, 1.0, 1.0, 1.0, 2.0 + 4e-4, 2.1)
+    assert no_triangle(3.0, 3.5, 1.0, 1.0, 0.0, 2.0 - 4e-4)
+    assert not no_triangle(3.0, 3.5, 1.0, 1.0, 0.0, 2.0)
 
 
 # -- exactness ------------------------------------------------------------------------------
@@ -541,6 +623,25 @@ PRUNED_CELL_PROBLEMS = {
         task_max=[1, 3, 5],
         actuator_max=[4, 2, 1],
     ),
+    "RRR, out of reach": lambda: DesignProblem(
+        get_model("planar-rrr"),
+        {name: Axis.from_num(name, 0, 10, 16) for name in ("l1", "l2", "l3")},
+        {"x": [-5.0, 0.0, 5.0], "y": [5.0, 15.0], "theta": [-90.0, 0.0, 90.0]},
+        task_max=[1, 1, 1],
+        actuator_max=[1, 1, 1],
+    ),
+    "Delta, out of reach": lambda: DesignProblem(
+        get_model("delta"),
+        {
+            "base_radius": Axis.from_num("base_radius", 0.1, 0.4, 6),
+            "platform_radius": Axis.from_num("platform_radius", 0.03, 0.09, 3),
+            "upper_arm": Axis.from_num("upper_arm", 0.1, 0.45, 12),
+            "forearm": Axis.from_num("forearm", 0.3, 1.0, 15),
+        },
+        {"x": [-0.3, 0.0, 0.3], "y": [-0.3, 0.3], "z": [-0.9, -0.6]},
+        task_max=[50, 50, 50],
+        actuator_max=[40, 40, 40],
+    ),
     "RR mass": lambda: rr_mass_problem(np.random.default_rng(0), "down"),
     "tripod": lambda: _tripod().problem(),
     "Puma 6R": lambda: puma_problem(np.random.default_rng(5), per_axis=(10, 6, 6, 10)),
@@ -584,6 +685,8 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
         lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]
         inside = gii[tuple(slice(a, b + 1) for a, b in zip(lo, hi, strict=True))]
         assert bound < above * best and inside.max() <= bound, (lo, hi, bound, inside.max())
+    if "out of reach" in name:  # whole cells of designs that miss a pose, each of GII 0
+        assert sum(cell[-1] == 0.0 for cell in cells) > 10
 
 
 # -- method selection ---------------------------------------------------------------------

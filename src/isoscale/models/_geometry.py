@@ -276,3 +276,19 @@ def base_angle_cosine_range(l1a, l1b, l2a, l2b, r0, r1):
                 value = _base_angle_cosine(math.sqrt(k), l2, r)
                 low, high = min(low, value), max(high, value)
     return low, high
+
+
+@njit(cache=True, inline="always")
+def no_triangle(l1a, l1b, l2a, l2b, r0, r1):
+    """Whether no sides ``l1`` in ``[l1a, l1b]``, ``l2`` in ``[l2a, l2b]`` and ``r`` in ``[r0, r1]``
+    close a triangle (``|l1 - l2| <= r <= l1 + l2`` fails for each), by a gap ``g`` of 1e-5 of
+    the lengths.
+
+    A kernel reaches a point with two links only if the triangle closes, up to its own
+    tolerance (``|cos| <= 1 + 1e-12``): across the gap its cosine's numerator, a product of two
+    differences each beyond ``g``, misses by at least ``g^2`` (1e-10 of the squared lengths), so
+    the kernel fails for every design of the box despite its rounding. A design enclosure
+    returns -1 (no design has a matrix) on it.
+    """
+    gap = 1e-5 * (l1b + l2b + r1)
+    return r0 > l1b + l2b + gap or l1a > r1 + l2b + gap or l2a > r1 + l1b + gap

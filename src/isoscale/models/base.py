@@ -489,11 +489,16 @@ class Model(abc.ABC):
     def design_enclosure(self) -> Callable | None:
         """A compiled enclosure of the design matrix over boxes of designs at one pose, or None.
 
-        ``function(lower, upper, pose, options, out_lo, out_hi) -> bounded``, a Numba ``@njit``
+        ``function(lower, upper, pose, options, out_lo, out_hi) -> status``, a Numba ``@njit``
         function (``options`` those of :meth:`compiled`) writing entrywise bounds of the matrix
         (shape :attr:`matrix_shape`) over every design ``lower <= design <= upper`` at ``pose``
-        where the matrix exists, valid for the exact real function (rounded outward); False
-        where it cannot bound them. With it, :class:`~isoscale.optimizers.CellCulling` prunes
+        where the matrix exists, valid for the exact real function (rounded outward). Its status:
+        1 (or True) with bounds written; 0 (or False) where it cannot bound them; -1 where no
+        design of the box has a matrix at ``pose`` (each one's :meth:`compiled` kernel would
+        return False there: the pose is out of its reach), which prunes the box whenever the
+        incumbent is positive, as those designs would be culled one by one (so -1 must be
+        certain, with a margin for the kernel's rounding). With it,
+        :class:`~isoscale.optimizers.CellCulling` prunes
         whole boxes of designs (a normalised matrix of at most 7 x 7); parameters named in
         :attr:`single_valued_in_cells` are always single-valued in a cell.
         """

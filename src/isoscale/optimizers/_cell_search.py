@@ -22,7 +22,9 @@ design of the cell has (the ``mode`` of the search):
 
 A cell is pruned when the objective's bound is below the incumbent's value, or when the bound of
 an index with a ``>=`` requirement (GII, worst_isotropy, capability) is below its threshold.
-One-design cells are evaluated at points, with the same tests on their exact extremes.
+One-design cells are evaluated at points, with the same tests on their exact extremes. A cell
+where no design has a matrix at some pose (the enclosure's status -1: none reaches it) is pruned
+as each of its designs would be culled, whenever the incumbent is positive.
 
 The search is compiled for each model's pair of functions (its matrix and its design enclosure)
 as a generated entry point (:func:`isoscale.codegen.entry_for`), so that it is cached on disk for
@@ -272,18 +274,23 @@ def _cell_search(
                 intervals += 1
                 for k in range(point.size):
                     point[k] = poses[pose, k]
-                if not enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi):
+                status = enclosure_fn(d_lo, d_hi, point, options, j_lo, j_hi)
+                if status < 0:
+                    # No design of the cell has a matrix at this pose: each is culled as a leaf is.
+                    bound = 0.0 if threshold > 0.0 else -1.0
+                elif not status:
                     continue
-                normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
-                if square3:
-                    u, l = vector_bounds(a_c, a_r, gram, v, w)
                 else:
-                    u, l = vector_bounds_any(a_c, a_r, work, basis, values_scratch)
-                if u < upper:
-                    upper, best_min = u, pose
-                if l > lower:
-                    lower, best_max = l, pose
-                bound = _pruning_bound(mode, capability_kind, threshold, required, upper, lower, u, l)
+                    normalized_enclosure(relation, j_lo, j_hi, task, task_inverse, f_lo, f_hi, a_c, a_r)
+                    if square3:
+                        u, l = vector_bounds(a_c, a_r, gram, v, w)
+                    else:
+                        u, l = vector_bounds_any(a_c, a_r, work, basis, values_scratch)
+                    if u < upper:
+                        upper, best_min = u, pose
+                    if l > lower:
+                        lower, best_max = l, pose
+                    bound = _pruning_bound(mode, capability_kind, threshold, required, upper, lower, u, l)
                 if bound >= 0.0:
                     pruned = True
                     if j > 0:  # a pose of the list: to its front

@@ -17,6 +17,7 @@ from .._geometry import (
     cosine_range,
     direction_range,
     lift,
+    no_triangle,
     sine_range,
 )
 
@@ -123,28 +124,33 @@ def planar_rrr_designs(lower, upper, pose, options, out_lo, out_hi):
     ``e = l1 u(q1)``, ``q1 = beta_w - sign delta`` with ``beta_w`` the direction of ``w`` (monotone
     along the segment ``w([l3])``) and ``delta`` the triangle's angle at the base,
     ``cos delta = (l1^2 + |w|^2 - l2^2) / (2 l1 |w|)`` (its exact range by
-    :func:`base_angle_cosine_range`). Bounds hold for the designs that reach the pose; False
-    where none can be bounded (a side may vanish).
+    :func:`base_angle_cosine_range`). Bounds hold for the designs that reach the pose. Returns
+    1 with bounds, 0 where none can be bounded (a side may vanish), -1 where no design of the
+    box reaches the pose (:func:`~.._geometry.no_triangle`) or a link has length 0.
     """
     sign = options[0]
     x, y = pose[0], pose[1]
     phi = pose[2] * DEG
     c, s = math.cos(phi), math.sin(phi)
     l1a, l1b, l2a, l2b, l3a, l3b = lower[0], upper[0], lower[1], upper[1], lower[2], upper[2]
+    if (l1a == 0.0 and l1b == 0.0) or (l2a == 0.0 and l2b == 0.0):
+        return -1  # a link of length 0: no design has a Jacobian
     if not (l1a > 0.0 and l2a > 0.0):
-        return False
+        return 0
     # The wrist segment: its distance range from the base and its directions.
     r0, r1, b0, b1, _, _, _, _, slack, ok = _wrist_segment(x, y, c, s, l3a, l3b)
     if not ok:
-        return False
+        return 0
     b0, b1 = b0 - slack, b1 + slack
     r0, r1 = r0 * (1.0 - ROUNDING), r1 * (1.0 + ROUNDING)
+    if no_triangle(l1a, l1b, l2a, l2b, r0, r1):
+        return -1  # no design of the box reaches the pose
     k0, k1 = base_angle_cosine_range(l1a, l1b, l2a, l2b, r0, r1)
     # Only designs that reach the pose count: their cosine lies in [-1, 1]; rounding widens it.
     tolerance = 1e-12 * (1.0 + abs(k0) + abs(k1))
     k0, k1 = max(k0 - tolerance, -1.0), min(k1 + tolerance, 1.0)
     if k0 > k1:
-        return False  # no design of the box reaches the pose
+        return 0  # no design reaches the pose, but too close to the boundary to be certain
     d0, d1 = math.acos(k1) - 1e-15, math.acos(k0) + 1e-15
     q0, q1 = (b0 - d1, b1 - d0) if sign > 0 else (b0 + d0, b1 + d1)
     cos_lo, cos_hi = cosine_range(math.cos(q0), math.cos(q1), q0, q1, 1e-15)
@@ -160,7 +166,7 @@ def planar_rrr_designs(lower, upper, pose, options, out_lo, out_hi):
     out_lo[1, 2], out_hi[1, 2] = iv.mul(l3a, l3b, cosine[0], cosine[1])
     for k in range(3):
         out_lo[2, k] = out_hi[2, k] = 1.0
-    return True
+    return 1
 
 
 @njit(cache=True)

@@ -130,17 +130,30 @@ def _moment(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, u, le
     return cx0, cx1, cy0, cy1, cz0, cz1
 
 
+@njit(cache=True, inline="always")
+def _out_of_limits(least, greatest, limits):
+    """Whether a leg of length in ``[least, greatest]`` breaks its limits for every design:
+    longer than the greatest ``leg_max`` or shorter than the least ``leg_min`` (``limits``),
+    by 1e-9 of them (the kernel's length is exact to about 1e-16)."""
+    return least > limits[1] * (1.0 + 1e-9) or greatest < limits[0] * (1.0 - 1e-9)
+
+
 @njit(cache=True)
-def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial):
+def _leg_bounds(
+    out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, spatial, limits
+):  # fmt: skip
     """Row i, ``[u, (R p) x u]`` (``u`` only unless ``spatial``), of a UPS leg ``L = t + R p - b``
     over boxes of ``R p`` (``a``) and ``b``: the leg's box, the exact range of its direction
-    (:func:`_direction_box`), then ``(R p) x u`` (:func:`_moment`). False where the leg may have
-    zero length."""
+    (:func:`_direction_box`), then ``(R p) x u`` (:func:`_moment`). The status of
+    :meth:`~isoscale.Model.design_enclosure`: 0 where the leg may have zero length, -1 where it
+    breaks its ``limits`` (the least ``leg_min``, the greatest ``leg_max``) for every design."""
     ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest = _direction_box(
         ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
     )
     if not ok:
-        return False
+        return 0
+    if _out_of_limits(least, greatest, limits):
+        return -1
     out_lo[i, 0], out_hi[i, 0] = ux0, ux1
     out_lo[i, 1], out_hi[i, 1] = uy0, uy1
     out_lo[i, 2], out_hi[i, 2] = uz0, uz1
@@ -152,20 +165,22 @@ def _leg_bounds(out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, 
         out_lo[i, 3], out_hi[i, 3] = cx0, cx1
         out_lo[i, 4], out_hi[i, 4] = cy0, cy1
         out_lo[i, 5], out_hi[i, 5] = cz0, cz1
-    return True
+    return 1
 
 
 @njit(cache=True)
 def _kept_leg_bounds(
-    out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, options, start, m
-):
+    out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, options, start, m, limits
+):  # fmt: skip
     """Row i of a list task: the bounds of :func:`_leg_bounds`'s six entries, the kept ones
-    written in task order (the rows ``options[start:start + m]``)."""
+    written in task order (the rows ``options[start:start + m]``); its status."""
     ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest = _direction_box(
         ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
     )
     if not ok:
-        return False
+        return 0
+    if _out_of_limits(least, greatest, limits):
+        return -1
     u = (ux0, ux1, uy0, uy1, uz0, uz1)
     cx0, cx1, cy0, cy1, cz0, cz1 = _moment(
         ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t, u, least, greatest
@@ -174,7 +189,7 @@ def _kept_leg_bounds(
         c = int(options[start + j])
         out_lo[i, j] = pick(c, ux0, uy0, uz0, cx0, cy0, cz0)
         out_hi[i, j] = pick(c, ux1, uy1, uz1, cx1, cy1, cz1)
-    return True
+    return 1
 
 
 @njit(cache=True)
@@ -188,13 +203,15 @@ def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
     so the leg ``L_i = t + R p_i - b_i`` lies in a box; its direction ``u_i = L_i / |L_i|``
     has an exact range per coordinate over that box (:func:`_direction_box`) and the moment
     ``(R p_i) x u_i`` is bounded two ways (:func:`_moment`). The leg limits only decide which
-    designs are feasible: the bounds hold
-    for all. False where a leg may have zero length.
+    designs are feasible: the bounds hold for all. Status 0 where a leg may have zero length, -1
+    where a leg breaks its limits for every design of the box.
     """
     r = pose_rotation(pose)
     amplitude = (math.hypot(r[0], r[1]), math.hypot(r[3], r[4]), math.hypot(r[6], r[7]))
     phase = (math.atan2(r[1], r[0]), math.atan2(r[4], r[3]), math.atan2(r[7], r[6]))
     rb0, rb1, rp0, rp1 = lower[0], upper[0], lower[1], upper[1]
+    limits = (lower[4], upper[5])
+    bounded = 1
     for i in range(6):
         k = 120.0 * (i // 2)
         if i % 2 == 0:
@@ -211,11 +228,13 @@ def gough_stewart_designs(lower, upper, pose, options, out_lo, out_hi):
         az0, az1 = _arm_coordinate(amplitude[2], phase[2], rp0, rp1, tp0, tp1)
         bx0, bx1 = _scaled_cosine(rb0, rb1, tb0, tb1)
         by0, by1 = _scaled_cosine(rb0, rb1, tb0 - 0.5 * math.pi, tb1 - 0.5 * math.pi)
-        if not _leg_bounds(
-            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, 0.0, 0.0, pose, True
-        ):
-            return False
-    return True
+        leg = _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, 0.0, 0.0, pose, True, limits
+        )
+        if leg < 0:
+            return -1
+        bounded = min(bounded, leg)  # a later leg may still be out of its limits
+    return bounded
 
 
 @njit(cache=True, inline="always")
@@ -226,6 +245,13 @@ def _point_coordinate(lower, upper, options, k):
     if source < 0.0:
         return factor, factor
     return iv.scale(lower[int(source)], upper[int(source)], factor)
+
+
+@njit(cache=True, inline="always")
+def _limits(lower, upper, options):
+    """The least ``leg_min`` and the greatest ``leg_max`` over the box (entries 0 and 1 of the
+    ups-legs table)."""
+    return _point_coordinate(lower, upper, options, 0)[0], _point_coordinate(lower, upper, options, 1)[1]
 
 
 @njit(cache=True)
@@ -242,6 +268,8 @@ def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
     if m > 0:
         return _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m)
     n, spatial, r = legs_at(pose, options)
+    limits = _limits(lower, upper, options)
+    bounded = 1
     for i in range(n):
         k = 2 + 6 * i
         bx0, bx1 = _point_coordinate(lower, upper, options, k)
@@ -253,11 +281,13 @@ def ups_legs_designs(lower, upper, pose, options, out_lo, out_hi):
         ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
         ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
         az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
-        if not _leg_bounds(
-            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, pose, spatial
-        ):
-            return False
-    return True
+        leg = _leg_bounds(
+            out_lo, out_hi, i, ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, pose, spatial, limits
+        )  # fmt: skip
+        if leg < 0:
+            return -1
+        bounded = min(bounded, leg)
+    return bounded
 
 
 @njit(cache=True)
@@ -265,6 +295,8 @@ def _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m):
     """:func:`ups_legs_designs` of a list task (n x m)."""
     n = int(options[0])
     t, r = full_pose(pose, options, start, m)
+    limits = _limits(lower, upper, options)
+    bounded = 1
     for i in range(n):
         k = 2 + 6 * i
         bx0, bx1 = _point_coordinate(lower, upper, options, k)
@@ -276,7 +308,7 @@ def _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m):
         ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
         ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
         az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
-        if not _kept_leg_bounds(
+        leg = _kept_leg_bounds(
             out_lo,
             out_hi,
             i,
@@ -296,9 +328,12 @@ def _kept_legs_designs(lower, upper, pose, options, out_lo, out_hi, start, m):
             options,
             start,
             m,
-        ):
-            return False
-    return True
+            limits,
+        )
+        if leg < 0:
+            return -1
+        bounded = min(bounded, leg)
+    return bounded
 
 
 @njit(cache=True, inline="always")
