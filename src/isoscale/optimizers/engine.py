@@ -22,7 +22,9 @@ Improvements over the paper, each keeping the result exact (measured in
   ratio is culled, so a design culled by its first pose costs one
   evaluation, not two;
 - several candidates per round while many designs survive, the extreme poses
-  of the best of them tightening the survivors.
+  of the best of them tightening the survivors;
+- on a large workspace a candidate is first rated on an even sample of its poses, and
+  only one that may still beat the incumbent there is rated over the whole workspace.
 
 Ties in GII go to the design of lowest flat index, as in exhaustive search:
 a design whose bound equals the best GII survives only if its index is lower.
@@ -49,7 +51,7 @@ from numpy.typing import NDArray
 from ..grids import Axis, Grid
 from ..problem import DesignProblem
 from .base import Callback, IntermediateResult, notify
-from .evaluator import DesignRecord, PairEvaluator, may_beat
+from .evaluator import DesignRecord, PairEvaluator, Scores, WorkspaceValues, may_beat
 from .progress import Progress, percent
 from .result import OptimizeResult, best_design_result, stopped_by_callback
 
@@ -68,6 +70,9 @@ _PREPASS_FRACTION = 1 / 256
 _MAX_PROBE_POSES = 8
 # At most this many new poses tighten the survivors per round.
 _MAX_NEW_POSES = 4
+# On a workspace of more than twice this many poses, a candidate is rated on this many first
+# (see CullingEngine._rate_candidates).
+_CANDIDATE_SAMPLE = 512
 # Survivors taken through every pose at a time, for a mean (see CullingEngine._through_every_pose).
 _THROUGH_BLOCK = 1 << 15
 
@@ -288,10 +293,10 @@ class CullingEngine:
             )
             chosen = np.sort(chosen)
             candidates = designs[chosen]
-            scores, values = evaluator.over_workspace(candidates)
+            scores, values, rated = self._rate_candidates(candidates, best)
             state.candidates += count
-            for k, index in enumerate(candidates.tolist()):
-                value = float(scores.value[k])
+            for k, j in enumerate(rated.tolist()):
+                value, index = float(scores.value[j]), int(candidates[j])
                 if value > best[0] or (value == best[0] and index < best[1]):
                     state.offer(value, index, values.row(k, index))
                     best = state.incumbent
@@ -367,6 +372,32 @@ class CullingEngine:
         improved algorithm stops at the first pose that culls it.
         """
         return (-np.inf, 0) if self.rounds.paper else best
+
+    def _rate_candidates(
+        self, candidates: NDArray[np.int64], best: tuple[float, int]
+    ) -> tuple[Scores, WorkspaceValues, NDArray[np.int64]]:
+        """The candidates' scores, their values at every pose for those rated over the whole
+        workspace, and the positions of those in ``candidates``.
+
+        On a large workspace a candidate is first rated on an even sample of
+        :data:`_CANDIDATE_SAMPLE` poses: its value there bounds its value over the workspace from
+        above (a least value over fewer poses), so one that cannot beat ``best`` there is culled
+        as a survivor would be, its scores those of the sample (with the sample's extreme
+        poses), and only the others are rated over the whole workspace.
+        """
+        evaluator, poses = self.evaluator, self.problem.workspace.size
+        if self.rounds.paper or poses <= 2 * _CANDIDATE_SAMPLE:
+            scores, values = evaluator.over_workspace(candidates)
+            return scores, values, np.arange(candidates.size)
+        sample = np.unique(np.linspace(0, poses - 1, _CANDIDATE_SAMPLE).astype(np.int64))
+        partial = evaluator.scores(WorkspaceValues(*evaluator.pose_values(candidates, sample)))
+        rated = np.flatnonzero(may_beat(candidates, partial.value, best))
+        value, feasible = partial.value.copy(), partial.feasible.copy()
+        first, second = sample[partial.first_pose], sample[partial.second_pose]
+        whole, values = evaluator.over_workspace(candidates[rated])
+        value[rated], feasible[rated] = whole.value, whole.feasible
+        first[rated], second[rated] = whole.first_pose, whole.second_pose
+        return Scores(value, feasible, first, second), values, rated
 
     def _round_size(self, survivors: int) -> int:
         """Candidates per round: more while evaluating them is cheap next to a survivors' pass."""
