@@ -173,7 +173,8 @@ def test_an_edit_that_does_not_fix_the_checksum_is_refused(genuine, tmp_path, re
     code, err = resume(path)
     assert code == 2 and "was corrupted or edited: its checksum" in err, err
     flipped = bytearray(genuine[0])
-    flipped[flipped.index(b'"evaluations":') + 14] ^= 1  # one bit of a digit
+    digit = flipped.index(b",", flipped.index(b'"evaluations":')) - 1
+    flipped[digit] ^= 1  # one bit of the count's last digit (the first may become a leading 0)
     path.write_bytes(bytes(flipped))
     code, err = resume(path)
     assert code == 2 and "corrupted or edited" in err, err
