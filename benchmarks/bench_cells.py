@@ -8,7 +8,8 @@ extrapolated. Then the certificate of the Fig. 5a optimum over the continuous wo
 
 Then cells against Culling on the other models with a design enclosure (which decides their
 ``Model.prefers_cells``, what method "auto" runs), and on a Puma-like 6R arm with four free
-lengths on 1,000 joint-space poses (issue 25) at growing design counts: the seconds of each
+lengths on 1,000 joint-space poses and on the Delta robot with its four lengths free (issue 25),
+at growing design counts: the seconds of each
 method, their ratio, cells' point and interval evaluations and Culling's point evaluations
 (each as a fraction of |P| x |W|), and exhaustive search extrapolated from a timed slice.
 
@@ -21,6 +22,7 @@ Usage::
     python benchmarks/bench_cells.py --quick    # coarser grids, a smoke run
     python benchmarks/bench_cells.py --hexapod  # the hexapod with six free parameters only:
                                                 # 10^6 and 11.4 x 10^6 designs (--hexapod-sizes)
+    python benchmarks/bench_cells.py --delta    # the Delta robot only: 32^4, 56^4, 100^4 designs
     python benchmarks/bench_cells.py --chain    # the 6R arm only: 32^4, 56^4, 100^4 designs
                                                 # (Culling up to 2 x 10^7 designs; --chain-culling
                                                 # 1e9 runs it at 10^8 too, about 15 minutes)
@@ -33,11 +35,11 @@ import time
 from importlib.resources import files
 
 from bench_culling import fig5a, fig5d  # this script's folder is on the path
-from bench_parallel import hexapod
+from bench_parallel import delta, hexapod
 from bench_serial_chain import problem as puma
 from common import exhaustive_seconds, machine
 
-from isoscale import certify_gii, load_study
+from isoscale import certify_gii, get_model, load_study
 from isoscale.grids import Axis
 from isoscale.optimizers import cell_culling, cull, exhaustive_search
 from isoscale.problem import DesignProblem
@@ -94,6 +96,8 @@ def other_models(repeat: int) -> None:
         (name, load_study(studies / f"{name}.toml").problem()) for name in ("fig7", "rpr", "table1-uniform")
     ]
     cases.append(("hexapod 32^4", hexapod(32)))
+    cases.append(("Delta 32^4 (below)", delta(32)))
+    cases.append(("UPS hexapod 10^6", ups_hexapod(10)))
     for name, problem in cases:
         cell_culling(problem)  # compile (or load) its search
         cells = _best(lambda problem=problem: cell_culling(problem), repeat)
@@ -121,6 +125,27 @@ def hexapod6(per_axis: int) -> DesignProblem:
         [2000, 2000, 2000, 500, 500, 500],
         actuator_max=[5000] * 6,
     )
+
+
+def ups_hexapod(per_axis: int) -> DesignProblem:
+    """A UPS hexapod (``ups-legs``) with six free joint coordinates on the 729 poses of
+    ``bench_parallel.py``'s hexapod: base joints at ``(rb1, rb2, zb)`` and platform joints at
+    ``(rp1, rp2, zp)``, each turned by quarter-turns, legs of 0.4 to 0.9 m; ``per_axis^6`` designs."""
+    base = [["rb1", "rb2", "zb"], ["-rb2", "rb1", "zb"], ["-rb1", "-rb2", "zb"], ["rb2", "-rb1", "zb"]]
+    platform = [["rp1", "rp2", "zp"], ["-rp2", "rp1", "zp"], ["-rp1", "-rp2", "zp"], ["rp2", "-rp1", "zp"]]
+    legs = ((0, 0), (0, 1), (1, 2), (2, 1), (2, 3), (3, 2))  # (base joint, platform joint)
+    model = get_model(
+        "ups-legs",
+        base=[base[i] for i, _ in legs],
+        platform=[platform[j] for _, j in legs],
+        leg_min=0.4,
+        leg_max=0.9,
+    )
+    ranges = {"rb1": (0.4, 0.7), "rb2": (0.0, 0.3), "zb": (-0.1, 0.1), "rp1": (0.2, 0.4), "rp2": (0.0, 0.2),
+              "zp": (-0.1, 0.1)}  # fmt: skip
+    space = {name: Axis.from_num(name, low, high, per_axis) for name, (low, high) in ranges.items()}
+    problem = hexapod(3)
+    return DesignProblem(model, space, problem.workspace, problem.task_max, actuator_max=[5000] * 6)
 
 
 def growing(name: str, make, sizes: list[int], culling_limit: float, slice_designs: int) -> None:
@@ -170,12 +195,19 @@ def serial_chain(sizes: list[int], culling_limit: float) -> None:
     )
 
 
+def delta_robot(sizes: list[int]) -> None:
+    """Cells against Culling on the Delta robot of ``bench_parallel.py`` (its four lengths free,
+    196 poses), ``per_axis^4`` designs for each of ``sizes``."""
+    growing("The Delta robot of bench_parallel.py: four lengths free, 196 poses", delta, sizes, 1e9, 20_000)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="coarse grids, for a smoke run")
     parser.add_argument("--repeat", type=int, default=3, help="runs of each method (the best is kept)")
     parser.add_argument("--chain", action="store_true", help="only the 6R arm")
     parser.add_argument("--hexapod", action="store_true", help="only the six-parameter hexapod")
+    parser.add_argument("--delta", action="store_true", help="only the Delta robot")
     parser.add_argument(
         "--hexapod-sizes",
         default="10,15",
@@ -203,6 +235,11 @@ def main() -> None:
             2_000,
         )
         return
+    if args.delta:
+        print(f"# Cell culling benchmark: the Delta robot ({'quick' if args.quick else 'full'})\n")
+        print(f"machine: {machine()}")
+        delta_robot(sizes)
+        return
     if args.chain:
         print(f"# Cell culling benchmark: the 6R arm ({'quick' if args.quick else 'full'})\n")
         print(f"machine: {machine()}")
@@ -223,6 +260,7 @@ def main() -> None:
     for tolerance in (1e-2, 1e-3):
         certify(problem, best, tolerance)
     other_models(args.repeat)
+    delta_robot(sizes)
     serial_chain(sizes, args.chain_culling)
 
 
