@@ -472,6 +472,26 @@ def test_cells_match_exhaustive_search_on_random_gough_stewart_problems(seed):
     assert auto_method(large)[0] == "cells"
 
 
+@pytest.mark.parametrize(
+    ("name", "parameters", "poses", "threshold"),
+    [
+        ("delta", ("base_radius", "platform_radius", "upper_arm", "forearm"), {"x": [0.0], "y": [0.0], "z": [-0.8]}, 10**6),
+        ("planar-rrr", ("l1", "l2", "l3"), {"x": [0.0], "y": [10.0], "theta": [0.0]}, 10**5),
+    ],
+)  # fmt: skip
+def test_auto_runs_cells_from_the_design_count_measured_faster(name, parameters, poses, threshold):
+    # benchmarks/bench_cells.py: cells are faster than Culling from about this many designs.
+    def problem(per_axis):
+        space = {p: np.linspace(0.2, 0.4, per_axis) for p in parameters}
+        return DesignProblem(get_model(name), space, poses, task_max=np.ones(3))
+
+    per_axis = int(np.ceil(threshold ** (1 / len(parameters))))
+    small, large = problem(per_axis - 1), problem(per_axis)
+    assert small.size < threshold <= large.size
+    assert auto_method(small) == ("culling", f"Culling is as fast for this model below {threshold:,} designs")
+    assert auto_method(large)[0] == "cells"
+
+
 def gough_stewart_6_problem(rng, per_axis=(4, 4, 4, 3, 3, 3)):
     """A random hexapod with all six parameters free (the leg limits too)."""
     low = rng.uniform(0.3, 0.6, 2)

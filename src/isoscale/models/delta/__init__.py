@@ -135,6 +135,11 @@ class Delta(Model):
             },
         )
 
+    # benchmarks/bench_cells.py (README, "Cell culling"): 1.8 to 2.1 x Culling's speed at 10^6
+    # designs, 8 x at 10^7; slower below 10^6 (0.5 to 0.8 x at 10^3 to 10^5).
+    prefers_cells = True
+    cells_from_designs = 1_000_000
+
     def design_enclosure(self):
         from .enclosures import delta_designs
 

@@ -93,6 +93,11 @@ class PlanarRRR(PlanarSerialArm):
         joints, reachable = self._inverse(design, pose)
         return serial_geometry(design, joints, bool(reachable), ["q1", "q2", "q3"])
 
+    # benchmarks/bench_cells.py (README, "Cell culling"): 2.2 to 3 x Culling's speed on the
+    # Fig. 7 study (10^6 designs), 1.2 x at 10^5; slower below (0.7 x at 10^3 and 10^4).
+    prefers_cells = True
+    cells_from_designs = 100_000
+
     def design_enclosure(self):
         from .enclosures import planar_rrr_designs
 
