@@ -12,6 +12,7 @@ from test_culling import assert_same_optimum
 from isoscale.cli.main import main
 from isoscale.optimizers import cell_culling, cull, exhaustive_search, optimize
 from isoscale.optimizers import cells as cells_module
+from isoscale.optimizers.blocks import by_blocks
 from isoscale.optimizers.checkpoint import CheckpointError
 
 
@@ -45,6 +46,7 @@ def test_cells_with_a_checkpoint_match_exhaustive_search(seed, tmp_path):
     problem = _problem(seed)
     result = cell_culling(problem, checkpoint=tmp_path / "ck.json", block_size=_block_size(problem))
     assert result.method == f"cells by {result.blocks:,} blocks" and result.blocks > 4
+    assert by_blocks(1) == "by 1 block" and by_blocks(1234) == "by 1,234 blocks"
     assert_same_optimum(exhaustive_search(problem), result)
     data = json.loads((tmp_path / "ck.json").read_text())
     assert data["method"] == "cells" and len(data["runs"]["optimize"]["blocks"]) == result.blocks

@@ -34,6 +34,7 @@ __all__ = [
     "Blocks",
     "CheckpointRun",
     "SchedulerLost",
+    "by_blocks",
     "cull_block",
     "local_cluster",
 ]
@@ -111,6 +112,11 @@ class CheckpointRun:
     @property
     def path(self) -> Path:
         return self.checkpoint.path
+
+
+def by_blocks(count: int) -> str:
+    """How a run by ``count`` blocks is named in ``stats.method``: ``"by 4 blocks"``, ``"by 1 block"``."""
+    return f"by {count:,} block{'' if count == 1 else 's'}"
 
 
 @dataclass(frozen=True)

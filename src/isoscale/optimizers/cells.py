@@ -38,7 +38,7 @@ from ..numerics.indices import ACTUATORS_TO_TASK
 from ..numerics.scaling import Relation
 from ..problem import DesignProblem
 from .base import Callback, Stopped, check_problem, refuse_culling_options
-from .blocks import BlockOptions, BlockRun, Blocks, CheckpointRun, _evaluator
+from .blocks import BlockOptions, BlockRun, Blocks, CheckpointRun, _evaluator, by_blocks
 from .culling import Culling
 from .engine import CullingEngine, NoAllowedDesign, Rounds, RunState, run_result
 from .evaluator import CELLS_COMPILE_SECONDS, DesignRecord, PairEvaluator, announce_compiling
@@ -236,7 +236,7 @@ class CellCulling:
             if self.blocks.wanted:
                 kind = CellBlocks(self, self.blocks.size_or(CELL_BLOCK_SIZE), evaluator.fused)
                 BlockRun(engine, self.blocks, self._checkpoint_run(), kind).run(state)
-                method = f"cells by {state.blocks:,} blocks"
+                method = "cells " + by_blocks(state.blocks)
             else:
                 self._run(engine, state, required, display)
         except NoAllowedDesign:

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..problem import DesignProblem
 from .base import Callback, Stopped, check_problem
-from .blocks import BlockOptions, BlockRun, CheckpointRun
+from .blocks import BlockOptions, BlockRun, CheckpointRun, by_blocks
 from .engine import CullingEngine, NoAllowedDesign, Rounds, RunState, run_result
 from .evaluator import PairEvaluator, announce_compiling
 from .progress import Progress
@@ -109,7 +109,7 @@ class Culling:
         try:
             if self.blocks.wanted:
                 BlockRun(engine, self.blocks, self._checkpoint_run()).run(state)
-                method += f" by {state.blocks:,} blocks"
+                method += " " + by_blocks(state.blocks)
             else:
                 engine.run(state)
         except NoAllowedDesign:
