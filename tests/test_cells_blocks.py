@@ -12,7 +12,7 @@ from test_culling import assert_same_optimum
 from isoscale.cli.main import main
 from isoscale.optimizers import cell_culling, cull, exhaustive_search, optimize
 from isoscale.optimizers import cells as cells_module
-from isoscale.optimizers.blocks import by_blocks
+from isoscale.optimizers.blocks import Blocks, by_blocks
 from isoscale.optimizers.checkpoint import CheckpointError
 
 
@@ -214,3 +214,14 @@ def test_workers_on_the_command_line_run_cells(tmp_path):
     result = json.loads(out.read_text())
     assert result["best"] == json.loads(plain.read_text())["best"]
     assert result["stats"]["method"].startswith("cells by")
+
+
+def test_the_blocks_designs_add_up_to_the_grid_for_the_progress_line():
+    # Root cells differ in size: the progress line counts the designs of the finished blocks.
+    problem = _problem(1)
+    size = _block_size(problem)
+    cells = cells_module.CellBlocks(cells_module.CellCulling(problem), size, None)
+    plain = Blocks(problem, size)
+    sizes = [cells.designs(k) for k in range(cells.count)]
+    assert sum(sizes) == problem.size and len(set(sizes)) > 1
+    assert sum(plain.designs(k) for k in range(plain.count)) == problem.size

@@ -260,9 +260,10 @@ class Blocks:
         start, stop = self.range(block)
         return None if start <= index < stop else f"designs {start:,} to {stop - 1:,}"
 
-    def scanned(self, done: int) -> int:
-        """About the designs decided when ``done`` blocks are."""
-        return min(done * self.size, self.problem.size)
+    def designs(self, block: int) -> int:
+        """How many designs block ``block`` holds."""
+        start, stop = self.range(block)
+        return stop - start
 
     def run(
         self, engine: CullingEngine, block: int, best: tuple[float, int], probes: list[int]
@@ -337,16 +338,20 @@ class BlockRun:
             0,
             [0],
         )
-        for result in finished.values():
+        decided = 0  # the designs of the finished blocks (blocks of cells differ in size)
+        for block, result in finished.items():
             self._merge(result, state)
+            decided += self.kind.designs(int(block))
         # Lazily: memory independent of the number of blocks (10^9 blocks of a 10^12-design grid).
         pending = (k for k in range(self.blocks) if str(k) not in finished)
 
         def finish(result: dict[str, Any], found: DesignRecord | None = None) -> None:
+            nonlocal decided
             finished[str(result["block"])] = result
+            decided += self.kind.designs(int(result["block"]))
             self._merge(result, state, found)
             self._save()
-            self._report(state, len(finished))
+            self._report(state, len(finished), decided)
 
         try:
             if self.client is None:
@@ -434,14 +439,14 @@ class BlockRun:
         if self.checkpoint is not None:
             self.checkpoint.save(force)
 
-    def _report(self, state: RunState, done: int) -> None:
-        scanned = self.kind.scanned(done)  # about: blocks finish in any order
-        pairs = max(1, scanned * self.problem.workspace.size)
+    def _report(self, state: RunState, done: int, decided: int) -> None:
+        """Show ``done`` blocks finished, of ``decided`` designs in all."""
+        pairs = max(1, decided * self.problem.workspace.size)
         pruned = 100 * (1 - min(1.0, state.block_evaluations / pairs))
         gii, index = state.incumbent
         self.engine.display.update(
             f"{self.kind.name}: blocks {done:,}/{self.blocks:,}, {pruned:.2f} % of pairs pruned",
-            fraction=done / self.blocks,
+            fraction=decided / self.problem.size,
             best=gii,
         )
         callback = self.engine.callback

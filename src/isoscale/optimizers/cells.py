@@ -524,8 +524,8 @@ class CellBlocks(Blocks):
             return None
         return f"the cell of grid indices {lo.tolist()} to {hi.tolist()}"
 
-    def scanned(self, done: int) -> int:
-        return self.problem.size * done // self.count
+    def designs(self, block: int) -> int:
+        return int(np.prod(self.hi[block] - self.lo[block] + 1))
 
     def run(
         self, engine: CullingEngine, block: int, best: tuple[float, int], probes: list[int]
