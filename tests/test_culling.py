@@ -257,6 +257,28 @@ def test_prepass_whose_sub_grid_misses_every_allowed_design():
     assert cull(problem).index == exhaustive_search(problem).index == 19999
 
 
+@pytest.mark.parametrize(
+    "requirements",
+    [{}, {"worst_isotropy": ">= 0.115"}, {"gii": "<= 0.06"}, {"gci": ">= 0.22"}],
+)
+def test_candidates_rated_on_a_sample_of_a_large_workspace_keep_the_optimum(requirements):
+    # 3,087 poses (more than 1,024): a candidate is rated on 512 of them first, unless a
+    # requirement could hold over the workspace and not on the sample ("<=", a mean).
+    problem = DesignProblem(
+        get_model("planar-rrr"),
+        {name: Axis.from_num(name, 2, 10, 7) for name in ("l1", "l2", "l3")},
+        {"x": Axis.from_num("x", -5, 5, 21), "y": Axis.from_num("y", 5, 15, 21), "theta": [-60.0, 0.0, 60.0, 120.0, 180.0, 240.0, 300.0]},
+        [1, 1, 3],
+        requirements=requirements,
+    )  # fmt: skip
+    assert problem.workspace.size == 3087
+    result, reference = cull(problem), exhaustive_search(problem)
+    assert_same_optimum(reference, result)
+    sampled = not requirements or "worst_isotropy" in requirements
+    rated_whole = result.stats()["candidates"] * problem.workspace.size
+    assert (result.nfev < rated_whole) == sampled, (result.nfev, rated_whole)
+
+
 CACHED_KERNEL_PROBE = """
 import numpy as np
 from isoscale import DesignProblem

@@ -383,10 +383,13 @@ class CullingEngine:
         :data:`_CANDIDATE_SAMPLE` poses: its value there bounds its value over the workspace from
         above (a least value over fewer poses), so one that cannot beat ``best`` there is culled
         as a survivor would be, its scores those of the sample (with the sample's extreme
-        poses), and only the others are rated over the whole workspace.
+        poses), and only the others are rated over the whole workspace. Only where a broken
+        requirement on the sample is broken over the workspace too: ``>=`` requirements on least
+        values (a ``<=`` one, or one on a mean, may hold over the workspace and not on a sample).
         """
         evaluator, poses = self.evaluator, self.problem.workspace.size
-        if self.rounds.paper or poses <= 2 * _CANDIDATE_SAMPLE:
+        bounded = all(r.operator == ">=" and r.index.reduce != "mean" for r in evaluator.requirements)
+        if self.rounds.paper or poses <= 2 * _CANDIDATE_SAMPLE or not bounded:
             scores, values = evaluator.over_workspace(candidates)
             return scores, values, np.arange(candidates.size)
         sample = np.unique(np.linspace(0, poses - 1, _CANDIDATE_SAMPLE).astype(np.int64))
