@@ -507,11 +507,12 @@ def test_culling_finds_the_exhaustive_optimum(name, seed):
     assert result.success and result.index == reference.index and result.fun == reference.fun
 
 
-def test_cells_run_as_culling_with_the_reason():
+def test_cells_run_on_the_legs_design_enclosure():
+    # tests/test_legs_cells.py checks the enclosure itself and cells' exactness at length.
     model, design, workspace = CASES["3-RRR"]
     problem = _problem(model, design, workspace, 0)
     result = cell_culling(problem)
-    assert result.method == "culling (model 'legs' has no design enclosure for cells)"
+    assert result.method == "cells"
     assert result.index == exhaustive_search(problem).index
 
 

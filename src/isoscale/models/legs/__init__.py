@@ -415,6 +415,11 @@ class Legs(ConfiguredModel):
         """The legs in 3-D at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
         return SpatialGeometry(**self._drawing(design, pose, 3))
 
+    def design_enclosure(self):
+        from .enclosures import legs_designs
+
+        return legs_designs
+
     def compiled(self):
         from .kernel import legs
 
