@@ -208,6 +208,66 @@ def _radial_angle(lower, upper, options, k, turn, c, s, zero, side, axis, b):
     return a0, a1, True
 
 
+@njit(cache=True, inline="always")
+def _cosine_interval(k0, k1):
+    """A triangle cosine's range widened for rounding (1e-12) and clipped to [-1, 1]."""
+    tolerance = 1e-12 * (1.0 + abs(k0) + abs(k1))
+    return max(k0 - tolerance, -1.0), min(k1 + tolerance, 1.0)
+
+
+@njit(cache=True)
+def _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, sign, zero, side, axis):
+    """``rod / drive`` of a crank from its triangle, tighter than ``(w - e) / drive``: in the
+    plane the rod is ``r u(phi)``, ``phi = beta - sign gamma`` (gamma the triangle's angle at
+    the platform point), off it ``h axis``, and the drive ``-sign r c sin(eps)`` (eps the angle at
+    the crank's end), so ``rod / drive = -sign (u(phi) + (h / r) axis) / (c sin eps)``: each
+    coordinate of ``u(phi)`` is ``a_j cos(phi - psi_j)`` (exact over phi's range), ``h / r =
+    h / sqrt(L^2 - h^2)`` has its exact range. ``(x0, x1, y0, y1, z0, z1, drive0, drive1, ok)``;
+    not ok where the rod's reach may be 0 or eps may be 0 or pi."""
+    if not r0 > 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    g0, g1 = base_angle_cosine_range(near, far, c0, c1, r0, r1)  # cos gamma
+    g0, g1 = _cosine_interval(g0, g1)
+    e0, e1 = base_angle_cosine_range(c0, c1, near, far, r0, r1)  # cos eps
+    e0, e1 = _cosine_interval(e0, e1)
+    if g0 > g1 or e0 > e1:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    gamma0, gamma1 = math.acos(g1) - 1e-15, math.acos(g0) + 1e-15
+    ee0, ee1 = iv.sqr(e0, e1)
+    se0, se1 = iv.sub(1.0, 1.0, ee0, ee1)
+    se0, se1 = iv.sqrt(se0, se1)  # sin eps
+    se1 = min(se1, 1.0)
+    if not se0 > _LEAST_SINE:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    if sign > 0.0:
+        phi0, phi1 = beta0 - gamma1, beta1 - gamma0
+    else:
+        phi0, phi1 = beta0 + gamma0, beta1 + gamma1
+    slack = 1e-15 * (1.0 + abs(phi0) + abs(phi1))
+    k0, k1 = iv.mul(c0, c1, se0, se1)
+    inverse0, inverse1 = iv.down(1.0 / k1), iv.up(1.0 / k0)  # 1 / (c sin eps)
+    ll0, ll1 = iv.sqr(l0, l1)
+    t0, t1, ok = _slope(h0, h1, ll0, ll1, 0.0, 0.0)  # h / r
+    if not ok:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
+    out = [0.0] * 6
+    for j in range(3):
+        amplitude, phase = math.hypot(zero[j], side[j]), math.atan2(side[j], zero[j])
+        a0, a1 = iv.cos(phi0 - phase - slack, phi1 - phase + slack)
+        a0, a1 = iv.scale(a0, a1, amplitude)
+        a0, a1 = _widen(a0, a1)
+        b0, b1 = iv.scale(t0, t1, axis[j])
+        a0, a1 = iv.add(a0, a1, b0, b1)
+        a0, a1 = iv.mul(a0, a1, inverse0, inverse1)
+        if sign > 0.0:
+            a0, a1 = -a1, -a0
+        out[2 * j], out[2 * j + 1] = a0, a1
+    d0, d1 = iv.mul(r0, r1, k0, k1)
+    if sign > 0.0:
+        d0, d1 = -d1, -d0
+    return out[0], out[1], out[2], out[3], out[4], out[5], d0, d1, True
+
+
 @njit(cache=True)
 def _crank_row(out_lo, out_hi, i, lower, upper, options, k, m, turn, c, s, arm, b, w):
     """Row i of a crank leg over the box; its status (see :func:`legs_designs`)."""
@@ -292,11 +352,19 @@ def _crank_row(out_lo, out_hi, i, lower, upper, options, k, m, turn, c, s, arm, 
     d0, d1 = iv.mul(d0, d1, sd0, sd1)
     if sign > 0.0:
         d0, d1 = -d1, -d0
+    tight = _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, sign, zero, side, axis)
+    if tight[-1]:
+        # The drive is also -sign r c sin(eps), eps the triangle's angle at the crank's end.
+        d0, d1 = max(d0, tight[6]), min(d1, tight[7])
     vx0, vx1, okx = _quotient(rx0, rx1, d0, d1)
     vy0, vy1, oky = _quotient(ry0, ry1, d0, d1)
     vz0, vz1, okz = _quotient(rz0, rz1, d0, d1)
     if not (okx and oky and okz):
         return 0
+    if tight[-1]:
+        vx0, vx1 = max(vx0, tight[0]), min(vx1, tight[1])
+        vy0, vy1 = max(vy0, tight[2]), min(vy1, tight[3])
+        vz0, vz1 = max(vz0, tight[4]), min(vz1, tight[5])
     v = (vx0, vx1, vy0, vy1, vz0, vz1)
     mx0, mx1, my0, my1, mz0, mz1, ok = _moment(arm, v, (rx0, rx1, ry0, ry1, rz0, rz1), d0, d1)
     if not ok:
