@@ -301,6 +301,36 @@ def test_the_enclosure_holds_on_hand_made_legs(name):
     assert statuses[-1] > 10, statuses
 
 
+@pytest.mark.parametrize("name, most", [("3rrr", 4.0), ("hexaglide", 2.5)])
+def test_the_enclosure_is_near_the_sampled_range_on_small_cells(name, most):
+    # Cells two grid steps wide: the bounds' width over the sampled range of each entry (a
+    # crank's row about 3 times it, a slider's about 1.5 times; plain interval arithmetic on the
+    # kernel's formulas is far wider).
+    rng = np.random.default_rng(5)
+    study = _study(name)
+    problem, model = study.problem(), study.model
+    kernel, options = model.compiled()
+    enclosure = model.design_enclosure()
+    axes = {axis.name: np.asarray(axis.values) for axis in problem.design_space.axes}
+    ratios = []
+    while len(ratios) < 40:
+        start = {n: int(rng.integers(0, max(len(v) - 2, 1))) for n, v in axes.items()}
+        lower = np.array([axes[n][start[n]] for n in model.design_names])
+        upper = np.array([axes[n][min(start[n] + 2, len(axes[n]) - 1)] for n in model.design_names])
+        pose = problem.poses[rng.integers(0, len(problem.poses))]
+        lo, hi = np.zeros(model.matrix_shape), np.zeros(model.matrix_shape)
+        if enclosure(lower, upper, pose, options, lo, hi) != 1:
+            continue
+        matrix, samples = np.zeros(model.matrix_shape), []
+        for _ in range(200):
+            if kernel(lower + rng.uniform(0, 1, len(lower)) * (upper - lower), pose, options, matrix):
+                samples.append(matrix.copy())
+        if len(samples) == 200:
+            spread = np.ptp(np.array(samples), axis=0)
+            ratios.append(np.median((hi - lo)[spread > 0] / spread[spread > 0]))
+    assert np.median(ratios) < most, np.median(ratios)
+
+
 # -- exactness ------------------------------------------------------------------------------
 #: (values per design axis, per pose axis) of coarse versions of the examples.
 COARSE = {"3rrr": (7, 3), "rotary-hexapod": (4, 2), "linear-delta": (12, 3), "hexaglide": (5, 2)}
