@@ -12,7 +12,7 @@ from test_culling import assert_same_optimum
 
 from isoscale import DesignProblem
 from isoscale.models import Legs
-from isoscale.optimizers import CellCulling, cell_culling, exhaustive_search
+from isoscale.optimizers import CellCulling, auto_method, cell_culling, exhaustive_search
 from isoscale.optimizers.cells import required_thresholds
 from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
 from isoscale.optimizers.evaluator import PairEvaluator
@@ -344,6 +344,14 @@ def test_cells_match_exhaustive_search_on_coarse_examples(name):
     reference = exhaustive_search(problem)
     assert reference.fun > 0
     assert_same_optimum(reference, result)
+
+
+def test_auto_runs_culling_on_the_legs_model():
+    # benchmarks/bench_legs_cells.py: cells are slower than Culling on three of the four
+    # examples, shipped and at 10^6 designs, so the model does not prefer them.
+    problem = _study("hexaglide").problem()
+    assert not problem.model.prefers_cells
+    assert auto_method(problem)[0] == "culling"
 
 
 def random_legs_problem(name, rng, free_actuators=False):
