@@ -104,6 +104,34 @@ def _point_box(lower, upper, options, k, turn, c, s):
     return x0, x1, y0, y1, z0, z1
 
 
+@njit(cache=True)
+def _arm_box(lower, upper, options, k, turn, c, s, r):
+    """The box of ``R p`` for the platform point at ``options[k:k + 10]``: ``R`` (row-major)
+    times the point's box; for a polar point, also coordinate j as ``rho A_j cos(theta - phi_j)
+    + R_j2 z`` (``(R_j0, R_j1) = A_j (cos phi_j, sin phi_j)``, theta the turned angle: a product
+    of independent ranges, exact), intersected."""
+    px0, px1, py0, py1, pz0, pz1 = _point_box(lower, upper, options, k, turn, c, s)
+    out = [0.0] * 6
+    for j in range(3):
+        a0, a1 = _rotated(r[3 * j], r[3 * j + 1], r[3 * j + 2], px0, px1, py0, py1, pz0, pz1)
+        out[2 * j], out[2 * j + 1] = a0, a1
+    if options[k] > 0.0:
+        rho0, rho1 = _entry_range(lower, upper, options, k + 1)
+        t0, t1 = _entry_range(lower, upper, options, k + 4)
+        t0, t1 = (t0 + turn) * DEG, (t1 + turn) * DEG
+        for j in range(3):
+            amplitude, phase = math.hypot(r[3 * j], r[3 * j + 1]), math.atan2(r[3 * j + 1], r[3 * j])
+            slack = ROUNDING * (1.0 + abs(t0) + abs(t1) + abs(phase))
+            c0, c1 = iv.cos(t0 - phase - slack, t1 - phase + slack)
+            a0, a1 = iv.mul(rho0, rho1, c0, c1)
+            a0, a1 = iv.scale(a0, a1, amplitude)
+            a0, a1 = _widen(a0, a1)
+            b0, b1 = iv.scale(pz0, pz1, r[3 * j + 2])
+            a0, a1 = iv.add(a0, a1, b0, b1)
+            out[2 * j], out[2 * j + 1] = max(out[2 * j], a0), min(out[2 * j + 1], a1)
+    return out[0], out[1], out[2], out[3], out[4], out[5]
+
+
 @njit(cache=True, inline="always")
 def _along(x0, x1, y0, y1, z0, z1, v):
     """The range of ``(x, y, z) . v`` over the box, ``v`` a fixed vector."""
@@ -221,7 +249,8 @@ def _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, si
     plane the rod is ``r u(phi)``, ``phi = beta - sign gamma`` (gamma the triangle's angle at
     the platform point), off it ``h axis``, and the drive ``-sign r c sin(eps)`` (eps the angle at
     the crank's end), so ``rod / drive = -sign (u(phi) + (h / r) axis) / (c sin eps)``: each
-    coordinate of ``u(phi)`` is ``a_j cos(phi - psi_j)`` (exact over phi's range), ``h / r =
+    coordinate of ``u(phi)`` is ``a_j cos(phi - psi_j)`` (exact over phi's range), ``c sin eps
+    = |w_p| sin gamma`` (the law of sines; the tighter product of ranges), ``h / r =
     h / sqrt(L^2 - h^2)`` has its exact range. ``(x0, x1, y0, y1, z0, z1, drive0, drive1, ok)``;
     not ok where the rod's reach may be 0 or eps may be 0 or pi."""
     if not r0 > 0.0:
@@ -245,6 +274,14 @@ def _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, si
         phi0, phi1 = beta0 + gamma0, beta1 + gamma1
     slack = 1e-15 * (1.0 + abs(phi0) + abs(phi1))
     k0, k1 = iv.mul(c0, c1, se0, se1)
+    # c sin(eps) = |w_plane| sin(gamma) (the law of sines): the tighter of the two.
+    gg0, gg1 = iv.sqr(g0, g1)
+    sg0, sg1 = iv.sub(1.0, 1.0, gg0, gg1)
+    sg0, sg1 = iv.sqrt(sg0, sg1)
+    j0, j1 = iv.mul(near, far, sg0, min(sg1, 1.0))
+    k0, k1 = max(k0, j0), min(k1, j1)
+    if not (k0 > 0.0 and k0 <= k1):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     inverse0, inverse1 = iv.down(1.0 / k1), iv.up(1.0 / k0)  # 1 / (c sin eps)
     ll0, ll1 = iv.sqr(l0, l1)
     t0, t1, ok = _slope(h0, h1, ll0, ll1, 0.0, 0.0)  # h / r
@@ -514,10 +551,7 @@ def legs_designs(lower, upper, pose, options, out_lo, out_hi):
             kind = int(options[k + KIND])
             i = copy * given + g
             b = _point_box(lower, upper, options, k + BASE, turn, c, s)
-            px0, px1, py0, py1, pz0, pz1 = _point_box(lower, upper, options, k + PLATFORM, turn, c, s)
-            ax0, ax1 = _rotated(r[0], r[1], r[2], px0, px1, py0, py1, pz0, pz1)
-            ay0, ay1 = _rotated(r[3], r[4], r[5], px0, px1, py0, py1, pz0, pz1)
-            az0, az1 = _rotated(r[6], r[7], r[8], px0, px1, py0, py1, pz0, pz1)
+            ax0, ax1, ay0, ay1, az0, az1 = _arm_box(lower, upper, options, k + PLATFORM, turn, c, s, r)
             bx0, bx1, by0, by1, bz0, bz1 = b
             if kind == ROD_LEG:
                 limits = (
