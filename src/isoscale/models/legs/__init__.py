@@ -415,7 +415,11 @@ class Legs(ConfiguredModel):
         """The legs in 3-D at one pose (see :class:`~isoscale.models.base.SpatialGeometry`)."""
         return SpatialGeometry(**self._drawing(design, pose, 3))
 
+    # Method "auto" keeps Culling (prefers_cells False): benchmarks/bench_legs_cells.py measures
+    # cells slower on three of the four examples, shipped and at 10^6 designs (the linear Delta's
+    # two parameters at 10^6 the exception); "cells" runs them on request.
     def design_enclosure(self):
+        """The compiled enclosure of the rows over boxes of designs (:func:`.enclosures.legs_designs`)."""
         from .enclosures import legs_designs
 
         return legs_designs
