@@ -373,10 +373,10 @@ class UpsLegs(LegPlatform, ConfiguredModel):
         legs = table[..., 2:].reshape(*design.shape[:-1], len(self.base), 2, 3)
         return legs[..., 0, :], legs[..., 1, :], table[..., 0], table[..., 1]
 
-    # benchmarks/bench_cells.py (README, "Cell culling"): 2 x Culling's speed on a six-parameter
-    # UPS hexapod at 10^6 designs (as the Gough-Stewart platform, which is measured from 10^6 on).
+    # benchmarks/bench_cells.py (README, "Cell culling"): on a six-parameter UPS hexapod 0.9 x
+    # Culling's speed at 10^6 designs, 2.2 x at 1.1 x 10^7.
     prefers_cells = True
-    cells_from_designs = 1_000_000
+    cells_from_designs = 10_000_000
 
     def design_enclosure(self):
         from .enclosures import ups_legs_designs
