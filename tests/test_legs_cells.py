@@ -8,14 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_cells import _pruned_cells
 from test_culling import assert_same_optimum
 
 from isoscale import DesignProblem
 from isoscale.models import Legs
-from isoscale.optimizers import CellCulling, auto_method, cell_culling, exhaustive_search
-from isoscale.optimizers.cells import required_thresholds
-from isoscale.optimizers.engine import CullingEngine, Rounds, RunState
-from isoscale.optimizers.evaluator import PairEvaluator
+from isoscale.optimizers import auto_method, cell_culling, exhaustive_search
 from isoscale.studies import parse_study
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -401,16 +399,6 @@ def test_cells_match_exhaustive_search_on_random_legs_problems(name, free_actuat
 
 
 # -- pruned cells re-checked ------------------------------------------------------------------
-def _pruned_cells(problem, threshold):
-    """The cells a search against ``threshold`` prunes, with their bounds, and the GII of every design."""
-    solver = CellCulling(problem)
-    evaluator = PairEvaluator(problem, compiled=True)
-    probes = CullingEngine(problem, evaluator, Rounds()).start(RunState())
-    solver._search(probes, threshold, required_thresholds(problem), trace=100_000)
-    gii = evaluator.global_isotropy(np.arange(problem.size)).gii.reshape(problem.design_space.shape)
-    return solver.pruned_cells, gii
-
-
 PRUNED_CELL_PROBLEMS = {
     "3-RRR (cranks)": lambda: _study("3rrr", (9, 3)).problem(),
     "Hexaglide (sliders)": lambda: _study("hexaglide", (6, 2)).problem(),

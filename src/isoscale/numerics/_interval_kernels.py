@@ -78,6 +78,14 @@ def div(a0, a1, b0, b1):
 
 
 @njit(cache=True, inline="always")
+def div_signed(a0, a1, b0, b1):
+    """``a / b`` for ``b`` of one strict sign (either): (lo, hi, bounded)."""
+    if b1 < 0.0:
+        return div(-a1, -a0, -b1, -b0)
+    return div(a0, a1, b0, b1)
+
+
+@njit(cache=True, inline="always")
 def _extremes(v0, v1, lo, hi):
     """Bounds of ``cos(t)`` on ``[lo, hi]`` given its endpoint values (peaks at 2 k pi)."""
     low, high = min(v0, v1), max(v0, v1)

@@ -9,15 +9,6 @@ from ...numerics import _interval_kernels as iv
 from .._geometry import ROUNDING, base_angle_cosine_range, lift, no_triangle
 
 
-@njit(cache=True, inline="always")
-def _quotient(a0, a1, b0, b1):
-    """``[a] / [b]`` for ``[b]`` of one strict sign: (lo, hi, bounded)."""
-    if b1 < 0.0:
-        lo, hi, ok = iv.div(-a1, -a0, -b1, -b0)
-        return lo, hi, ok
-    return iv.div(a0, a1, b0, b1)
-
-
 @njit(cache=True)
 def delta_designs(lower, upper, pose, options, out_lo, out_hi):
     """Entrywise bounds of the Delta robot's ``J = J_q^-1 J_x`` over a design box at one pose.
@@ -106,9 +97,9 @@ def delta_designs(lower, upper, pose, options, out_lo, out_hi):
         w0, w1 = iv.add(w0, w1, c * y, c * y)
         rotation = ROUNDING * (abs(y) + max(abs(sx0), abs(sx1)))
         u0, u1, w0, w1 = u0 - rotation, u1 + rotation, w0 - rotation, w1 + rotation
-        out_lo[i, 0], out_hi[i, 0], ok0 = _quotient(u0, u1, j0, j1)
-        out_lo[i, 1], out_hi[i, 1], ok1 = _quotient(w0, w1, j0, j1)
-        out_lo[i, 2], out_hi[i, 2], ok2 = _quotient(sz0, sz1, j0, j1)
+        out_lo[i, 0], out_hi[i, 0], ok0 = iv.div_signed(u0, u1, j0, j1)
+        out_lo[i, 1], out_hi[i, 1], ok1 = iv.div_signed(w0, w1, j0, j1)
+        out_lo[i, 2], out_hi[i, 2], ok2 = iv.div_signed(sz0, sz1, j0, j1)
         if not (ok0 and ok1 and ok2):
             bounded = 0
     return bounded

@@ -41,6 +41,15 @@ _LEAST_DISC = 1e-4
 
 
 @njit(cache=True, inline="always")
+def _sine_from_cosine(c0, c1):
+    """The range of ``sin`` over the angles of ``[0, pi]`` whose cosine lies in ``[c0, c1]``."""
+    s0, s1 = iv.sqr(c0, c1)
+    s0, s1 = iv.sub(1.0, 1.0, s0, s1)
+    s0, s1 = iv.sqrt(s0, s1)
+    return s0, min(s1, 1.0)
+
+
+@njit(cache=True, inline="always")
 def _entry_range(lower, upper, options, k):
     """The range of the entry at ``options[k:k + 3]`` (``offset + factor * design[column]``)."""
     column = options[k]
@@ -151,15 +160,6 @@ def _combined(a0, a1, u, b0, b1, v, j):
 
 
 @njit(cache=True, inline="always")
-def _quotient(a0, a1, b0, b1):
-    """``[a] / [b]`` for ``[b]`` of one strict sign: (lo, hi, bounded)."""
-    if b1 < 0.0:
-        lo, hi, ok = iv.div(-a1, -a0, -b1, -b0)
-        return lo, hi, ok
-    return iv.div(a0, a1, b0, b1)
-
-
-@njit(cache=True, inline="always")
 def _box_direction(x0, x1, y0, y1):
     """The range ``[a0, a1]`` of the direction ``atan2(y, x)`` over a 2-D box that misses the
     origin (its extremes are at corners, all within pi of each other), with a slack for rounding."""
@@ -196,9 +196,9 @@ def _moment(arm, v, rod, d0, d1):
     nx0, nx1 = _cross(ay0, ay1, rz0, rz1, az0, az1, ry0, ry1)
     ny0, ny1 = _cross(az0, az1, rx0, rx1, ax0, ax1, rz0, rz1)
     nz0, nz1 = _cross(ax0, ax1, ry0, ry1, ay0, ay1, rx0, rx1)
-    nx0, nx1, okx = _quotient(nx0, nx1, d0, d1)
-    ny0, ny1, oky = _quotient(ny0, ny1, d0, d1)
-    nz0, nz1, okz = _quotient(nz0, nz1, d0, d1)
+    nx0, nx1, okx = iv.div_signed(nx0, nx1, d0, d1)
+    ny0, ny1, oky = iv.div_signed(ny0, ny1, d0, d1)
+    nz0, nz1, okz = iv.div_signed(nz0, nz1, d0, d1)
     return (
         max(mx0, nx0), min(mx1, nx1), max(my0, ny0), min(my1, ny1), max(mz0, nz0), min(mz1, nz1),
         okx and oky and okz,
@@ -262,10 +262,7 @@ def _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, si
     if g0 > g1 or e0 > e1:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     gamma0, gamma1 = math.acos(g1) - 1e-15, math.acos(g0) + 1e-15
-    ee0, ee1 = iv.sqr(e0, e1)
-    se0, se1 = iv.sub(1.0, 1.0, ee0, ee1)
-    se0, se1 = iv.sqrt(se0, se1)  # sin eps
-    se1 = min(se1, 1.0)
+    se0, se1 = _sine_from_cosine(e0, e1)  # sin eps
     if not se0 > _LEAST_SINE:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
     if sign > 0.0:
@@ -275,10 +272,8 @@ def _crank_direction(c0, c1, l0, l1, r0, r1, near, far, h0, h1, beta0, beta1, si
     slack = 1e-15 * (1.0 + abs(phi0) + abs(phi1))
     k0, k1 = iv.mul(c0, c1, se0, se1)
     # c sin(eps) = |w_plane| sin(gamma) (the law of sines): the tighter of the two.
-    gg0, gg1 = iv.sqr(g0, g1)
-    sg0, sg1 = iv.sub(1.0, 1.0, gg0, gg1)
-    sg0, sg1 = iv.sqrt(sg0, sg1)
-    j0, j1 = iv.mul(near, far, sg0, min(sg1, 1.0))
+    sg0, sg1 = _sine_from_cosine(g0, g1)
+    j0, j1 = iv.mul(near, far, sg0, sg1)
     k0, k1 = max(k0, j0), min(k1, j1)
     if not (k0 > 0.0 and k0 <= k1):
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, False
@@ -345,10 +340,7 @@ def _crank_row(out_lo, out_hi, i, lower, upper, options, k, m, turn, c, s, arm, 
     if k0 > k1:
         return 0
     delta0, delta1 = math.acos(k1) - 1e-15, math.acos(k0) + 1e-15
-    kk0, kk1 = iv.sqr(k0, k1)
-    sd0, sd1 = iv.sub(1.0, 1.0, kk0, kk1)
-    sd0, sd1 = iv.sqrt(sd0, sd1)  # sin delta
-    sd1 = min(sd1, 1.0)
+    sd0, sd1 = _sine_from_cosine(k0, k1)  # sin delta
     if not sd0 > _LEAST_SINE:
         return 0
     beta0, beta1 = _box_direction(u0, u1, v0, v1)
@@ -393,9 +385,9 @@ def _crank_row(out_lo, out_hi, i, lower, upper, options, k, m, turn, c, s, arm, 
     if tight[-1]:
         # The drive is also -sign r c sin(eps), eps the triangle's angle at the crank's end.
         d0, d1 = max(d0, tight[6]), min(d1, tight[7])
-    vx0, vx1, okx = _quotient(rx0, rx1, d0, d1)
-    vy0, vy1, oky = _quotient(ry0, ry1, d0, d1)
-    vz0, vz1, okz = _quotient(rz0, rz1, d0, d1)
+    vx0, vx1, okx = iv.div_signed(rx0, rx1, d0, d1)
+    vy0, vy1, oky = iv.div_signed(ry0, ry1, d0, d1)
+    vz0, vz1, okz = iv.div_signed(rz0, rz1, d0, d1)
     if not (okx and oky and okz):
         return 0
     if tight[-1]:
