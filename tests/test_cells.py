@@ -695,9 +695,17 @@ SLOW_PRUNED_CELL_PROBLEMS = (
 )
 @pytest.mark.parametrize("above", [1.0, 1.5])
 def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
-    # The incumbent at the optimum, then forced 50 % above it.
-    problem = PRUNED_CELL_PROBLEMS[name]()
+    cells = assert_pruned_cells_hold(PRUNED_CELL_PROBLEMS[name](), above)
+    if "out of reach" in name:  # whole cells of designs that miss a pose, each of GII 0
+        assert sum(cell[-1] == 0.0 for cell in cells) > 10
+
+
+def assert_pruned_cells_hold(problem, above):
+    """Search ``problem`` against its optimum's GII times ``above`` (the incumbent at the optimum,
+    or forced above it); every design of every pruned cell is at most the cell's bound. Returns
+    the pruned cells."""
     best = exhaustive_search(problem).fun
+    assert best > 0
     cells, gii = _pruned_cells(problem, above * best)
     assert len(cells) > 10
     n = gii.ndim
@@ -705,8 +713,7 @@ def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
         lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]
         inside = gii[tuple(slice(a, b + 1) for a, b in zip(lo, hi, strict=True))]
         assert bound < above * best and inside.max() <= bound, (lo, hi, bound, inside.max())
-    if "out of reach" in name:  # whole cells of designs that miss a pose, each of GII 0
-        assert sum(cell[-1] == 0.0 for cell in cells) > 10
+    return cells
 
 
 # -- method selection ---------------------------------------------------------------------

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_cells import _pruned_cells
+from test_cells import assert_pruned_cells_hold
 from test_culling import assert_same_optimum
 
 from isoscale import DesignProblem
@@ -408,16 +408,6 @@ PRUNED_CELL_PROBLEMS = {
 @pytest.mark.parametrize("name", list(PRUNED_CELL_PROBLEMS))
 @pytest.mark.parametrize("above", [1.0, 1.5])
 def test_every_design_of_every_pruned_cell_is_below_its_bound(name, above):
-    # The incumbent at the optimum, then forced 50 % above it.
-    problem = PRUNED_CELL_PROBLEMS[name]()
-    best = exhaustive_search(problem).fun
-    assert best > 0
-    cells, gii = _pruned_cells(problem, above * best)
-    assert len(cells) > 10
-    n = gii.ndim
-    for cell in cells:
-        lo, hi, bound = cell[:n].astype(int), cell[n : 2 * n].astype(int), cell[-1]
-        inside = gii[tuple(slice(a, b + 1) for a, b in zip(lo, hi, strict=True))]
-        assert bound < above * best and inside.max() <= bound, (lo, hi, bound, inside.max())
+    cells = assert_pruned_cells_hold(PRUNED_CELL_PROBLEMS[name](), above)
     # Whole cells of designs that miss a pose (status -1), each of GII 0.
     assert sum(cell[-1] == 0.0 for cell in cells) > 10
