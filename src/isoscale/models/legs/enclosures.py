@@ -10,7 +10,7 @@ from numba import njit
 
 from ...numerics import _interval_kernels as iv
 from .._geometry import DEG, ROUNDING, base_angle_cosine_range, full_pose, lift, pick
-from ..ups_legs.enclosures import _cross, _kept_leg_bounds, _rotated
+from ..ups_legs.enclosures import _cross, _farthest, _kept_leg_bounds, _nearest, _rotated, leg_box
 from .kernel import _point, _turned, radial_in_plane
 from .layout import (
     BASE,
@@ -65,16 +65,6 @@ def _single(lower, upper, options, k):
     """Whether the entry at ``options[k:k + 3]`` has one value over the box."""
     column = options[k]
     return column < 0.0 or lower[int(column)] == upper[int(column)]
-
-
-@njit(cache=True, inline="always")
-def _nearest(lo, hi):
-    return 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
-
-
-@njit(cache=True, inline="always")
-def _farthest(lo, hi):
-    return max(abs(lo), abs(hi))
 
 
 @njit(cache=True, inline="always")
@@ -144,11 +134,7 @@ def _arm_box(lower, upper, options, k, turn, c, s, r):
 @njit(cache=True, inline="always")
 def _along(x0, x1, y0, y1, z0, z1, v):
     """The range of ``(x, y, z) . v`` over the box, ``v`` a fixed vector."""
-    a0, a1 = iv.scale(x0, x1, v[0])
-    b0, b1 = iv.scale(y0, y1, v[1])
-    a0, a1 = iv.add(a0, a1, b0, b1)
-    b0, b1 = iv.scale(z0, z1, v[2])
-    return iv.add(a0, a1, b0, b1)
+    return _rotated(v[0], v[1], v[2], x0, x1, y0, y1, z0, z1)
 
 
 @njit(cache=True, inline="always")
@@ -555,13 +541,7 @@ def legs_designs(lower, upper, pose, options, out_lo, out_hi):
                     bx0, bx1, by0, by1, bz0, bz1, t, options, HEADER, m, limits,
                 )  # fmt: skip
             else:
-                wx0, wx1 = iv.sub(ax0, ax1, bx0, bx1)
-                wx0, wx1 = iv.add(wx0, wx1, t[0], t[0])
-                wy0, wy1 = iv.sub(ay0, ay1, by0, by1)
-                wy0, wy1 = iv.add(wy0, wy1, t[1], t[1])
-                wz0, wz1 = iv.sub(az0, az1, bz0, bz1)
-                wz0, wz1 = iv.add(wz0, wz1, t[2], t[2])
-                w = (wx0, wx1, wy0, wy1, wz0, wz1)
+                w = leg_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t)
                 arm = (ax0, ax1, ay0, ay1, az0, az1)
                 if kind == CRANK_LEG:
                     leg = _crank_row(out_lo, out_hi, i, lower, upper, options, k, m, turn, c, s, arm, b, w)

@@ -68,6 +68,18 @@ def _direction_end(v, near, far, greatest):
 
 
 @njit(cache=True, inline="always")
+def leg_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t):
+    """The box of the leg ``L = t + R p - b`` from the boxes of ``R p`` (``a``) and ``b``."""
+    lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
+    lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
+    ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
+    ly0, ly1 = iv.add(ly0, ly1, t[1], t[1])
+    lz0, lz1 = iv.sub(az0, az1, bz0, bz1)
+    lz0, lz1 = iv.add(lz0, lz1, t[2], t[2])
+    return lx0, lx1, ly0, ly1, lz0, lz1
+
+
+@njit(cache=True, inline="always")
 def _direction_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t):
     """The direction ``u = L / |L|`` of a UPS leg ``L = t + R p - b`` over boxes of ``R p``
     (``a``) and ``b``: the exact range of each coordinate over the leg's box (rounded outward).
@@ -77,12 +89,7 @@ def _direction_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t
     (:func:`_direction_end`), and ``s_k`` ranges independently over the other two coordinates'
     squared ranges. ``(ok, ux0, ux1, uy0, uy1, uz0, uz1, least, greatest)``, ``least`` and
     ``greatest`` bounds of ``|L|``; ok False where the leg may have zero length."""
-    lx0, lx1 = iv.sub(ax0, ax1, bx0, bx1)
-    lx0, lx1 = iv.add(lx0, lx1, t[0], t[0])
-    ly0, ly1 = iv.sub(ay0, ay1, by0, by1)
-    ly0, ly1 = iv.add(ly0, ly1, t[1], t[1])
-    lz0, lz1 = iv.sub(az0, az1, bz0, bz1)
-    lz0, lz1 = iv.add(lz0, lz1, t[2], t[2])
+    lx0, lx1, ly0, ly1, lz0, lz1 = leg_box(ax0, ax1, ay0, ay1, az0, az1, bx0, bx1, by0, by1, bz0, bz1, t)
     nx, ny, nz = _nearest(lx0, lx1) ** 2, _nearest(ly0, ly1) ** 2, _nearest(lz0, lz1) ** 2
     fx, fy, fz = _farthest(lx0, lx1) ** 2, _farthest(ly0, ly1) ** 2, _farthest(lz0, lz1) ** 2
     least = math.sqrt(nx + ny + nz) * (1.0 - ROUNDING)
