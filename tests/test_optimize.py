@@ -77,7 +77,7 @@ def test_library_errors_name_no_command_line_flag():
 
 def test_the_optimisers_name_no_model():
     names = set()
-    for cls in isoscale.models._REGISTRY.values():
+    for cls in map(isoscale.models.model_class, isoscale.models.model_names()):
         names |= {cls.name, cls.__name__}
         if cls.name == "urdf":
             model = cls(Path(__file__).resolve().parents[1] / "examples" / "arm.urdf", "base_link", "flange")

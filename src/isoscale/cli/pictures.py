@@ -8,10 +8,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from .. import visuals
 from ..evaluation import DesignEvaluation, evaluate_design
 from ..grids import Grid, PoseList
-from ..models import Model, SerialChain
+from ..models import Model
 from ..optimizers import OptimizeResult
 from ..studies import Study, SweepResult, evaluate_study
 from .base import InputError
@@ -122,7 +121,8 @@ def evaluation_pictures(
     the local isotropy along the list, the mechanism's dashed box the poses' bounds). A model without :meth:`~isoscale.Model.geometry`
     gets no mechanism picture (with a warning); the others are drawn all the same.
     """
-    from .. import plots
+    from .. import plots, visuals
+    from ..models.serial_chain import SerialChain
 
     model, workspace, units = study.model, study.workspace_poses(), study.units_by_name()
     problem = study.problem({name: evaluation.params[name] for name in study.design})
@@ -213,7 +213,7 @@ def _isotropy_map(
 ) -> list[Path]:
     """The local-isotropy map of an evaluated design over a workspace grid (none with fewer than
     two axes of several values)."""
-    from .. import plots
+    from .. import plots, visuals
 
     model, units = study.model, study.units_by_name()
     params = {name: evaluation.params[name] for name in model.design_names}

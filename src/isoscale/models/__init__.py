@@ -16,24 +16,56 @@ packages share. Adding a mechanism adds its package and its entry below.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from ..numerics.validation import check_name
 from .base import KINDS, Coordinate, Model
-from .delta import Delta
-from .legs import Legs
-from .planar_3rpr import Planar3RPR
-from .planar_serial.rpr import PlanarRPR
-from .planar_serial.rr_mass import PlanarRRMass
-from .planar_serial.rrr import PlanarRRR
-from .serial_chain import SerialChain
-from .serial_chain.urdf import UrdfChain
-from .ups_legs import UpsLegs
-from .ups_legs.gough_stewart import GoughStewart
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # what mypy and IDEs see; at run time __getattr__ imports each on first use
     from importlib.metadata import EntryPoint
+
+    from .delta import Delta
+    from .legs import Legs
+    from .planar_3rpr import Planar3RPR
+    from .planar_serial.rpr import PlanarRPR
+    from .planar_serial.rr_mass import PlanarRRMass
+    from .planar_serial.rrr import PlanarRRR
+    from .serial_chain import SerialChain
+    from .serial_chain.urdf import UrdfChain
+    from .ups_legs import UpsLegs
+    from .ups_legs.gough_stewart import GoughStewart
+
+# The built-in models: the name a study file gives, the module and the class. Each is imported
+# when first asked for, so that a run pays for its own model's imports only.
+_BUILT_IN = {
+    "planar-3rpr": (".planar_3rpr", "Planar3RPR"),
+    "planar-rrr": (".planar_serial.rrr", "PlanarRRR"),
+    "planar-rpr": (".planar_serial.rpr", "PlanarRPR"),
+    "planar-rr": (".planar_serial.rr_mass", "PlanarRRMass"),
+    "serial-chain": (".serial_chain", "SerialChain"),
+    "urdf": (".serial_chain.urdf", "UrdfChain"),
+    "gough-stewart": (".ups_legs.gough_stewart", "GoughStewart"),
+    "ups-legs": (".ups_legs", "UpsLegs"),
+    "delta": (".delta", "Delta"),
+    "legs": (".legs", "Legs"),
+}
+_CLASS_MODULES = {cls: module for module, cls in _BUILT_IN.values()}
+
+
+def __getattr__(name: str) -> Any:
+    """A built-in model class, imported on first use (PEP 562)."""
+    if name not in _CLASS_MODULES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(_CLASS_MODULES[name], __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_CLASS_MODULES))
+
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -87,21 +119,8 @@ def is_model_factory(obj: object) -> bool:
     return callable(obj) and _FACTORIES.get(id(obj)) is obj
 
 
-_REGISTRY: dict[str, type[Model]] = {
-    cls.name: cls
-    for cls in (
-        Planar3RPR,
-        PlanarRRR,
-        PlanarRPR,
-        PlanarRRMass,
-        SerialChain,
-        UrdfChain,
-        GoughStewart,
-        UpsLegs,
-        Delta,
-        Legs,
-    )
-}
+# The registered models by name: a built-in one is its class's name until first asked for.
+_REGISTRY: dict[str, type[Model] | str] = {name: cls for name, (_, cls) in _BUILT_IN.items()}
 
 
 def register_model(cls: type[Model]) -> type[Model]:
@@ -119,7 +138,10 @@ def model_names() -> tuple[str, ...]:
 
 def model_class(name: str) -> type[Model]:
     """The registered model class ``name``."""
-    return _REGISTRY[check_name(name, _REGISTRY, "model")]
+    entry = _REGISTRY[check_name(name, _REGISTRY, "model")]
+    if isinstance(entry, str):
+        entry = _REGISTRY[name] = __getattr__(entry)
+    return entry
 
 
 # The entry-point group under which installed packages register models for study files

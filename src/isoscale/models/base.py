@@ -26,7 +26,19 @@ from numpy.typing import ArrayLike, NDArray
 from ..numerics.scaling import Relation
 from ..numerics.validation import check_choice, check_finite, check_name
 
-__all__ = ["KINDS", "ConfiguredModel", "Coordinate", "MechanismGeometry", "Model", "SpatialGeometry"]
+__all__ = [
+    "KINDS",
+    "NO_LIMIT",
+    "ConfiguredModel",
+    "Coordinate",
+    "MechanismGeometry",
+    "Model",
+    "SpatialGeometry",
+]
+
+#: "No limit" for a length bound (a leg's ``leg_max``, a stroke, a rod): a finite number in any
+#: length unit, so that bounds stay finite floats.
+NO_LIMIT = 1e30
 
 #: Physical kinds a coordinate may have, with the SI unit each is measured in.
 #: Angles are in degrees at the user-facing surface.

@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import re
+import sys
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -32,6 +33,10 @@ from .units import convert_quantity, parse_quantity
 if TYPE_CHECKING:
     from ..certification import Certificate
     from ..models.serial_chain import SerialChain
+
+# A chain's class was imported with this module: where it is not, the model is no chain, and
+# the chains' notes need not import it to find that out.
+_SERIAL_CHAIN = f"{__package__.rpartition('.')[0]}.models.serial_chain"
 
 __all__ = [
     "SweepResult",
@@ -209,10 +214,12 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
     task-space poses the joint values of the inverse kinematics at the design ``params``
     (model parameters; without them, nothing is said).
     """
+    model = study.model
+    if _SERIAL_CHAIN not in sys.modules:  # (serial chains only)
+        return []
     from ..models.serial_chain import SerialChain, widened
 
-    model = study.model
-    if not isinstance(model, SerialChain):  # (serial chains only)
+    if not isinstance(model, SerialChain):
         return []
     mimics = _mimic_limit_notes(study)
     if not model.has_limits:
@@ -265,10 +272,12 @@ def limit_notes(study: Study, params: Mapping[str, float] | None = None) -> list
 def _mimic_limit_notes(study: Study) -> list[str]:
     """The workspace values of a URDF chain's coordinates that put a mimic joint beyond its own
     limits (a mimic joint follows one coordinate: its leader's axis is checked)."""
+    model = study.model
+    if f"{_SERIAL_CHAIN}.urdf" not in sys.modules:
+        return []
     from ..models.serial_chain import widened
     from ..models.serial_chain.urdf import UrdfChain
 
-    model = study.model
     if not isinstance(model, UrdfChain):
         return []
     grid = study.workspace_grid()
@@ -299,9 +308,11 @@ def _mimic_limit_notes(study: Study) -> list[str]:
 def mimic_notes(study: Study) -> list[str]:
     """The mimic joints of a URDF chain, one line each: ``"finger_2 = 1 * finger_1 + 0 deg"``
     (the value, in the study's units, follows the leader; a leader outside the chain is said)."""
+    model = study.model
+    if f"{_SERIAL_CHAIN}.urdf" not in sys.modules:
+        return []
     from ..models.serial_chain.urdf import UrdfChain
 
-    model = study.model
     if not isinstance(model, UrdfChain):
         return []
     types = {r["name"]: r["type"] for r in model.records}

@@ -43,7 +43,7 @@ from ..files import read_limited
 from ..formatting import format_values, shown
 from ..grids import Axis, Grid, PoseList
 from ..models import ENTRY_POINT_GROUP, Model, installed_models, is_model_factory, model_class, model_names
-from ..models.ups_legs import NO_LIMIT
+from ..models.base import NO_LIMIT
 from ..numerics.scaling import task_rotation
 from ..numerics.validation import check_name, did_you_mean
 from ..objectives import objective_for, requirement_for

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from ...constraints import Expression
 from ...formatting import shown
+from ..base import NO_LIMIT
 from ..ups_legs import _is_name
 
 __all__ = ["ACTUATORS", "Entry", "LegTable", "Point", "read_legs"]
@@ -39,8 +40,6 @@ BRANCHES: Mapping[str, Mapping[str, int]] = {
     "P": {"+": 1, "-": -1},
     "rod": {},
 }
-#: "No limit" for strokes and rod lengths: a finite number in any length unit.
-NO_LIMIT = 1e30
 
 
 @dataclass(frozen=True)

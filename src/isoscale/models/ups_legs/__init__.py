@@ -18,13 +18,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ...numerics.scaling import Relation
-from ..base import ConfiguredModel, Coordinate, Model, SpatialGeometry, columns
+from ..base import NO_LIMIT, ConfiguredModel, Coordinate, Model, SpatialGeometry, columns
 from ..task_rows import TaskRows, read_task
 
 __all__ = ["NO_LIMIT", "LegPlatform", "UpsLegs", "leg_rows", "leg_vectors", "legs_geometry", "rotation_rpy"]
 
-#: The default ``leg_max``: no upper limit (a finite number, in any length unit).
-NO_LIMIT = 1e30
 #: The named tasks of a set of legs (a task may also be a list of rows, :func:`~..task_rows.read_task`).
 LEG_TASKS = ("spatial", "position")
 
