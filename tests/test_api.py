@@ -18,25 +18,31 @@ from isoscale.studies import units
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 HEAVY = ("numba", "pint", "matplotlib", "dask")
 
-# Runs in a fresh interpreter: the command line (or nothing), then which heavy modules it imported.
+# Runs in a fresh interpreter: the command line (or nothing), then which of the modules named
+# in its first argument it imported.
 _PROBE = """
 import json, sys
-if sys.argv[1:]:
+modules = json.loads(sys.argv[1])
+if sys.argv[2:]:
     from isoscale.cli.main import main
     try:
-        code = main(sys.argv[1:])
+        code = main(sys.argv[2:])
     except SystemExit as done:  # argparse's --help
         code = done.code
 else:
     import isoscale
     code = 0
-print(json.dumps({"code": code, "imported": [m for m in HEAVY if m in sys.modules]}))
-""".replace("HEAVY", repr((*HEAVY, "numpy")))
+print(json.dumps({"code": code, "imported": [m for m in modules if m in sys.modules]}))
+"""
 
 
-def _imported(*arguments: str, env: dict[str, str] | None = None) -> list[str]:
+def _imported(
+    *arguments: str, env: dict[str, str] | None = None, modules: tuple[str, ...] = HEAVY
+) -> list[str]:
+    """The ``modules`` (and NumPy, without ``arguments``) that the command ``arguments`` imports."""
+    probed = (*modules, "numpy") if not arguments else modules
     run = subprocess.run(
-        [sys.executable, "-c", _PROBE, *arguments],
+        [sys.executable, "-c", _PROBE, json.dumps(probed), *arguments],
         capture_output=True,
         text=True,
         env=os.environ | (env or {}),
@@ -45,7 +51,7 @@ def _imported(*arguments: str, env: dict[str, str] | None = None) -> list[str]:
     assert run.returncode == 0, run.stderr
     report = json.loads(run.stdout.splitlines()[-1])
     assert report["code"] == 0, run.stdout
-    return [name for name in report["imported"] if name != "numpy" or not arguments]
+    return report["imported"]
 
 
 def test_import_isoscale_imports_no_heavy_dependency():
@@ -64,6 +70,29 @@ def test_validate_imports_no_pint_once_the_units_are_known(tmp_path):
     assert "pint" in first and "matplotlib" not in first
     second = _imported("validate", str(EXAMPLES / "fig5a.toml"), env=env)
     assert [m for m in second if m != "numba"] == []
+
+
+def test_a_run_imports_its_own_model_only():
+    # The built-in models load on first use, the pictures' data only for --plot and the paper's
+    # tables only for the commands that show them: a 3-RPR study's run imports none of those.
+    others = tuple(
+        f"isoscale.models.{name}"
+        for name in ("delta", "legs", "planar_serial.rrr", "serial_chain", "ups_legs")
+    )
+    imported = _imported(
+        "validate",
+        str(EXAMPLES / "fig5a.toml"),
+        modules=(*others, "isoscale.models.planar_3rpr", "isoscale.visuals", "isoscale.reproduction"),
+    )
+    assert imported == ["isoscale.models.planar_3rpr"]
+
+
+def test_built_in_models_are_registered_under_their_names():
+    for name in isoscale.models.model_names():
+        cls = isoscale.models.model_class(name)
+        assert cls.name == name and getattr(isoscale.models, cls.__name__) is cls
+    with pytest.raises(AttributeError, match="no attribute 'Tripod'"):
+        isoscale.models.Tripod
 
 
 def test_public_names_load_on_first_use_and_are_the_modules_objects():

@@ -31,7 +31,11 @@ COMMANDS: tuple[type[Command], ...] = (
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The command line's parser; given ``argv``, only its command's arguments are added (the
+    others' may import their modules' tables: the run of one command need not pay for them)."""
+    # The first word that is not an option is the command (the top level's options take no value).
+    chosen = next((word for word in argv if not word.startswith("-")), None) if argv is not None else None
     epilog = "exit codes:\n" + "\n".join(f"  {code:<4} {meaning}" for code, meaning in EXIT_CODES.items())
     parser = argparse.ArgumentParser(
         prog="isoscale",
@@ -45,7 +49,8 @@ def build_parser() -> argparse.ArgumentParser:
     for cls in COMMANDS:
         command = cls()
         sub = subparsers.add_parser(command.name, help=command.help, description=command.help)
-        command.add_arguments(sub)
+        if chosen is None or chosen == command.name:
+            command.add_arguments(sub)
         sub.set_defaults(handler=command)
     return parser
 
@@ -58,7 +63,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     Any other exception is a bug (exit 1), a ValueError raised during the run included.
     """
     try:
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else argv
+        args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:
         print("isoscale: interrupted", file=sys.stderr)
         return INTERRUPTED
