@@ -4,9 +4,11 @@ A toy template (one function, one constant) keeps the compiles to a few seconds.
 """
 
 import importlib
+import inspect
 import logging
 import os
 import sys
+import textwrap
 import time
 from types import SimpleNamespace
 
@@ -113,6 +115,18 @@ def test_the_passes_templates_render_the_same_text_twice():
         assert text == codegen.render(template, names, constants, "0" * 16)
         assert f"\ndef {template.function.__name__}(\n    options," in text
         compile(text, template.prefix, "exec")
+
+
+def test_a_templates_source_is_inspects(toy):
+    # (read from its code object's lines, not by tokenizing: the same text as inspect's)
+    from isoscale._certification_kernels import POSE_CELLS
+    from isoscale.optimizers._cell_search import CELL_SEARCH
+    from isoscale.optimizers._fused import FUSED
+
+    for template in (FUSED, CELL_SEARCH, POSE_CELLS, toy.template, toy.flat):
+        source, definition = codegen._definition(template.function)
+        assert source == textwrap.dedent(inspect.getsource(template.function))
+        assert definition.name == template.function.__name__
 
 
 def test_a_template_names_its_bound_parameters_first():

@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import ast
 import contextlib
-import dis
 import glob
 import hashlib
 import importlib
 import importlib.util
 import inspect
+import linecache
 import logging
 import os
 import re
@@ -118,8 +118,10 @@ entry = njit(cache=True, parallel=True)({name})
 
 
 def _global_names(code: types.CodeType) -> set[str]:
-    """The global names ``code`` reads (its nested code objects included)."""
-    names = {i.argval for i in dis.get_instructions(code) if i.opname in ("LOAD_GLOBAL", "LOAD_NAME")}
+    """The names ``code`` may read as globals (its nested code objects included): its
+    ``co_names``, which hold its attributes' names too (a superset; the caller keeps those of
+    the module's globals)."""
+    names = set(code.co_names)
     for constant in code.co_consts:
         if isinstance(constant, types.CodeType):
             names |= _global_names(constant)
@@ -142,15 +144,43 @@ def _imports(function: Callable[..., Any]) -> str:
     return "\n".join(lines)
 
 
+def _last_line(code: types.CodeType) -> int:
+    """The last line of source that ``code`` (with its nested code objects) was compiled from."""
+    last = max((end for _, end, _, _ in code.co_positions() if end is not None), default=code.co_firstlineno)
+    for constant in code.co_consts:
+        if isinstance(constant, types.CodeType):
+            last = max(last, _last_line(constant))
+    return last
+
+
+def _definition(function: Callable[..., Any]) -> tuple[str, ast.FunctionDef]:
+    """The source of ``function`` and its definition as :mod:`ast` reads it.
+
+    The source is the lines of its code object in its module's file, cut at the last line its
+    code was compiled from (:func:`inspect.getsource` tokenizes the function to find its end,
+    several times slower), and is used only if it parses as that whole definition.
+    """
+    code = function.__code__
+    lines = linecache.getlines(code.co_filename)
+    source = textwrap.dedent("".join(lines[code.co_firstlineno - 1 : _last_line(code)]))
+    try:
+        body = ast.parse(source).body
+    except SyntaxError:
+        body = []
+    if len(body) != 1 or not isinstance(body[0], ast.FunctionDef) or body[0].name != function.__name__:
+        source = textwrap.dedent(inspect.getsource(function))
+        body = ast.parse(source).body
+    assert isinstance(body[0], ast.FunctionDef)
+    return source, body[0]
+
+
 def _body(function: Callable[..., Any], bound: tuple[str, ...]) -> str:
     """The source of ``function`` without its first ``len(bound)`` parameters.
 
     The cut is at the first kept parameter as :mod:`ast` places it, so that the header may be
     laid out in any way (one parameter a line, several, a ``# fmt: skip``).
     """
-    source = textwrap.dedent(inspect.getsource(function))
-    definition = ast.parse(source).body[0]
-    assert isinstance(definition, ast.FunctionDef)
+    source, definition = _definition(function)
     parameters = [*definition.args.posonlyargs, *definition.args.args]
     first = parameters[len(bound)]
     lines = source.splitlines(keepends=True)
