@@ -5,11 +5,13 @@ then ``--runs`` times in fresh subprocesses. A run's ``stats`` (its ``--json`` r
 long the search took (``search_seconds``) and how long loading the compiled kernels took
 (``load_seconds``); the rest of the wall time is the process's start: Python, imports, reading the
 study. Prints, per source tree and example, the medians of the wall time, ``search_seconds``,
-``load_seconds`` and of ``wall - search`` (the fixed cost; the target is at most 0.5 s), then the
-largest imports of one warm command (``python -X importtime``).
+``load_seconds``, of ``wall - search`` (the fixed cost; the target is at most 0.5 s) and of the
+fixed cost above the floor (what any command pays that runs a compiled parallel kernel over
+arrays: the interpreter, NumPy, Numba and its first load of a cached function), then the floor's
+parts and the largest imports of one warm command (``python -X importtime``).
 
-Several ``--src`` trees (e.g. the code before and after a change) are measured alternately,
-run by run, so that the load of a shared machine falls on both alike.
+Several ``--src`` trees (e.g. the code before and after a change) and the floor are measured
+alternately, run by run, so that the load of a shared machine falls on all alike.
 
 Usage::
 
@@ -36,8 +38,9 @@ from common import machine  # this script's folder is on the path
 ROOT = Path(__file__).resolve().parent.parent
 _IMPORT_LINE = re.compile(r"import time:\s*(\d+) \|\s*(\d+) \|( *)(\S+)")
 
-# The floor of any command that runs a compiled kernel: Python, NumPy, Numba's import and its
-# first load of a cached function (Numba's target context and LLVM start there).
+# The floor of any command that runs a compiled parallel kernel over arrays: Python, NumPy,
+# Numba's import and its first load of a cached function (Numba's target context and LLVM start
+# there; typing an array argument imports numpy.ma, a parallel loop starts Numba's threads).
 _FLOOR = """
 import json, time
 start = time.perf_counter()
@@ -46,11 +49,12 @@ numpy_done = time.perf_counter()
 import numba
 numba_done = time.perf_counter()
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, parallel=True)
 def one(x):
-    return x + 1.0
+    for i in numba.prange(x.size):
+        x[i] += 1.0
 
-one(1.0)
+one(numpy.zeros(4))
 loaded = time.perf_counter()
 print(json.dumps({"numpy": numpy_done - start, "numba": numba_done - numpy_done, "load": loaded - numba_done}))
 """
@@ -124,37 +128,42 @@ def main() -> None:
     sources = [path.resolve() for path in args.src or [ROOT / "src"]]
     print(machine())
     print("(a shared machine: other work may run at the same time; trees are measured alternately)\n")
-    for src in sources:
-        for example in args.examples:
-            run_once(src, example)  # fills the caches
     runs: dict[tuple[Path, str], list[dict[str, float]]] = {
         (s, e): [] for s in sources for e in args.examples
     }
-    for _ in range(args.runs):
-        for example in args.examples:
-            for src in sources:
-                runs[src, example].append(run_once(src, example))
+    floors = []
+    with tempfile.TemporaryDirectory() as folder:
+        floor_once(Path(folder))  # compiles and caches the one function
+        for src in sources:
+            for example in args.examples:
+                run_once(src, example)  # fills the caches
+        for _ in range(args.runs):  # (the floor too, in each round: the machine's load falls on all)
+            floors.append(floor_once(Path(folder)))
+            for example in args.examples:
+                for src in sources:
+                    runs[src, example].append(run_once(src, example))
+    part = {key: statistics.median(row[key] for row in floors) for key in ("wall", "numpy", "numba", "load")}
     print(
-        f"| tree | example | wall s | CPU s | search s | load s | wall - search s |  (medians of {args.runs})"
+        f"| tree | example | wall s | CPU s | search s | load s | wall - search s | above the floor s |"
+        f"  (medians of {args.runs})"
     )
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     for (src, example), rows in runs.items():
         median = {
             key: statistics.median(row[key] for row in rows) for key in ("wall", "cpu", "search", "load")
         }
         fixed = statistics.median(row["wall"] - row["search"] for row in rows)
+        above = statistics.median(
+            row["wall"] - row["search"] - floor["wall"] for row, floor in zip(rows, floors, strict=True)
+        )
         print(
             f"| {src} | {example} | {median['wall']:.2f} | {median['cpu']:.2f} | {median['search']:.2f} | "
-            f"{median['load']:.2f} | {fixed:.2f} |"
+            f"{median['load']:.2f} | {fixed:.2f} | {above:.2f} |"
         )
-    with tempfile.TemporaryDirectory() as folder:
-        floor_once(Path(folder))  # compiles and caches the one function
-        floors = [floor_once(Path(folder)) for _ in range(args.runs)]
-    part = {key: statistics.median(row[key] for row in floors) for key in ("wall", "numpy", "numba", "load")}
     print(
-        f"\nfloor (python, import numpy, import numba, first load of one cached function), medians of "
-        f"{args.runs}: {part['wall']:.2f} s wall = numpy {part['numpy']:.2f} + numba {part['numba']:.2f} "
-        f"+ first load {part['load']:.2f} + the interpreter's start"
+        f"\nfloor (python, import numpy, import numba, first load of one cached parallel function), "
+        f"medians of {args.runs}: {part['wall']:.2f} s wall = numpy {part['numpy']:.2f} + numba "
+        f"{part['numba']:.2f} + first load {part['load']:.2f} + the interpreter's start"
     )
     for src in sources:
         example = args.examples[0]
