@@ -273,16 +273,16 @@ def test_velocity_units_are_checked():
 
 @pytest.mark.slow
 def test_pictures_of_chosen_map_axes_and_ellipse_plane(tmp_path, capsys, monkeypatch):
-    from isoscale.cli import pictures
+    from isoscale import visuals  # (the pictures import it when they draw)
 
     seen = {}
-    real_map = pictures.visuals.map_workspace
+    real_map = visuals.map_workspace
 
     def spy_map(workspace, pose, axes=None):
         seen["axes"] = axes
         return real_map(workspace, pose, axes)
 
-    monkeypatch.setattr(pictures.visuals, "map_workspace", spy_map)
+    monkeypatch.setattr(visuals, "map_workspace", spy_map)
     args = ["evaluate", str(EXAMPLES / "puma-6r.toml"), "--set", "a2=0.5", "--set", "d4=0.4"]
     out = tmp_path / "pictures"
     assert main([*args, "--plot", str(out), "--map", "q3", "q5", "--plane", "f_x", "tau_z"]) == 0
