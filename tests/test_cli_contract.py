@@ -312,6 +312,23 @@ def test_ctrl_c_during_the_start_up_imports_is_not_a_traceback(monkeypatch, caps
     assert "_isoscale_entry" in project["tool"]["setuptools"]["py-modules"]
 
 
+def test_python_m_isoscale_is_the_console_scripts_main():
+    import subprocess
+    import sys
+
+    # (the same guard and the same collector thresholds; --version exits inside argparse)
+    code = (
+        "import gc, runpy, sys\n"
+        "sys.argv = ['isoscale', '--version']\n"
+        "try:\n"
+        "    runpy.run_module('isoscale', run_name='__main__')\n"
+        "except SystemExit as done:\n"
+        "    print(done.code, gc.get_threshold())\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert run.stdout.splitlines()[-1] == "0 (100000, 50, 50)"
+
+
 @pytest.mark.parametrize("delay", [0.3, 1.5])
 def test_sigint_at_any_moment_of_a_real_start_exits_130(delay, tmp_path):
     import os

@@ -1,11 +1,7 @@
-"""``python -m isoscale`` runs the command line."""
+"""``python -m isoscale`` runs the command line, as the ``isoscale`` console script does."""
 
 import sys
 
-try:
-    from .cli.main import main
-except KeyboardInterrupt:  # Ctrl-C while the command line is imported: no traceback
-    print("isoscale: interrupted", file=sys.stderr)
-    sys.exit(130)
+from _isoscale_entry import main
 
 sys.exit(main())
