@@ -13,15 +13,23 @@ parts and the largest imports of one warm command (``python -X importtime``).
 Several ``--src`` trees (e.g. the code before and after a change) and the floor are measured
 alternately, run by run, so that the load of a shared machine falls on all alike.
 
+``--instructions`` counts instead the instructions each warm command executes, with valgrind's
+callgrind: a count that the load of a shared machine does not change (a few minutes a command).
+Numba's threads are 1 and its target CPU ``generic`` there (valgrind's CPU is not the host's, and
+the caches are filled for it first, in folders of their own); the instructions of the compiled
+code (Numba's functions, libm, Numba's helpers) are the search's, the rest the fixed cost.
+
 Usage::
 
     python benchmarks/bench_warm_run.py                          # fig5a and rpr, this tree
     python benchmarks/bench_warm_run.py --src /tmp/old/src --src src --runs 5
+    python benchmarks/bench_warm_run.py fig5a --src /tmp/old/src --src src --instructions
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import os
 import re
@@ -117,6 +125,55 @@ def floor_once(folder: Path) -> dict[str, float]:
     return json.loads(done.stdout) | {"wall": time.perf_counter() - start}
 
 
+# The objects whose instructions are the search's: Numba's compiled code (no symbols: "???"),
+# libm and Numba's C helpers.
+_COMPILED_OBJECTS = re.compile(r"\[(\?\?\?|.*/libm\.so[^]]*|.*/_helperlib[^]]*)\]\s*$")
+_COST_LINE = re.compile(r"\s*([\d,]+) \([^)]*\)\s+\S.*\[(.*)\]\s*$")
+
+
+def instructions_once(command: list[str], env: dict[str, str], folder: Path) -> tuple[int, int]:
+    """``(all, compiled code's)`` instructions of ``command`` under callgrind, run once before to
+    fill its caches for valgrind's CPU."""
+    env = env | {"NUMBA_NUM_THREADS": "1", "NUMBA_CPU_NAME": "generic"}
+    env |= {"NUMBA_CACHE_DIR": str(folder / "numba"), "XDG_CACHE_HOME": str(folder / "xdg")}
+    subprocess.run(command, env=env, check=True, stdout=subprocess.DEVNULL)
+    out = folder / "callgrind.out"
+    valgrind = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", *command]
+    subprocess.run(valgrind, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    total = int(re.search(r"^summary: (\d+)$", out.read_text(), re.MULTILINE).group(1))
+    listing = subprocess.run(
+        ["callgrind_annotate", "--threshold=100", str(out)], check=True, capture_output=True, text=True
+    ).stdout
+    compiled = 0
+    for line in listing.splitlines():
+        match = _COST_LINE.match(line)
+        if match and _COMPILED_OBJECTS.search(line):
+            compiled += int(match.group(1).replace(",", ""))
+    return total, compiled
+
+
+def instructions_table(sources: list[Path], examples: list[str]) -> None:
+    """Print the instructions of each tree's warm command and of the floor (one run each)."""
+    with tempfile.TemporaryDirectory() as name:
+        folder = Path(name)
+        (folder / "floor").mkdir()
+        script = folder / "floor" / "floor.py"
+        script.write_text(_FLOOR)
+        floor, _ = instructions_once([sys.executable, str(script)], dict(os.environ), folder / "floor")
+        print("| tree | example | instructions | of the compiled code | the rest | above the floor |")
+        print("|---|---|---:|---:|---:|---:|")
+        for number, (src, example) in enumerate(itertools.product(sources, examples)):
+            run = folder / str(number)
+            run.mkdir()
+            command = _command(example, run / "result.json")
+            total, compiled = instructions_once(command, _environment(src), run)
+            print(
+                f"| {src} | {example} | {total / 1e9:.3f} G | {compiled / 1e9:.3f} G | "
+                f"{(total - compiled) / 1e9:.3f} G | {(total - compiled - floor) / 1e9:.3f} G |"
+            )
+        print(f"\nfloor (the same as below, under callgrind): {floor / 1e9:.3f} G instructions")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -124,9 +181,13 @@ def main() -> None:
     parser.add_argument("examples", nargs="*", default=["fig5a", "rpr"], help="examples/<name>.toml")
     parser.add_argument("--src", type=Path, action="append", help="a source tree (default: this one's)")
     parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--instructions", action="store_true", help="count instructions (valgrind)")
     args = parser.parse_args()
     sources = [path.resolve() for path in args.src or [ROOT / "src"]]
     print(machine())
+    if args.instructions:
+        instructions_table(sources, args.examples)
+        return
     print("(a shared machine: other work may run at the same time; trees are measured alternately)\n")
     runs: dict[tuple[Path, str], list[dict[str, float]]] = {
         (s, e): [] for s in sources for e in args.examples
