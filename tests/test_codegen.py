@@ -118,7 +118,7 @@ def test_the_passes_templates_render_the_same_text_twice():
 
 
 def test_a_templates_source_is_inspects(toy):
-    # (read from its code object's lines, not by tokenizing: the same text as inspect's)
+    # (read from its code object's lines, not by tokenizing: for these, inspect's very text)
     from isoscale._certification_kernels import POSE_CELLS
     from isoscale.optimizers._cell_search import CELL_SEARCH
     from isoscale.optimizers._fused import FUSED

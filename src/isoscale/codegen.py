@@ -158,7 +158,8 @@ def _definition(function: Callable[..., Any]) -> tuple[str, ast.FunctionDef]:
 
     The source is the lines of its code object in its module's file, cut at the last line its
     code was compiled from (:func:`inspect.getsource` tokenizes the function to find its end,
-    several times slower), and is used only if it parses as that whole definition.
+    several times slower; a comment after the last statement is left out), and is used only if
+    it parses as that whole definition.
     """
     code = function.__code__
     lines = linecache.getlines(code.co_filename)
