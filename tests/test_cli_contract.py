@@ -308,7 +308,7 @@ def test_ctrl_c_during_the_start_up_imports_is_not_a_traceback(monkeypatch, caps
     import tomllib
 
     project = tomllib.loads((HERE.parent / "pyproject.toml").read_text(encoding="utf-8"))
-    assert project["project"]["scripts"]["isoscale"] == "_isoscale_entry:main"
+    assert project["project"]["scripts"]["isoscale"] == "_isoscale_entry:run"
     assert "_isoscale_entry" in project["tool"]["setuptools"]["py-modules"]
 
 
@@ -327,6 +327,46 @@ def test_python_m_isoscale_is_the_console_scripts_main():
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert run.stdout.splitlines()[-1] == "0 (100000, 50, 50)"
+    # and a command that returns its code leaves by exit_promptly
+    code = (
+        "import runpy, _isoscale_entry\n"
+        "_isoscale_entry.main = lambda: 4\n"
+        "_isoscale_entry.exit_promptly = lambda code: print('exit_promptly', code)\n"
+        "runpy.run_module('isoscale', run_name='__main__')\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert run.stdout.splitlines() == ["exit_promptly 4"]
+
+
+_PROMPT_EXIT = """
+import atexit, sys, threading, time
+import _isoscale_entry
+class TornDown:
+    def __del__(self):
+        print(" and torn down", flush=True)
+kept = TornDown()  # freed only by the interpreter's teardown
+atexit.register(lambda: print("atexit handler ran", flush=True))
+sys.stdout.write("buffered output, ")
+sys.stderr.write("buffered error")
+if "thread" in sys.argv:
+    threading.Thread(target=lambda: (time.sleep(0.3), print("the thread finished"))).start()
+_isoscale_entry.exit_promptly(3)
+"""
+
+
+@pytest.mark.parametrize("thread", [False, True])
+def test_the_prompt_exit_skips_the_teardown_but_runs_atexit_flushes_and_waits_for_threads(thread):
+    import subprocess
+    import sys
+
+    arguments = ["thread"] if thread else []
+    run = subprocess.run([sys.executable, "-c", _PROMPT_EXIT, *arguments], capture_output=True, text=True)
+    assert run.returncode == 3
+    assert run.stderr == "buffered error"
+    if thread:  # (a normal exit: the thread is joined first, the objects are freed last)
+        assert run.stdout == "buffered output, the thread finished\natexit handler ran\n and torn down\n"
+    else:
+        assert run.stdout == "buffered output, atexit handler ran\n"
 
 
 @pytest.mark.parametrize("delay", [0.3, 1.5])
