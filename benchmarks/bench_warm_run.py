@@ -7,7 +7,8 @@ long the search took (``search_seconds``) and how long loading the compiled kern
 study. Prints, per source tree and example, the medians of the wall time, ``search_seconds``,
 ``load_seconds``, of ``wall - search`` (the fixed cost; the target is at most 0.5 s) and of the
 fixed cost above the floor (what any command pays that runs a compiled parallel kernel over
-arrays: the interpreter, NumPy, Numba and its first load of a cached function), then the floor's
+arrays: the interpreter, NumPy, Numba and its first load of a cached function, leaving without
+the interpreter's teardown as isoscale's command does), then the floor's
 parts and the largest imports of one warm command (``python -X importtime``).
 
 Several ``--src`` trees (e.g. the code before and after a change) and the floor are measured
@@ -48,7 +49,9 @@ _IMPORT_LINE = re.compile(r"import time:\s*(\d+) \|\s*(\d+) \|( *)(\S+)")
 
 # The floor of any command that runs a compiled parallel kernel over arrays: Python, NumPy,
 # Numba's import and its first load of a cached function (Numba's target context and LLVM start
-# there; typing an array argument imports numpy.ma, a parallel loop starts Numba's threads).
+# there; typing an array argument imports numpy.ma, a parallel loop starts Numba's threads). It
+# leaves as isoscale's command does (_isoscale_entry.exit_promptly), without the interpreter's
+# teardown, which would add a quarter of a second of freeing objects.
 _FLOOR = """
 import json, time
 start = time.perf_counter()
@@ -65,6 +68,10 @@ def one(x):
 one(numpy.zeros(4))
 loaded = time.perf_counter()
 print(json.dumps({"numpy": numpy_done - start, "numba": numba_done - numpy_done, "load": loaded - numba_done}))
+import atexit, os, sys
+atexit._run_exitfuncs()
+sys.stdout.flush()
+os._exit(0)
 """
 
 
@@ -224,7 +231,7 @@ def main() -> None:
     print(
         f"\nfloor (python, import numpy, import numba, first load of one cached parallel function), "
         f"medians of {args.runs}: {part['wall']:.2f} s wall = numpy {part['numpy']:.2f} + numba "
-        f"{part['numba']:.2f} + first load {part['load']:.2f} + the interpreter's start"
+        f"{part['numba']:.2f} + first load {part['load']:.2f} + the interpreter's start and exit"
     )
     for src in sources:
         example = args.examples[0]
