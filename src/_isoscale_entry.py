@@ -2,8 +2,8 @@
 
 A module outside the ``isoscale`` package, so that nothing is imported before the guard is in
 place (the command line's imports, NumPy's among them, take a good part of a second): Ctrl-C at
-any moment of the start-up exits 130 with one line, never a traceback. ``python -m isoscale``
-runs it too.
+any moment of the start-up exits 130 with one line, never a traceback. The command then leaves
+without the interpreter's teardown (:func:`exit_promptly`). ``python -m isoscale`` runs it too.
 """
 
 from __future__ import annotations
