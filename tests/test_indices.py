@@ -7,6 +7,7 @@ import pytest
 
 from isoscale.numerics.indices import (
     INDICES,
+    _zonotope_inradius,
     box_capability,
     capability,
     global_index,
@@ -82,6 +83,22 @@ def test_square_box_capability_is_the_parallelepiped_inradius():
     a = rng.normal(size=(20, 4, 4))
     expected = 1.0 / np.linalg.norm(np.linalg.inv(a), axis=-1).max(axis=-1)
     np.testing.assert_allclose(box_capability(a, Relation.VELOCITY), expected, rtol=1e-12)
+
+
+def test_square_box_capability_is_the_facet_enumerations_singular_matrices_too():
+    # The square case's inverse against the general enumeration of the zonotope's facets, over
+    # a batch of rank 2 holding singular, rank-deficient, zero and nearly singular matrices.
+    rng = np.random.default_rng(11)
+    a = rng.normal(size=(4, 5, 6, 6))
+    a[0, 0, :, 5] = a[0, 0, :, 0] + a[0, 0, :, 1]  # a column the sum of two others
+    a[1, 2] = 0.0
+    a[2, 3, :, 2:] = 0.0  # rank 2
+    a[3, 4, :, 1] = a[3, 4, :, 0] + 1e-9 * rng.normal(size=6)  # nearly singular: sigma_6 about 1e-9
+    square = box_capability(a, Relation.PARALLEL)
+    np.testing.assert_allclose(square, _zonotope_inradius(a), rtol=1e-9, atol=1e-13)
+    assert square[0, 0] == square[1, 2] == square[2, 3] == 0.0
+    assert 0 < square[3, 4] < 1e-8
+    assert box_capability(a[1, 1], Relation.PARALLEL) == square[1, 1]  # (one matrix, no batch)
 
 
 def test_too_few_actuators_deliver_nothing():

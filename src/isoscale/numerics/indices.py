@@ -124,13 +124,14 @@ def capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.floa
         ``sigma_n`` (PARALLEL, VELOCITY; 0 with fewer actuators than task coordinates) or
         ``1 / sigma_1`` (SERIAL, MASS; infinite for a zero matrix). See the module notes.
     """
+    from .singular_values import extreme_singular_values  # (imports Numba: on first use only)
+
     relation = Relation(relation)
     matrices = check_finite(matrices, "matrices", ndim=2)
-    sigma = singular_values(matrices)
     rows, columns = matrices.shape[-2:]
     # (Rows x columns: task x actuators from actuators to task, actuators x task the other way.)
     task, actuators = (rows, columns) if relation in ACTUATORS_TO_TASK else (columns, rows)
-    return capability_from_extremes(sigma[..., -1], sigma[..., 0], relation, task, actuators)
+    return capability_from_extremes(*extreme_singular_values(matrices), relation, task, actuators)
 
 
 def box_capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.float64]:
@@ -156,8 +157,14 @@ def box_capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.
         return np.zeros(matrices.shape[:-2])
     if n == 1:
         return np.abs(matrices[..., 0, :]).sum(axis=-1)
+    return _parallelepiped_inradius(matrices) if m == n else _zonotope_inradius(matrices)
+
+
+def _zonotope_inradius(matrices: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The radius of the largest ball about 0 in ``A [-1, 1]^m``, ``(..., n, m)`` with ``m >= n``."""
     # Facets of the zonotope: normal to n - 1 independent columns; their distance from 0 is the
     # support sum_j |u . a_j| of the unit normal u.
+    n, m = matrices.shape[-2:]
     radius = np.full(matrices.shape[:-2], np.inf)
     scale = np.abs(matrices).max(axis=(-2, -1), keepdims=True)[..., 0]
     for subset in itertools.combinations(range(m), n - 1):
@@ -169,6 +176,25 @@ def box_capability(matrices: ArrayLike, relation: Relation | str) -> NDArray[np.
         radius = np.where(independent, np.minimum(radius, support), radius)
     # No n - 1 independent columns: the zonotope is flat, holding no ball.
     return np.where(np.isfinite(radius), radius, 0.0)
+
+
+def _parallelepiped_inradius(matrices: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The box capability of square matrices ``(..., n, n)``: the facet opposite column ``k`` of
+    the parallelepiped ``A [-1, 1]^n`` lies ``1 / |row_k(A^-1)|`` from 0 (its normal is that row);
+    0 for a singular ``A``. One inverse instead of ``n`` SVDs of the general facet enumeration
+    (a million 6 x 6 matrices: about 4 s instead of 36 s)."""
+    from .singular_values import extreme_singular_values  # (imports Numba: on first use only)
+
+    sigma_min, sigma_max = extreme_singular_values(matrices)
+    # (Flattened and einsum reductions: NumPy's reductions over the last two axes of a stack of
+    # small matrices, and its norm over the last axis, are several times slower.)
+    scale = np.abs(matrices.reshape(*matrices.shape[:-2], -1)).max(axis=-1)
+    regular = sigma_min > SINGULAR_RTOL * np.maximum(sigma_max, scale)
+    radius = np.zeros(matrices.shape[:-2])
+    inverse = np.linalg.inv(matrices[regular])
+    rows = np.einsum("...ij,...ij->...i", inverse, inverse)  # (k, n): |row_i(A^-1)|^2
+    radius[regular] = 1.0 / np.sqrt(rows.max(axis=-1))
+    return radius
 
 
 def manipulability(matrices: ArrayLike, root: bool = False) -> NDArray[np.float64]:
