@@ -121,6 +121,28 @@ def test_batch_of_designs_matches_one_at_a_time():
     assert batch.gii.max() == pytest.approx(evaluate(example).gii, rel=1e-14)
 
 
+@pytest.mark.parametrize("at_once", [1, 7, 64])
+def test_poses_in_pieces_give_the_values_of_all_poses_at_once(at_once, monkeypatch):
+    # A workspace is rated a piece at a time (bounded memory): the same per-pose values, for a
+    # batch of designs of rank 2 (a piece of at_once // 8 poses) and for one design.
+    from isoscale import evaluation
+
+    example = PAPER_DESIGNS["fig5c"]
+    model = example.model
+    poses = evaluation.pose_array(model, example.workspace())
+    designs = np.tile(model.design_vector(example.design), (2, 4, 1))
+    designs[1, :, 0] += np.linspace(-1, 1, 4)
+    whole = [
+        evaluation.pose_singular_values(model, d, poses, *example.scalings())
+        for d in (designs, designs[0, 0])
+    ]
+    monkeypatch.setattr(evaluation, "MATRICES_AT_ONCE", at_once)
+    for d, expected in zip((designs, designs[0, 0]), whole, strict=True):
+        pieces = evaluation.pose_singular_values(model, d, poses, *example.scalings())
+        for got, want in zip(pieces, expected, strict=True):
+            np.testing.assert_array_equal(got, want)
+
+
 def test_free_actuator_scalings_broadcast_per_design():
     example = PAPER_DESIGNS["fig5d"]
     model = example.model

@@ -124,3 +124,21 @@ def test_a_hexapod_sized_by_sampling_its_six_dimensional_demands():
     leg = int(np.argmax(np.linalg.norm(efforts, axis=1)))
     hardest = efforts[leg] / np.linalg.norm(efforts[leg])
     assert np.abs(efforts @ hardest).max() == pytest.approx(1.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("chunk_poses", [1, 7, 100, 10_000])
+def test_the_sizing_in_pieces_of_the_workspace_is_the_sizing_at_once(chunk_poses):
+    # Held a piece at a time (bounded memory), the workspace gives the same values and the same
+    # worst pose (the first of the least box capability), pieces that do not divide it included.
+    problem = fig5a_problem((1.0, 2.0, 0.5))
+    for index in (0, 5):
+        whole = actuator_sizing(problem, index, chunk_poses=len(problem.poses))
+        assert actuator_sizing(problem, index, chunk_poses=chunk_poses) == whole
+    unreachable = DesignProblem(
+        get_model("planar-rrr"),
+        {"l1": [2.0], "l2": [2.0], "l3": [0.0]},
+        Grid([Axis.from_num("x", 0, 5, 6), Axis.from_num("y", 1, 1, 1), Axis.from_num("theta", 0, 0, 1)]),
+        task_max=[1.0, 1.0, 1.0],
+    )  # (x = 4 and 5 are beyond its reach of 4: the workspace's last poses)
+    sizing = actuator_sizing(unreachable, 0, chunk_poses=chunk_poses)
+    assert (sizing.capability, sizing.box_capability, sizing.worst_pose) == (0.0, 0.0, -1)

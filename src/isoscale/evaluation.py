@@ -37,6 +37,7 @@ from .numerics.validation import check_finite, check_name
 from .problem import DesignProblem, _pick
 
 __all__ = [
+    "MATRICES_AT_ONCE",
     "DesignEvaluation",
     "RatedDesign",
     "design_isotropy",
@@ -46,6 +47,10 @@ __all__ = [
     "pose_singular_values",
     "problem_design",
 ]
+
+#: The most normalised matrices the NumPy paths hold at once (a 6 x 6 model's: 19 MB): a
+#: workspace of up to ``MAX_WORKSPACE_POSES`` poses is rated a piece at a time.
+MATRICES_AT_ONCE = 65_536
 
 
 def pose_array(
@@ -140,15 +145,25 @@ def pose_singular_values(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
     """Extreme singular values of the normalised matrix of each design at each pose.
 
-    Parameters are those of :func:`normalized_design_matrices`.
+    Parameters are those of :func:`normalized_design_matrices`; the poses are taken in pieces
+    of at most ``MATRICES_AT_ONCE`` matrices.
 
     Returns
     -------
     sigma_min, sigma_max : ndarray, shape (..., n_poses)
     valid : ndarray of bool, shape (..., n_poses)
     """
-    normalized, valid = normalized_design_matrices(model, designs, poses, task_scaling, joint_scaling)
-    sigma_min, sigma_max = extreme_singular_values(normalized)
+    designs = np.asarray(designs, dtype=np.float64)
+    step = max(1, MATRICES_AT_ONCE // max(1, int(np.prod(designs.shape[:-1]))))
+    pieces = []
+    for start in range(0, max(len(poses), 1), step):
+        normalized, valid = normalized_design_matrices(
+            model, designs, poses[start : start + step], task_scaling, joint_scaling
+        )
+        pieces.append((*extreme_singular_values(normalized), valid))
+    if len(pieces) == 1:
+        return pieces[0]
+    sigma_min, sigma_max, valid = (np.concatenate(arrays, axis=-1) for arrays in zip(*pieces, strict=True))
     return sigma_min, sigma_max, valid
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import normalized_design_matrices
+from .evaluation import MATRICES_AT_ONCE, normalized_design_matrices
 from .numerics.indices import box_capability, capability
 from .problem import DesignProblem
 
@@ -60,7 +60,9 @@ class ActuatorSizing:
         }
 
 
-def actuator_sizing(problem: DesignProblem, index: int) -> ActuatorSizing:
+def actuator_sizing(
+    problem: DesignProblem, index: int, *, chunk_poses: int = MATRICES_AT_ONCE
+) -> ActuatorSizing:
     """The capability of design ``index`` of ``problem`` and the actuator maxima it needs.
 
     Parameters
@@ -68,6 +70,9 @@ def actuator_sizing(problem: DesignProblem, index: int) -> ActuatorSizing:
     problem : DesignProblem
     index : int
         A flat index into the problem's design space.
+    chunk_poses : int
+        The workspace is rated ``chunk_poses`` poses at a time, so that its memory is bounded
+        whatever its size (up to ``MAX_WORKSPACE_POSES``); the answer does not depend on it.
 
     Returns
     -------
@@ -75,16 +80,22 @@ def actuator_sizing(problem: DesignProblem, index: int) -> ActuatorSizing:
     """
     design, actuator_max = problem.designs(np.array([index]))
     task_scaling, joint_scaling = problem.scalings(index)
-    matrices, valid = normalized_design_matrices(
-        problem.model, design[0], problem.poses, task_scaling, joint_scaling
-    )
-    names = [c.name for c in problem.model.actuator_coordinates]
-    if not valid.all():
-        return ActuatorSizing(0.0, 0.0, np.inf, {}, -1)
     relation = problem.model.relation
-    ball = capability(matrices, relation)
-    box = box_capability(matrices, relation)
-    worst = int(np.argmin(box))
-    scale = 1.0 / box[worst] if box[worst] > 0 else np.inf
+    ball = box = np.inf
+    worst = -1
+    for start in range(0, len(problem.poses), chunk_poses):
+        poses = problem.poses[start : start + chunk_poses]
+        matrices, valid = normalized_design_matrices(
+            problem.model, design[0], poses, task_scaling, joint_scaling
+        )
+        if not valid.all():
+            return ActuatorSizing(0.0, 0.0, np.inf, {}, -1)
+        ball = min(ball, float(capability(matrices, relation).min()))
+        local = box_capability(matrices, relation)
+        least = int(np.argmin(local))
+        if local[least] < box:  # (the first pose of the least value, as one argmin would say)
+            box, worst = float(local[least]), start + least
+    scale = 1.0 / box if box > 0 else np.inf
+    names = [c.name for c in problem.model.actuator_coordinates]
     needed = {name: float(value * scale) for name, value in zip(names, actuator_max[0], strict=True)}
-    return ActuatorSizing(float(ball.min()), float(box[worst]), float(scale), needed, worst)
+    return ActuatorSizing(ball, box, float(scale), needed, worst)
