@@ -27,16 +27,10 @@ from isoscale.models import Delta, GoughStewart
 from isoscale.problem import DesignProblem
 
 
-def hexapod(per_axis: int) -> DesignProblem:
-    """A motion-simulator hexapod: radii and spreads free, legs of 0.4 to 0.9 m, 729 poses."""
-    space = {
-        "base_radius": Axis.from_num("base_radius", 0.4, 0.8, per_axis),
-        "platform_radius": Axis.from_num("platform_radius", 0.2, 0.6, per_axis),
-        "base_spread": Axis.from_num("base_spread", 0.0, 90.0, per_axis),
-        "platform_spread": Axis.from_num("platform_spread", 0.0, 90.0, per_axis),
-    }
-    workspace = {
-        name: Axis.from_num(name, low, high, 3)
+def hexapod_workspace(num: int) -> dict[str, Axis]:
+    """The motion simulator's workspace: 5 cm and 10 deg about its home pose, ``num`` values per axis."""
+    return {
+        name: Axis.from_num(name, low, high, num)
         for name, low, high in (
             ("x", -0.05, 0.05),
             ("y", -0.05, 0.05),
@@ -46,10 +40,20 @@ def hexapod(per_axis: int) -> DesignProblem:
             ("yaw", -10, 10),
         )
     }
+
+
+def hexapod(per_axis: int) -> DesignProblem:
+    """A motion-simulator hexapod: radii and spreads free, legs of 0.4 to 0.9 m, 729 poses."""
+    space = {
+        "base_radius": Axis.from_num("base_radius", 0.4, 0.8, per_axis),
+        "platform_radius": Axis.from_num("platform_radius", 0.2, 0.6, per_axis),
+        "base_spread": Axis.from_num("base_spread", 0.0, 90.0, per_axis),
+        "platform_spread": Axis.from_num("platform_spread", 0.0, 90.0, per_axis),
+    }
     return DesignProblem(
         GoughStewart(),
         space,
-        workspace,
+        hexapod_workspace(3),
         [2000, 2000, 2000, 500, 500, 500],
         actuator_max=[5000] * 6,
         fixed={"leg_min": 0.4, "leg_max": 0.9},

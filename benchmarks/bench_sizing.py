@@ -24,10 +24,10 @@ import time
 import tracemalloc
 
 import numpy as np
-from common import machine  # this script's folder is on the path
+from bench_parallel import hexapod_workspace  # this script's folder is on the path
+from common import machine
 
 from isoscale.evaluation import MATRICES_AT_ONCE
-from isoscale.grids import Axis
 from isoscale.models import GoughStewart
 from isoscale.numerics.indices import _zonotope_inradius, box_capability, capability, singular_values
 from isoscale.problem import DesignProblem
@@ -66,18 +66,9 @@ def sizing(num: int) -> None:
         "base_spread": [20.0],
         "platform_spread": [30.0],
     }
-    workspace = {
-        name: Axis.from_num(name, low, high, num)
-        for name, low, high in (
-            ("x", -0.05, 0.05),
-            ("y", -0.05, 0.05),
-            ("z", 0.55, 0.65),
-            ("roll", -10, 10),
-            ("pitch", -10, 10),
-            ("yaw", -10, 10),
-        )
-    }
-    large = DesignProblem(GoughStewart(), design, workspace, [2000] * 3 + [500] * 3, actuator_max=[5000] * 6)
+    large = DesignProblem(
+        GoughStewart(), design, hexapod_workspace(num), [2000] * 3 + [500] * 3, actuator_max=[5000] * 6
+    )
     print(f"\n## actuator_sizing of the hexapod over {large.workspace.size:,} poses\n")
     print("| workspace held | seconds | peak of NumPy's allocations (MB) |")
     print("|---|---:|---:|")
