@@ -142,3 +142,9 @@ def test_the_sizing_in_pieces_of_the_workspace_is_the_sizing_at_once(chunk_poses
     )  # (x = 4 and 5 are beyond its reach of 4: the workspace's last poses)
     sizing = actuator_sizing(unreachable, 0, chunk_poses=chunk_poses)
     assert (sizing.capability, sizing.box_capability, sizing.worst_pose) == (0.0, 0.0, -1)
+
+
+@pytest.mark.parametrize("chunk_poses", [0, -3, 2.5, True])
+def test_a_piece_of_no_poses_is_refused(chunk_poses):
+    with pytest.raises(ValueError, match=rf"chunk_poses must be a positive integer, got {chunk_poses!r}"):
+        actuator_sizing(fig5a_problem(), 0, chunk_poses=chunk_poses)

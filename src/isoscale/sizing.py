@@ -78,6 +78,8 @@ def actuator_sizing(
     -------
     ActuatorSizing
     """
+    if isinstance(chunk_poses, bool) or not isinstance(chunk_poses, int) or chunk_poses < 1:
+        raise ValueError(f"chunk_poses must be a positive integer, got {chunk_poses!r}")
     design, actuator_max = problem.designs(np.array([index]))
     task_scaling, joint_scaling = problem.scalings(index)
     relation = problem.model.relation
@@ -93,7 +95,7 @@ def actuator_sizing(
         ball = min(ball, float(capability(matrices, relation).min()))
         local = box_capability(matrices, relation)
         least = int(np.argmin(local))
-        if local[least] < box:  # (the first pose of the least value, as one argmin would say)
+        if worst < 0 or local[least] < box:  # (the first pose of the least, as one argmin says)
             box, worst = float(local[least]), start + least
     scale = 1.0 / box if box > 0 else np.inf
     names = [c.name for c in problem.model.actuator_coordinates]
