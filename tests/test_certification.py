@@ -182,7 +182,11 @@ def test_certify_on_the_command_line(tmp_path, capsys):
     )
     assert certificate["cells"] > 0 and set(certificate["worst_pose"]) == {"x", "y", "theta"}
     assert "certified    GII in [" in capsys.readouterr().out
-    assert main(["certify", str(path), *values, "--tolerance", "0"]) == 2
+    for tolerance in ("0", "inf", "nan"):
+        assert main(["certify", str(path), *values, "--tolerance", tolerance]) == 2
+        assert (
+            f"--tolerance must be a positive finite number, got {float(tolerance)}" in capsys.readouterr().err
+        )
     hexapod = ["--set", "base_radius=0.6", "--set", "platform_radius=0.4", "--set", "base_spread=20"]
     assert main(["certify", str(EXAMPLES / "hexapod.toml"), *hexapod, "--set", "platform_spread=20"]) == 2
     assert "has no pose_enclosure()" in capsys.readouterr().err

@@ -209,7 +209,10 @@ def test_a_value_error_during_the_run_is_a_bug_exit_1(monkeypatch, capsys):
 @pytest.mark.parametrize(
     "options, message",
     [
-        (["--tolerance", "-1", "--certify"], "--tolerance must be positive, got -1.0"),
+        (["--tolerance", "-1", "--certify"], "--tolerance must be a positive finite number, got -1.0"),
+        (["--tolerance", "inf", "--certify"], "--tolerance must be a positive finite number, got inf"),
+        (["--tolerance", "1e309", "--certify"], "--tolerance must be a positive finite number, got inf"),
+        (["--tolerance", "nan", "--certify"], "--tolerance must be a positive finite number, got nan"),
         (["--block-size", "0"], "--block-size must be at least 1 design, got 0"),
         (["--plot", "p", "--map", "x", "nope"], "--map needs two distinct workspace axes"),
         (["--plot", "p", "--plane", "f_x", "f_x"], "--plane needs two distinct task coordinates"),

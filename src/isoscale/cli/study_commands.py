@@ -91,8 +91,8 @@ def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None
             f"{option + ': ' if option else ''}model {study.model.name!r} has no pose_enclosure(): its GII "
             f"can be certified only on grid poses (the README lists the models with a pose enclosure)"
         )
-    if not tolerance > 0:
-        raise InputError(f"--tolerance must be positive, got {tolerance}")
+    if not 0 < tolerance < math.inf:
+        raise InputError(f"--tolerance must be a positive finite number, got {tolerance}")
 
 
 def _outputs(
