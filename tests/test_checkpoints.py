@@ -180,14 +180,16 @@ def test_an_edit_that_does_not_fix_the_checksum_is_refused(genuine, tmp_path, re
     assert code == 2 and "corrupted or edited" in err, err
 
 
-def test_a_checkpoint_of_version_1_is_refused_with_a_clear_message(genuine, tmp_path, resume):
+@pytest.mark.parametrize("version", [1, 2.0, "2", True])
+def test_a_checkpoint_of_another_version_is_refused_with_a_clear_message(genuine, tmp_path, resume, version):
     data = json.loads(genuine[0])
-    data["version"] = 1
+    data["version"] = version
     del data["checksum"]
     path = tmp_path / "old.json"
     path.write_text(json.dumps(data))
     code, err = resume(path)
-    assert code == 2 and "has version 1; this isoscale reads and writes version 2 only" in err, err
+    shown = repr(version)
+    assert code == 2 and f"has version {shown}; this isoscale reads and writes version 2 only" in err, err
     assert "remove it to start afresh" in err
 
 
@@ -288,6 +290,21 @@ def test_a_genuine_record_passes_and_the_ranges_are_those_of_the_grid(tmp_path):
     ):
         with pytest.raises(CheckpointError, match=message):
             check_run(_RUN, "checkpoint 'x'", "optimize", **sizes)
+    # A block's survivors are at most the grid's designs.
+    with pytest.raises(
+        CheckpointError, match=r"blocks\.3\.survivors must be a whole number from 0 to 124, got 125"
+    ):
+        check_run(
+            _set(("blocks", "3", "survivors"), 125),
+            "checkpoint 'x'",
+            "optimize",
+            designs=124,
+            poses=3,
+            blocks=4,
+        )
+    check_run(
+        _set(("blocks", "3", "survivors"), 124), "checkpoint 'x'", "optimize", designs=124, poses=3, blocks=4
+    )
 
 
 def test_nothing_that_is_not_finite_is_ever_written(tmp_path):

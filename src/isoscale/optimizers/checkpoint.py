@@ -217,8 +217,10 @@ def check_run(
             raise fields.fail(f"{entry}.block", f"its key, {number}", block["block"])
         if block["best"] is not None:
             fields.best(block["best"], f"{entry}.best", designs)
-        for count in ("evaluations", "candidates", "iterations", "survivors"):
+        for count in ("evaluations", "candidates", "iterations"):
             fields.whole(block[count], f"{entry}.{count}")
+        # (The designs left after the first pass; the other counts may count a design twice.)
+        fields.whole(block["survivors"], f"{entry}.survivors", None if designs is None else designs + 1)
         if "interval_evaluations" in block:  # cell culling's blocks
             fields.whole(block["interval_evaluations"], f"{entry}.interval_evaluations")
 
@@ -275,7 +277,7 @@ class Checkpoint:
             raise CheckpointError(f"{where} cannot be read ({error}); remove it to start afresh") from None
         if not isinstance(data, dict) or data.get("format") != FORMAT:
             raise CheckpointError(f'{where} is not an isoscale checkpoint (no "format": {FORMAT!r})')
-        if data.get("version") != VERSION:
+        if type(data.get("version")) is not int or data["version"] != VERSION:  # (2.0 is not 2)
             raise CheckpointError(
                 f"{where} has version {_shown(data.get('version'))}; this isoscale reads and writes "
                 f"version {VERSION} only (version 2 added the checksum and the blocks' own designs, "
