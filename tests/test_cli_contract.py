@@ -442,3 +442,22 @@ def test_the_unit_of_a_study_entry(path, unit):
     from isoscale.studies.runner import entry_unit
 
     assert entry_unit(load_study(SMALL), path) == unit
+
+
+@pytest.mark.parametrize(
+    "command",
+    [["optimize", "--quiet"], ["evaluate", *(f"--set={n}=4" for n in ("l1", "l2", "l3", "theta0"))]],
+)
+def test_a_huge_title_with_control_characters_is_shown_cut_and_escaped(command, tmp_path, capsys):
+    # A study someone sent cannot flood the terminal or drive it (clear it, set its title).
+    title = "\x1b[2J\x1b]0;pwn\x07\r\nfake line\x9b" + "x" * 5_000_000
+    text = SMALL.read_text(encoding="utf-8")
+    study = tmp_path / "s.toml"
+    study.write_text(
+        f"title = {json.dumps(title)}\n" + text.replace("title =", "# title ="), encoding="utf-8"
+    )
+    assert main([command[0], str(study), *command[1:]]) == 0
+    header = capsys.readouterr().out.splitlines()[0]
+    assert header.startswith(r"\x1b[2J\x1b]0;pwn\x07\r\nfake line\x9b" + "x")
+    assert f"... ({len(title) - 200:,} more)  ({study})" in header and len(header) < 300 + len(str(study))
+    assert not any(ord(c) < 32 or 127 <= ord(c) < 160 for c in header)

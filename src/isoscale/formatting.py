@@ -9,8 +9,9 @@ __all__ = ["SHOWN_LIMIT", "format_values", "shown"]
 #: The most characters of a value that an error message echoes.
 SHOWN_LIMIT = 200
 
-# Control characters, escaped: a message stays one line (repr escapes them too).
-_CONTROL = {code: repr(chr(code))[1:-1] for code in (*range(32), 127)}
+# Control characters (C0, DEL and C1, such as the terminal's CSI), escaped: a message stays one
+# line and cannot drive the terminal (repr escapes them too).
+_CONTROL = {code: repr(chr(code))[1:-1] for code in (*range(32), *range(127, 160))}
 
 
 def format_values(

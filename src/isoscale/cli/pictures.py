@@ -9,6 +9,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..evaluation import DesignEvaluation, evaluate_design
+from ..formatting import shown
 from ..grids import Grid, PoseList
 from ..models import Model
 from ..optimizers import OptimizeResult
@@ -137,7 +138,7 @@ def evaluation_pictures(
         }
         outline = workspace
     poses = [evaluation.worst_poses["sigma_min"], evaluation.worst_poses["sigma_max"], centre]
-    title = f"{study.title}: GII {evaluation.gii:.4f}"
+    title = f"{shown(study.title, quote=False, limit=80)}: GII {evaluation.gii:.4f}"
     paths = []
     if _has_geometry(model):
         paths.append(

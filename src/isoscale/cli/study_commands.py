@@ -10,6 +10,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..formatting import shown
 from ..optimizers.result import ONE_DESIGN
 from . import pictures
 from .base import NO_FEASIBLE_DESIGN, Command, InputError, input_checks
@@ -135,7 +136,7 @@ def _write_outputs(
 def _header(study: Study) -> None:
     from ..grids import PoseList
 
-    print(f"{study.title}  ({study.source})")
+    print(f"{shown(study.title, quote=False)}  ({study.source})")
     print(f"  model        {study.model.name}")
     _print_mimics(study)
     print(f"  units        {study.units_read()}")
@@ -476,7 +477,9 @@ class SweepCommand(Command):
             options = run_options(args)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
-        print(f"{study.title}  ({study.source}): sweep of {', '.join(v.label for v in variations)}")
+        print(
+            f"{shown(study.title, quote=False)}  ({study.source}): sweep of {', '.join(v.label for v in variations)}"
+        )
         print(f"  units        {study.units_read()}")
         if not isinstance(study.workspace, dict):  # a list of poses: how many, from where
             print(f"  workspace    {study.workspace_summary()}")
