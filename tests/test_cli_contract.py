@@ -461,3 +461,69 @@ def test_a_huge_title_with_control_characters_is_shown_cut_and_escaped(command, 
     assert header.startswith(r"\x1b[2J\x1b]0;pwn\x07\r\nfake line\x9b" + "x")
     assert f"... ({len(title) - 200:,} more)  ({study})" in header and len(header) < 300 + len(str(study))
     assert not any(ord(c) < 32 or 127 <= ord(c) < 160 for c in header)
+
+
+def _run_with(monkeypatch, work):
+    """``main`` of a small optimize whose search is ``work`` (SIGINT at Python's own handler)."""
+    import signal
+
+    import isoscale.studies
+
+    def search(*args, **kwargs):
+        return work()
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", search)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return main(["optimize", str(SMALL), "--quiet"])
+    finally:
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # (restored)
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_a_ctrl_c_a_c_callback_swallows_is_still_an_interrupt(monkeypatch, capsys):
+    # As when Numba's kernels load through llvmlite's ctypes callbacks: the KeyboardInterrupt
+    # raised inside the callback is dropped; the command still ends as interrupted, silently.
+    import ctypes
+    import signal
+
+    import sys
+
+    callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
+    printed = []  # what Python's hook would print ("Exception ignored on calling ctypes callback")
+    monkeypatch.setattr(sys, "unraisablehook", printed.append)
+
+    def work():
+        callback()  # returns: the exception is unraisable
+        raise AssertionError("the run goes on, then its result is not reported")
+
+    assert _run_with(monkeypatch, work) == 130
+    assert capsys.readouterr().err == "isoscale: interrupted\n" and printed == []
+    assert sys.unraisablehook == printed.append  # (restored)
+
+
+def test_a_ctrl_c_that_breaks_an_import_is_an_interrupt_not_a_bug(monkeypatch, capsys):
+    import signal
+
+    def work():
+        try:
+            signal.raise_signal(signal.SIGINT)
+        except KeyboardInterrupt:  # as an extension module's import turns it into its own error
+            raise ImportError("numba._devicearray failed to import") from None
+
+    assert _run_with(monkeypatch, work) == 130
+    assert capsys.readouterr().err == "isoscale: interrupted\n"
+
+
+def test_debug_after_the_command_shows_the_traceback(monkeypatch, capsys):
+    import isoscale.studies
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom inside a model")
+
+    monkeypatch.setattr(isoscale.studies, "optimize_study", broken)
+    assert main(["optimize", str(SMALL), "--quiet"]) == 1
+    assert "(rerun with --debug)" in capsys.readouterr().err
+    for argv in (["--debug", "optimize", str(SMALL)], ["optimize", str(SMALL), "--debug"]):
+        with pytest.raises(RuntimeError, match="boom inside a model"):
+            main([*argv, "--quiet"])
