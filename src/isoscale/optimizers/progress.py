@@ -4,7 +4,8 @@ On a terminal it is one live line, redrawn by `tqdm <https://tqdm.github.io>`_ (
 the previous text and cut to the terminal's width, so that nothing stale is left): what the
 optimiser is doing, the incumbent's GII, the time elapsed and, where the work done can be
 measured, an estimate of the time left. Elsewhere (a log file, a pipe) the same text is
-written as a plain line every few seconds, and once more at the end of the run. tqdm is
+written as a plain line every few seconds, and once more at the end of the run (none for a
+run shorter than the first interval: its summary says it all). tqdm is
 imported only when a display is shown.
 """
 
