@@ -486,7 +486,6 @@ def test_a_ctrl_c_a_c_callback_swallows_is_still_an_interrupt(monkeypatch, capsy
     # raised inside the callback is dropped; the command still ends as interrupted, silently.
     import ctypes
     import signal
-
     import sys
 
     callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))

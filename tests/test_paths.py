@@ -131,6 +131,27 @@ def test_json_naming_the_urdf_or_the_model_module_exits_2(tmp_path, capsys, monk
     assert (urdf.read_bytes(), module.read_bytes()) == before
 
 
+def test_an_output_naming_the_model_module_is_refused_before_the_module_runs(tmp_path, capsys, monkeypatch):
+    # Exit 2 means nothing was run: the module beside the study is compared, not imported.
+    monkeypatch.delitem(sys.modules, "fivebar", raising=False)
+    shutil.copy(EXAMPLES / "fivebar.toml", tmp_path / "fivebar.toml")
+    marker = tmp_path / "ran"
+    module = tmp_path / "fivebar.py"
+    module.write_text(
+        f"open({str(marker)!r}, 'w').close()\n" + (EXAMPLES / "fivebar.py").read_text(), encoding="utf-8"
+    )
+    for command in (
+        ["optimize", "--quiet"],
+        ["sweep", "--vary", "l1=1,2", "--quiet"],
+        ["pareto", "--cost", "l1"],
+    ):
+        assert _run(command[0], tmp_path / "fivebar.toml", "--json", module, *command[1:]) == 2
+        assert f"is the model module of 'fivebar:make_compiled' {str(module)!r}" in capsys.readouterr().err
+        assert not marker.exists() and "fivebar" not in sys.modules
+    assert _run("optimize", tmp_path / "fivebar.toml", "--json", tmp_path / "fivebar.toml", "--quiet") == 2
+    assert not marker.exists()
+
+
 def test_study_lists_its_input_files(tmp_path):
     pytest.importorskip("yourdfpy")
     study = load_study(EXAMPLES / "urdf-arm.toml")

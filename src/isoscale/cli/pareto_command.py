@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .base import NO_FEASIBLE_DESIGN, Command, input_checks
-from .study_commands import _header, _outputs, _study_argument, _write_outputs
+from .study_commands import _header, _load_with_outputs, _study_argument, _write_outputs
 
 __all__ = ["PICTURE", "ParetoCommand"]
 
@@ -46,10 +46,7 @@ class ParetoCommand(Command):
         from ..optimizers.pareto import pareto
 
         with input_checks():
-            from ..studies import load_study
-
-            study = load_study(args.study)
-            json_path, folder = _outputs(args, study, (PICTURE,))
+            study, json_path, folder = _load_with_outputs(args, (PICTURE,))
             problem = study.problem()
             cost = None
             if args.cost is not None:

@@ -96,6 +96,36 @@ def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None
         raise InputError(f"--tolerance must be a positive finite number, got {tolerance}")
 
 
+def _load_with_outputs(
+    args: argparse.Namespace, picture_names: tuple[str, ...] = ()
+) -> tuple[Study, Path | None, Path | None]:
+    """The study of ``args.study`` (with ``--method`` if given) and its checked output paths
+    (:func:`_outputs`). A model module beside the study is compared with the outputs before
+    it is imported: refused outputs are exit 2 with nothing run."""
+    from ..studies import ModelNotImported, load_study
+
+    try:
+        study = load_study(args.study, import_modules=False)
+    except ModelNotImported as skipped:
+        module = {f"the model module of {skipped.spec!r}": skipped.path}
+        _check_distinct_outputs(args, {"the study file": Path(args.study)} | module, picture_names)
+        study = load_study(args.study)
+    if getattr(args, "method", None) is not None:
+        study = study.with_method(args.method)
+    return (study, *_outputs(args, study, picture_names))
+
+
+def _check_distinct_outputs(
+    args: argparse.Namespace, inputs: Mapping[str, Path], picture_names: tuple[str, ...]
+) -> None:
+    """No output path is an input or another output (:func:`~.output.check_distinct`)."""
+    json_path, plot, checkpoint = (getattr(args, key, None) for key in ("json", "plot", "checkpoint"))
+    outputs = {"--json": json_path, "--checkpoint": checkpoint, "the --plot folder": plot}
+    if plot is not None:
+        outputs |= {f"the --plot picture {name}": plot / name for name in picture_names}
+    check_distinct({label: path for label, path in outputs.items() if path is not None}, inputs)
+
+
 def _outputs(
     args: argparse.Namespace, study: Study, picture_names: tuple[str, ...] = ()
 ) -> tuple[Path | None, Path | None]:
@@ -105,11 +135,8 @@ def _outputs(
     will hold, and ``--checkpoint`` (read and written); the inputs are the study's
     :meth:`~isoscale.studies.Study.input_files`.
     """
+    _check_distinct_outputs(args, study.input_files(), picture_names)
     json_path, plot, checkpoint = (getattr(args, key, None) for key in ("json", "plot", "checkpoint"))
-    outputs = {"--json": json_path, "--checkpoint": checkpoint, "the --plot folder": plot}
-    if plot is not None:
-        outputs |= {f"the --plot picture {name}": plot / name for name in picture_names}
-    check_distinct({label: path for label, path in outputs.items() if path is not None}, study.input_files())
     # (The folder first: --json may name a file inside the --plot folder it makes.)
     folder = check_writable_folder(plot, "--plot") if plot is not None else None
     json_path = check_writable_file(json_path, "--json") if json_path is not None else None
@@ -251,13 +278,6 @@ def _method_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _load_with_method(args: argparse.Namespace):
-    from ..studies import load_study
-
-    study = load_study(args.study)
-    return study.with_method(args.method) if args.method is not None else study
-
-
 class OptimizeCommand(Command):
     name = "optimize"
     help = "find the design of greatest GII in a study's design space"
@@ -280,8 +300,7 @@ class OptimizeCommand(Command):
         from ..studies import certify_study, optimize_study
 
         with input_checks():
-            study = _load_with_method(args)
-            json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
+            study, json_path, folder = _load_with_outputs(args, pictures.DESIGN_PICTURES)
             drawing = _picture_options(args, study)
             options = run_options(args)
             if args.certify:
@@ -347,14 +366,12 @@ class EvaluateCommand(Command):
         from ..studies import (
             design_warnings,
             evaluate_study,
-            load_study,
             parse_design_values,
             rate_study_design,
         )
 
         with input_checks():
-            study = load_study(args.study)
-            json_path, folder = _outputs(args, study, pictures.DESIGN_PICTURES)
+            study, json_path, folder = _load_with_outputs(args, pictures.DESIGN_PICTURES)
             drawing = _picture_options(args, study)
             values = parse_design_values(study, args.set)
             missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
@@ -428,11 +445,10 @@ class CertifyCommand(Command):
         parser.add_argument("--json", type=Path, metavar="OUT.json", help="write the result as JSON")
 
     def run(self, args: argparse.Namespace) -> int:
-        from ..studies import certify_study, evaluate_study, load_study, parse_design_values
+        from ..studies import certify_study, evaluate_study, parse_design_values
 
         with input_checks():
-            study = load_study(args.study)
-            json_path, _ = _outputs(args, study)
+            study, json_path, _ = _load_with_outputs(args)
             _check_certifiable(study, args.tolerance)
             values = parse_design_values(study, args.set)
             study.problem(values)
@@ -471,9 +487,8 @@ class SweepCommand(Command):
         from ..studies.runner import entry_unit, parse_variation, sweep_study
 
         with input_checks():
-            study = _load_with_method(args)
+            study, json_path, folder = _load_with_outputs(args, pictures.SWEEP_PICTURES)
             variations = [parse_variation(text) for text in args.vary]
-            json_path, folder = _outputs(args, study, pictures.SWEEP_PICTURES)
             options = run_options(args)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
