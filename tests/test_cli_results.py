@@ -237,6 +237,23 @@ def test_models_of_a_study_are_listed_in_its_units(capsys):
     assert "tau_k (torque, N*m)" in capsys.readouterr().out  # SI without a study
 
 
+def test_models_of_a_study_with_its_own_module_names_it_and_imports_it_only_if_asked(
+    tmp_path, capsys, monkeypatch
+):
+    import shutil
+
+    examples = Path(__file__).parent.parent / "examples"
+    monkeypatch.delitem(sys.modules, "fivebar", raising=False)
+    shutil.copy(examples / "fivebar.toml", tmp_path / "fivebar.toml")
+    marker, module = tmp_path / "ran", tmp_path / "fivebar.py"
+    module.write_text((examples / "fivebar.py").read_text() + f"\nopen({str(marker)!r}, 'w').close()\n")
+    assert main(["models", str(tmp_path / "fivebar.toml")]) == 0
+    out = capsys.readouterr().out
+    assert f"would run    {module}" in out and "models --import" in out and not marker.exists()
+    assert main(["models", str(tmp_path / "fivebar.toml"), "--import"]) == 0
+    assert "design parameters" in capsys.readouterr().out and marker.exists()
+
+
 def test_progress_shows_during_the_coarse_pre_pass(capsys, monkeypatch):
     monkeypatch.setattr(sys, "stderr", Terminal())
     assert main(["optimize", study_path("fig5a")]) == 0

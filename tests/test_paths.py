@@ -138,7 +138,7 @@ def test_an_output_naming_the_model_module_is_refused_before_the_module_runs(tmp
     marker = tmp_path / "ran"
     module = tmp_path / "fivebar.py"
     module.write_text(
-        f"open({str(marker)!r}, 'w').close()\n" + (EXAMPLES / "fivebar.py").read_text(), encoding="utf-8"
+        (EXAMPLES / "fivebar.py").read_text() + f"\nopen({str(marker)!r}, 'w').close()\n", encoding="utf-8"
     )
     for command in (
         ["optimize", "--quiet"],

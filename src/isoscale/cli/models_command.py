@@ -19,6 +19,12 @@ class ModelsCommand(Command):
         parser.add_argument(
             "name", nargs="?", help="one model only: a model name, or a study file (its model, in its units)"
         )
+        parser.add_argument(
+            "--import",
+            dest="import_modules",
+            action="store_true",
+            help="a study's model module beside it is imported (its code runs) to list its coordinates",
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from ..models import KINDS, get_model, installed_models, model_class, model_names
@@ -26,10 +32,18 @@ class ModelsCommand(Command):
         unit_of: Callable[[str], str] = KINDS.__getitem__
         plugins = installed_models()  # (read from the packages' metadata: nothing imported)
         if args.name and (args.name.endswith(".toml") or Path(args.name).is_file()):
-            from ..studies import load_study
+            from ..studies import ModelNotImported, load_study
 
             with input_checks():
-                study = load_study(args.name)
+                try:
+                    study = load_study(args.name, import_modules=args.import_modules)
+                except ModelNotImported as skipped:  # (as validate: named, not run)
+                    print(f"{args.name}: model {skipped.spec}, a module in the study's folder, not imported")
+                    print(f"  would run    {skipped.path}")
+                    print(
+                        f"  its coordinates: read that file, or 'isoscale models --import {args.name}' (its code runs)"
+                    )
+                    return 0
             models = [study.model]
 
             def unit_of(kind: str) -> str:
