@@ -228,6 +228,7 @@ def test_option_checks_are_bad_input_before_the_search(options, message, monkeyp
     monkeypatch.chdir(tmp_path)
     assert main(["optimize", str(SMALL), "--quiet", *options]) == 2
     assert message in capsys.readouterr().err
+    assert not (tmp_path / "p").exists()  # (a refused run makes no --plot folder)
 
 
 def test_a_checkpoint_error_is_bad_input(tmp_path, capsys):

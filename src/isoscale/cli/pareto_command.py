@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from .base import NO_FEASIBLE_DESIGN, Command, input_checks
-from .study_commands import _header, _load_with_outputs, _study_argument, _write_outputs
+from .study_commands import _header, _load_checked, _outputs, _study_argument, _write_outputs
 
 __all__ = ["PICTURE", "ParetoCommand"]
 
@@ -46,13 +46,14 @@ class ParetoCommand(Command):
         from ..optimizers.pareto import pareto
 
         with input_checks():
-            study, json_path, folder = _load_with_outputs(args, (PICTURE,))
+            study = _load_checked(args, (PICTURE,))
             problem = study.problem()
             cost = None
             if args.cost is not None:
                 cost = Expression(args.cost, [*problem.design_space.names, *problem.fixed], what="--cost")
             else:
                 objective_for(args.versus, study.model.relation, *_sizes(study))  # (checked before the run)
+            json_path, folder = _outputs(args)  # (last: makes --plot)
         result = pareto(problem, cost, versus=args.versus)
         _header(study)
         if cost is not None:

@@ -96,12 +96,15 @@ def _check_certifiable(study: Study, tolerance: float, option: str = "") -> None
         raise InputError(f"--tolerance must be a positive finite number, got {tolerance}")
 
 
-def _load_with_outputs(
-    args: argparse.Namespace, picture_names: tuple[str, ...] = ()
-) -> tuple[Study, Path | None, Path | None]:
-    """The study of ``args.study`` (with ``--method`` if given) and its checked output paths
-    (:func:`_outputs`). A model module beside the study is compared with the outputs before
-    it is imported: refused outputs are exit 2 with nothing run."""
+def _load_checked(args: argparse.Namespace, picture_names: tuple[str, ...] = ()) -> Study:
+    """The study of ``args.study`` (with ``--method`` if given), none of its inputs an output.
+
+    Every output path (``--json``, the ``--plot`` folder and the ``picture_names`` it will
+    hold, ``--checkpoint``) is compared with the study's
+    :meth:`~isoscale.studies.Study.input_files` and with the others; a model module beside
+    the study, before it is imported (refused outputs: exit 2 with nothing run). Whether the
+    outputs can be written is checked by :func:`_outputs`, after the command's other checks.
+    """
     from ..studies import ModelNotImported, load_study
 
     try:
@@ -110,9 +113,10 @@ def _load_with_outputs(
         module = {f"the model module of {skipped.spec!r}": skipped.path}
         _check_distinct_outputs(args, {"the study file": Path(args.study)} | module, picture_names)
         study = load_study(args.study)
+    _check_distinct_outputs(args, study.input_files(), picture_names)
     if getattr(args, "method", None) is not None:
         study = study.with_method(args.method)
-    return (study, *_outputs(args, study, picture_names))
+    return study
 
 
 def _check_distinct_outputs(
@@ -126,16 +130,9 @@ def _check_distinct_outputs(
     check_distinct({label: path for label, path in outputs.items() if path is not None}, inputs)
 
 
-def _outputs(
-    args: argparse.Namespace, study: Study, picture_names: tuple[str, ...] = ()
-) -> tuple[Path | None, Path | None]:
-    """Check, before any work, the output paths: writable, and none an input or another output.
-
-    The outputs are ``--json``, the ``--plot`` folder and the ``picture_names`` it
-    will hold, and ``--checkpoint`` (read and written); the inputs are the study's
-    :meth:`~isoscale.studies.Study.input_files`.
-    """
-    _check_distinct_outputs(args, study.input_files(), picture_names)
+def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
+    """Check, before any work, that the output paths can be written (the ``--plot`` folder is
+    made: the last of a command's checks); returns ``--json`` and the folder."""
     json_path, plot, checkpoint = (getattr(args, key, None) for key in ("json", "plot", "checkpoint"))
     # (The folder first: --json may name a file inside the --plot folder it makes.)
     folder = check_writable_folder(plot, "--plot") if plot is not None else None
@@ -300,11 +297,12 @@ class OptimizeCommand(Command):
         from ..studies import certify_study, optimize_study
 
         with input_checks():
-            study, json_path, folder = _load_with_outputs(args, pictures.DESIGN_PICTURES)
+            study = _load_checked(args, pictures.DESIGN_PICTURES)
             drawing = _picture_options(args, study)
             options = run_options(args)
             if args.certify:
                 _check_certifiable(study, args.tolerance, "--certify")
+            json_path, folder = _outputs(args)  # (last: makes --plot)
         with dask_client(args) as client:
             result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
@@ -371,7 +369,7 @@ class EvaluateCommand(Command):
         )
 
         with input_checks():
-            study, json_path, folder = _load_with_outputs(args, pictures.DESIGN_PICTURES)
+            study = _load_checked(args, pictures.DESIGN_PICTURES)
             drawing = _picture_options(args, study)
             values = parse_design_values(study, args.set)
             missing = [name for name, axis in study.design.items() if len(axis) > 1 and name not in values]
@@ -380,6 +378,7 @@ class EvaluateCommand(Command):
                     f"{study.source}: {missing} have several values in [design]; give each with --set NAME=VALUE"
                 )
             study.problem(values)  # the design's own checks (a value its model refuses)
+            json_path, folder = _outputs(args)  # (last: makes --plot)
         evaluation = evaluate_study(study, values)
         _header(study)
         print(
@@ -448,10 +447,11 @@ class CertifyCommand(Command):
         from ..studies import certify_study, evaluate_study, parse_design_values
 
         with input_checks():
-            study, json_path, _ = _load_with_outputs(args)
+            study = _load_checked(args)
             _check_certifiable(study, args.tolerance)
             values = parse_design_values(study, args.set)
             study.problem(values)
+            json_path, _ = _outputs(args)
         certificate = certify_study(study, values, tolerance=args.tolerance)
         evaluation = evaluate_study(study, values)
         _header(study)
@@ -487,9 +487,10 @@ class SweepCommand(Command):
         from ..studies.runner import entry_unit, parse_variation, sweep_study
 
         with input_checks():
-            study, json_path, folder = _load_with_outputs(args, pictures.SWEEP_PICTURES)
+            study = _load_checked(args, pictures.SWEEP_PICTURES)
             variations = [parse_variation(text) for text in args.vary]
             options = run_options(args)
+            json_path, folder = _outputs(args)  # (last: makes --plot)
         with dask_client(args) as client:
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(
