@@ -305,9 +305,16 @@ def test_a_sweep_with_a_step_without_allowed_designs_goes_on(tmp_path, capsys):
     ]
     assert main(args) == 0
     assert [p.name for p in folder.iterdir()] == ["sweep.png"]  # drawn from the steps with an optimum
-    first, second = json.loads(out.read_text())["results"]
-    assert first["success"] is True and second["success"] is False
+    document = json.loads(out.read_text())
+    first, second = document["results"]
+    assert first["success"] is True and second["success"] is False and document["success"] is True
     assert "no design satisfies the constraints" in capsys.readouterr().out
+    # No step with a feasible design: exit 3, as optimize's, the JSON written all the same.
+    args[3] = "design.l1.min=7,10"
+    assert main(args) == 3
+    document = json.loads(out.read_text())
+    assert document["success"] is False and [r["success"] for r in document["results"]] == [False, False]
+    assert capsys.readouterr().out.count("no design satisfies the constraints") == 2
 
 
 def test_a_sweep_checks_every_step_before_the_first_optimisation(capsys, monkeypatch):

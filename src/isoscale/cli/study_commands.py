@@ -528,12 +528,15 @@ class SweepCommand(Command):
                 ],
                 "results": [_sweep_entry(result_json(r, study)) for r in sweep.results],
                 "study": study.as_dict(),
+                "success": found,
             }
 
+        # (As optimize's: exit 3 when no step has a feasible design, nothing found at all.)
+        found = any(result.success for result in sweep.results)
         _write_outputs(
             json_path, document, folder, lambda folder: pictures.sweep_pictures(study, sweep, folder)
         )
-        return 0
+        return 0 if found else NO_FEASIBLE_DESIGN
 
 
 class ValidateCommand(Command):
