@@ -115,6 +115,7 @@ def test_quantities_in_any_unit_give_the_same_entry():
             "task.max[0] (f_i): '5 lb' is not a force: 'lb' is read as pound (a mass); for pounds-force write '5 lbf'",
         ),
         (0, "5 kg", "for kilograms-force write '5 kgf'"),
+        (0, "5 " + "x" * 300, "cannot read '5 " + "x" * 78 + "'... (222 more) as a number or quantity"),
     ],
 )
 def test_common_unit_spellings_get_a_suggestion(entry, value, message, tmp_path, capsys):

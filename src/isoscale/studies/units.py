@@ -160,19 +160,19 @@ def _read(text: str) -> tuple[float, str]:
     match = _QUANTITY.fullmatch(text) if len(text) <= _MAX_TEXT else None
     if match is None:
         raise ValueError(
-            f"cannot read {text[:_MAX_TEXT]!r} as a number or quantity (write a number and a unit, "
+            f"cannot read {shown(text, limit=_MAX_TEXT)} as a number or quantity (write a number and a unit, "
             f"e.g. '50 N*cm' or '9.81 m/s**2')"
         )
     try:
         return _finite(float(match.group(1))), match.group(2) or ""
     except OverflowError:
-        raise ValueError(f"{text!r} is too large for a floating-point number") from None
+        raise ValueError(f"{shown(text)} is too large for a floating-point number") from None
 
 
 def _check_unit(unit: str) -> str:
     """A unit expression of the safe form (names, `*`, `/`, small exponents)."""
     if len(unit) > _MAX_TEXT or not re.fullmatch(rf"\s*{_UNIT}\s*", unit):
-        raise ValueError(f"{unit[:_MAX_TEXT]!r} is not a unit expression such as 'cm' or 'N*cm'")
+        raise ValueError(f"{shown(unit, limit=_MAX_TEXT)} is not a unit expression such as 'cm' or 'N*cm'")
     return unit
 
 
