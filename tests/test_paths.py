@@ -189,7 +189,7 @@ def test_write_atomic_fits_a_long_name(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == [path.name] and path.read_bytes() == b"data"
 
 
-# -- only regular files, at most 10 MB ------------------------------------------------------
+# -- only regular files, at most 10 MiB -----------------------------------------------------
 
 
 @pytest.mark.parametrize("kind", ["FIFO", "/dev/zero"])
@@ -211,7 +211,7 @@ def test_an_11_mb_study_exits_2(tmp_path, capsys):
     path = tmp_path / "big.toml"
     path.write_bytes(SMALL.read_bytes() + b"#" * (11 * 2**20))
     assert _run("validate", path) == 2
-    assert f"{path}: the study file is larger than 10 MB" in capsys.readouterr().err
+    assert f"{path}: the study file is larger than 10 MiB (10,485,760 bytes)" in capsys.readouterr().err
 
 
 def test_read_limited_reads_up_to_its_limit(tmp_path):

@@ -86,7 +86,9 @@ def read_limited(path: str | Path, what: str, limit: int = READ_LIMIT) -> bytes:
     finally:
         os.close(handle)
     if size > limit:
-        raise ValueError(f"{name}: the {what} is larger than {limit / 2**20:g} MB; is it the right file?")
+        raise ValueError(
+            f"{name}: the {what} is larger than {limit / 2**20:g} MiB ({limit:,} bytes); is it the right file?"
+        )
     return b"".join(chunks)
 
 

@@ -309,7 +309,7 @@ class Study:
 def load_study(path: str | Path, *, import_modules: bool = True) -> Study:
     """Read and check a study file.
 
-    Only a regular file of at most 10 MB is read (:func:`~isoscale.files.read_limited`).
+    Only a regular file of at most 10 MiB is read (:func:`~isoscale.files.read_limited`).
     A UTF-8 byte-order mark at its start, which some editors write, is skipped.
 
     Parameters
