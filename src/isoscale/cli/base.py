@@ -30,7 +30,8 @@ EXIT_CODES = {
     BAD_INPUT: "bad input: a study file, checkpoint, option or output path that cannot be used, found "
     "while checking them before any work; nothing was run",
     NO_FEASIBLE_DESIGN: "the study is valid but no design is feasible: the designs are counted by reason "
-    '(unreachable, singular, breaking a constraint), no optimum is printed, the JSON says "success": false',
+    '(unreachable, singular, breaking a constraint), no optimum is printed, the JSON says "success": false '
+    "(a sweep: no step has a feasible design)",
     CLUSTER_LOST: "the Dask scheduler went away mid-run; a --checkpoint file keeps the finished blocks",
     INTERRUPTED: "interrupted (Ctrl-C, at any moment); files already written are complete",
 }
