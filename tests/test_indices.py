@@ -99,6 +99,12 @@ def test_square_box_capability_is_the_facet_enumerations_singular_matrices_too()
     assert square[0, 0] == square[1, 2] == square[2, 3] == 0.0
     assert 0 < square[3, 4] < 1e-8
     assert box_capability(a[1, 1], Relation.PARALLEL) == square[1, 1]  # (one matrix, no batch)
+    assert box_capability(np.zeros((2, 0, 6, 6)), Relation.PARALLEL).shape == (2, 0)  # (no matrices)
+    # Any scale: the inverse of each matrix scaled to unit entries neither overflows nor underflows.
+    for scale in (1e-300, 1e-160, 1e160, 1e300):
+        np.testing.assert_allclose(
+            box_capability(scale * a[3, 3], Relation.PARALLEL), scale * square[3, 3], rtol=1e-12
+        )
 
 
 def test_too_few_actuators_deliver_nothing():

@@ -185,15 +185,19 @@ def _parallelepiped_inradius(matrices: NDArray[np.float64]) -> NDArray[np.float6
     (a million 6 x 6 matrices: about 4 s instead of 36 s)."""
     from .singular_values import extreme_singular_values  # (imports Numba: on first use only)
 
+    n = matrices.shape[-1]
     sigma_min, sigma_max = extreme_singular_values(matrices)
     # (Flattened and einsum reductions: NumPy's reductions over the last two axes of a stack of
     # small matrices, and its norm over the last axis, are several times slower.)
-    scale = np.abs(matrices.reshape(*matrices.shape[:-2], -1)).max(axis=-1)
+    scale = np.abs(matrices.reshape(*matrices.shape[:-2], n * n)).max(axis=-1)
     regular = sigma_min > SINGULAR_RTOL * np.maximum(sigma_max, scale)
     radius = np.zeros(matrices.shape[:-2])
-    inverse = np.linalg.inv(matrices[regular])
-    rows = np.einsum("...ij,...ij->...i", inverse, inverse)  # (k, n): |row_i(A^-1)|^2
-    radius[regular] = 1.0 / np.sqrt(rows.max(axis=-1))
+    # Each matrix scaled to largest entry 1: its inverse's squared row norms neither overflow
+    # nor underflow, whatever its units.
+    unit = scale[regular]
+    inverse = np.linalg.inv(matrices[regular] / unit[:, None, None])
+    rows = np.einsum("...ij,...ij->...i", inverse, inverse)  # (k, n): |row_i((A / s)^-1)|^2
+    radius[regular] = unit / np.sqrt(rows.max(axis=-1))
     return radius
 
 
