@@ -5,6 +5,8 @@ Each published design is evaluated on the workspace of its shipped study:
 arms with theta in 10 deg steps (37 values) and for the mass example.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -136,11 +138,26 @@ def test_poses_in_pieces_give_the_values_of_all_poses_at_once(at_once, monkeypat
         evaluation.pose_singular_values(model, d, poses, *example.scalings())
         for d in (designs, designs[0, 0])
     ]
+    # One design with a batch of 8 actuator scalings broadcasts to as many matrices as 8 designs.
+    task_scaling, joint_scaling = example.scalings()
+    joints = joint_scaling * np.linspace(0.5, 1.5, 8)[:, None, None]
+    sized = evaluation.pose_singular_values(model, designs[0, 0], poses, task_scaling, joints)
     monkeypatch.setattr(evaluation, "MATRICES_AT_ONCE", at_once)
+    held = []
+    normalized = evaluation.normalized_design_matrices
+    monkeypatch.setattr(
+        evaluation,
+        "normalized_design_matrices",
+        lambda *args: held.append(math.prod(normalized(*args)[0].shape[:-2])) or normalized(*args),
+    )
     for d, expected in zip((designs, designs[0, 0]), whole, strict=True):
-        pieces = evaluation.pose_singular_values(model, d, poses, *example.scalings())
+        pieces = evaluation.pose_singular_values(model, d, poses, task_scaling, joint_scaling)
         for got, want in zip(pieces, expected, strict=True):
             np.testing.assert_array_equal(got, want)
+    pieces = evaluation.pose_singular_values(model, designs[0, 0], poses, task_scaling, joints)
+    for got, want in zip(pieces, sized, strict=True):
+        np.testing.assert_array_equal(got, want)
+    assert max(held) <= max(at_once, 8)  # (matrices at once: a piece of at least one pose)
 
 
 def test_free_actuator_scalings_broadcast_per_design():

@@ -14,6 +14,7 @@ those arrays ``design_indices`` and ``pose_indices``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast, overload
@@ -154,7 +155,9 @@ def pose_singular_values(
     valid : ndarray of bool, shape (..., n_poses)
     """
     designs = np.asarray(designs, dtype=np.float64)
-    step = max(1, MATRICES_AT_ONCE // max(1, int(np.prod(designs.shape[:-1]))))
+    # (Designs and batched scalings broadcast: so many matrices per pose.)
+    batch = np.broadcast_shapes(designs.shape[:-1], np.shape(task_scaling)[:-2], np.shape(joint_scaling)[:-2])
+    step = max(1, MATRICES_AT_ONCE // max(1, math.prod(batch)))
     pieces = []
     for start in range(0, max(len(poses), 1), step):
         normalized, valid = normalized_design_matrices(
