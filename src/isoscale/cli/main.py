@@ -136,7 +136,9 @@ class _Interrupts:
         raise KeyboardInterrupt
 
     def _unraisablehook(self, unraisable: Any) -> None:
-        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+        if isinstance(unraisable.exc_value, KeyboardInterrupt):
+            self.seen = True  # (whichever handler raised it)
+        else:
             self._unraisable(unraisable)
 
     def report(self) -> int:
