@@ -216,6 +216,7 @@ def test_a_value_error_during_the_run_is_a_bug_exit_1(monkeypatch, capsys):
         (["--block-size", "0"], "--block-size must be at least 1 design, got 0"),
         (["--plot", "p", "--map", "x", "nope"], "--map needs two distinct workspace axes"),
         (["--plot", "p", "--plane", "f_x", "f_x"], "--plane needs two distinct task coordinates"),
+        (["--plot", "p/q", "--json", "nodir/x.json"], "--json: folder 'nodir' does not exist"),
     ],
 )
 def test_option_checks_are_bad_input_before_the_search(options, message, monkeypatch, tmp_path, capsys):
@@ -229,6 +230,24 @@ def test_option_checks_are_bad_input_before_the_search(options, message, monkeyp
     assert main(["optimize", str(SMALL), "--quiet", *options]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "p").exists()  # (a refused run makes no --plot folder)
+
+
+@pytest.mark.parametrize("command", [["optimize"], ["sweep", "--vary", "l1=1,4"]])
+def test_a_cluster_that_cannot_be_reached_leaves_no_plot_folder(command, monkeypatch, tmp_path, capsys):
+    import contextlib
+
+    from isoscale.cli import study_commands
+    from isoscale.errors import InputError
+
+    @contextlib.contextmanager
+    def unreachable(args):
+        raise InputError("--scheduler tcp://nowhere:1: cannot connect")
+        yield
+
+    monkeypatch.setattr(study_commands, "dask_client", unreachable)
+    folder = tmp_path / "p" / "q"
+    assert main([command[0], str(SMALL), *command[1:], "--quiet", "--plot", str(folder)]) == 2
+    assert "cannot connect" in capsys.readouterr().err and not (tmp_path / "p").exists()
 
 
 def test_a_checkpoint_error_is_bad_input(tmp_path, capsys):
@@ -500,6 +519,27 @@ def test_a_ctrl_c_a_c_callback_swallows_is_still_an_interrupt(monkeypatch, capsy
     assert _run_with(monkeypatch, work) == 130
     assert capsys.readouterr().err == "isoscale: interrupted\n" and printed == []
     assert sys.unraisablehook == printed.append  # (restored)
+
+
+def test_a_swallowed_ctrl_c_under_another_handler_is_still_an_interrupt(monkeypatch, capsys):
+    # (Embedded, or under a harness with its own SIGINT handler: isoscale's is not installed.)
+    import ctypes
+    import signal
+
+    import isoscale.studies
+
+    def harness(signum, frame):
+        raise KeyboardInterrupt
+
+    callback = ctypes.CFUNCTYPE(None)(lambda: signal.raise_signal(signal.SIGINT))
+    monkeypatch.setattr(isoscale.studies, "optimize_study", lambda *args, **kwargs: callback())
+    previous = signal.signal(signal.SIGINT, harness)
+    try:
+        assert main(["optimize", str(SMALL), "--quiet"]) == 130
+        assert signal.getsignal(signal.SIGINT) is harness
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert capsys.readouterr().err == "isoscale: interrupted\n"
 
 
 def test_a_ctrl_c_that_breaks_an_import_is_an_interrupt_not_a_bug(monkeypatch, capsys):

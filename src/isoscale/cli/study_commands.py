@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import sys
@@ -131,15 +132,32 @@ def _check_distinct_outputs(
 
 
 def _outputs(args: argparse.Namespace) -> tuple[Path | None, Path | None]:
-    """Check, before any work, that the output paths can be written (the ``--plot`` folder is
-    made: the last of a command's checks); returns ``--json`` and the folder."""
+    """Check, before any work, that the output paths can be written; returns ``--json`` and
+    the ``--plot`` folder. The folder is made, so this is a command's last check (bad input,
+    exit 2, then leaves no folder it made)."""
     json_path, plot, checkpoint = (getattr(args, key, None) for key in ("json", "plot", "checkpoint"))
-    # (The folder first: --json may name a file inside the --plot folder it makes.)
-    folder = check_writable_folder(plot, "--plot") if plot is not None else None
-    json_path = check_writable_file(json_path, "--json") if json_path is not None else None
-    if checkpoint is not None:
-        check_writable_file(checkpoint, "--checkpoint")
+    with input_checks():
+        # (The folder first: --json may name a file inside the --plot folder it makes.)
+        made = [path for path in (plot, *plot.parents) if _missing(path)] if plot is not None else []
+        folder = check_writable_folder(plot, "--plot") if plot is not None else None
+        try:
+            json_path = check_writable_file(json_path, "--json") if json_path is not None else None
+            if checkpoint is not None:
+                check_writable_file(checkpoint, "--checkpoint")
+        except ValueError:
+            for path in made:  # (the folder, then the parents made for it: each only if empty)
+                with contextlib.suppress(OSError):
+                    path.rmdir()
+            raise
     return json_path, folder
+
+
+def _missing(path: Path) -> bool:
+    """Whether nothing is at ``path`` (False where that cannot be told: a name too long, say)."""
+    try:
+        return not path.exists()
+    except OSError:
+        return False
 
 
 def _write_outputs(
@@ -302,8 +320,8 @@ class OptimizeCommand(Command):
             options = run_options(args)
             if args.certify:
                 _check_certifiable(study, args.tolerance, "--certify")
-            json_path, folder = _outputs(args)  # (last: makes --plot)
         with dask_client(args) as client:
+            json_path, folder = _outputs(args)  # (last: makes --plot)
             result = optimize_study(study, progress=not args.quiet, client=client, **options)
         _header(study)
         if result.method == ONE_DESIGN:
@@ -490,8 +508,8 @@ class SweepCommand(Command):
             study = _load_checked(args, pictures.SWEEP_PICTURES)
             variations = [parse_variation(text) for text in args.vary]
             options = run_options(args)
-            json_path, folder = _outputs(args)  # (last: makes --plot)
         with dask_client(args) as client:
+            json_path, folder = _outputs(args)  # (last: makes --plot)
             sweep = sweep_study(study, variations, progress=not args.quiet, client=client, **options)
         print(
             f"{shown(study.title, quote=False)}  ({study.source}): sweep of {', '.join(v.label for v in variations)}"
