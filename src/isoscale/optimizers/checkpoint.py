@@ -35,12 +35,15 @@ import numpy as np
 from .._version import __version__
 from ..errors import InputError
 from ..files import write_atomic
+from ..formatting import shown
 from ..grids import Grid, PoseList
 from ..problem import DesignProblem
 
 __all__ = ["Checkpoint", "CheckpointError", "canonical_runs", "check_run", "problem_fingerprint"]
 
 FORMAT = "isoscale-checkpoint"
+#: The most characters of a checkpoint's value an error echoes (messages stay short).
+_ECHOED = 60
 #: 2: the checksum, and a block's ``best`` is its own best design (or null), not the incumbent's.
 VERSION = 2
 
@@ -103,11 +106,6 @@ def canonical_runs(runs: dict[str, Any]) -> str:
     return json.dumps(runs, sort_keys=True, separators=(",", ":"), allow_nan=False)
 
 
-def _shown(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else f"{text[:60]}... ({len(text) - 60} more)"
-
-
 def _refuse_constant(token: str) -> float:
     # json.loads takes NaN, Infinity and -Infinity by default; no checkpoint has them.
     raise ValueError(f"{token} is not a number a checkpoint may hold")
@@ -127,7 +125,7 @@ class _Fields:
         self.where = where
 
     def fail(self, key: str, wanted: str, value: Any) -> CheckpointError:
-        return CheckpointError(f"{self.where}: {key} must be {wanted}, got {_shown(value)}")
+        return CheckpointError(f"{self.where}: {key} must be {wanted}, got {shown(value, limit=_ECHOED)}")
 
     def table(self, value: Any, key: str) -> dict[str, Any]:
         if not isinstance(value, dict):
@@ -279,15 +277,15 @@ class Checkpoint:
             raise CheckpointError(f'{where} is not an isoscale checkpoint (no "format": {FORMAT!r})')
         if type(data.get("version")) is not int or data["version"] != VERSION:  # (2.0 is not 2)
             raise CheckpointError(
-                f"{where} has version {_shown(data.get('version'))}; this isoscale reads and writes "
+                f"{where} has version {shown(data.get('version'), limit=_ECHOED)}; this isoscale reads and writes "
                 f"version {VERSION} only (version 2 added the checksum and the blocks' own designs, "
                 f"which an older file cannot be checked against): remove it to start afresh"
             )
         method = data.get("method", "culling")
         if method != self.method:
             raise CheckpointError(
-                f"{where} holds the blocks of method {_shown(method)}, not of this run's method "
-                f"{self.method!r} (their blocks differ); nothing was used. Run with method {_shown(method)} "
+                f"{where} holds the blocks of method {shown(method, limit=_ECHOED)}, not of this run's method "
+                f"{self.method!r} (their blocks differ); nothing was used. Run with method {shown(method, limit=_ECHOED)} "
                 f"to resume it, or use another checkpoint file"
             )
         if data.get("fingerprint") != self.fingerprint:
